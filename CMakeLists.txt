@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(idog VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(IDOG_WERROR "Treat warnings in the project's own code as errors" ON)
+option(IDOG_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(IDOG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Real data (York Urban photographs, laser logs) lives beside the repository, never in it.
+set(IDOG_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Folder holding data/ and specs/")
+
+# Warnings for the project's own targets only; third-party headers come in as SYSTEM.
+add_library(idog_warnings INTERFACE)
+target_compile_options(idog_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                               -Wno-sign-conversion -Wnon-virtual-dtor)
+if(IDOG_WERROR)
+  target_compile_options(idog_warnings INTERFACE -Werror)
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# OpenCV's headers warn under C++20; make them system headers once, here.
+add_library(idog_opencv INTERFACE)
+target_include_directories(idog_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(idog_opencv INTERFACE opencv_core opencv_imgproc)
+add_library(idog_opencv_io INTERFACE)
+target_link_libraries(idog_opencv_io INTERFACE idog_opencv opencv_imgcodecs)
+
+add_subdirectory(nav_core)
+add_subdirectory(app)
+add_subdirectory(tools)
+
+if(IDOG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(IDOG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

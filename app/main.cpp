@@ -1,0 +1,52 @@
+// The idog program: the command line only. Each subcommand lives in its own file; CLI11 is
+// confined to this translation unit because it is slow to compile.
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "app/vp_command.hpp"
+
+int main(int argc, char** argv) {
+  using idog::app::VpCommandArgs;
+  CLI::App app{"iDog: a guide robot for blind and low-vision people"};
+  app.require_subcommand(1);
+
+  VpCommandArgs vp;
+  std::string method = "robust";
+  bool outdoor = false;
+  std::vector<double> principal_point;
+  CLI::App* vp_cmd =
+      app.add_subcommand("vp", "Find the vanishing point in images (the paper's vision pipeline)");
+  vp_cmd->add_option("images", vp.images, "Image files (PNG, JPEG, ...)")->required();
+  vp_cmd->add_flag("--json", vp.json, "One JSON object per image per line");
+  vp_cmd->add_option("--overlay", vp.overlay_dir, "Write an overlay PNG per image into DIR");
+  vp_cmd->add_flag("--sequence", vp.sequence,
+                   "Treat the images as frames of one video (median of the last frames)");
+  vp_cmd->add_flag("--outdoor", outdoor, "Outdoor scene: process only the lower half");
+  vp_cmd->add_option("--method", method, "robust (default) or paper")
+      ->check(CLI::IsMember({"robust", "paper"}));
+  vp_cmd
+      ->add_option("--principal-point", principal_point,
+                   "Principal point X Y in pixels (default: the image centre)")
+      ->expected(2);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : idog::app::kExitUsage;
+  }
+
+  if (vp_cmd->parsed()) {
+    const auto parsed = idog::nav::ParseVpMethod(method);
+    vp.options = parsed == idog::nav::VpMethod::kPaper ? idog::nav::VpOptions::Paper()
+                                                       : idog::nav::VpOptions::Robust();
+    if (outdoor) vp.options.scene = idog::nav::VpScene::kOutdoor;
+    if (principal_point.size() == 2) {
+      vp.options.principal_point_px = cv::Point2d(principal_point[0], principal_point[1]);
+    }
+    return idog::app::RunVpCommand(vp, std::cout, std::cerr);
+  }
+  return idog::app::kExitUsage;
+}

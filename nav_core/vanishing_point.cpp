@@ -1,0 +1,378 @@
+#include "nav_core/vanishing_point.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "nav_core/edge_segments.hpp"
+
+namespace idog::nav {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double Ms(std::chrono::nanoseconds d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+bool Inside(const cv::Rect2d& r, cv::Point2d p) {
+  return p.x >= r.x && p.x <= r.x + r.width && p.y >= r.y && p.y <= r.y + r.height;
+}
+
+// Moves a line found in an image shifted down by `dy` and scaled by `s` into input pixels.
+void ToInputFrame(ImageLine& line, double dy, double s) {
+  line.rho_px = (line.rho_px + dy * std::sin(line.theta_rad)) / s;
+  line.p0 = cv::Point2d(line.p0.x, line.p0.y + dy) / s;
+  line.p1 = cv::Point2d(line.p1.x, line.p1.y + dy) / s;
+}
+
+// How much a segment supports a vanishing point at `vp`: its length, tapered by how far off it
+// points, and nothing when it points elsewhere or when `vp` lies on the segment itself (two
+// pieces of one edge always meet there, which is the Hough pipeline's favourite mistake).
+struct SegmentGeometry {
+  cv::Point2d mid;
+  cv::Point2d dir;  // Unit.
+  double half_length;
+  double length;
+};
+
+double Support(const SegmentGeometry& g, cv::Point2d vp, double sin2_tol, double* sin2_out) {
+  const double wx = vp.x - g.mid.x, wy = vp.y - g.mid.y;
+  const double l2 = wx * wx + wy * wy;
+  const double t = wx * g.dir.x + wy * g.dir.y;
+  if (std::abs(t) <= g.half_length) return 0.0;
+  const double cross = g.dir.x * wy - g.dir.y * wx;
+  const double sin2 = cross * cross / l2;
+  if (sin2_out) *sin2_out = sin2;
+  if (sin2 >= sin2_tol) return 0.0;
+  return g.length * (1.0 - sin2 / sin2_tol);
+}
+
+// A candidate's score: the support of all segments, gathered by the direction they lie in as
+// seen from the candidate (kScoreSectors sectors around it), with the square root taken per
+// sector. A true corridor VP is pointed at from several sides (floor, ceiling, both walls);
+// a bundle of parallel lines in one patch (floor mats, a facade's window rows) points at every
+// point along its direction, and must not outvote them just by being numerous.
+constexpr int kScoreSectors = 12;
+
+double Score(const std::vector<SegmentGeometry>& geo, cv::Point2d vp, double sin2_tol) {
+  double sector[kScoreSectors] = {};
+  for (const SegmentGeometry& g : geo) {
+    const double s = Support(g, vp, sin2_tol, nullptr);
+    if (s <= 0.0) continue;
+    const double a = std::atan2(g.mid.y - vp.y, g.mid.x - vp.x) + kPi;  // [0, 2 pi]
+    const int k = std::min(kScoreSectors - 1, static_cast<int>(a / (2.0 * kPi) * kScoreSectors));
+    sector[k] += s;
+  }
+  double score = 0;
+  for (double s : sector) score += std::sqrt(s);
+  return score;
+}
+
+}  // namespace
+
+const char* ToString(VpFailure failure) {
+  switch (failure) {
+    case VpFailure::kNone:
+      return "none";
+    case VpFailure::kEmptyImage:
+      return "empty image";
+    case VpFailure::kUnsupportedImage:
+      return "unsupported image";
+    case VpFailure::kImageTooSmall:
+      return "image too small";
+    case VpFailure::kTooFewLines:
+      return "too few lines";
+    case VpFailure::kNoCandidate:
+      return "no candidate";
+    case VpFailure::kNoConsensus:
+      return "no consensus";
+  }
+  return "?";
+}
+
+VanishingPointEstimator::VanishingPointEstimator(const VpOptions& options)
+    : options_(options), buffer_(options.temporal_window) {}
+
+VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageClock& clock,
+                                           bool keep_edges) {
+  VpReport report;
+  const auto t_start = clock();
+  auto fail = [&](VpFailure f, std::string why) {
+    report.found = false;
+    report.failure = f;
+    report.reason = std::move(why);
+    report.vp_buffered = buffer_.Add(std::nullopt);
+    if (report.vp_buffered && report.image_size.width > 0) {
+      report.deviation =
+          Deviation(report.vp_buffered->x, report.principal_point.x, report.image_size.width);
+    }
+    report.times.total_ms = Ms(clock() - t_start);
+    return report;
+  };
+
+  if (image.empty()) return fail(VpFailure::kEmptyImage, "the image has no pixels");
+  report.image_size = image.size();
+  report.principal_point =
+      options_.principal_point_px.value_or(cv::Point2d(image.cols / 2.0, image.rows / 2.0));
+  if (image.cols < options_.min_image_side_px || image.rows < options_.min_image_side_px) {
+    return fail(VpFailure::kImageTooSmall, "the image is " + std::to_string(image.cols) + "x" +
+                                               std::to_string(image.rows) + " pixels; at least " +
+                                               std::to_string(options_.min_image_side_px) +
+                                               " on each side is needed");
+  }
+  std::string error;
+  cv::Mat gray = ToGray8(image, &error);
+  if (gray.empty()) return fail(VpFailure::kUnsupportedImage, error);
+
+  // Large frames are shrunk: the VP does not need more pixels, and the stages scale with them.
+  double scale = 1.0;
+  if (gray.cols > options_.max_processing_width_px) {
+    scale = static_cast<double>(options_.max_processing_width_px) / gray.cols;
+    cv::Mat small;
+    cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    gray = small;
+  }
+  report.scale = scale;
+  const cv::Rect2d region = CandidateRegion(gray.size(), options_);
+  report.candidate_region =
+      cv::Rect2d(region.x / scale, region.y / scale, region.width / scale, region.height / scale);
+  // Outdoors only the lower half of the image is processed (paper 3.2).
+  const int roi_top = options_.scene == VpScene::kOutdoor ? gray.rows / 2 : 0;
+  const cv::Mat roi = gray.rowRange(roi_top, gray.rows);
+
+  const cv::Mat pre = Preprocess(roi, options_);
+  const auto t_pre = clock();
+  report.times.preprocess_ms = Ms(t_pre - t_start);
+
+  const CannyThresholds thresholds = AdaptiveCannyThresholds(pre, options_);
+  std::vector<ImageLine> lines;
+  cv::Mat edges;
+  auto t_edges = t_pre;
+  if (options_.method == VpMethod::kPaper) {
+    cv::Canny(pre, edges, thresholds.low, thresholds.high);
+    t_edges = clock();
+    // Keep the strongest max_lines, then drop near-vertical and near-horizontal ones (steps 3, 4).
+    lines = HoughLinesStrongestFirst(edges, options_, options_.max_lines);
+  } else {
+    EdgeSegmentOptions so;
+    so.canny_low = thresholds.low;
+    so.canny_high = thresholds.high;
+    so.angle_tolerance_deg = options_.segment_angle_tolerance_deg;
+    so.max_width_px = options_.segment_max_width_px;
+    so.min_length_px =
+        std::max(3.0, options_.min_segment_length_px * std::min(1.0, gray.cols / 640.0));
+    EdgeSegmentResult seg = DetectEdgeSegments(pre, so);
+    edges = seg.edges;
+    lines = std::move(seg.segments);
+    t_edges = clock();
+  }
+  const auto t_lines = clock();
+  report.times.edges_ms = Ms(t_edges - t_pre);
+  report.times.lines_ms = Ms(t_lines - t_edges);
+  report.lines_detected = static_cast<int>(lines.size());
+  for (ImageLine& line : lines) ToInputFrame(line, roi_top, 1.0);
+  report.lines_kept = RejectByAngle(lines, options_);
+  const auto t_filter = clock();
+  report.times.filter_ms = Ms(t_filter - t_lines);
+  if (keep_edges) report.edges = edges;
+
+  if (report.lines_kept < 2) {
+    for (ImageLine& line : lines) ToInputFrame(line, 0.0, scale);
+    report.lines = std::move(lines);
+    return fail(VpFailure::kTooFewLines,
+                "only " + std::to_string(report.lines_kept) +
+                    " usable line(s) in the image; a vanishing point needs at least 2");
+  }
+  if (options_.method == VpMethod::kPaper) {
+    EstimatePaper(lines, region, clock, report);
+  } else {
+    EstimateRobust(lines, region, clock, report);
+  }
+  const auto t_refine = clock();
+  report.times.refine_ms = Ms(t_refine - t_filter) - report.times.consensus_ms;
+
+  for (ImageLine& line : lines) ToInputFrame(line, 0.0, scale);
+  report.lines = std::move(lines);
+  if (report.failure != VpFailure::kNone) {
+    const VpFailure f = report.failure;
+    std::string why = report.reason;
+    report.failure = VpFailure::kNone;
+    report.vp_frame.reset();
+    report.vp_least_squares.reset();
+    return fail(f, why);
+  }
+  report.vp_frame = *report.vp_frame / scale;
+  report.vp_least_squares = *report.vp_least_squares / scale;
+  report.found = true;
+  report.vp_buffered = buffer_.Add(report.vp_least_squares);
+  report.deviation =
+      Deviation(report.vp_buffered->x, report.principal_point.x, report.image_size.width);
+  report.times.total_ms = Ms(clock() - t_start);
+  return report;
+}
+
+void VanishingPointEstimator::EstimatePaper(std::vector<ImageLine>& lines, cv::Rect2d region,
+                                            const StageClock& clock, VpReport& report) const {
+  // Step 5: RANSAC over pairs of kept lines, with the adaptive sample count.
+  const auto t0 = clock();
+  std::vector<int> kept;
+  for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+    if (lines[i].use == LineUse::kKept) kept.push_back(i);
+  }
+  const int k = static_cast<int>(kept.size());
+  std::mt19937_64 rng(options_.seed);
+  std::uniform_int_distribution<int> pick(0, k - 1);
+  int needed = RansacIterations(options_.success_probability, options_.initial_outlier_ratio,
+                                options_.max_ransac_iterations);
+  int best_count = 0;
+  std::optional<cv::Point2d> best;
+  int it = 0;
+  bool any_candidate = false;
+  for (; it < needed; ++it) {
+    const int a = pick(rng);
+    int b = pick(rng);
+    while (b == a) b = pick(rng);
+    const auto p = Intersect(lines[kept[a]], lines[kept[b]]);
+    // Step 6: only intersections inside the candidate region count.
+    if (!p || !Inside(region, *p)) continue;
+    any_candidate = true;
+    int count = 0;
+    for (int i : kept) count += IsInlier(lines[i], *p, options_.sigma_px) ? 1 : 0;
+    if (count > best_count) {
+      best_count = count;
+      best = p;
+      const double eps = 1.0 - static_cast<double>(count) / k;
+      needed = std::min(needed, RansacIterations(options_.success_probability, eps,
+                                                 options_.max_ransac_iterations));
+    }
+    if (count >= options_.consensus_fraction * k) {
+      ++it;
+      break;
+    }
+  }
+  report.iterations = it;
+  report.times.consensus_ms = Ms(clock() - t0);
+  if (!any_candidate) {
+    report.failure = VpFailure::kNoCandidate;
+    report.reason = "no two lines meet inside the search band";
+    return;
+  }
+  if (best_count < options_.min_inliers) {
+    report.failure = VpFailure::kNoConsensus;
+    report.reason = "the lines do not agree on a vanishing point";
+    return;
+  }
+  // Step 7: least squares over the inliers.
+  std::vector<ImageLine> inliers;
+  for (int i : kept) {
+    lines[i].inlier = IsInlier(lines[i], *best, options_.sigma_px);
+    if (lines[i].inlier) inliers.push_back(lines[i]);
+  }
+  report.vp_frame = best;
+  report.vp_least_squares = LeastSquaresVp(inliers).value_or(*best);
+  report.inliers = static_cast<int>(inliers.size());
+  report.confidence = static_cast<double>(inliers.size()) / k;
+}
+
+void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::Rect2d region,
+                                             const StageClock& clock, VpReport& report) const {
+  const auto t0 = clock();
+  std::vector<int> kept;
+  for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+    if (lines[i].use == LineUse::kKept) kept.push_back(i);
+  }
+  std::vector<SegmentGeometry> geo;
+  geo.reserve(kept.size());
+  double total_length = 0;
+  for (int i : kept) {
+    const ImageLine& l = lines[i];
+    SegmentGeometry g;
+    g.mid = l.Midpoint();
+    g.length = l.LengthPx();
+    g.half_length = g.length / 2.0;
+    g.dir = (l.p1 - l.p0) / std::max(g.length, 1e-9);
+    geo.push_back(g);
+    total_length += g.length;
+  }
+  const double sin_tol = std::sin(options_.inlier_angle_deg * kPi / 180.0);
+  const double sin2_tol = sin_tol * sin_tol;
+
+  // Candidates: every pair among the longest segments (deterministic, no sampling needed).
+  std::vector<int> order(kept.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return geo[a].length > geo[b].length; });
+  const int h = std::min<int>(static_cast<int>(order.size()), options_.hypothesis_segments);
+  double best_score = 0;
+  std::optional<cv::Point2d> best;
+  int tried = 0;
+  for (int a = 0; a < h; ++a) {
+    for (int b = a + 1; b < h; ++b) {
+      const auto p = Intersect(lines[kept[order[a]]], lines[kept[order[b]]]);
+      if (!p || !Inside(region, *p)) continue;
+      ++tried;
+      const double score = Score(geo, *p, sin2_tol);
+      if (score > best_score) {
+        best_score = score;
+        best = p;
+      }
+    }
+  }
+  report.iterations = tried;
+  report.times.consensus_ms = Ms(clock() - t0);
+  if (!best) {
+    report.failure = VpFailure::kNoCandidate;
+    report.reason = "no two lines meet inside the search band";
+    return;
+  }
+
+  // Step 7, reweighted: least squares over the supporting segments, each weighted by its length
+  // over its squared distance to the point, so the residual is the angle it is off by.
+  cv::Point2d vp = *best;
+  auto collect = [&](cv::Point2d at, std::vector<ImageLine>* in, std::vector<double>* w) {
+    int n = 0;
+    double len = 0;
+    for (std::size_t j = 0; j < geo.size(); ++j) {
+      if (Support(geo[j], at, sin2_tol, nullptr) <= 0.0) continue;
+      ++n;
+      len += geo[j].length;
+      if (in) {
+        in->push_back(lines[kept[j]]);
+        const double d2 = std::max(1.0, (at.x - geo[j].mid.x) * (at.x - geo[j].mid.x) +
+                                            (at.y - geo[j].mid.y) * (at.y - geo[j].mid.y));
+        w->push_back(geo[j].length / d2);
+      }
+    }
+    return std::pair<int, double>(n, len);
+  };
+  for (int r = 0; r < options_.refine_iterations; ++r) {
+    std::vector<ImageLine> in;
+    std::vector<double> w;
+    collect(vp, &in, &w);
+    const auto ls = LeastSquaresVp(in, w);
+    // The refined point may move, but not out of the region the candidates came from.
+    const double margin = 0.05 * region.width;
+    const cv::Rect2d allowed(region.x - margin, region.y - margin, region.width + 2 * margin,
+                             region.height + 2 * margin);
+    if (!ls || !Inside(allowed, *ls)) break;
+    vp = *ls;
+  }
+  const auto [n, len] = collect(vp, nullptr, nullptr);
+  if (n < options_.min_inliers) {
+    report.failure = VpFailure::kNoConsensus;
+    report.reason = "the lines do not agree on a vanishing point";
+    return;
+  }
+  for (std::size_t j = 0; j < geo.size(); ++j) {
+    lines[kept[j]].inlier = Support(geo[j], vp, sin2_tol, nullptr) > 0.0;
+  }
+  report.vp_frame = best;
+  report.vp_least_squares = vp;
+  report.inliers = n;
+  report.confidence = total_length > 0 ? len / total_length : 0.0;
+}
+
+}  // namespace idog::nav

@@ -1,0 +1,206 @@
+#include "nav_core/vp_stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+namespace idog::nav {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+cv::Mat ToGray8(const cv::Mat& image, std::string* error) {
+  if (image.empty()) {
+    if (error) *error = "the image is empty";
+    return {};
+  }
+  cv::Mat depth8;
+  switch (image.depth()) {
+    case CV_8U:
+      depth8 = image;
+      break;
+    case CV_16U:
+      image.convertTo(depth8, CV_8U, 1.0 / 257.0);
+      break;
+    case CV_32F:
+    case CV_64F:
+      image.convertTo(depth8, CV_8U, 255.0);
+      break;
+    default:
+      if (error) *error = "unsupported pixel depth (expected 8-bit, 16-bit or float)";
+      return {};
+  }
+  cv::Mat gray;
+  switch (depth8.channels()) {
+    case 1:
+      gray = depth8;
+      break;
+    case 3:
+      cv::cvtColor(depth8, gray, cv::COLOR_BGR2GRAY);
+      break;
+    case 4:
+      cv::cvtColor(depth8, gray, cv::COLOR_BGRA2GRAY);
+      break;
+    default:
+      if (error) {
+        *error = "unsupported channel count " + std::to_string(depth8.channels()) +
+                 " (expected gray, BGR or BGRA)";
+      }
+      return {};
+  }
+  return gray;
+}
+
+cv::Mat Preprocess(const cv::Mat& gray8, const VpOptions& options) {
+  cv::Mat out = gray8;
+  if (options.equalize_histogram) {
+    cv::Mat eq;
+    cv::equalizeHist(out, eq);
+    out = eq;
+  }
+  if (options.median_kernel_px > 1) {
+    cv::Mat med;
+    cv::medianBlur(out, med, options.median_kernel_px);
+    out = med;
+  }
+  if (options.gaussian_sigma_px > 0.0) {
+    cv::Mat g;
+    cv::GaussianBlur(out, g, cv::Size(0, 0), options.gaussian_sigma_px);
+    out = g;
+  }
+  return out;
+}
+
+CannyThresholds AdaptiveCannyThresholds(const cv::Mat& preprocessed, const VpOptions& options) {
+  const double mean = cv::mean(preprocessed)[0];
+  CannyThresholds t;
+  t.high = options.canny_high_per_mean * mean;
+  t.low = options.canny_low_per_high * t.high;
+  return t;
+}
+
+std::vector<ImageLine> HoughLinesStrongestFirst(const cv::Mat& edges, const VpOptions& options,
+                                                int limit) {
+  // OpenCV's HoughLines returns its lines sorted by accumulator votes, strongest first; the
+  // three-channel output carries the votes themselves.
+  std::vector<cv::Vec3f> found;
+  cv::HoughLines(edges, found, options.hough_rho_px, options.hough_theta_deg * kPi / 180.0,
+                 options.hough_min_votes);
+  std::vector<ImageLine> lines;
+  const std::size_t n = limit > 0
+                            ? std::min<std::size_t>(found.size(), static_cast<std::size_t>(limit))
+                            : found.size();
+  lines.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double rho = found[i][0], theta = found[i][1];
+    if (theta >= kPi) {
+      theta -= kPi;
+      rho = -rho;
+    }
+    ImageLine line = ImageLine::FromHough(rho, theta, edges.cols, edges.rows);
+    line.strength = found[i][2];
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+int RejectByAngle(std::vector<ImageLine>& lines, const VpOptions& options) {
+  int kept = 0;
+  for (ImageLine& line : lines) {
+    if (line.use != LineUse::kKept) continue;
+    if (AngleFromVerticalDeg(line) < options.reject_vertical_deg) {
+      line.use = LineUse::kNearVertical;
+    } else if (AngleFromHorizontalDeg(line) < options.reject_horizontal_deg) {
+      line.use = LineUse::kNearHorizontal;
+    } else {
+      ++kept;
+    }
+  }
+  return kept;
+}
+
+int RansacIterations(double success_probability, double outlier_ratio, int cap) {
+  const double inlier = 1.0 - std::clamp(outlier_ratio, 0.0, 1.0);
+  const double good_sample = inlier * inlier;  // Both lines of the pair are inliers.
+  if (good_sample >= 1.0) return 1;
+  if (good_sample <= 0.0) return cap;
+  const double n = std::log(1.0 - success_probability) / std::log(1.0 - good_sample);
+  if (!std::isfinite(n) || n >= cap) return cap;
+  return std::max(1, static_cast<int>(std::ceil(n)));
+}
+
+bool IsInlier(const ImageLine& line, cv::Point2d vp, double sigma_px) {
+  const double d = line.SignedDistance(vp);
+  return d * d < 3.84 * sigma_px * sigma_px;
+}
+
+cv::Rect2d CandidateRegion(cv::Size image_size, const VpOptions& options) {
+  const double w = image_size.width, h = image_size.height;
+  if (options.scene == VpScene::kOutdoor) {
+    // The processed image is the lower half; the VP must lie in that half's upper half.
+    return {0.0, h * 0.5, w, h * 0.25};
+  }
+  return {0.0, h * options.band_top_fraction, w,
+          h * (options.band_bottom_fraction - options.band_top_fraction)};
+}
+
+std::optional<cv::Point2d> LeastSquaresVp(const std::vector<ImageLine>& lines,
+                                          const std::vector<double>& weights) {
+  if (lines.size() < 2) return std::nullopt;
+  // Rows [cos t, sin t, -rho] . [x, y, 1] = signed distance; the right singular vector of the
+  // smallest singular value is the homogeneous least-squares point (paper 3.2, step 7).
+  Eigen::MatrixX3d a(static_cast<Eigen::Index>(lines.size()), 3);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : std::sqrt(std::max(0.0, weights[i]));
+    const auto r = static_cast<Eigen::Index>(i);
+    a(r, 0) = w * std::cos(lines[i].theta_rad);
+    a(r, 1) = w * std::sin(lines[i].theta_rad);
+    a(r, 2) = -w * lines[i].rho_px;
+  }
+  // Pixel coordinates reach ~1e3 while the normals are ~1: scale the last column so the
+  // homogeneous solution is well conditioned, then undo the scale.
+  constexpr double kScale = 1000.0;
+  a.col(2) /= kScale;
+  Eigen::JacobiSVD<Eigen::MatrixX3d> svd(a, Eigen::ComputeFullV);
+  const Eigen::Vector3d v = svd.matrixV().col(2);
+  const double z = v(2) / kScale;
+  if (std::abs(z) < 1e-12 * std::max(std::abs(v(0)), std::abs(v(1)))) return std::nullopt;
+  const cv::Point2d p(v(0) / z, v(1) / z);
+  if (!std::isfinite(p.x) || !std::isfinite(p.y)) return std::nullopt;
+  return p;
+}
+
+std::optional<cv::Point2d> TemporalMedian::Add(std::optional<cv::Point2d> vp) {
+  frames_.push_back(vp);
+  while (static_cast<int>(frames_.size()) > window_) frames_.pop_front();
+  std::vector<double> xs, ys;
+  for (const auto& f : frames_) {
+    if (!f) continue;
+    xs.push_back(f->x);
+    ys.push_back(f->y);
+  }
+  if (xs.empty()) return std::nullopt;
+  auto median = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t m = v.size() / 2;
+    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+  };
+  return cv::Point2d(median(xs), median(ys));
+}
+
+int TemporalMedian::points() const {
+  return static_cast<int>(
+      std::count_if(frames_.begin(), frames_.end(), [](const auto& f) { return f.has_value(); }));
+}
+
+int Deviation(double vp_x, double principal_x, int image_width) {
+  const double w = image_width;
+  const double cx = std::clamp(principal_x, 1.0, w - 1.0);
+  // Piecewise linear so that the principal point is the middle even when it is off centre.
+  const double d = vp_x < cx ? 127.5 * vp_x / cx : 127.5 + 127.5 * (vp_x - cx) / (w - cx);
+  return static_cast<int>(std::lround(std::clamp(d, 0.0, 255.0)));
+}
+
+}  // namespace idog::nav

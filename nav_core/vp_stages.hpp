@@ -1,0 +1,80 @@
+// The steps of the paper's vision pipeline (section 3.2, DESIGN.md items 1-9) as separate pure
+// functions, so that each can be tested on its own. VanishingPointEstimator chains them.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "nav_core/image_line.hpp"
+#include "nav_core/vanishing_point_options.hpp"
+
+namespace idog::nav {
+
+// Converts any 1-, 3- or 4-channel 8-bit, 16-bit or float image to 8-bit grayscale. 16-bit
+// images are scaled by 1/257, float images are taken as 0..1. Returns an empty Mat and sets
+// *error for anything else (2 channels, 5+ channels, other depths).
+cv::Mat ToGray8(const cv::Mat& image, std::string* error);
+
+// Step 1: histogram equalisation and median filter (each as the options ask), then the
+// optional Gaussian smoothing.
+cv::Mat Preprocess(const cv::Mat& gray8, const VpOptions& options);
+
+// Step 2: high = canny_high_per_mean x mean intensity, low = canny_low_per_high x high.
+struct CannyThresholds {
+  double low = 0.0;
+  double high = 0.0;
+};
+CannyThresholds AdaptiveCannyThresholds(const cv::Mat& preprocessed, const VpOptions& options);
+
+// Step 3: the standard Hough transform of an edge map; lines strongest first, with their votes
+// as strength. At most `limit` lines are returned (all when limit <= 0).
+std::vector<ImageLine> HoughLinesStrongestFirst(const cv::Mat& edges, const VpOptions& options,
+                                                int limit);
+
+// Step 4: marks lines near vertical / horizontal (LineUse) and returns how many stay kKept.
+int RejectByAngle(std::vector<ImageLine>& lines, const VpOptions& options);
+
+// Step 5: RANSAC sample count N = log(1 - p) / log(1 - (1 - eps)^2) for samples of two lines,
+// rounded up, at least 1, and capped at `cap`.
+int RansacIterations(double success_probability, double outlier_ratio, int cap);
+
+// Step 5: the paper's inlier test, |x cos t + y sin t - rho| < t with t^2 = 3.84 sigma^2.
+bool IsInlier(const ImageLine& line, cv::Point2d vp, double sigma_px);
+
+// Step 6: the rectangle (in the processed image) a vanishing point may lie in.
+cv::Rect2d CandidateRegion(cv::Size image_size, const VpOptions& options);
+
+// Step 7: the point minimising the summed squared (weighted) distances to the lines, from the
+// SVD of the stacked homogeneous line vectors [cos t, sin t, -rho]. Weights default to 1.
+// nullopt for fewer than two lines or a solution at infinity (all lines parallel).
+std::optional<cv::Point2d> LeastSquaresVp(const std::vector<ImageLine>& lines,
+                                          const std::vector<double>& weights = {});
+
+// Step 8: the median of the vanishing points of the last `window` frames. A frame without a
+// vanishing point takes its place in the window but adds no point, so a run of failures ages
+// the estimate out instead of freezing it.
+class TemporalMedian {
+ public:
+  explicit TemporalMedian(int window) : window_(window < 1 ? 1 : window) {}
+  // Adds this frame's result and returns the median over the window (nullopt if it is empty
+  // of points).
+  std::optional<cv::Point2d> Add(std::optional<cv::Point2d> vp);
+  void Reset() { frames_.clear(); }
+  int points() const;
+
+ private:
+  int window_;
+  std::deque<std::optional<cv::Point2d>> frames_;
+};
+
+// Step 9: the VP's x against the principal point, 0 = far left, 255 = far right; the principal
+// point maps to 127.5 (rounded to 128). Points beyond the image saturate.
+int Deviation(double vp_x, double principal_x, int image_width);
+
+}  // namespace idog::nav
