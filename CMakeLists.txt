@@ -23,17 +23,22 @@ if(IDOG_WERROR)
   target_compile_options(idog_warnings INTERFACE -Werror)
 endif()
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+# OpenCV: only the modules used, found directly, so that only their Debian -dev packages are
+# needed (libopencv-dev, which holds OpenCV's CMake config, pulls in every module and GUI).
+find_path(IDOG_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc imgcodecs)
+  find_library(IDOG_OPENCV_${module} opencv_${module} REQUIRED)
+endforeach()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
 # OpenCV's headers warn under C++20; make them system headers once, here.
 add_library(idog_opencv INTERFACE)
-target_include_directories(idog_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(idog_opencv INTERFACE opencv_core opencv_imgproc)
+target_include_directories(idog_opencv SYSTEM INTERFACE ${IDOG_OPENCV_INCLUDE_DIR})
+target_link_libraries(idog_opencv INTERFACE ${IDOG_OPENCV_core} ${IDOG_OPENCV_imgproc})
 add_library(idog_opencv_io INTERFACE)
-target_link_libraries(idog_opencv_io INTERFACE idog_opencv opencv_imgcodecs)
+target_link_libraries(idog_opencv_io INTERFACE idog_opencv ${IDOG_OPENCV_imgcodecs})
 
 add_subdirectory(nav_core)
 add_subdirectory(app)

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/allocator_tuning.hpp"
 #include "app/vp_command.hpp"
 
 int main(int argc, char** argv) {
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : idog::app::kExitUsage;
   }
 
+  idog::app::TuneAllocatorForFrames();
   if (vp_cmd->parsed()) {
     const auto parsed = idog::nav::ParseVpMethod(method);
     vp.options = parsed == idog::nav::VpMethod::kPaper ? idog::nav::VpOptions::Paper()

@@ -34,6 +34,7 @@ EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptio
   // Orientation doubled (so that theta and theta + pi agree) as a unit vector per edge pixel.
   cv::Mat visited(rows, cols, CV_8U, cv::Scalar(0));
   const double cos_tol = std::cos(2.0 * options.angle_tolerance_deg * kPi / 180.0);
+  const double cos_tol2 = cos_tol * cos_tol;
   const double max_offset = 1.5 * std::max(1.0, options.max_width_px);
 
   std::vector<cv::Point> stack, region;
@@ -60,8 +61,10 @@ EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptio
         const double c2 = (gx * gx - gy * gy) / g2, s2 = 2.0 * gx * gy / g2;
         bool fits = true;
         if (!region.empty()) {
-          const double norm = std::hypot(sum_c, sum_s);
-          fits = !(norm > 0.0 && (c2 * sum_c + s2 * sum_s) / norm < cos_tol);
+          // Within the tolerance of the region's mean orientation: in doubled angles,
+          // dot >= cos_tol * |sum| (cos_tol > 0), compared squared to avoid a root.
+          const double dot = c2 * sum_c + s2 * sum_s;
+          fits = dot >= 0.0 && dot * dot >= cos_tol2 * (sum_c * sum_c + sum_s * sum_s);
         }
         if (fits && region.size() >= 6) {
           // Grow only along a straight line: the pixel must lie near the line fitted so far,
@@ -69,9 +72,19 @@ EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptio
           const double n = static_cast<double>(region.size());
           const double mx = m.x / n, my = m.y / n;
           const double sxx = m.xx / n - mx * mx, syy = m.yy / n - my * my, sxy = m.xy / n - mx * my;
-          const double axis = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-          const double off = -(p.x - mx) * std::sin(axis) + (p.y - my) * std::cos(axis);
-          fits = std::abs(off) <= max_offset;
+          // The major eigenvector of the covariance is the line's direction (ux, uy).
+          const double half = 0.5 * (sxx - syy);
+          const double root = std::sqrt(half * half + sxy * sxy);
+          double ux = half + root, uy = sxy;
+          if (half < 0) {
+            ux = sxy;
+            uy = root - half;
+          }
+          const double len2 = ux * ux + uy * uy;
+          if (len2 > 1e-12) {
+            const double cross = (p.x - mx) * uy - (p.y - my) * ux;
+            fits = cross * cross <= max_offset * max_offset * len2;
+          }
         }
         if (!fits) {
           // Leave it for another region.
@@ -142,16 +155,13 @@ EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptio
 std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
                                       const EdgeSegmentOptions& options) {
   const double cos_angle = std::cos(options.merge_angle_deg * kPi / 180.0);
-  std::sort(pieces.begin(), pieces.end(),
-            [](const ImageLine& a, const ImageLine& b) { return a.LengthPx() > b.LengthPx(); });
-  std::vector<bool> gone(pieces.size(), false);
   // Can b be joined to a? Both directions agree, b's ends lie on a's line and a's on b's, and
   // the gap between them along a's direction is small.
   auto joinable = [&](const ImageLine& a, const ImageLine& b) {
     const cv::Point2d da = a.p1 - a.p0, db = b.p1 - b.p0;
-    const double la = std::hypot(da.x, da.y), lb = std::hypot(db.x, db.y);
+    const double la = std::sqrt(da.dot(da)), lb = std::sqrt(db.dot(db));
     if (la <= 0 || lb <= 0) return false;
-    if (std::abs(da.dot(db)) / (la * lb) < cos_angle) return false;
+    if (std::abs(da.dot(db)) < cos_angle * la * lb) return false;
     for (const cv::Point2d& p : {b.p0, b.p1}) {
       if (std::abs(a.SignedDistance(p)) > options.merge_offset_px) return false;
     }
@@ -170,7 +180,7 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     cv::Point2d ua = (a.p1 - a.p0) / la, ub = (b.p1 - b.p0) / lb;
     if (ua.dot(ub) < 0) ub = -ub;
     cv::Point2d u = ua * la + ub * lb;
-    u /= std::hypot(u.x, u.y);
+    u /= std::sqrt(u.dot(u));
     const cv::Point2d c = (a.Midpoint() * la + b.Midpoint() * lb) / (la + lb);
     double tmin = 0, tmax = 0;
     for (const cv::Point2d& p : {a.p0, a.p1, b.p0, b.p1}) {
@@ -180,24 +190,52 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     }
     return ImageLine::FromSegment(c + u * tmin, c + u * tmax);
   };
+  // Only pieces of nearly the same direction can join: sort by direction and compare each
+  // piece with its neighbours in that order within the angle, across the 180/0 degree seam
+  // too. Longer pieces absorb shorter ones first. Joining changes a piece's direction a
+  // little, so repeat until nothing joins.
+  const double window = options.merge_angle_deg;
   bool changed = true;
-  while (changed) {
+  while (changed && pieces.size() > 1) {
     changed = false;
-    for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const std::size_t n = pieces.size();
+    std::vector<double> dir(n), len(n);
+    std::vector<std::size_t> by_dir(n), by_len(n), pos(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      dir[i] = pieces[i].DirectionDeg();
+      len[i] = pieces[i].LengthPx();
+      by_dir[i] = by_len[i] = i;
+    }
+    std::sort(by_dir.begin(), by_dir.end(),
+              [&](std::size_t a, std::size_t b) { return dir[a] < dir[b]; });
+    std::stable_sort(by_len.begin(), by_len.end(),
+                     [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
+    for (std::size_t k = 0; k < n; ++k) pos[by_dir[k]] = k;
+    std::vector<bool> gone(n, false);
+    for (const std::size_t i : by_len) {
       if (gone[i]) continue;
-      for (std::size_t j = i + 1; j < pieces.size(); ++j) {
-        if (gone[j] || !joinable(pieces[i], pieces[j])) continue;
-        pieces[i] = join(pieces[i], pieces[j]);
-        gone[j] = true;
-        changed = true;
+      for (int side : {+1, -1}) {
+        for (std::size_t step = 1; step < n; ++step) {
+          const std::size_t k = (pos[i] + n + side * static_cast<std::ptrdiff_t>(step)) % n;
+          const std::size_t j = by_dir[k];
+          double d = std::abs(dir[j] - dir[i]);
+          d = std::min(d, 180.0 - d);
+          if (d > window) break;
+          if (j == i || gone[j] || !joinable(pieces[i], pieces[j])) continue;
+          pieces[i] = join(pieces[i], pieces[j]);
+          gone[j] = true;
+          changed = true;
+        }
       }
     }
+    std::vector<ImageLine> kept;
+    kept.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!gone[i]) kept.push_back(pieces[i]);
+    }
+    pieces.swap(kept);
   }
-  std::vector<ImageLine> out;
-  for (std::size_t i = 0; i < pieces.size(); ++i) {
-    if (!gone[i]) out.push_back(pieces[i]);
-  }
-  return out;
+  return pieces;
 }
 
 }  // namespace idog::nav

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include <opencv2/imgproc.hpp>
 
@@ -223,56 +222,28 @@ void VanishingPointEstimator::EstimatePaper(std::vector<ImageLine>& lines, cv::R
     if (lines[i].use == LineUse::kKept) kept.push_back(i);
   }
   const int k = static_cast<int>(kept.size());
-  std::mt19937_64 rng(options_.seed);
-  std::uniform_int_distribution<int> pick(0, k - 1);
-  int needed = RansacIterations(options_.success_probability, options_.initial_outlier_ratio,
-                                options_.max_ransac_iterations);
-  int best_count = 0;
-  std::optional<cv::Point2d> best;
-  int it = 0;
-  bool any_candidate = false;
-  for (; it < needed; ++it) {
-    const int a = pick(rng);
-    int b = pick(rng);
-    while (b == a) b = pick(rng);
-    const auto p = Intersect(lines[kept[a]], lines[kept[b]]);
-    // Step 6: only intersections inside the candidate region count.
-    if (!p || !Inside(region, *p)) continue;
-    any_candidate = true;
-    int count = 0;
-    for (int i : kept) count += IsInlier(lines[i], *p, options_.sigma_px) ? 1 : 0;
-    if (count > best_count) {
-      best_count = count;
-      best = p;
-      const double eps = 1.0 - static_cast<double>(count) / k;
-      needed = std::min(needed, RansacIterations(options_.success_probability, eps,
-                                                 options_.max_ransac_iterations));
-    }
-    if (count >= options_.consensus_fraction * k) {
-      ++it;
-      break;
-    }
-  }
-  report.iterations = it;
+  const PairRansacResult ransac = PairRansac(lines, kept, region, options_);
+  report.iterations = ransac.iterations;
   report.times.consensus_ms = Ms(clock() - t0);
-  if (!any_candidate) {
+  if (!ransac.any_candidate) {
     report.failure = VpFailure::kNoCandidate;
     report.reason = "no two lines meet inside the search band";
     return;
   }
-  if (best_count < options_.min_inliers) {
+  if (ransac.inliers < options_.min_inliers) {
     report.failure = VpFailure::kNoConsensus;
     report.reason = "the lines do not agree on a vanishing point";
     return;
   }
+  const cv::Point2d best = *ransac.vp;
   // Step 7: least squares over the inliers.
   std::vector<ImageLine> inliers;
   for (int i : kept) {
-    lines[i].inlier = IsInlier(lines[i], *best, options_.sigma_px);
+    lines[i].inlier = IsInlier(lines[i], best, options_.sigma_px);
     if (lines[i].inlier) inliers.push_back(lines[i]);
   }
   report.vp_frame = best;
-  report.vp_least_squares = LeastSquaresVp(inliers).value_or(*best);
+  report.vp_least_squares = LeastSquaresVp(inliers).value_or(best);
   report.inliers = static_cast<int>(inliers.size());
   report.confidence = static_cast<double>(inliers.size()) / k;
 }

@@ -60,6 +60,8 @@ cv::Mat DrawVpOverlay(const cv::Mat& image, const VpReport& report) {
     cv::line(body, Px(l.p0), Px(l.p1), c, l.inlier ? 2 * thick : thick, cv::LINE_AA);
   }
   const int r = 6 * thick;
+  // The principal point, under the vanishing points.
+  cv::drawMarker(body, Px(report.principal_point), kBand, cv::MARKER_TILTED_CROSS, 2 * r, 1);
   if (report.vp_frame)
     cv::circle(body, Px(*report.vp_frame), r + 3, kFrameVp, 2 * thick, cv::LINE_AA);
   if (report.vp_least_squares)
@@ -68,8 +70,6 @@ cv::Mat DrawVpOverlay(const cv::Mat& image, const VpReport& report) {
     cv::drawMarker(body, Px(*report.vp_buffered), kBuffered, cv::MARKER_CROSS, 4 * r, 2 * thick,
                    cv::LINE_AA);
   }
-  // Principal point tick.
-  cv::drawMarker(body, Px(report.principal_point), kBand, cv::MARKER_TILTED_CROSS, 2 * r, 1);
 
   // The deviation bar: 0 at the left end, 255 at the right, the principal point in the middle.
   cv::Mat strip = out(cv::Rect(0, h, w, kStrip));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
@@ -134,6 +135,41 @@ int RansacIterations(double success_probability, double outlier_ratio, int cap) 
 bool IsInlier(const ImageLine& line, cv::Point2d vp, double sigma_px) {
   const double d = line.SignedDistance(vp);
   return d * d < 3.84 * sigma_px * sigma_px;
+}
+
+PairRansacResult PairRansac(const std::vector<ImageLine>& lines, const std::vector<int>& candidates,
+                            cv::Rect2d region, const VpOptions& options) {
+  PairRansacResult result;
+  const int k = static_cast<int>(candidates.size());
+  if (k < 2) return result;
+  std::mt19937_64 rng(options.seed);
+  std::uniform_int_distribution<int> pick(0, k - 1);
+  int needed = RansacIterations(options.success_probability, options.initial_outlier_ratio,
+                                options.max_ransac_iterations);
+  int it = 0;
+  while (it < needed) {
+    ++it;
+    const int a = pick(rng);
+    int b = pick(rng);
+    while (b == a) b = pick(rng);
+    const auto p = Intersect(lines[candidates[a]], lines[candidates[b]]);
+    // Step 6: only intersections inside the candidate region count.
+    if (!p || !region.contains(*p)) continue;
+    result.any_candidate = true;
+    int count = 0;
+    for (int i : candidates) count += IsInlier(lines[i], *p, options.sigma_px) ? 1 : 0;
+    if (count > result.inliers) {
+      result.inliers = count;
+      result.vp = p;
+      const double eps = 1.0 - static_cast<double>(count) / k;
+      needed = std::min(needed, RansacIterations(options.success_probability, eps,
+                                                 options.max_ransac_iterations));
+    }
+    if (count >= options.consensus_fraction * k) break;
+  }
+  result.iterations = it;
+  result.needed = needed;
+  return result;
 }
 
 cv::Rect2d CandidateRegion(cv::Size image_size, const VpOptions& options) {

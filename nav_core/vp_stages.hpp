@@ -47,6 +47,21 @@ int RansacIterations(double success_probability, double outlier_ratio, int cap);
 // Step 5: the paper's inlier test, |x cos t + y sin t - rho| < t with t^2 = 3.84 sigma^2.
 bool IsInlier(const ImageLine& line, cv::Point2d vp, double sigma_px);
 
+// Steps 5-6: RANSAC over pairs of the lines `candidates` (indices into `lines`): intersect a
+// random pair (from a generator seeded with options.seed), skip it unless it lies in `region`,
+// count the lines passing within t of it, keep the best; stop when the count reaches
+// consensus_fraction of the lines, or after the adaptive number of samples, re-estimated from
+// the best consensus so far.
+struct PairRansacResult {
+  std::optional<cv::Point2d> vp;  // Best intersection, if any pair met inside the region.
+  int inliers = 0;                // Lines consistent with it.
+  int iterations = 0;             // Pairs sampled.
+  int needed = 0;                 // The adaptive N when the loop ended.
+  bool any_candidate = false;     // Some pair met inside the region.
+};
+PairRansacResult PairRansac(const std::vector<ImageLine>& lines, const std::vector<int>& candidates,
+                            cv::Rect2d region, const VpOptions& options);
+
 // Step 6: the rectangle (in the processed image) a vanishing point may lie in.
 cv::Rect2d CandidateRegion(cv::Size image_size, const VpOptions& options);
 

@@ -9,4 +9,4 @@ add_executable(make_sample_corridor make_sample_corridor.cpp)
 target_link_libraries(make_sample_corridor PRIVATE idog_test_support idog_opencv_io idog_warnings)
 
 add_executable(vp_accuracy vp_accuracy.cpp)
-target_link_libraries(vp_accuracy PRIVATE idog_nav_core idog_test_support idog_opencv_io idog_warnings)
+target_link_libraries(vp_accuracy PRIVATE idog_app_commands idog_nav_core idog_test_support idog_opencv_io idog_warnings)

@@ -4,6 +4,7 @@
 //   vp_accuracy [--method robust|paper] [--all] [--verbose] [--set NAME=VALUE]... YORK_URBAN_DIR
 // --set changes one numeric option (by its field name in VpOptions) for tuning experiments.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -12,10 +13,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "app/allocator_tuning.hpp"
 #include "nav_core/vanishing_point.hpp"
 #include "tests/support/york_urban.hpp"
 
 int main(int argc, char** argv) {
+  idog::app::TuneAllocatorForFrames();
   std::string method = "robust", dir;
   bool all = false, verbose = false;
   std::vector<std::pair<std::string, double>> sets;
@@ -92,12 +95,17 @@ int main(int argc, char** argv) {
     }
   }
   std::vector<double> errors;
+  double total_ms = 0;
   for (const auto& im : images) {
     if (!all && !im.forward_in_image) continue;
     idog::nav::VpOptions o = options;
     o.principal_point_px = im.principal_point;
     idog::nav::VanishingPointEstimator estimator(o);
-    const auto report = estimator.Estimate(cv::imread(im.path));
+    const cv::Mat img = cv::imread(im.path);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto report = estimator.Estimate(img);
+    total_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const double e = idog::testing::ForwardErrorDeg(im, report.vp_least_squares);
     errors.push_back(e);
     if (verbose) {
@@ -120,7 +128,7 @@ int main(int argc, char** argv) {
   const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
   std::printf(
       "method %s, %zu images: within 2 deg %.1f%%, within 5 deg %.1f%%, within 10 deg %.1f%%, "
-      "median %.2f deg\n",
-      method.c_str(), n, share(2), share(5), share(10), median);
+      "median %.2f deg; estimator %.2f ms an image on average\n",
+      method.c_str(), n, share(2), share(5), share(10), median, total_ms / static_cast<double>(n));
   return 0;
 }

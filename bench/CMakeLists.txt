@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+
+add_executable(vp_bench vp_bench.cpp)
+target_link_libraries(vp_bench PRIVATE idog_app_commands idog_nav_core idog_test_support idog_opencv_io
+                                       benchmark::benchmark idog_warnings)
+target_compile_definitions(vp_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")

@@ -1,0 +1,125 @@
+// Speed of the vanishing-point estimator on 640x480 frames, one thread: each stage alone and
+// the whole estimator, for both presets, on a drawn corridor and (when the data is there) a
+// real York Urban photograph.
+//   build/bench/vp_bench [--benchmark_filter=...]
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/allocator_tuning.hpp"
+#include "nav_core/edge_segments.hpp"
+#include "nav_core/vanishing_point.hpp"
+#include "nav_core/vp_stages.hpp"
+#include "tests/support/synthetic_corridor.hpp"
+
+namespace {
+
+using namespace idog::nav;
+
+const cv::Mat& Frame(int which) {
+  static const cv::Mat corridor = [] {
+    idog::testing::SyntheticCorridorOptions o;
+    o.vp = {340, 235};
+    o.clutter_lines = 8;
+    return idog::testing::DrawSyntheticCorridor(o);
+  }();
+  static const cv::Mat real = [] {
+    cv::Mat m = cv::imread(IDOG_SHARED_DIR "/data/vp/york_urban/P1080074.jpg");
+    return m.empty() ? corridor : m;
+  }();
+  return which == 0 ? corridor : real;
+}
+
+cv::Mat Gray(int which) {
+  std::string e;
+  return ToGray8(Frame(which), &e);
+}
+
+void SetLabel(benchmark::State& state) {
+  state.SetLabel(state.range(0) == 0 ? "corridor" : "york");
+}
+
+void BM_Preprocess(benchmark::State& state, VpOptions o) {
+  const cv::Mat gray = Gray(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(Preprocess(gray, o).data);
+  SetLabel(state);
+}
+
+void BM_Canny(benchmark::State& state, VpOptions o) {
+  const cv::Mat pre = Preprocess(Gray(static_cast<int>(state.range(0))), o);
+  const CannyThresholds t = AdaptiveCannyThresholds(pre, o);
+  cv::Mat edges;
+  for (auto _ : state) cv::Canny(pre, edges, t.low, t.high);
+  SetLabel(state);
+}
+
+void BM_Hough(benchmark::State& state) {
+  const VpOptions o = VpOptions::Paper();
+  const cv::Mat pre = Preprocess(Gray(static_cast<int>(state.range(0))), o);
+  const CannyThresholds t = AdaptiveCannyThresholds(pre, o);
+  cv::Mat edges;
+  cv::Canny(pre, edges, t.low, t.high);
+  for (auto _ : state) benchmark::DoNotOptimize(HoughLinesStrongestFirst(edges, o, o.max_lines));
+  SetLabel(state);
+}
+
+void BM_EdgeSegments(benchmark::State& state) {
+  const VpOptions o = VpOptions::Robust();
+  const cv::Mat pre = Preprocess(Gray(static_cast<int>(state.range(0))), o);
+  const CannyThresholds t = AdaptiveCannyThresholds(pre, o);
+  EdgeSegmentOptions so;
+  so.canny_low = t.low;
+  so.canny_high = t.high;
+  for (auto _ : state) benchmark::DoNotOptimize(DetectEdgeSegments(pre, so));
+  SetLabel(state);
+}
+
+void BM_Estimator(benchmark::State& state, VpOptions o) {
+  const cv::Mat& frame = Frame(static_cast<int>(state.range(0)));
+  VanishingPointEstimator est(o);
+  VpReport r;
+  for (auto _ : state) {
+    r = est.Estimate(frame);
+    benchmark::DoNotOptimize(r.found);
+  }
+  state.counters["lines"] = r.lines_kept;
+  state.counters["candidates"] = r.iterations;
+  SetLabel(state);
+}
+
+BENCHMARK_CAPTURE(BM_Preprocess, paper, VpOptions::Paper())
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Preprocess, robust, VpOptions::Robust())
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Canny, paper, VpOptions::Paper())
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Hough)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EdgeSegments)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Estimator, paper, VpOptions::Paper())
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Estimator, robust, VpOptions::Robust())
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // Single thread, as the issue asks: OpenCV would use both cores.
+  idog::app::TuneAllocatorForFrames();  // As the idog program runs.
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Pure algorithm tests: numbers and images made in the test.
+add_executable(nav_core_tests
+  nav_core/edge_segments_test.cpp
+  nav_core/image_line_test.cpp
+  nav_core/vanishing_point_test.cpp
+  nav_core/vp_stages_test.cpp
+)
+target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_test_support GTest::gtest_main
+                                             idog_warnings)
+gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
+
+# The idog vp command, called in-process and as the real program.
+add_executable(app_tests app/vp_command_test.cpp)
+target_link_libraries(app_tests PRIVATE idog_app_commands idog_test_support idog_opencv_io
+                                        nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
+target_compile_definitions(app_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>")
+add_dependencies(app_tests idog)
+gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60)
+
+# Accuracy on real photographs, read from ../shared/data (never copied into the repository).
+set(IDOG_YORK_URBAN_DIR "${IDOG_SHARED_DIR}/data/vp/york_urban")
+if(EXISTS "${IDOG_YORK_URBAN_DIR}/gt.csv")
+  add_executable(york_urban_tests nav_core/york_urban_accuracy_test.cpp)
+  target_link_libraries(york_urban_tests PRIVATE idog_nav_core idog_test_support idog_opencv_io
+                                                 GTest::gtest_main idog_warnings)
+  target_compile_definitions(york_urban_tests PRIVATE IDOG_YORK_URBAN_DIR="${IDOG_YORK_URBAN_DIR}")
+  gtest_discover_tests(york_urban_tests DISCOVERY_TIMEOUT 60)
+elseif(DEFINED ENV{CI})
+  message(FATAL_ERROR "CI run without the real data: ${IDOG_YORK_URBAN_DIR}/gt.csv is missing")
+else()
+  message(WARNING "No real data at ${IDOG_SHARED_DIR}/data: the York Urban accuracy tests are "
+                  "not built. Set -DIDOG_SHARED_DIR=... to the folder holding data/.")
+endif()

@@ -1,0 +1,256 @@
+#include "nav_core/vanishing_point.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "nav_core/vp_overlay.hpp"
+#include "tests/support/synthetic_corridor.hpp"
+
+namespace idog::nav {
+namespace {
+
+using idog::testing::DrawSyntheticCorridor;
+using idog::testing::SyntheticCorridorOptions;
+
+double Dist(cv::Point2d a, cv::Point2d b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+cv::Mat Corridor(cv::Point2d vp, int clutter = 0, std::uint64_t seed = 1) {
+  SyntheticCorridorOptions o;
+  o.vp = vp;
+  o.clutter_lines = clutter;
+  o.seed = seed;
+  return DrawSyntheticCorridor(o);
+}
+
+struct Case {
+  cv::Point2d vp;
+  int clutter;
+};
+
+class SyntheticCorridor : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SyntheticCorridor, RobustDefaultFindsTheVanishingPointWithinTwoPixels) {
+  const Case c = GetParam();
+  VanishingPointEstimator est(VpOptions::Default());
+  const VpReport r = est.Estimate(Corridor(c.vp, c.clutter, 11));
+  ASSERT_TRUE(r.found) << r.reason;
+  EXPECT_LT(Dist(*r.vp_least_squares, c.vp), 2.0);
+  EXPECT_GE(r.inliers, 6);
+  EXPECT_GT(r.confidence, 0.3);
+}
+
+TEST_P(SyntheticCorridor, PaperPresetFindsItWithinEightPixels) {
+  const Case c = GetParam();
+  VanishingPointEstimator est(VpOptions::Paper());
+  const VpReport r = est.Estimate(Corridor(c.vp, c.clutter, 11));
+  ASSERT_TRUE(r.found) << r.reason;
+  EXPECT_LT(Dist(*r.vp_least_squares, c.vp), 8.0);
+  EXPECT_LE(r.lines_detected, 30);  // Step 3: at most the 30 strongest lines.
+}
+
+INSTANTIATE_TEST_SUITE_P(Corridors, SyntheticCorridor,
+                         ::testing::Values(Case{{320, 240}, 0}, Case{{250, 220}, 0},
+                                           Case{{420, 260}, 4}, Case{{180, 200}, 8},
+                                           Case{{500, 235}, 8}));
+
+TEST(VanishingPoint, PaperPipelineFindsTheMeetingPointOfStepEdges) {
+  // Alternating bright and dark wedges around the VP: every boundary is one edge through it
+  // (thin drawn lines would give Hough two parallel edges each), plus two bright bars that
+  // point elsewhere.
+  cv::Mat img(480, 640, CV_8UC1, cv::Scalar(60));
+  const cv::Point2d vp(300, 230);
+  const double bounds[][2] = {{20, 38}, {140, 158}, {200, 215}, {322, 336}};
+  for (const auto& b : bounds) {
+    std::vector<cv::Point> wedge = {cv::Point(vp)};
+    for (double a : {b[0], b[1]}) {
+      wedge.emplace_back(cvRound(vp.x + 900 * std::cos(a * CV_PI / 180)),
+                         cvRound(vp.y + 900 * std::sin(a * CV_PI / 180)));
+    }
+    cv::fillConvexPoly(img, wedge, 200, cv::LINE_AA);
+  }
+  cv::rectangle(img, cv::RotatedRect({500, 80}, {260, 30}, 25).boundingRect(), 130, cv::FILLED);
+  VanishingPointEstimator est(VpOptions::Paper());
+  const VpReport r = est.Estimate(img);
+  ASSERT_TRUE(r.found) << r.reason;
+  EXPECT_LT(Dist(*r.vp_least_squares, vp), 4.0);
+  EXPECT_GE(r.inliers, 6);
+}
+
+TEST(VanishingPoint, SeededRansacIsReproducible) {
+  const cv::Mat img = Corridor({300, 240}, 8, 3);
+  VanishingPointEstimator a(VpOptions::Paper()), b(VpOptions::Paper());
+  const VpReport ra = a.Estimate(img), rb = b.Estimate(img);
+  ASSERT_TRUE(ra.found && rb.found);
+  EXPECT_EQ(ra.vp_least_squares->x, rb.vp_least_squares->x);
+  EXPECT_EQ(ra.vp_least_squares->y, rb.vp_least_squares->y);
+  EXPECT_EQ(ra.iterations, rb.iterations);
+  EXPECT_EQ(ra.inliers, rb.inliers);
+}
+
+TEST(VanishingPoint, SequenceBuffersTheMedianOfTheLastFiveFrames) {
+  VanishingPointEstimator est(VpOptions::Default());
+  const cv::Mat good = Corridor({320, 240});
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(est.Estimate(good).found);
+  // One frame whose VP is far off does not move the buffered VP.
+  const VpReport odd = est.Estimate(Corridor({480, 250}));
+  ASSERT_TRUE(odd.found);
+  EXPECT_GT(Dist(*odd.vp_least_squares, {320, 240}), 100.0);
+  EXPECT_LT(Dist(*odd.vp_buffered, {320, 240}), 3.0);
+  EXPECT_NEAR(*odd.deviation, 128, 2);
+  est.Reset();
+  const VpReport fresh = est.Estimate(Corridor({480, 250}));
+  EXPECT_LT(Dist(*fresh.vp_buffered, {480, 250}), 3.0);
+}
+
+TEST(VanishingPoint, DeviationFollowsTheVanishingPointAndThePrincipalPoint) {
+  VanishingPointEstimator centred(VpOptions::Default());
+  const VpReport left = centred.Estimate(Corridor({200, 240}));
+  ASSERT_TRUE(left.found);
+  EXPECT_NEAR(*left.deviation, 80, 2);  // 127.5 * 200 / 320.
+  VpOptions o = VpOptions::Default();
+  o.principal_point_px = cv::Point2d(200, 240);
+  VanishingPointEstimator calibrated(o);
+  EXPECT_NEAR(*calibrated.Estimate(Corridor({200, 240})).deviation, 128, 2);
+}
+
+TEST(VanishingPoint, SaysWhyForImagesItCannotUse) {
+  VanishingPointEstimator est(VpOptions::Default());
+  VpReport r = est.Estimate(cv::Mat());
+  EXPECT_FALSE(r.found);
+  EXPECT_EQ(r.failure, VpFailure::kEmptyImage);
+  r = est.Estimate(cv::Mat(20, 20, CV_8UC3, cv::Scalar(1, 2, 3)));
+  EXPECT_EQ(r.failure, VpFailure::kImageTooSmall);
+  EXPECT_NE(r.reason.find("20x20"), std::string::npos);
+  r = est.Estimate(cv::Mat(100, 100, CV_8UC2, cv::Scalar(1, 2)));
+  EXPECT_EQ(r.failure, VpFailure::kUnsupportedImage);
+  r = est.Estimate(cv::Mat(240, 320, CV_8UC1, cv::Scalar(128)));
+  EXPECT_EQ(r.failure, VpFailure::kTooFewLines);
+  EXPECT_FALSE(r.reason.empty());
+  EXPECT_FALSE(r.vp_least_squares);
+  EXPECT_FALSE(r.deviation);
+}
+
+TEST(VanishingPoint, ReadsGrayRgbaAndSixteenBitFrames) {
+  const cv::Mat bgr = Corridor({330, 235});
+  cv::Mat gray, bgra, deep;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(bgr, bgra, cv::COLOR_BGR2BGRA);
+  bgr.convertTo(deep, CV_16UC3, 257.0);
+  for (const cv::Mat& img : {gray, bgra, deep}) {
+    VanishingPointEstimator est(VpOptions::Default());
+    const VpReport r = est.Estimate(img);
+    ASSERT_TRUE(r.found) << r.reason;
+    EXPECT_LT(Dist(*r.vp_least_squares, {330, 235}), 2.0);
+  }
+}
+
+TEST(VanishingPoint, LargeFramesAreShrunkAndAnsweredInTheirOwnPixels) {
+  SyntheticCorridorOptions o;
+  o.size = {3200, 2400};
+  o.vp = {1800, 1150};
+  VanishingPointEstimator est(VpOptions::Default());
+  const VpReport r = est.Estimate(DrawSyntheticCorridor(o));
+  ASSERT_TRUE(r.found) << r.reason;
+  EXPECT_LT(r.scale, 0.5);
+  EXPECT_LT(Dist(*r.vp_least_squares, o.vp), 10.0);
+  EXPECT_EQ(r.image_size, cv::Size(3200, 2400));
+}
+
+TEST(VanishingPoint, OutdoorSceneIgnoresTheUpperHalf) {
+  // A sidewalk: converging edges in the lower half, meeting at y = 290 (the lower half's upper
+  // half is rows 240-360); strong converging clutter in the sky points elsewhere.
+  cv::Mat img(480, 640, CV_8UC1, cv::Scalar(90));
+  const cv::Point2d vp(340, 290);
+  for (double x : {-200.0, 60.0, 620.0, 900.0}) {
+    cv::line(img, cv::Point(vp), cv::Point(cvRound(x), 480), 210, 3, cv::LINE_AA);
+  }
+  for (double x : {0.0, 200.0, 400.0, 640.0}) {
+    cv::line(img, {120, 20}, cv::Point(cvRound(x), 230), 30, 3, cv::LINE_AA);
+  }
+  VpOptions o = VpOptions::Default();
+  o.scene = VpScene::kOutdoor;
+  VanishingPointEstimator est(o);
+  const VpReport r = est.Estimate(img);
+  ASSERT_TRUE(r.found) << r.reason;
+  EXPECT_LT(Dist(*r.vp_least_squares, vp), 4.0);
+  for (const ImageLine& l : r.lines) {
+    EXPECT_GE(std::min(l.p0.y, l.p1.y), 239.0);
+  }
+  EXPECT_EQ(r.candidate_region.y, 240.0);
+}
+
+TEST(VanishingPoint, ReportsStageTimesFromTheCallersClock) {
+  auto now = std::chrono::nanoseconds{0};
+  const StageClock fake = [&] {
+    now += std::chrono::milliseconds(1);
+    return now;
+  };
+  VanishingPointEstimator est(VpOptions::Default());
+  const VpReport r = est.Estimate(Corridor({320, 240}), fake);
+  ASSERT_TRUE(r.found);
+  EXPECT_GT(r.times.total_ms, 0.0);
+  EXPECT_GE(r.times.preprocess_ms, 1.0);
+  EXPECT_GE(r.times.total_ms, r.times.preprocess_ms + r.times.edges_ms + r.times.lines_ms);
+}
+
+TEST(VanishingPoint, OverlayHasTheFrameAndADeviationStrip) {
+  VanishingPointEstimator est(VpOptions::Default());
+  const cv::Mat img = Corridor({320, 240});
+  const VpReport r = est.Estimate(img, ZeroClock(), true);
+  ASSERT_FALSE(r.edges.empty());
+  const cv::Mat overlay = DrawVpOverlay(img, r);
+  EXPECT_EQ(overlay.cols, 640);
+  EXPECT_EQ(overlay.rows, 480 + 40);
+  EXPECT_EQ(overlay.type(), CV_8UC3);
+  // The least-squares VP is drawn as a red disc.
+  int red = 0;
+  for (int dy = -6; dy <= 6; ++dy) {
+    for (int dx = -6; dx <= 6; ++dx) {
+      const cv::Vec3b px = overlay.at<cv::Vec3b>(cvRound(r.vp_least_squares->y) + dy,
+                                                 cvRound(r.vp_least_squares->x) + dx);
+      red += px[2] > 200 && px[1] < 80 && px[0] < 80;
+    }
+  }
+  EXPECT_GT(red, 10);
+}
+
+TEST(VpOptions, ValidateNamesTheFieldItRejects) {
+  EXPECT_TRUE(VpOptions::Paper().Validate().ok());
+  EXPECT_TRUE(VpOptions::Robust().Validate().ok());
+  VpOptions o;
+  o.median_kernel_px = 4;
+  EXPECT_NE(o.Validate().message().find("median_kernel_px"), std::string::npos);
+  o = VpOptions();
+  o.consensus_fraction = 1.5;
+  EXPECT_NE(o.Validate().message().find("consensus_fraction"), std::string::npos);
+  o = VpOptions();
+  o.band_top_fraction = 0.7;
+  o.band_bottom_fraction = 0.6;
+  EXPECT_NE(o.Validate().message().find("band_bottom_fraction"), std::string::npos);
+}
+
+TEST(VpOptions, PaperPresetHoldsThePapersNumbers) {
+  const VpOptions p = VpOptions::Paper();
+  EXPECT_EQ(p.method, VpMethod::kPaper);
+  EXPECT_TRUE(p.equalize_histogram);
+  EXPECT_EQ(p.median_kernel_px, 5);
+  EXPECT_DOUBLE_EQ(p.canny_high_per_mean, 1.66);
+  EXPECT_DOUBLE_EQ(p.canny_low_per_high, 0.4);
+  EXPECT_EQ(p.max_lines, 30);
+  EXPECT_DOUBLE_EQ(p.reject_vertical_deg, 5.0);
+  EXPECT_DOUBLE_EQ(p.reject_horizontal_deg, 10.0);
+  EXPECT_DOUBLE_EQ(p.success_probability, 0.99);
+  EXPECT_GE(p.consensus_fraction, 0.5);
+  EXPECT_LE(p.consensus_fraction, 0.8);
+  EXPECT_DOUBLE_EQ(p.band_top_fraction, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(p.band_bottom_fraction, 2.0 / 3.0);
+  EXPECT_EQ(p.temporal_window, 5);
+  EXPECT_FALSE(p.principal_point_px);
+  EXPECT_EQ(VpOptions::Default().method, VpMethod::kRobust);
+}
+
+}  // namespace
+}  // namespace idog::nav

@@ -1,0 +1,63 @@
+// Accuracy on real photographs: the York Urban images whose forward vanishing point lies in
+// the frame (../shared/data/vp/york_urban, forward_in_image = 1). Error is the angle between
+// K^-1 [x y 1] and the ground-truth direction; a miss counts as 90 degrees.
+#include <algorithm>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "nav_core/vanishing_point.hpp"
+#include "tests/support/york_urban.hpp"
+
+namespace idog::nav {
+namespace {
+
+struct Accuracy {
+  int images = 0;
+  double within5 = 0;  // Share within 5 degrees.
+  double median_deg = 90;
+};
+
+Accuracy Measure(const VpOptions& preset) {
+  std::string error;
+  const auto images = idog::testing::LoadYorkUrban(IDOG_YORK_URBAN_DIR, &error);
+  EXPECT_FALSE(images.empty()) << error;
+  std::vector<double> errors;
+  for (const auto& im : images) {
+    if (!im.forward_in_image) continue;
+    const cv::Mat img = cv::imread(im.path);
+    EXPECT_FALSE(img.empty()) << im.path;
+    VpOptions o = preset;
+    o.principal_point_px = im.principal_point;
+    VanishingPointEstimator est(o);
+    errors.push_back(idog::testing::ForwardErrorDeg(im, est.Estimate(img).vp_least_squares));
+  }
+  Accuracy a;
+  a.images = static_cast<int>(errors.size());
+  if (errors.empty()) return a;
+  a.within5 = static_cast<double>(
+                  std::count_if(errors.begin(), errors.end(), [](double e) { return e <= 5.0; })) /
+              static_cast<double>(errors.size());
+  std::sort(errors.begin(), errors.end());
+  const std::size_t n = errors.size();
+  a.median_deg = n % 2 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
+  return a;
+}
+
+TEST(YorkUrban, RobustDefaultFindsNinetyPercentWithinFiveDegrees) {
+  const Accuracy a = Measure(VpOptions::Default());
+  ASSERT_GE(a.images, 20);
+  EXPECT_GE(a.within5, 0.90);
+  EXPECT_LE(a.median_deg, 1.0);
+}
+
+TEST(YorkUrban, PaperPresetStaysNearItsPublishedBehaviour) {
+  // The faithful pipeline finds about 60% within 5 degrees; a drop would mean a broken step.
+  const Accuracy a = Measure(VpOptions::Paper());
+  ASSERT_GE(a.images, 20);
+  EXPECT_GE(a.within5, 0.50);
+  EXPECT_LE(a.median_deg, 5.0);
+}
+
+}  // namespace
+}  // namespace idog::nav
