@@ -76,6 +76,33 @@ void BM_EdgeSegments(benchmark::State& state) {
   SetLabel(state);
 }
 
+// Steps 5 and 7 of the paper pipeline on the lines of a real frame.
+void BM_RansacAndLeastSquares(benchmark::State& state) {
+  const VpOptions o = VpOptions::Paper();
+  const cv::Mat pre = Preprocess(Gray(static_cast<int>(state.range(0))), o);
+  const CannyThresholds t = AdaptiveCannyThresholds(pre, o);
+  cv::Mat edges;
+  cv::Canny(pre, edges, t.low, t.high);
+  std::vector<ImageLine> lines = HoughLinesStrongestFirst(edges, o, o.max_lines);
+  RejectByAngle(lines, o);
+  std::vector<int> kept;
+  for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+    if (lines[i].use == LineUse::kKept) kept.push_back(i);
+  }
+  const cv::Rect2d region = CandidateRegion(pre.size(), o);
+  for (auto _ : state) {
+    const PairRansacResult r = PairRansac(lines, kept, region, o);
+    std::vector<ImageLine> in;
+    if (r.vp) {
+      for (int i : kept) {
+        if (IsInlier(lines[i], *r.vp, o.sigma_px)) in.push_back(lines[i]);
+      }
+    }
+    benchmark::DoNotOptimize(LeastSquaresVp(in));
+  }
+  SetLabel(state);
+}
+
 void BM_Estimator(benchmark::State& state, VpOptions o) {
   const cv::Mat& frame = Frame(static_cast<int>(state.range(0)));
   VanishingPointEstimator est(o);
@@ -102,6 +129,7 @@ BENCHMARK_CAPTURE(BM_Canny, paper, VpOptions::Paper())
     ->Arg(1)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Hough)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RansacAndLeastSquares)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EdgeSegments)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Estimator, paper, VpOptions::Paper())
     ->Arg(0)

@@ -79,6 +79,20 @@ TEST(VanishingPoint, PaperPipelineFindsTheMeetingPointOfStepEdges) {
   EXPECT_GE(r.inliers, 6);
 }
 
+TEST(VanishingPoint, RobustIsNotOutvotedByABundleOfParallelLines) {
+  // A patch of window rows (many short parallel lines in one place, as on a facade) points at
+  // every point along its direction; the corridor's lines come from all sides of the VP.
+  cv::Mat img = Corridor({330, 240});
+  for (int i = 0; i < 14; ++i) {
+    const cv::Point a(430, 60 + 9 * i), b(600, 60 + 9 * i + 40);
+    cv::line(img, a, b, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
+  }
+  VanishingPointEstimator est(VpOptions::Default());
+  const VpReport r = est.Estimate(img);
+  ASSERT_TRUE(r.found) << r.reason;
+  EXPECT_LT(Dist(*r.vp_least_squares, {330, 240}), 3.0);
+}
+
 TEST(VanishingPoint, SeededRansacIsReproducible) {
   const cv::Mat img = Corridor({300, 240}, 8, 3);
   VanishingPointEstimator a(VpOptions::Paper()), b(VpOptions::Paper());
