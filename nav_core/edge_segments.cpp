@@ -162,11 +162,12 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     const double la = std::sqrt(da.dot(da)), lb = std::sqrt(db.dot(db));
     if (la <= 0 || lb <= 0) return false;
     if (std::abs(da.dot(db)) < cos_angle * la * lb) return false;
-    for (const cv::Point2d& p : {b.p0, b.p1}) {
-      if (std::abs(a.SignedDistance(p)) > options.merge_offset_px) return false;
-    }
-    for (const cv::Point2d& p : {a.p0, a.p1}) {
-      if (std::abs(b.SignedDistance(p)) > options.merge_offset_px) return false;
+    // Distances to each line from its unit normal, without trigonometry.
+    const cv::Point2d na(-da.y / la, da.x / la), nb(-db.y / lb, db.x / lb);
+    const double tol = options.merge_offset_px;
+    if (std::abs((b.p0 - a.p0).dot(na)) > tol || std::abs((b.p1 - a.p0).dot(na)) > tol ||
+        std::abs((a.p0 - b.p0).dot(nb)) > tol || std::abs((a.p1 - b.p0).dot(nb)) > tol) {
+      return false;
     }
     const cv::Point2d u = da / la;
     const double b0 = (b.p0 - a.p0).dot(u), b1 = (b.p1 - a.p0).dot(u);
