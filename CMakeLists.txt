@@ -26,7 +26,7 @@ endif()
 # OpenCV: only the modules used, found directly, so that only their Debian -dev packages are
 # needed (libopencv-dev, which holds OpenCV's CMake config, pulls in every module and GUI).
 find_path(IDOG_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(module core imgproc imgcodecs)
+foreach(module core imgproc imgcodecs videoio)
   find_library(IDOG_OPENCV_${module} opencv_${module} REQUIRED)
 endforeach()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -41,6 +41,7 @@ add_library(idog_opencv_io INTERFACE)
 target_link_libraries(idog_opencv_io INTERFACE idog_opencv ${IDOG_OPENCV_imgcodecs})
 
 add_subdirectory(nav_core)
+add_subdirectory(devices)
 add_subdirectory(app)
 add_subdirectory(tools)
 

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/allocator_tuning.hpp"
+#include "app/sim_command.hpp"
 #include "app/vp_command.hpp"
 
 int main(int argc, char** argv) {
@@ -32,6 +33,16 @@ int main(int argc, char** argv) {
                    "Principal point X Y in pixels (default: the image centre)")
       ->expected(2);
 
+  idog::app::SimCommandArgs sim;
+  CLI::App* sim_cmd = app.add_subcommand(
+      "sim", "Run a scenario in the simulated world: the whole guide loop, closed");
+  sim_cmd->add_option("--scenario", sim.scenario_path, "Scenario file (TOML)")->required();
+  sim_cmd->add_flag("--json", sim.json, "Print the run's figures as one JSON object");
+  sim_cmd->add_option("--plot", sim.plot_path, "Write the run seen from above to this PNG");
+  sim_cmd->add_option("--video", sim.video_path,
+                      "Write the camera frames with the vision overlay (AVI)");
+  sim_cmd->add_flag("--realtime", sim.realtime, "Pace the run to the wall clock");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -50,5 +61,6 @@ int main(int argc, char** argv) {
     }
     return idog::app::RunVpCommand(vp, std::cout, std::cerr);
   }
+  if (sim_cmd->parsed()) return idog::app::RunSimCommand(sim, std::cout, std::cerr);
   return idog::app::kExitUsage;
 }

@@ -1,11 +1,19 @@
 # nav_core: the pure algorithms (DESIGN.md). OpenCV core/imgproc and Eigen only.
 add_library(idog_nav_core
+  drive_command.cpp
   edge_segments.cpp
+  guide_controller.cpp
+  guide_state.cpp
   image_line.cpp
+  laser_scan.cpp
+  pid.cpp
+  safety_envelope.cpp
+  scan_filters.cpp
   vanishing_point.cpp
   vanishing_point_options.cpp
   vp_overlay.cpp
   vp_stages.cpp
+  wall_centering.cpp
 )
 target_include_directories(idog_nav_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_core PUBLIC idog_opencv Eigen3::Eigen PRIVATE idog_warnings)

@@ -1,0 +1,64 @@
+// Runs the whole guide loop closed in the simulated world: the simulated camera feeds the
+// vanishing-point estimator, the simulated URG-04LX feeds the scan filters, envelope and wall
+// fit, the guide controller drives the simulated Create. Virtual time: as fast as the machine
+// allows, or paced to the wall clock with `realtime`. Reports what a test or an engineer needs
+// to judge the run.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "devices/sim/scenario.hpp"
+#include "nav_core/guide_controller.hpp"
+#include "nav_core/vanishing_point.hpp"
+
+namespace idog::app {
+
+struct SimTraceSample {
+  double t_s;
+  devices::sim::RobotPose pose;
+  nav::GuideState state;
+  double speed_mps;
+};
+
+struct SimResult {
+  std::string scenario;
+  bool reached_goal = false;
+  double duration_s = 0;                     // Simulated time run.
+  double distance_m = 0;                     // Path length driven.
+  int collisions = 0;                        // Contacts begun (bumper closing).
+  double min_clearance_m = 1e9;              // Robot body to the nearest obstacle surface.
+  double min_wall_clearance_m = 1e9;         // Robot body to the walls (corridor) or facades.
+  std::optional<double> time_to_parallel_s;  // First heading error under 2 degrees.
+  // First time both the heading error is under 2 degrees and the lateral offset under 10 cm,
+  // for at least 1 s: the start-up transient is over.
+  std::optional<double> time_to_settle_s;
+  double heading_rms_deg = 0;     // After settling: the steady-state heading error.
+  double lateral_rms_m = 0;       // After settling: the steady-state distance from the middle.
+  int stops = 0;                  // Times it stopped or turned away: avoiding, paused or fault.
+  double vision_found_ratio = 0;  // Frames with a vanishing point.
+  int frames = 0;
+  double wall_time_s = 0;
+  std::vector<nav::GuideTransition> transitions;
+  std::vector<SimTraceSample> trace;  // One per control period.
+};
+
+struct SimRunOptions {
+  bool realtime = false;
+  // Called with each camera frame and its vision report (for --video); may be empty.
+  std::function<void(const cv::Mat&, const nav::VpReport&)> on_frame;
+  bool keep_edges = false;  // Ask the estimator for edges (for overlays).
+};
+
+SimResult RunScenario(const devices::sim::Scenario& scenario, const SimRunOptions& options = {});
+
+// The run seen from above: walls, doors, obstacles (moving ones with their track), the path
+// coloured by state, where it stopped or turned, and a scale. Lateral distances are stretched
+// to be readable; the plot says by how much.
+cv::Mat PlotRun(const devices::sim::Scenario& scenario, const SimResult& result);
+
+}  // namespace idog::app

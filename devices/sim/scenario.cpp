@@ -1,0 +1,292 @@
+#include "devices/sim/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace idog::devices::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Reads typed values out of one table, noting every problem with its line.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string where, std::string source,
+              std::vector<std::string>& errors)
+      : table_(table), where_(std::move(where)), source_(std::move(source)), errors_(errors) {}
+
+  void Number(const std::string& key, double& out, double lo, double hi) {
+    seen_.push_back(key);
+    const toml::node* n = table_.get(key);
+    if (!n) return;
+    std::optional<double> v;
+    if (const auto* f = n->as_floating_point()) v = f->get();
+    if (const auto* i = n->as_integer()) v = static_cast<double>(i->get());
+    if (!v) return Error(*n, key, "must be a number");
+    if (!(*v >= lo && *v <= hi)) {
+      std::ostringstream os;
+      os << "is " << *v << "; allowed: " << lo << " to " << hi;
+      return Error(*n, key, os.str());
+    }
+    out = *v;
+  }
+  void OptionalNumber(const std::string& key, std::optional<double>& out, double lo, double hi) {
+    if (!table_.get(key)) {
+      seen_.push_back(key);
+      return;
+    }
+    double v = 0;
+    const std::size_t before = errors_.size();
+    Number(key, v, lo, hi);
+    if (errors_.size() == before) out = v;
+  }
+  void Integer(const std::string& key, std::uint64_t& out) {
+    seen_.push_back(key);
+    const toml::node* n = table_.get(key);
+    if (!n) return;
+    const auto* i = n->as_integer();
+    if (!i || i->get() < 0) return Error(*n, key, "must be a whole number, 0 or more");
+    out = static_cast<std::uint64_t>(i->get());
+  }
+  void String(const std::string& key, std::string& out, const std::vector<std::string>& allowed) {
+    seen_.push_back(key);
+    const toml::node* n = table_.get(key);
+    if (!n) return;
+    const auto* s = n->as_string();
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+    if (!s) return Error(*n, key, "must be a string: " + list);
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s->get()) == allowed.end()) {
+      return Error(*n, key, "is \"" + s->get() + "\"; allowed: " + list);
+    }
+    out = s->get();
+  }
+  void Bool(const std::string& key, bool& out) {
+    seen_.push_back(key);
+    const toml::node* n = table_.get(key);
+    if (!n) return;
+    const auto* b = n->as_boolean();
+    if (!b) return Error(*n, key, "must be true or false");
+    out = b->get();
+  }
+  void Pair(const std::string& key, std::optional<cv::Point2d>& out, double lo, double hi) {
+    seen_.push_back(key);
+    const toml::node* n = table_.get(key);
+    if (!n) return;
+    const auto* a = n->as_array();
+    if (!a || a->size() != 2) return Error(*n, key, "must be a pair of numbers, like [0.4, 0.6]");
+    double v[2];
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto d = (*a)[i].value<double>();
+      if (!d || !(*d >= lo && *d <= hi)) {
+        std::ostringstream os;
+        os << "must hold numbers from " << lo << " to " << hi;
+        return Error(*n, key, os.str());
+      }
+      v[i] = *d;
+    }
+    out = cv::Point2d(v[0], v[1]);
+  }
+  void Require(const std::string& key) {
+    if (!table_.get(key)) {
+      errors_.push_back(source_ + ":" + std::to_string(table_.source().begin.line) + ": " + where_ +
+                        " needs '" + key + "'");
+    }
+  }
+  // Every key not read is unknown.
+  void RejectUnknown() {
+    for (const auto& [k, v] : table_) {
+      const std::string key(k.str());
+      if (std::find(seen_.begin(), seen_.end(), key) == seen_.end()) {
+        Error(v, key,
+              "is not a known key" + (seen_.empty() ? std::string() : "; known: " + Known()));
+      }
+    }
+  }
+
+ private:
+  std::string Known() const {
+    std::string s;
+    for (const auto& k : seen_) s += (s.empty() ? "" : ", ") + k;
+    return s;
+  }
+  void Error(const toml::node& n, const std::string& key, const std::string& what) {
+    const std::string name = where_.empty() ? key : where_ + "." + key;
+    errors_.push_back(source_ + ":" + std::to_string(n.source().begin.line) + ": '" + name + "' " +
+                      what);
+  }
+
+  const toml::table& table_;
+  std::string where_, source_;
+  std::vector<std::string>& errors_;
+  std::vector<std::string> seen_;
+};
+
+const toml::table* SubTable(const toml::table& root, const std::string& key,
+                            const std::string& source, std::vector<std::string>& errors) {
+  const toml::node* n = root.get(key);
+  if (!n) return nullptr;
+  if (!n->is_table()) {
+    errors.push_back(source + ":" + std::to_string(n->source().begin.line) + ": '" + key +
+                     "' must be a table, [" + key + "]");
+    return nullptr;
+  }
+  return n->as_table();
+}
+
+}  // namespace
+
+ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
+  ScenarioLoad load;
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    load.errors.push_back(source + ":" + std::to_string(e.source().begin.line) + ": " +
+                          std::string(e.description()));
+    return load;
+  }
+  Scenario s;
+  auto& errors = load.errors;
+  TableReader top(root, "", source, errors);
+  top.String("name", s.name, {});
+  top.Number("duration_s", s.duration_s, 1, 3600);
+  top.Require("name");
+  top.Require("duration_s");
+  std::vector<std::string> tables = {"world", "start", "goal", "camera", "vision", "control"};
+
+  if (const toml::table* w = SubTable(root, "world", source, errors)) {
+    TableReader r(*w, "world", source, errors);
+    std::string kind = "corridor";
+    r.String("kind", kind, {"corridor", "sidewalk"});
+    s.world.kind = kind == "sidewalk" ? WorldKind::kSidewalk : WorldKind::kCorridor;
+    r.Number("width_m", s.world.width_m, 0.8, 20);
+    r.Number("length_m", s.world.length_m, 3, 2000);
+    r.Number("wall_height_m", s.world.wall_height_m, 1.8, 10);
+    r.Number("setback_m", s.world.setback_m, 0.5, 50);
+    r.Number("lighting", s.world.lighting, 0.05, 2);
+    r.Integer("texture_seed", s.world.texture_seed);
+    r.RejectUnknown();
+  } else {
+    errors.push_back(source + ":1: a scenario needs a [world] table");
+  }
+  if (const toml::table* t = SubTable(root, "start", source, errors)) {
+    TableReader r(*t, "start", source, errors);
+    double heading_deg = 0;
+    r.Number("x_m", s.start.x_m, -1, 2000);
+    r.Number("y_m", s.start.y_m, -10, 10);
+    r.Number("heading_deg", heading_deg, -180, 180);
+    s.start.yaw_rad = heading_deg * kPi / 180;
+    r.RejectUnknown();
+  }
+  if (const toml::node* n = root.get("obstacles")) {
+    const toml::array* arr = n->as_array();
+    if (!arr) {
+      errors.push_back(source + ":" + std::to_string(n->source().begin.line) +
+                       ": 'obstacles' must be an array of tables, [[obstacles]]");
+    } else {
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const toml::table* t = (*arr)[i].as_table();
+        const std::string where = "obstacles[" + std::to_string(i) + "]";
+        if (!t) {
+          errors.push_back(source + ":" + std::to_string((*arr)[i].source().begin.line) + ": '" +
+                           where + "' must be a table");
+          continue;
+        }
+        TableReader r(*t, where, source, errors);
+        Obstacle o;
+        double shade = o.shade;
+        r.Number("x_m", o.centre_m.x, -10, 2000);
+        r.Number("y_m", o.centre_m.y, -20, 20);
+        std::optional<double> radius;
+        std::optional<cv::Point2d> size;
+        r.OptionalNumber("radius_m", radius, 0.02, 5);
+        r.Pair("size_m", size, 0.02, 20);
+        r.Number("height_m", o.height_m, 0.05, 5);
+        r.Number("vx_mps", o.velocity_mps.x, -5, 5);
+        r.Number("vy_mps", o.velocity_mps.y, -5, 5);
+        r.Number("shade", shade, 0, 255);
+        r.Require("x_m");
+        r.Require("y_m");
+        r.RejectUnknown();
+        if (radius.has_value() == size.has_value()) {
+          errors.push_back(
+              source + ":" + std::to_string(t->source().begin.line) + ": '" + where +
+              "' needs exactly one of radius_m (a cylinder) or size_m = [dx, dy] (a box)");
+        }
+        if (size) {
+          o.shape = Obstacle::Shape::kBox;
+          o.size_m = *size;
+          if (!t->get("height_m")) o.height_m = 1.0;
+        } else if (radius) {
+          o.radius_m = *radius;
+        }
+        o.shade = static_cast<int>(shade);
+        s.world.obstacles.push_back(o);
+      }
+    }
+  }
+  if (const toml::table* t = SubTable(root, "goal", source, errors)) {
+    TableReader r(*t, "goal", source, errors);
+    r.OptionalNumber("x_m", s.goal_x_m, 0, 2000);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = SubTable(root, "camera", source, errors)) {
+    TableReader r(*t, "camera", source, errors);
+    r.Number("fps", s.camera_fps, 1, 60);
+    r.Number("hfov_deg", s.camera.hfov_deg, 20, 150);
+    r.Number("height_m", s.camera.height_m, 0.2, 2.5);
+    r.Number("tilt_deg", s.camera.tilt_deg, -30, 30);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = SubTable(root, "vision", source, errors)) {
+    TableReader r(*t, "vision", source, errors);
+    r.String("method", s.vision_method, {"robust", "paper"});
+    r.Bool("outdoor", s.outdoor);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = SubTable(root, "control", source, errors)) {
+    TableReader r(*t, "control", source, errors);
+    r.OptionalNumber("set_speed_mps", s.set_speed_mps, 0.05, 0.5);
+    r.RejectUnknown();
+  }
+  // Unknown top-level keys.
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    if (key == "name" || key == "duration_s" || key == "obstacles" ||
+        std::find(tables.begin(), tables.end(), key) != tables.end()) {
+      continue;
+    }
+    errors.push_back(source + ":" + std::to_string(v.source().begin.line) + ": '" + key +
+                     "' is not a known key; known: name, duration_s, world, start, obstacles, "
+                     "goal, camera, vision, control");
+  }
+  if (s.goal_x_m && *s.goal_x_m > s.world.length_m) {
+    errors.push_back(source + ": 'goal.x_m' lies beyond the world's length_m");
+  }
+  if (std::abs(s.start.y_m) >= s.world.SideWallY() - 0.17) {
+    errors.push_back(source + ": 'start.y_m' puts the robot into a wall");
+  }
+  if (!errors.empty()) return load;
+  s.world.Build();
+  load.scenario = s;
+  return load;
+}
+
+ScenarioLoad LoadScenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    ScenarioLoad load;
+    load.errors.push_back(path + ": cannot open the scenario file");
+    return load;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseScenario(ss.str(), path);
+}
+
+}  // namespace idog::devices::sim

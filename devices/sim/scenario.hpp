@@ -1,0 +1,46 @@
+// A simulator scenario: the world, where the robot starts, the goal, and the few settings a
+// scenario may change, read from a TOML file (config/scenarios/). Every error names the key
+// and its line; unknown keys are errors; all errors are reported, not just the first.
+//
+//   name = "..."            duration_s = 60
+//   [world]  kind = "corridor" | "sidewalk", width_m, length_m, wall_height_m, texture_seed,
+//            lighting (0.05..2), setback_m (sidewalk: distance to the facades)
+//   [start]  x_m, y_m (lateral offset, + left), heading_deg (+ = turned left)
+//   [[obstacles]] x_m, y_m, and radius_m (a cylinder, e.g. a person) or size_m = [dx, dy]
+//            (a box); optional height_m, vx_mps, vy_mps, shade (0..255)
+//   [goal]   x_m
+//   [camera] fps, hfov_deg, height_m, tilt_deg      [vision] method = "robust"|"paper", outdoor
+//   [control] set_speed_mps
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "devices/sim/sim_camera.hpp"
+#include "devices/sim/world.hpp"
+
+namespace idog::devices::sim {
+
+struct Scenario {
+  std::string name;
+  double duration_s = 60;
+  World world;
+  RobotPose start;
+  std::optional<double> goal_x_m;
+  CameraModel camera;
+  double camera_fps = 10;
+  std::string vision_method = "robust";
+  bool outdoor = false;
+  std::optional<double> set_speed_mps;
+};
+
+struct ScenarioLoad {
+  std::optional<Scenario> scenario;
+  std::vector<std::string> errors;  // "FILE:LINE: message", one per problem.
+};
+
+ScenarioLoad LoadScenario(const std::string& path);
+ScenarioLoad ParseScenario(const std::string& toml_text, const std::string& source_name);
+
+}  // namespace idog::devices::sim

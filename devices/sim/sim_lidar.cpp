@@ -1,0 +1,75 @@
+#include "devices/sim/sim_lidar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace idog::devices::sim {
+
+nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s) {
+  nav::LaserScan scan;
+  scan.geometry = model_.geometry;
+  scan.ranges_mm.assign(static_cast<std::size_t>(model_.beams), model_.no_return_code);
+  scan.stamp = std::chrono::nanoseconds(static_cast<std::int64_t>(t_s * 1e9));
+  const double cyaw = std::cos(pose.yaw_rad), syaw = std::sin(pose.yaw_rad);
+  const double ox = pose.x_m + model_.mount.x_m * cyaw - model_.mount.y_m * syaw;
+  const double oy = pose.y_m + model_.mount.x_m * syaw + model_.mount.y_m * cyaw;
+  const double side = w.SideWallY();
+  const bool corridor = w.kind == WorldKind::kCorridor;
+  std::vector<cv::Point2d> centres;
+  for (const Obstacle& o : w.obstacles) centres.push_back(o.CentreAt(t_s));
+  std::normal_distribution<double> noise(0.0, model_.noise_mm);
+  const double max_m = model_.geometry.max_range_mm / 1000.0;
+
+  for (int i = 0; i < model_.beams; ++i) {
+    const double a = pose.yaw_rad + model_.mount.yaw_rad + model_.geometry.BeamAngleRad(i);
+    const double dx = std::cos(a), dy = std::sin(a);
+    double best = 1e9;
+    if (std::abs(dy) > 1e-9) {
+      const double t = ((dy > 0 ? side : -side) - oy) / dy;
+      if (t > 0) best = std::min(best, t);
+    }
+    if (corridor && std::abs(dx) > 1e-9) {
+      const double t = ((dx > 0 ? w.length_m : -2.0) - ox) / dx;
+      if (t > 0) best = std::min(best, t);
+    }
+    for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
+      const Obstacle& o = w.obstacles[k];
+      const cv::Point2d c = centres[k];
+      if (o.shape == Obstacle::Shape::kCylinder) {
+        const double fx = ox - c.x, fy = oy - c.y;
+        const double b = fx * dx + fy * dy, cc = fx * fx + fy * fy - o.radius_m * o.radius_m;
+        const double disc = b * b - cc;
+        if (disc >= 0) {
+          const double t = -b - std::sqrt(disc);
+          if (t > 0) best = std::min(best, t);
+        }
+      } else {
+        double t0 = 0, t1 = 1e9;
+        const double lo[2] = {c.x - o.size_m.x / 2, c.y - o.size_m.y / 2};
+        const double hi[2] = {c.x + o.size_m.x / 2, c.y + o.size_m.y / 2};
+        const double org[2] = {ox, oy}, dir[2] = {dx, dy};
+        bool miss = false;
+        for (int j = 0; j < 2 && !miss; ++j) {
+          if (std::abs(dir[j]) < 1e-12) {
+            miss = org[j] < lo[j] || org[j] > hi[j];
+          } else {
+            double ta = (lo[j] - org[j]) / dir[j], tb = (hi[j] - org[j]) / dir[j];
+            if (ta > tb) std::swap(ta, tb);
+            t0 = std::max(t0, ta);
+            t1 = std::min(t1, tb);
+            miss = t0 > t1;
+          }
+        }
+        if (!miss && t0 > 0) best = std::min(best, t0);
+      }
+    }
+    if (best > max_m) continue;  // No return: the error code stays.
+    const double mm = best * 1000.0 + noise(rng_);
+    scan.ranges_mm[static_cast<std::size_t>(i)] =
+        static_cast<std::uint16_t>(std::clamp(std::lround(mm), 20L, 5600L));
+  }
+  return scan;
+}
+
+}  // namespace idog::devices::sim

@@ -1,0 +1,60 @@
+// The simulated world: a straight corridor or sidewalk running along +x from x = 0 to
+// length_m, centred on y = 0 (y to the left, z up, metres), with static and moving obstacles.
+// Everything that varies (door positions, textures) follows from texture_seed.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+namespace idog::devices::sim {
+
+enum class WorldKind { kCorridor, kSidewalk };
+
+struct Obstacle {
+  enum class Shape { kCylinder, kBox };
+  Shape shape = Shape::kCylinder;
+  cv::Point2d centre_m;          // At time 0.
+  double radius_m = 0.25;        // Cylinders (a person: 0.25).
+  cv::Point2d size_m{0.4, 0.4};  // Boxes: extent along x and y.
+  double height_m = 1.7;
+  cv::Point2d velocity_mps{0, 0};
+  int shade = 70;  // Grey level 0..255.
+
+  cv::Point2d CentreAt(double t_s) const { return centre_m + velocity_mps * t_s; }
+  // Distance from point p to the obstacle's surface at time t (negative inside), metres.
+  double SurfaceDistance(cv::Point2d p, double t_s) const;
+};
+
+struct Door {
+  double x_m;  // Start along the corridor.
+  double width_m;
+  bool left;  // On the left wall (y > 0).
+};
+
+struct World {
+  WorldKind kind = WorldKind::kCorridor;
+  double width_m = 2.4;  // Between the walls, or the sidewalk's width.
+  double length_m = 40.0;
+  double wall_height_m = 2.6;  // Corridor ceiling height.
+  double setback_m = 4.0;      // Sidewalk: distance from its edge to the building facades.
+  double lighting = 1.0;       // 1 = well lit, 0.3 = dim.
+  std::uint64_t texture_seed = 1;
+  std::vector<Obstacle> obstacles;
+  std::vector<Door> doors;  // Filled by Build().
+
+  // Places doors along the walls from the seed. Call after setting the fields.
+  void Build();
+  // Nearest distance from a robot disc (centre p, radius r) to any wall or obstacle surface at
+  // time t; negative = overlap. `obstacles_only` leaves the walls out.
+  double Clearance(cv::Point2d p, double radius_m, double t_s, bool obstacles_only) const;
+  // Half the distance between the surfaces the laser sees at the sides: walls for a corridor,
+  // facades for a sidewalk.
+  double SideWallY() const {
+    return kind == WorldKind::kCorridor ? width_m / 2 : width_m / 2 + setback_m;
+  }
+};
+
+}  // namespace idog::devices::sim

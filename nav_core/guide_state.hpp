@@ -1,0 +1,93 @@
+// The guide's state machine (DESIGN.md, safety rules; paper 3.4 for avoiding). Pure: time and
+// events come in as arguments, and each transition says why, so that speech can tell the user
+// ("Stopped: obstacle ahead", "Path found again") and "why did you stop?" always has an answer.
+//
+//   idle --start--> guiding <--clear / path back-- avoiding (envelope occupied)
+//   guiding/avoiding --stop--> paused --start--> guiding
+//   any --bumper, cliff, wheel drop, stale sensor--> fault --cause gone--> paused
+//   avoiding --occupied beyond escape_timeout_s, or turned as far as allowed--> paused (blocked)
+//   guiding --the max_avoid_episodes-th obstacle within avoid_window_s--> paused (blocked)
+//   guiding --no heading for path_lost_s--> paused (path lost) --heading back--> guiding
+#pragma once
+
+#include <chrono>
+#include <deque>
+#include <optional>
+#include <string>
+
+namespace idog::nav {
+
+enum class GuideState { kIdle, kGuiding, kAvoiding, kPaused, kFault };
+
+enum class GuideReason {
+  kUserStart,
+  kAutostart,
+  kUserStop,
+  kObstacleAhead,  // The envelope is occupied: spinning away (paper 3.4).
+  kPathClear,      // The envelope cleared: guiding again.
+  kBlocked,        // The envelope stayed occupied beyond the escape behaviour.
+  kPathLost,       // Neither vision nor walls give a heading.
+  kPathFound,      // A heading again after kPathLost.
+  kBumper,
+  kCliff,
+  kWheelDrop,
+  kCameraStale,
+  kLidarStale,
+  kBaseStale,
+  kRecovered,  // The fault's cause is gone; waiting for the user to start.
+};
+const char* ToString(GuideState state);
+const char* ToString(GuideReason reason);
+
+struct GuideTransition {
+  std::chrono::nanoseconds at{0};
+  GuideState from = GuideState::kIdle;
+  GuideState to = GuideState::kIdle;
+  GuideReason reason = GuideReason::kUserStop;
+};
+
+enum class UserCommand { kNone, kStart, kStop };
+
+struct GuideEvents {
+  UserCommand command = UserCommand::kNone;
+  bool bumper = false, cliff = false, wheel_drop = false;
+  bool camera_stale = false, lidar_stale = false, base_stale = false;
+  bool envelope_occupied = false;
+  bool escape_turn_exhausted = false;  // Avoiding has turned as far as it may (odometry).
+  bool heading_available = true;       // Vision or walls give the corridor's direction.
+};
+
+struct GuideStateOptions {
+  double escape_timeout_s = 8.0;  // Spinning away this long without clearing = blocked.
+  double path_lost_s = 1.5;       // No heading this long = path lost.
+  double clear_hold_s = 0.3;      // The envelope must stay clear this long to resume.
+  // Avoiding this many times within avoid_window_s means there is no way through: blocked.
+  int max_avoid_episodes = 4;
+  double avoid_window_s = 20.0;
+};
+
+class GuideStateMachine {
+ public:
+  explicit GuideStateMachine(const GuideStateOptions& options = {}) : options_(options) {}
+
+  // Applies this step's events; returns the transition if the state changed. At most one
+  // transition a step, the most restrictive cause winning.
+  std::optional<GuideTransition> Update(std::chrono::nanoseconds now, const GuideEvents& events);
+
+  GuideState state() const { return state_; }
+  // Why the robot is in its state (the last transition's reason); nullopt before any.
+  std::optional<GuideReason> reason() const { return reason_; }
+  bool Moving() const { return state_ == GuideState::kGuiding || state_ == GuideState::kAvoiding; }
+
+ private:
+  std::optional<GuideTransition> Go(std::chrono::nanoseconds now, GuideState to, GuideReason why);
+
+  GuideStateOptions options_;
+  GuideState state_ = GuideState::kIdle;
+  std::optional<GuideReason> reason_;
+  std::chrono::nanoseconds entered_{0};
+  std::optional<std::chrono::nanoseconds> clear_since_, heading_lost_since_;
+  std::deque<std::chrono::nanoseconds> avoid_entries_;
+};
+
+}  // namespace idog::nav
