@@ -70,7 +70,7 @@ CorridorEstimate EstimateCorridor(const std::vector<cv::Point2d>& points,
   if (c.left && c.right) {
     c.centre_offset_m = 0.5 * (c.left->offset_m + c.right->offset_m);
     c.heading_rad = 0.5 * (c.left->angle_rad + c.right->angle_rad);
-    c.width_m = (c.left->offset_m - c.right->offset_m) * std::cos(*c.heading_rad);
+    c.width_m = c.left->offset_m - c.right->offset_m;  // Both are perpendicular distances.
   } else if (c.left || c.right) {
     c.heading_rad = (c.left ? c.left : c.right)->angle_rad;
   }

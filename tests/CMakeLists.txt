@@ -3,7 +3,9 @@ include(GoogleTest)
 
 # Pure algorithm tests: numbers and images made in the test.
 add_executable(nav_core_tests
+  nav_core/control_test.cpp
   nav_core/edge_segments_test.cpp
+  nav_core/laser_test.cpp
   nav_core/image_line_test.cpp
   nav_core/vanishing_point_test.cpp
   nav_core/vp_stages_test.cpp
@@ -11,6 +13,17 @@ add_executable(nav_core_tests
 target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_test_support GTest::gtest_main
                                              idog_warnings)
 gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
+
+# The simulated devices and scenario files.
+add_executable(devices_tests devices/sim_test.cpp)
+target_link_libraries(devices_tests PRIVATE idog_sim GTest::gtest_main idog_warnings)
+gtest_discover_tests(devices_tests DISCOVERY_TIMEOUT 60)
+
+# Closed-loop runs of every shipped scenario.
+add_executable(sim_scenario_tests app/sim_scenarios_test.cpp)
+target_link_libraries(sim_scenario_tests PRIVATE idog_app_commands GTest::gtest_main idog_warnings)
+target_compile_definitions(sim_scenario_tests PRIVATE IDOG_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")
+gtest_discover_tests(sim_scenario_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The idog vp command, called in-process and as the real program.
 add_executable(app_tests app/vp_command_test.cpp)

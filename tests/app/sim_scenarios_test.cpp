@@ -1,0 +1,104 @@
+// The shipped scenarios (config/scenarios) run as closed-loop tests with the targets:
+// no collision and at least 0.2 m from obstacles everywhere; in the straight corridors,
+// parallel within 3 s and, once settled, heading RMS of 1 degree or less and lateral RMS of
+// 5 cm or less.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "app/sim_runner.hpp"
+#include "devices/sim/scenario.hpp"
+
+namespace idog::app {
+namespace {
+
+struct Expect {
+  const char* file;
+  bool straight;  // Apply the heading and lateral targets.
+  bool reach_goal;
+  std::optional<nav::GuideReason> ends_paused_because;
+};
+
+void PrintTo(const Expect& e, std::ostream* os) { *os << e.file; }
+
+class ShippedScenario : public ::testing::TestWithParam<Expect> {};
+
+TEST_P(ShippedScenario, MeetsItsTargets) {
+  const Expect e = GetParam();
+  const auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + e.file);
+  ASSERT_TRUE(load.scenario) << (load.errors.empty() ? "" : load.errors[0]);
+  const SimResult r = RunScenario(*load.scenario);
+  EXPECT_EQ(r.collisions, 0);
+  if (r.min_clearance_m < 1e8) {
+    EXPECT_GE(r.min_clearance_m, 0.2);
+  }
+  EXPECT_GT(r.min_wall_clearance_m, 0.1);
+  if (e.reach_goal) {
+    EXPECT_TRUE(r.reached_goal);
+  }
+  if (e.straight) {
+    ASSERT_TRUE(r.time_to_parallel_s);
+    EXPECT_LE(*r.time_to_parallel_s, 3.0);
+    ASSERT_TRUE(r.time_to_settle_s);
+    EXPECT_LE(r.heading_rms_deg, 1.0);
+    EXPECT_LE(r.lateral_rms_m, 0.05);
+    EXPECT_GE(r.vision_found_ratio, 0.9);
+  }
+  if (e.ends_paused_because) {
+    ASSERT_FALSE(r.transitions.empty());
+    EXPECT_EQ(r.transitions.back().to, nav::GuideState::kPaused);
+    EXPECT_EQ(r.transitions.back().reason, *e.ends_paused_because);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario,
+                         ::testing::Values(Expect{"straight_offset.toml", true, true, {}},
+                                           Expect{"obstacles_both_sides.toml", false, true, {}},
+                                           Expect{"person_walking.toml", false, true, {}},
+                                           Expect{"narrow_corridor.toml", true, true, {}},
+                                           Expect{"sidewalk.toml", true, true, {}},
+                                           Expect{"dim_lighting.toml", true, true, {}},
+                                           Expect{"long_corridor.toml", true, true, {}},
+                                           Expect{"blocked_corridor.toml", false, false,
+                                                  nav::GuideReason::kBlocked}),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param.file;
+                           n = n.substr(0, n.find('.'));
+                           for (char& c : n) c = c == '_' ? 'X' : c;
+                           return n;
+                         });
+
+TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
+  int n = 0;
+  for (const auto& f : std::filesystem::directory_iterator(IDOG_SCENARIO_DIR)) {
+    if (f.path().extension() != ".toml") continue;
+    ++n;
+    const auto load = devices::sim::LoadScenario(f.path().string());
+    EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
+  }
+  EXPECT_EQ(n, 8);  // Each has its case above.
+}
+
+TEST(SimPlot, DrawsTheRun) {
+  const auto load =
+      devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/blocked_corridor.toml");
+  ASSERT_TRUE(load.scenario);
+  devices::sim::Scenario s = *load.scenario;
+  s.duration_s = 5;
+  const SimResult r = RunScenario(s);
+  const cv::Mat plot = PlotRun(s, r);
+  EXPECT_EQ(plot.cols, 1400);
+  EXPECT_GT(plot.rows, 100);
+  // Some path pixels (green) exist.
+  int green = 0;
+  for (int y = 0; y < plot.rows; ++y) {
+    for (int x = 0; x < plot.cols; ++x) {
+      const cv::Vec3b p = plot.at<cv::Vec3b>(y, x);
+      green += p[1] > 120 && p[0] < 60 && p[2] < 60;
+    }
+  }
+  EXPECT_GT(green, 50);
+}
+
+}  // namespace
+}  // namespace idog::app

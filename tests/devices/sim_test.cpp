@@ -1,0 +1,191 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "devices/sim/scenario.hpp"
+#include "devices/sim/sim_base.hpp"
+#include "devices/sim/sim_camera.hpp"
+#include "devices/sim/sim_lidar.hpp"
+#include "nav_core/vanishing_point.hpp"
+
+namespace idog::devices::sim {
+namespace {
+
+World Corridor(double width = 2.4, double length = 40) {
+  World w;
+  w.width_m = width;
+  w.length_m = length;
+  w.Build();
+  return w;
+}
+
+TEST(SimLidar, MeasuresTheWallsAndTheEndOfTheCorridor) {
+  World w = Corridor(2.4, 4.0);
+  LidarModel m;
+  m.noise_mm = 0;
+  SimLidar lidar(m);
+  const nav::LaserScan s = lidar.Scan(w, {1.0, 0.0, 0.0}, 0);
+  ASSERT_EQ(s.ranges_mm.size(), 682u);
+  // Straight ahead (step 384): the end wall at x = 4, from the laser at x = 1.1.
+  EXPECT_NEAR(s.ranges_mm[384 - 44], 2900, 1);
+  // Straight left (90 degrees = 256 steps from the front): the wall at y = 1.2.
+  EXPECT_NEAR(s.ranges_mm[384 - 44 + 256], 1200, 1);
+  EXPECT_NEAR(s.ranges_mm[384 - 44 - 256], 1200, 1);
+}
+
+TEST(SimLidar, BeyondRangeIsAnErrorCodeAndObstaclesShowUp) {
+  World w = Corridor(2.4, 100.0);
+  Obstacle person;
+  person.centre_m = {3.0, 0.0};
+  person.radius_m = 0.25;
+  w.obstacles.push_back(person);
+  LidarModel m;
+  m.noise_mm = 0;
+  SimLidar lidar(m);
+  const nav::LaserScan s = lidar.Scan(w, {1.0, 0.0, 0.0}, 0);
+  EXPECT_NEAR(s.ranges_mm[340], 3000 - 1100 - 250, 1);
+  // Far down the corridor at a shallow angle: nothing within 5.6 m.
+  const nav::LaserScan empty = lidar.Scan(Corridor(2.4, 100.0), {1.0, 0.0, 0.0}, 0);
+  EXPECT_LT(empty.ranges_mm[340], 20);
+  EXPECT_FALSE(empty.Valid(340));
+}
+
+TEST(SimLidar, MovingObstaclesMove) {
+  World w = Corridor(2.4, 100.0);
+  Obstacle p;
+  p.centre_m = {5.0, 0.0};
+  p.velocity_mps = {-1.0, 0.0};
+  w.obstacles.push_back(p);
+  LidarModel m;
+  m.noise_mm = 0;
+  SimLidar lidar(m);
+  EXPECT_NEAR(lidar.Scan(w, {0, 0, 0}, 2.0).ranges_mm[340], 3000 - 100 - 250, 1);
+}
+
+TEST(SimCamera, VisionFindsTheVanishingPointWhereTheCorridorPoints) {
+  World w = Corridor();
+  CameraModel m;
+  SimCamera cam(m);
+  nav::VanishingPointEstimator est(nav::VpOptions::Default());
+  // Level camera tilted down 3 degrees: the horizon is f tan(3) above the centre.
+  const double f = m.FocalPx();
+  const double horizon = m.height / 2.0 - f * std::tan(m.tilt_deg * M_PI / 180);
+  for (double yaw_deg : {0.0, 8.0, -12.0}) {
+    const double yaw = yaw_deg * M_PI / 180;
+    const nav::VpReport r = est.Estimate(cam.Render(w, {2.0, 0.0, yaw}, 0, 1));
+    est.Reset();
+    ASSERT_TRUE(r.found) << yaw_deg;
+    // Turned left by yaw, the corridor's direction appears to the right of the centre.
+    const double expected_x = m.width / 2.0 + f * std::tan(yaw) / std::cos(m.tilt_deg * M_PI / 180);
+    EXPECT_NEAR(r.vp_least_squares->x, expected_x, 6.0) << yaw_deg;
+    EXPECT_NEAR(r.vp_least_squares->y, horizon, 6.0) << yaw_deg;
+  }
+}
+
+TEST(SimCamera, FramesAreReproducibleAndNotBlack) {
+  World w = Corridor();
+  SimCamera cam({});
+  const cv::Mat a = cam.Render(w, {1, 0, 0}, 0, 5), b = cam.Render(w, {1, 0, 0}, 0, 5);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::mean(a)[0], 40.0);
+  w.lighting = 0.3;
+  EXPECT_LT(cv::mean(cam.Render(w, {1, 0, 0}, 0, 5))[0], cv::mean(a)[0] * 0.5);
+}
+
+TEST(SimBase, FollowsDriveSemantics) {
+  World w = Corridor(4.0, 100.0);
+  SimBase straight({}, {1, 0, 0});
+  straight.Command(nav::DriveFromCurvature(0.3, 0.0));
+  for (int i = 0; i < 200; ++i) straight.Step(w, i * 0.01, 0.01);
+  EXPECT_NEAR(straight.pose().x_m, 1.0 + 0.3 * 2.0, 0.03);  // Less a short ramp-up.
+  EXPECT_NEAR(straight.pose().y_m, 0.0, 1e-9);
+
+  SimBase spin({}, {1, 0, 0});
+  spin.Command(nav::Spin(0.1, true));
+  for (int i = 0; i < 100; ++i) spin.Step(w, i * 0.01, 0.01);
+  EXPECT_NEAR(spin.pose().x_m, 1.0, 1e-9);
+  EXPECT_GT(spin.pose().yaw_rad, 0.6);  // 2 x 0.1 / 0.258 rad/s for about a second.
+
+  SimBase arc({}, {1, 0, 0});
+  arc.Command(nav::DriveFromCurvature(0.2, -1.0));  // Right, 1 m radius.
+  for (int i = 0; i < 300; ++i) arc.Step(w, i * 0.01, 0.01);
+  EXPECT_LT(arc.pose().yaw_rad, 0);
+  EXPECT_LT(arc.pose().y_m, 0);
+}
+
+TEST(SimBase, BumperClosesOnContactAndTheRobotStops) {
+  World w = Corridor(2.0, 100.0);
+  Obstacle box;
+  box.shape = Obstacle::Shape::kBox;
+  box.centre_m = {2.0, 0.0};
+  box.size_m = {0.4, 1.0};
+  w.obstacles.push_back(box);
+  SimBase base({}, {1, 0, 0});
+  base.Command(nav::DriveFromCurvature(0.3, 0.0));
+  bool bumped = false;
+  for (int i = 0; i < 500; ++i) {
+    base.Step(w, i * 0.01, 0.01);
+    bumped = bumped || base.bumper();
+  }
+  EXPECT_TRUE(bumped);
+  EXPECT_LE(base.pose().x_m, 2.0 - 0.2 - 0.17 + 0.01);  // Stopped at the box's face.
+}
+
+TEST(Scenario, ErrorsNameTheKeyAndTheLine) {
+  const ScenarioLoad load = ParseScenario(
+      "name = \"x\"\n"
+      "duration_s = 10\n"
+      "[world]\n"
+      "kind = \"castle\"\n"
+      "width_m = \"wide\"\n"
+      "colour = 3\n"
+      "[start]\n"
+      "y_m = 0.0\n"
+      "[[obstacles]]\n"
+      "x_m = 3\n"
+      "y_m = 0\n",
+      "bad.toml");
+  EXPECT_FALSE(load.scenario);
+  ASSERT_GE(load.errors.size(), 4u);
+  auto has = [&](const std::string& text) {
+    for (const auto& e : load.errors) {
+      if (e.find(text) != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has("bad.toml:4: 'world.kind' is \"castle\""));
+  EXPECT_TRUE(has("bad.toml:5: 'world.width_m' must be a number"));
+  EXPECT_TRUE(has("bad.toml:6: 'world.colour' is not a known key"));
+  EXPECT_TRUE(has("needs exactly one of radius_m"));
+}
+
+TEST(Scenario, SyntaxErrorsSayWhere) {
+  const ScenarioLoad load = ParseScenario("name = \"x\"\nduration_s = = 3\n", "s.toml");
+  ASSERT_EQ(load.errors.size(), 1u);
+  EXPECT_EQ(load.errors[0].rfind("s.toml:2:", 0), 0u) << load.errors[0];
+}
+
+TEST(Scenario, ReadsAWholeScenario) {
+  const ScenarioLoad load = ParseScenario(
+      "name = \"walk\"\nduration_s = 30\n"
+      "[world]\nkind = \"sidewalk\"\nwidth_m = 2\nlength_m = 50\nlighting = 0.5\ntexture_seed = 4\n"
+      "[start]\nx_m = 1\ny_m = 0.2\nheading_deg = 10\n"
+      "[[obstacles]]\nx_m = 10\ny_m = 0.5\nradius_m = 0.25\nvx_mps = -1\n"
+      "[[obstacles]]\nx_m = 20\ny_m = -0.5\nsize_m = [0.4, 0.6]\n"
+      "[goal]\nx_m = 40\n[camera]\ntilt_deg = -5\n[vision]\noutdoor = true\n",
+      "ok.toml");
+  ASSERT_TRUE(load.scenario) << (load.errors.empty() ? "" : load.errors[0]);
+  const Scenario& s = *load.scenario;
+  EXPECT_EQ(s.world.kind, WorldKind::kSidewalk);
+  EXPECT_NEAR(s.start.yaw_rad, 10 * M_PI / 180, 1e-12);
+  ASSERT_EQ(s.world.obstacles.size(), 2u);
+  EXPECT_EQ(s.world.obstacles[1].shape, Obstacle::Shape::kBox);
+  EXPECT_DOUBLE_EQ(s.world.obstacles[0].velocity_mps.x, -1.0);
+  EXPECT_DOUBLE_EQ(*s.goal_x_m, 40.0);
+  EXPECT_TRUE(s.outdoor);
+  EXPECT_DOUBLE_EQ(s.camera.tilt_deg, -5.0);
+}
+
+}  // namespace
+}  // namespace idog::devices::sim
