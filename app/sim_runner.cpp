@@ -168,7 +168,7 @@ cv::Mat PlotRun(const Scenario& sc, const SimResult& res) {
     x_max = std::min(w.length_m, std::max(10.0, res.trace.back().pose.x_m + 5.0));
   const double sx = (width - 2 * margin) / (x_max + 1.0);
   const double sy = std::min(sx * 8.0, 240.0 / side);  // Lateral stretch, at most 8x.
-  const int height = static_cast<int>(2 * side * sy) + 2 * margin + 40;
+  const int height = static_cast<int>(2 * side * sy) + 2 * margin + 50;
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   auto P = [&](double x, double y) {
     return cv::Point(static_cast<int>(margin + (x + 1.0) * sx),
@@ -233,14 +233,17 @@ cv::Mat PlotRun(const Scenario& sc, const SimResult& res) {
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   char text[300];
-  std::snprintf(
-      text, sizeof text,
-      "%s: %.1f s, %.1f m, collisions %d, min clearance %.2f m, stops %d  |  green guiding, "
-      "orange avoiding, red stopped, diamonds = state changes; lateral x%.1f",
-      res.scenario.c_str(), res.duration_s, res.distance_m, res.collisions,
-      res.min_clearance_m > 1e8 ? -1.0 : res.min_clearance_m, res.stops, sy / sx);
-  cv::putText(img, text, cv::Point(margin, height - 12), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+  std::snprintf(text, sizeof text, "%s: %.1f s, %.1f m, collisions %d, min clearance %.2f m, stops %d",
+                res.scenario.c_str(), res.duration_s, res.distance_m, res.collisions,
+                res.min_clearance_m > 1e8 ? -1.0 : res.min_clearance_m, res.stops);
+  cv::putText(img, text, cv::Point(margin, height - 30), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  std::snprintf(text, sizeof text,
+                "green guiding, orange avoiding, red stopped, diamonds = state changes; lateral "
+                "distances x%.1f",
+                sy / sx);
+  cv::putText(img, text, cv::Point(margin, height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   return img;
 }
 
