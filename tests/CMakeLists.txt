@@ -19,6 +19,16 @@ add_executable(devices_tests devices/sim_test.cpp)
 target_link_libraries(devices_tests PRIVATE idog_sim GTest::gtest_main idog_warnings)
 gtest_discover_tests(devices_tests DISCOVERY_TIMEOUT 60)
 
+# Device codecs against the specs' worked examples and the real captures in ../shared/data.
+if(EXISTS "${IDOG_SHARED_DIR}/data/lidar/mines-urg04lx/exp1.dat")
+  add_executable(codec_tests devices/scip_codec_test.cpp)
+  target_link_libraries(codec_tests PRIVATE idog_hokuyo GTest::gtest_main idog_warnings)
+  target_compile_definitions(codec_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar")
+  gtest_discover_tests(codec_tests DISCOVERY_TIMEOUT 60)
+elseif(DEFINED ENV{CI})
+  message(FATAL_ERROR "CI run without the real laser data in ${IDOG_SHARED_DIR}/data/lidar")
+endif()
+
 # Closed-loop runs of every shipped scenario.
 add_executable(sim_scenario_tests app/sim_scenarios_test.cpp)
 target_link_libraries(sim_scenario_tests PRIVATE idog_app_commands GTest::gtest_main idog_warnings)
