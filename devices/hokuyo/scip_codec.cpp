@@ -186,6 +186,7 @@ GeometryResult GeometryFromPp(const std::map<std::string, std::string>& items) {
     r.status = Status::Error("the sensor's PP reply gives an impossible step range");
     return r;
   }
+  r.last_step = amax;
   r.geometry = g;
   return r;
 }

@@ -74,6 +74,7 @@ std::map<std::string, std::string> ParseInfo(const Reply& reply, int* bad_lines 
 // not a number.
 struct GeometryResult {
   std::optional<nav::ScanGeometry> geometry;
+  int last_step = 725;  // AMAX.
   int scan_rpm = 600;
   Status status = Status::Ok();
 };

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/lidar_data.hpp"
+
 namespace idog::devices::hokuyo {
 namespace {
 
@@ -142,21 +144,12 @@ TEST(ScipCodec, PpWithoutAnItemSaysWhich) {
   EXPECT_NE(g.status.message().find("ARES"), std::string::npos);
 }
 
-// The first 682 values of each of the first n lines of exp1.dat, and their time stamps.
+// The first n real scans with their time stamps.
 std::vector<ScanBlock> Exp1Scans(int n) {
-  std::ifstream in(IDOG_LIDAR_DIR "/mines-urg04lx/exp1.dat");
+  const auto real = testing::LoadMinesScans(IDOG_LIDAR_DIR "/mines-urg04lx/exp1.dat", n);
   std::vector<ScanBlock> scans;
-  std::string line;
-  while (static_cast<int>(scans.size()) < n && std::getline(in, line)) {
-    std::istringstream ss(line);
-    std::vector<std::string> cols;
-    for (std::string c; ss >> c;) cols.push_back(c);
-    ScanBlock b;
-    b.timestamp_ms = static_cast<std::uint32_t>((std::stoull(cols[0]) / 1000) % (1u << 24));
-    for (int i = 24; i < 24 + 682; ++i)
-      b.ranges_mm.push_back(static_cast<std::uint16_t>(std::stoi(cols[i])));
-    scans.push_back(b);
-  }
+  for (std::size_t i = 0; i < real.ranges.size(); ++i)
+    scans.push_back({real.timestamps_ms[i], real.ranges[i]});
   return scans;
 }
 
