@@ -3,9 +3,11 @@ find_package(Boost 1.74 REQUIRED)
 include(GoogleTest)
 
 # Device emulators on pseudo-terminals (used by the driver tests and as standalone programs).
-add_library(idog_emulators emulators/pty.cpp emulators/urg_emulator.cpp)
+add_library(idog_emulators emulators/create_emulator.cpp emulators/pty.cpp emulators/urg_emulator.cpp)
 target_include_directories(idog_emulators PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(idog_emulators PUBLIC idog_hokuyo Boost::headers util PRIVATE idog_warnings)
+target_link_libraries(idog_emulators PUBLIC idog_hokuyo idog_create Boost::headers util PRIVATE idog_warnings)
+add_executable(create_emulator emulators/create_emulator_main.cpp)
+target_link_libraries(create_emulator PRIVATE idog_emulators idog_warnings)
 add_executable(urg_emulator emulators/urg_emulator_main.cpp)
 target_link_libraries(urg_emulator PRIVATE idog_emulators idog_warnings)
 
@@ -35,8 +37,8 @@ if(EXISTS "${IDOG_SHARED_DIR}/data/lidar/mines-urg04lx/exp1.dat")
   gtest_discover_tests(codec_tests DISCOVERY_TIMEOUT 60)
 
   # Drivers end to end against the emulators on pseudo-terminals.
-  add_executable(driver_tests devices/urg_driver_test.cpp)
-  target_link_libraries(driver_tests PRIVATE idog_hokuyo idog_emulators GTest::gtest_main idog_warnings)
+  add_executable(driver_tests devices/create_driver_test.cpp devices/urg_driver_test.cpp)
+  target_link_libraries(driver_tests PRIVATE idog_hokuyo idog_create idog_emulators GTest::gtest_main idog_warnings)
   target_compile_definitions(driver_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar")
   gtest_discover_tests(driver_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 elseif(DEFINED ENV{CI})
