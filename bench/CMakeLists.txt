@@ -4,3 +4,7 @@ add_executable(vp_bench vp_bench.cpp)
 target_link_libraries(vp_bench PRIVATE idog_app_commands idog_nav_core idog_test_support idog_opencv_io
                                        benchmark::benchmark idog_warnings)
 target_compile_definitions(vp_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")
+
+add_executable(device_bench device_bench.cpp)
+target_link_libraries(device_bench PRIVATE idog_hokuyo idog_create benchmark::benchmark idog_warnings)
+target_compile_definitions(device_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")

@@ -25,8 +25,8 @@ target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_test_support GTe
 gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
 
 # The simulated devices and scenario files.
-add_executable(devices_tests devices/oi_codec_test.cpp devices/sim_test.cpp)
-target_link_libraries(devices_tests PRIVATE idog_sim idog_create GTest::gtest_main idog_warnings)
+add_executable(devices_tests devices/camera_test.cpp devices/oi_codec_test.cpp devices/sim_test.cpp)
+target_link_libraries(devices_tests PRIVATE idog_sim idog_create idog_camera idog_test_support GTest::gtest_main idog_warnings)
 gtest_discover_tests(devices_tests DISCOVERY_TIMEOUT 60)
 
 # Device codecs against the specs' worked examples and the real captures in ../shared/data.

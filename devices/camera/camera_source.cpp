@@ -1,0 +1,223 @@
+#include "devices/camera/camera_source.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <regex>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace idog::devices::camera {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::chrono::nanoseconds Now() { return std::chrono::steady_clock::now().time_since_epoch(); }
+
+bool HasGlob(const std::string& s) {
+  return s.find('*') != std::string::npos || s.find('?') != std::string::npos;
+}
+
+// Files matching a simple glob (wildcards in the file name only), sorted by name.
+std::vector<std::string> Glob(const std::string& pattern) {
+  const fs::path p(pattern);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::string re;
+  for (char c : p.filename().string()) {
+    if (c == '*')
+      re += ".*";
+    else if (c == '?')
+      re += '.';
+    else if (std::string("\\^$.|+()[]{}").find(c) != std::string::npos)
+      re += std::string("\\") + c;
+    else
+      re += c;
+  }
+  const std::regex rx(re);
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.is_regular_file() && std::regex_match(e.path().filename().string(), rx))
+      out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+cv::Mat ToBgr(const cv::Mat& m) {
+  if (m.empty() || (m.type() == CV_8UC3)) return m;
+  cv::Mat d8 = m, out;
+  if (m.depth() == CV_16U) m.convertTo(d8, CV_8U, 1.0 / 257.0);
+  if (d8.channels() == 1)
+    cv::cvtColor(d8, out, cv::COLOR_GRAY2BGR);
+  else if (d8.channels() == 4)
+    cv::cvtColor(d8, out, cv::COLOR_BGRA2BGR);
+  else
+    out = d8;
+  return out;
+}
+
+}  // namespace
+
+const char* ToString(SourceKind kind) {
+  switch (kind) {
+    case SourceKind::kDevice:
+      return "camera device";
+    case SourceKind::kVideoFile:
+      return "video file";
+    case SourceKind::kImageSequence:
+      return "image sequence";
+  }
+  return "?";
+}
+
+SourceKind ClassifySource(const std::string& s) {
+  if (s.rfind("/dev/", 0) == 0) return SourceKind::kDevice;
+  if (HasGlob(s) || s.find('%') != std::string::npos) return SourceKind::kImageSequence;
+  return SourceKind::kVideoFile;
+}
+
+Status CameraSource::Open() {
+  Close();
+  kind_ = ClassifySource(options_.source);
+  index_ = 0;
+  next_file_ = 0;
+  if (kind_ == SourceKind::kImageSequence && HasGlob(options_.source)) {
+    files_ = Glob(options_.source);
+    if (files_.empty()) return Status::Error("no images match " + options_.source);
+    const cv::Mat first = cv::imread(files_[0], cv::IMREAD_UNCHANGED);
+    if (first.empty()) return Status::Error("cannot read the image " + files_[0]);
+    size_ = first.size();
+    fps_ = options_.fps;
+    open_ = true;
+    return Status::Ok();
+  }
+  return OpenCapture();
+}
+
+Status CameraSource::OpenCapture() {
+  last_reopen_ = std::chrono::steady_clock::now();
+  if (kind_ == SourceKind::kDevice) {
+    if (!fs::exists(options_.source)) {
+      return Status::Error("no camera at " + options_.source + " (is it plugged in?)");
+    }
+    capture_.open(options_.source, cv::CAP_V4L2);
+    if (capture_.isOpened()) {
+      capture_.set(cv::CAP_PROP_FRAME_WIDTH, options_.width);
+      capture_.set(cv::CAP_PROP_FRAME_HEIGHT, options_.height);
+      capture_.set(cv::CAP_PROP_FPS, options_.fps);
+    }
+  } else if (kind_ == SourceKind::kImageSequence) {
+    capture_.open(options_.source, cv::CAP_IMAGES);
+  } else {
+    if (!fs::exists(options_.source))
+      return Status::Error("no such video file: " + options_.source);
+    capture_.open(options_.source);
+  }
+  if (!capture_.isOpened()) {
+    return Status::Error(std::string("cannot open the ") + ToString(kind_) + " " + options_.source);
+  }
+  size_ = cv::Size(static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH)),
+                   static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT)));
+  fps_ = capture_.get(cv::CAP_PROP_FPS);
+  if (!(fps_ > 0)) fps_ = options_.fps;
+  open_ = true;
+  return Status::Ok();
+}
+
+ReadResult CameraSource::Read() {
+  ReadResult r;
+  if (!open_) {
+    // A device that failed: try again, but not more often than reopen_interval.
+    if (kind_ == SourceKind::kDevice &&
+        std::chrono::steady_clock::now() - last_reopen_ >= options_.reopen_interval) {
+      const Status s = OpenCapture();
+      if (!s.ok()) {
+        r.error = s.message();
+        return r;
+      }
+    } else {
+      r.error = std::string("the ") + ToString(kind_) + " is not open";
+      return r;
+    }
+  }
+  cv::Mat image;
+  if (!files_.empty()) {
+    if (next_file_ >= files_.size()) {
+      if (!options_.loop) {
+        r.error = "end of the image sequence";
+        r.end_of_stream = true;
+        return r;
+      }
+      next_file_ = 0;
+    }
+    const std::string& f = files_[next_file_++];
+    image = cv::imread(f, cv::IMREAD_UNCHANGED);
+    if (image.empty()) {
+      r.error = "cannot read the image " + f;
+      return r;
+    }
+  } else if (!capture_.read(image) || image.empty()) {
+    if (kind_ != SourceKind::kDevice && options_.loop && index_ > 0) {
+      capture_.set(cv::CAP_PROP_POS_FRAMES, 0);
+      if (!capture_.read(image) || image.empty()) {
+        // Image sequences opened by pattern do not seek: reopen them.
+        capture_.release();
+        OpenCapture();
+        capture_.read(image);
+      }
+    }
+    if (image.empty()) {
+      if (kind_ == SourceKind::kDevice) {
+        capture_.release();
+        open_ = false;
+        r.error = "the camera at " + options_.source + " stopped delivering frames";
+      } else {
+        r.error = std::string("end of the ") + ToString(kind_);
+        r.end_of_stream = true;
+      }
+      return r;
+    }
+  }
+  CameraFrame f;
+  f.image = ToBgr(image);
+  f.stamp = Now();
+  f.index = index_++;
+  r.frame = std::move(f);
+  return r;
+}
+
+void CameraSource::Close() {
+  if (capture_.isOpened()) capture_.release();
+  files_.clear();
+  open_ = false;
+}
+
+StallMonitor::Change StallMonitor::Frame(std::chrono::nanoseconds now) {
+  last_ = now;
+  if (stalled_) {
+    stalled_ = false;
+    return Change::kRecovered;
+  }
+  return Change::kNone;
+}
+
+StallMonitor::Change StallMonitor::Check(std::chrono::nanoseconds now) {
+  if (!last_) last_ = now;  // The clock starts at the first check.
+  if (!stalled_ && now - *last_ >= timeout_) {
+    stalled_ = true;
+    return Change::kStalled;
+  }
+  return Change::kNone;
+}
+
+bool IsBlack(const cv::Mat& image, double threshold) {
+  if (image.empty()) return true;
+  const cv::Scalar m = cv::mean(image);
+  double sum = 0;
+  for (int c = 0; c < image.channels(); ++c) sum += m[c];
+  return sum / image.channels() < threshold;
+}
+
+}  // namespace idog::devices::camera

@@ -1,0 +1,97 @@
+// The webcam, or what stands in for it: a V4L2 device (/dev/videoN, with the width, height and
+// frame rate asked for), a video file, or an image sequence ("frames/img_%04d.png" or a glob
+// such as "frames/*.png"). OpenCV videoio does the capture.
+//
+// Threading: Read() blocks until a frame arrives, so the app calls it on its vision worker,
+// never on the io_context thread. A device that fails is reopened (at most once per
+// `reopen_interval`), so Read() never spins. Stalls are detected by StallMonitor, which the
+// io_context side runs with the frames' arrival times.
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "nav_core/status.hpp"
+
+namespace idog::devices::camera {
+
+struct CameraOptions {
+  std::string source = "/dev/video0";
+  int width = 640;
+  int height = 480;
+  double fps = 15;
+  bool loop = false;  // Files and sequences start again at their end.
+  std::chrono::milliseconds reopen_interval{500};
+};
+
+enum class SourceKind { kDevice, kVideoFile, kImageSequence };
+const char* ToString(SourceKind kind);
+SourceKind ClassifySource(const std::string& source);
+
+struct CameraFrame {
+  cv::Mat image;                      // 8-bit BGR.
+  std::chrono::nanoseconds stamp{0};  // Steady-clock time of capture.
+  long index = 0;                     // Frames since Open().
+};
+
+struct ReadResult {
+  std::optional<CameraFrame> frame;
+  std::string error;  // Why not, for a person: "end of the video", "cannot read /dev/video0".
+  bool end_of_stream = false;  // A file or sequence ran out (and does not loop).
+};
+
+class CameraSource {
+ public:
+  explicit CameraSource(CameraOptions options) : options_(std::move(options)) {}
+
+  Status Open();
+  ReadResult Read();
+  void Close();
+  bool is_open() const { return open_; }
+  SourceKind kind() const { return kind_; }
+  // What was actually negotiated (a device may give another size or rate).
+  cv::Size size() const { return size_; }
+  double fps() const { return fps_; }
+
+ private:
+  Status OpenCapture();
+
+  CameraOptions options_;
+  SourceKind kind_ = SourceKind::kDevice;
+  cv::VideoCapture capture_;
+  std::vector<std::string> files_;  // Glob sequences.
+  std::size_t next_file_ = 0;
+  bool open_ = false;
+  long index_ = 0;
+  cv::Size size_;
+  double fps_ = 0;
+  std::chrono::steady_clock::time_point last_reopen_{};
+};
+
+// Watches frame arrival times: a stall is no frame for `timeout` (DESIGN.md: 0.5 s); it is
+// reported once, and its end (a frame again) once. Pure: times come in as arguments.
+class StallMonitor {
+ public:
+  explicit StallMonitor(std::chrono::milliseconds timeout = std::chrono::milliseconds(500))
+      : timeout_(timeout) {}
+  enum class Change { kNone, kStalled, kRecovered };
+  Change Frame(std::chrono::nanoseconds now);
+  Change Check(std::chrono::nanoseconds now);
+  bool stalled() const { return stalled_; }
+
+ private:
+  std::chrono::milliseconds timeout_;
+  std::optional<std::chrono::nanoseconds> last_;
+  bool stalled_ = false;
+};
+
+// True when a frame is all but black (mean below `threshold` grey levels): a covered lens or a
+// dead sensor, for the self-test.
+bool IsBlack(const cv::Mat& image, double threshold = 8.0);
+
+}  // namespace idog::devices::camera

@@ -1,0 +1,149 @@
+#include "devices/camera/camera_source.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tests/support/synthetic_corridor.hpp"
+
+namespace idog::devices::camera {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+class Camera : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("idog_camera_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  cv::Mat Frame(int i) {
+    idog::testing::SyntheticCorridorOptions o;
+    o.vp = {250.0 + 20 * i, 240};
+    return idog::testing::DrawSyntheticCorridor(o);
+  }
+  fs::path dir_;
+};
+
+TEST_F(Camera, ClassifiesSources) {
+  EXPECT_EQ(ClassifySource("/dev/video0"), SourceKind::kDevice);
+  EXPECT_EQ(ClassifySource("walk.avi"), SourceKind::kVideoFile);
+  EXPECT_EQ(ClassifySource("frames/img_%04d.png"), SourceKind::kImageSequence);
+  EXPECT_EQ(ClassifySource("frames/*.png"), SourceKind::kImageSequence);
+}
+
+TEST_F(Camera, AMissingDeviceSaysSoQuickly) {
+  CameraSource cam({"/dev/video97", 640, 480, 15});
+  const auto t0 = std::chrono::steady_clock::now();
+  const Status s = cam.Open();
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("/dev/video97"), std::string::npos);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 500ms);
+  const ReadResult r = cam.Read();
+  EXPECT_FALSE(r.frame);
+  EXPECT_FALSE(r.error.empty());
+}
+
+TEST_F(Camera, ReadsAGlobSequenceInOrderThenEnds) {
+  for (int i = 0; i < 3; ++i)
+    cv::imwrite((dir_ / ("f" + std::to_string(i) + ".png")).string(), Frame(i));
+  CameraOptions o;
+  o.source = (dir_ / "*.png").string();
+  CameraSource cam(o);
+  ASSERT_TRUE(cam.Open().ok());
+  EXPECT_EQ(cam.kind(), SourceKind::kImageSequence);
+  std::chrono::nanoseconds last{0};
+  for (int i = 0; i < 3; ++i) {
+    const ReadResult r = cam.Read();
+    ASSERT_TRUE(r.frame) << r.error;
+    EXPECT_EQ(r.frame->index, i);
+    EXPECT_EQ(r.frame->image.size(), cv::Size(640, 480));
+    EXPECT_EQ(cv::norm(r.frame->image, Frame(i), cv::NORM_INF), 0.0);
+    EXPECT_GT(r.frame->stamp, last);
+    last = r.frame->stamp;
+  }
+  const ReadResult end = cam.Read();
+  EXPECT_FALSE(end.frame);
+  EXPECT_TRUE(end.end_of_stream);
+}
+
+TEST_F(Camera, APrintfPatternSequenceLoops) {
+  for (int i = 0; i < 2; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "img_%04d.png", i);
+    cv::imwrite((dir_ / name).string(), Frame(i));
+  }
+  CameraOptions o;
+  o.source = (dir_ / "img_%04d.png").string();
+  o.loop = true;
+  CameraSource cam(o);
+  ASSERT_TRUE(cam.Open().ok()) << cam.Open().message();
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(cam.Read().frame) << i;
+}
+
+TEST_F(Camera, ReadsAVideoFile) {
+  const std::string path = (dir_ / "walk.avi").string();
+  {
+    cv::VideoWriter w(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15, {640, 480});
+    ASSERT_TRUE(w.isOpened());
+    for (int i = 0; i < 4; ++i) w.write(Frame(i));
+  }
+  CameraOptions o;
+  o.source = path;
+  CameraSource cam(o);
+  ASSERT_TRUE(cam.Open().ok());
+  EXPECT_EQ(cam.kind(), SourceKind::kVideoFile);
+  EXPECT_NEAR(cam.fps(), 15, 0.01);
+  int n = 0;
+  while (cam.Read().frame) ++n;
+  EXPECT_EQ(n, 4);
+  o.source = (dir_ / "nope.avi").string();
+  CameraSource missing(o);
+  EXPECT_NE(missing.Open().message().find("nope.avi"), std::string::npos);
+}
+
+TEST_F(Camera, ACorruptVideoIsAnErrorNotACrash) {
+  const std::string path = (dir_ / "bad.avi").string();
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  std::fputs("RIFF this is not a video", f);
+  std::fclose(f);
+  CameraOptions o;
+  o.source = path;
+  CameraSource cam(o);
+  const Status s = cam.Open();
+  if (s.ok()) {
+    EXPECT_FALSE(cam.Read().frame);
+  } else {
+    EXPECT_NE(s.message().find("bad.avi"), std::string::npos);
+  }
+}
+
+TEST(StallMonitor, ReportsAStallAtHalfASecondOnceAndTheRecovery) {
+  StallMonitor m(500ms);
+  const auto ms = [](int v) { return std::chrono::nanoseconds(std::chrono::milliseconds(v)); };
+  EXPECT_EQ(m.Frame(ms(0)), StallMonitor::Change::kNone);
+  EXPECT_EQ(m.Check(ms(499)), StallMonitor::Change::kNone);
+  EXPECT_EQ(m.Check(ms(500)), StallMonitor::Change::kStalled);
+  EXPECT_EQ(m.Check(ms(900)), StallMonitor::Change::kNone);  // Once.
+  EXPECT_TRUE(m.stalled());
+  EXPECT_EQ(m.Frame(ms(950)), StallMonitor::Change::kRecovered);
+  EXPECT_FALSE(m.stalled());
+}
+
+TEST(IsBlack, TellsACoveredLens) {
+  EXPECT_TRUE(IsBlack(cv::Mat(48, 64, CV_8UC3, cv::Scalar(2, 3, 1))));
+  EXPECT_FALSE(IsBlack(cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 90, 90))));
+}
+
+}  // namespace
+}  // namespace idog::devices::camera
