@@ -32,6 +32,8 @@ bool Pty::Open(const std::string& link) {
 void Pty::Close() {
   boost::system::error_code ec;
   if (master_.is_open()) master_.close(ec);
+  // An unplugged device's name disappears too.
+  if (!link_.empty()) ::unlink(link_.c_str());
 }
 
 }  // namespace idog::testing

@@ -18,7 +18,8 @@ class Pty {
 
   // Opens a new pty in raw mode; points `link` (if not empty) at its slave. False on failure.
   bool Open(const std::string& link);
-  // Closes the master: the slave side sees a hang-up.
+  // Closes the master (the slave side sees a hang-up) and removes the link, as a device's
+  // name vanishes when it is unplugged.
   void Close();
   bool is_open() const { return master_.is_open(); }
   const std::string& slave_path() const { return slave_path_; }
