@@ -42,6 +42,7 @@ target_link_libraries(idog_opencv_io INTERFACE idog_opencv ${IDOG_OPENCV_imgcode
 
 add_subdirectory(nav_core)
 add_subdirectory(devices)
+add_subdirectory(accessibility)
 add_subdirectory(app)
 add_subdirectory(tools)
 

@@ -24,6 +24,11 @@ target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_test_support GTe
                                              idog_warnings)
 gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
 
+# Gestures, commands, messages, announcements, haptics.
+add_executable(access_tests accessibility/announcer_test.cpp accessibility/gestures_test.cpp)
+target_link_libraries(access_tests PRIVATE idog_access GTest::gtest_main idog_warnings)
+gtest_discover_tests(access_tests DISCOVERY_TIMEOUT 60)
+
 # The simulated devices and scenario files.
 add_executable(devices_tests devices/camera_test.cpp devices/oi_codec_test.cpp devices/sim_test.cpp)
 target_link_libraries(devices_tests PRIVATE idog_sim idog_create idog_camera idog_test_support GTest::gtest_main idog_warnings)

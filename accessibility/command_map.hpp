@@ -1,0 +1,72 @@
+// What the user's gestures mean: a configurable mapping from (button, gesture, count) to a user
+// action, with a default a user learns in a minute (three buttons on the handle):
+//
+//   main button, press ........ stop at once (on the press, for safety)
+//   main button, click ........ start (a click whose press just stopped the robot does not)
+//   main button, double click .. "why did you stop?" / "where am I?"
+//   main button, held 3 s ...... stop and release the motors
+//   up button, click ........... faster (0.05 m/s, spoken)
+//   down button, click ......... slower (0.05 m/s, spoken)
+//   up button, held 1 s ........ battery and speed
+//   down button, held 1 s ...... mute or unmute speech
+//
+// In the config a binding reads "main.press", "main.click2", "up.hold1" (button, gesture,
+// count) and an action name: "start", "stop", "faster", "slower", "mute", "why", "status",
+// "release". HandleCommands applies the map with the one rule that needs state.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "accessibility/gestures.hpp"
+
+namespace idog::access {
+
+enum class UserAction { kStart, kStop, kFaster, kSlower, kMute, kWhy, kStatus, kRelease };
+const char* ToString(UserAction action);
+std::optional<UserAction> ParseUserAction(const std::string& name);
+
+struct Binding {
+  Button button;
+  GestureKind kind;
+  int count;
+  bool operator<(const Binding& o) const {
+    return std::tie(button, kind, count) < std::tie(o.button, o.kind, o.count);
+  }
+};
+// "main.press", "up.click2", "main.hold3"; nullopt with *error set when it is not one.
+std::optional<Binding> ParseBinding(const std::string& text, std::string* error);
+std::string ToString(const Binding& binding);
+
+class CommandMap {
+ public:
+  static CommandMap Default();
+  // Replaces or adds a binding.
+  void Bind(const Binding& binding, UserAction action) { map_[binding] = action; }
+  void Clear() { map_.clear(); }
+  // The action of a gesture, if any. A click with no binding for its count does nothing.
+  std::optional<UserAction> Lookup(const Gesture& g) const;
+  const std::map<Binding, UserAction>& bindings() const { return map_; }
+
+ private:
+  std::map<Binding, UserAction> map_;
+};
+
+// Turns gestures into actions with a CommandMap, knowing whether the robot is moving: a stop
+// when it is already stopped, or a start when it is already moving, is dropped, and so is the
+// start of a click whose own press stopped the robot (press = stop, release = click).
+class HandleCommands {
+ public:
+  explicit HandleCommands(CommandMap map = CommandMap::Default()) : map_(std::move(map)) {}
+  std::optional<UserAction> OnGesture(const Gesture& gesture, bool moving);
+  const CommandMap& map() const { return map_; }
+
+ private:
+  CommandMap map_;
+  std::map<Button, bool> press_stopped_;
+};
+
+}  // namespace idog::access

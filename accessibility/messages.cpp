@@ -1,0 +1,130 @@
+#include "accessibility/messages.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace idog::access {
+namespace {
+
+struct Entry {
+  MessageId id;
+  const char* name;
+  const char* english;
+};
+
+// The default English catalogue: short, plain, the important word first.
+const Entry kEntries[] = {
+    {MessageId::kReady, "ready", "iDog is ready. Click the big button to start."},
+    {MessageId::kGuiding, "guiding", "Guiding."},
+    {MessageId::kPaused, "paused", "Paused."},
+    {MessageId::kStopped, "stopped", "Stopped."},
+    {MessageId::kStoppedBecause, "stopped_because", "Stopped: {reason}."},
+    {MessageId::kResumed, "resumed", "Going again."},
+    {MessageId::kObstacleAhead, "obstacle_ahead", "Obstacle ahead."},
+    {MessageId::kObstacleLeft, "obstacle_left", "Obstacle on the left."},
+    {MessageId::kObstacleRight, "obstacle_right", "Obstacle on the right."},
+    {MessageId::kPathClear, "path_clear", "The way is clear."},
+    {MessageId::kBlocked, "blocked", "The way is blocked. Stopped."},
+    {MessageId::kPathLost, "path_lost", "I cannot see the corridor. Stopped."},
+    {MessageId::kPathFound, "path_found", "Corridor found again."},
+    {MessageId::kDeviceLost, "device_lost", "The {device} is not working. Stopped."},
+    {MessageId::kDeviceBack, "device_back", "The {device} is back."},
+    {MessageId::kBattery, "battery", "Battery {percent} percent."},
+    {MessageId::kBatteryLow, "battery_low", "Battery low, {percent} percent. Please charge soon."},
+    {MessageId::kFaster, "faster", "Faster, {speed}."},
+    {MessageId::kSlower, "slower", "Slower, {speed}."},
+    {MessageId::kSpeedLimit, "speed_limit", "That is the limit, {speed}."},
+    {MessageId::kStatus, "status", "Speed {speed}. Battery {percent} percent."},
+    {MessageId::kMuted, "muted", "Speech off."},
+    {MessageId::kUnmuted, "unmuted", "Speech on."},
+    {MessageId::kMotorsReleased, "motors_released", "Motors released. You can push me."},
+    {MessageId::kWhyNothing, "why_nothing", "I have not stopped."},
+    {MessageId::kWhy, "why", "I stopped because {reason}."},
+    {MessageId::kSelftestPassed, "selftest_passed", "Self test passed."},
+    {MessageId::kSelftestFailed, "selftest_failed", "Self test failed: {count} problems. {detail}"},
+    {MessageId::kConfigInvalid, "config_invalid",
+     "The settings file has errors. iDog will not move."},
+    {MessageId::kBump, "bump", "I bumped into something. Stopped."},
+    {MessageId::kCliff, "cliff", "Step or drop ahead. Stopped."},
+    {MessageId::kWheelDrop, "wheel_drop", "I have been lifted. Stopped."},
+    {MessageId::kFault, "fault", "Something is wrong: {reason}. Stopped."},
+};
+
+}  // namespace
+
+const char* Name(MessageId id) {
+  for (const Entry& e : kEntries) {
+    if (e.id == id) return e.name;
+  }
+  return "?";
+}
+
+std::vector<MessageId> AllMessages() {
+  std::vector<MessageId> all;
+  for (const Entry& e : kEntries) all.push_back(e.id);
+  return all;
+}
+
+MessageCatalogue MessageCatalogue::English() {
+  MessageCatalogue c;
+  for (const Entry& e : kEntries) c.texts_[e.id] = e.english;
+  return c;
+}
+
+std::vector<std::string> MessageCatalogue::ParseOverrides(const std::string& text,
+                                                          const std::string& source) {
+  std::vector<std::string> errors;
+  toml::table t;
+  try {
+    t = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    errors.push_back(source + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+    return errors;
+  }
+  std::map<MessageId, std::string> changed = texts_;
+  for (const auto& [k, v] : t) {
+    const std::string key(k.str());
+    const Entry* entry = nullptr;
+    for (const Entry& e : kEntries) {
+      if (key == e.name) entry = &e;
+    }
+    const std::string where = source + ":" + std::to_string(v.source().begin.line) + ": ";
+    if (!entry) {
+      errors.push_back(where + "'" + key + "' is not a message name");
+      continue;
+    }
+    const auto* s = v.as_string();
+    if (!s || s->get().empty()) {
+      errors.push_back(where + "'" + key + "' must be a non-empty string");
+      continue;
+    }
+    changed[entry->id] = s->get();
+  }
+  if (errors.empty()) texts_ = std::move(changed);
+  return errors;
+}
+
+std::vector<std::string> MessageCatalogue::LoadOverrides(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return {path + ": cannot open the message file"};
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseOverrides(ss.str(), path);
+}
+
+std::string MessageCatalogue::Format(MessageId id,
+                                     const std::map<std::string, std::string>& values) const {
+  std::string out = Text(id);
+  for (const auto& [k, v] : values) {
+    const std::string key = "{" + k + "}";
+    for (std::size_t p = out.find(key); p != std::string::npos; p = out.find(key, p + v.size())) {
+      out.replace(p, key.size(), v);
+    }
+  }
+  return out;
+}
+
+}  // namespace idog::access

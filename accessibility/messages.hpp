@@ -1,0 +1,68 @@
+// Everything iDog says, in one catalogue (English by default). A caregiver can translate or
+// reword any message with a TOML file of `name = "text"` lines; unknown names and wrong types
+// are errors with their line. Texts may hold placeholders filled at the time of speaking:
+// {reason}, {speed}, {percent}, {device}, {count}, {detail}.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace idog::access {
+
+enum class MessageId {
+  kReady,
+  kGuiding,
+  kPaused,
+  kStopped,
+  kStoppedBecause,
+  kResumed,
+  kObstacleAhead,
+  kObstacleLeft,
+  kObstacleRight,
+  kPathClear,
+  kBlocked,
+  kPathLost,
+  kPathFound,
+  kDeviceLost,
+  kDeviceBack,
+  kBattery,
+  kBatteryLow,
+  kFaster,
+  kSlower,
+  kSpeedLimit,
+  kStatus,
+  kMuted,
+  kUnmuted,
+  kMotorsReleased,
+  kWhyNothing,
+  kWhy,
+  kSelftestPassed,
+  kSelftestFailed,
+  kConfigInvalid,
+  kBump,
+  kCliff,
+  kWheelDrop,
+  kFault,
+};
+
+const char* Name(MessageId id);
+std::vector<MessageId> AllMessages();
+
+class MessageCatalogue {
+ public:
+  static MessageCatalogue English();
+  // Replaces texts from a TOML file; returns the errors ("FILE:LINE: ..."), empty when all is well.
+  std::vector<std::string> LoadOverrides(const std::string& path);
+  std::vector<std::string> ParseOverrides(const std::string& toml_text, const std::string& source);
+
+  const std::string& Text(MessageId id) const { return texts_.at(id); }
+  // The text with its placeholders filled; unknown placeholders are left as they are.
+  std::string Format(MessageId id, const std::map<std::string, std::string>& values = {}) const;
+
+ private:
+  std::map<MessageId, std::string> texts_;
+};
+
+}  // namespace idog::access
