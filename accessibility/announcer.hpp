@@ -22,9 +22,9 @@ enum class Priority { kUrgent = 0, kNormal = 1, kChatty = 2 };
 struct Announcement {
   std::string text;
   Priority priority = Priority::kNormal;
-  std::string topic;   // Dedup and replacement key.
-  std::string earcon;  // Optional earcon name played first ("" = none).
-  bool operator==(const Announcement&) const = default;
+  std::string topic;                      // Dedup and replacement key.
+  std::string earcon;                     // Optional earcon name played first ("" = none).
+  std::chrono::nanoseconds pushed_at{0};  // Set by whoever queues it, to measure latency.
 };
 
 struct AnnouncerOptions {

@@ -29,6 +29,17 @@ add_executable(access_tests accessibility/announcer_test.cpp accessibility/gestu
 target_link_libraries(access_tests PRIVATE idog_access GTest::gtest_main idog_warnings)
 gtest_discover_tests(access_tests DISCOVERY_TIMEOUT 60)
 
+# Speech (espeak-ng), earcons and the audio sinks; the worker has its own program because
+# espeak-ng allows one instance per process.
+add_executable(speech_tests accessibility/speech_test.cpp)
+target_link_libraries(speech_tests PRIVATE idog_access idog_audio GTest::gtest_main idog_warnings)
+target_compile_definitions(speech_tests PRIVATE IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds")
+gtest_discover_tests(speech_tests DISCOVERY_TIMEOUT 60)
+add_executable(speech_worker_tests accessibility/speech_worker_test.cpp)
+target_link_libraries(speech_worker_tests PRIVATE idog_access idog_audio GTest::gtest_main idog_warnings)
+target_compile_definitions(speech_worker_tests PRIVATE IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds")
+gtest_discover_tests(speech_worker_tests DISCOVERY_TIMEOUT 60)
+
 # The simulated devices and scenario files.
 add_executable(devices_tests devices/camera_test.cpp devices/oi_codec_test.cpp devices/sim_test.cpp)
 target_link_libraries(devices_tests PRIVATE idog_sim idog_create idog_camera idog_test_support GTest::gtest_main idog_warnings)

@@ -10,3 +10,9 @@ target_link_libraries(make_sample_corridor PRIVATE idog_test_support idog_opencv
 
 add_executable(vp_accuracy vp_accuracy.cpp)
 target_link_libraries(vp_accuracy PRIVATE idog_app_commands idog_nav_core idog_test_support idog_opencv_io idog_warnings)
+
+add_executable(make_earcons make_earcons.cpp)
+target_link_libraries(make_earcons PRIVATE idog_access idog_audio idog_warnings)
+
+add_executable(speech_figures speech_figures.cpp)
+target_link_libraries(speech_figures PRIVATE idog_access idog_audio idog_warnings)

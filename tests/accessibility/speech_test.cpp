@@ -1,0 +1,126 @@
+// Speech and earcons, heard through a WAV file: espeak-ng really speaks, the earcons are the
+// shipped ones, and the worker interrupts, de-duplicates and survives a missing sound card.
+#include <sndfile.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "accessibility/earcons.hpp"
+#include "accessibility/messages.hpp"
+#include "accessibility/speech_worker.hpp"
+#include "devices/audio/alsa_sink.hpp"
+#include "devices/audio/wav_sink.hpp"
+
+namespace idog::access {
+namespace {
+
+namespace fs = std::filesystem;
+
+double Rms(const std::vector<std::int16_t>& s) {
+  double ss = 0;
+  for (auto v : s) ss += static_cast<double>(v) * v;
+  return s.empty() ? 0 : std::sqrt(ss / static_cast<double>(s.size())) / 32768.0;
+}
+
+std::string TempPath(const std::string& name) {
+  return (fs::temp_directory_path() / ("idog_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+// espeak-ng is one per process, so a single synthesizer serves all the tests that need one.
+SpeechSynth& Synth() {
+  static SpeechSynth* s = [] {
+    auto* p = new SpeechSynth;
+    EXPECT_TRUE(p->Init({}).ok());
+    return p;
+  }();
+  return *s;
+}
+
+TEST(Speech, SpeaksAndLastsAboutAsLongAsTheTextNeeds) {
+  const auto short_s = Synth().Synthesize("Obstacle ahead.");
+  const auto long_s = Synth().Synthesize(
+      "The way is blocked. I have stopped. Please turn me around and start again.");
+  const double rate = Synth().sample_rate();
+  EXPECT_EQ(rate, 22050);
+  const double t_short = static_cast<double>(short_s.size()) / rate,
+               t_long = static_cast<double>(long_s.size()) / rate;
+  EXPECT_GT(t_short, 0.4);
+  EXPECT_LT(t_short, 2.5);
+  // 14 words at 165 words a minute is about 5 s.
+  EXPECT_GT(t_long, 3.0);
+  EXPECT_LT(t_long, 8.0);
+  EXPECT_GT(Rms(short_s), 0.02);  // Not silent.
+}
+
+TEST(Speech, EveryCatalogueMessageCanBeSpoken) {
+  const MessageCatalogue c = MessageCatalogue::English();
+  const std::map<std::string, std::string> values = {{"reason", "obstacle ahead"},
+                                                     {"speed", "0.35 metres a second"},
+                                                     {"percent", "80"},
+                                                     {"device", "laser scanner"},
+                                                     {"count", "2"},
+                                                     {"detail", "The camera is missing."}};
+  for (MessageId id : AllMessages()) {
+    const std::string text = c.Format(id, values);
+    EXPECT_EQ(text.find('{'), std::string::npos) << Name(id);
+    const auto s = Synth().Synthesize(text);
+    EXPECT_GT(s.size(), 4000u) << Name(id) << ": " << text;
+    EXPECT_GT(Rms(s), 0.02) << Name(id);
+  }
+}
+
+TEST(Speech, VoiceOptionsAreChecked) {
+  VoiceOptions v;
+  v.rate_wpm = 30;
+  EXPECT_NE(v.Validate().message().find("rate_wpm"), std::string::npos);
+  v = VoiceOptions();
+  v.voice = "xx-nonexistent";
+  EXPECT_FALSE(Synth().Init(v).ok());
+  EXPECT_TRUE(Synth().Init({}).ok());
+}
+
+TEST(Earcons, ShippedFilesAreExactlyWhatTheGeneratorMakes) {
+  EarconBank bank;
+  ASSERT_TRUE(bank.Load(IDOG_SOUNDS_DIR).ok());
+  EXPECT_EQ(bank.size(), EarconNames().size());
+  for (const std::string& name : EarconNames()) {
+    EXPECT_EQ(bank.Get(name), MakeEarcon(name))
+        << name << ": regenerate with tools/make_earcons sounds";
+    const double ms = 1000.0 * static_cast<double>(bank.Get(name).size()) / 22050;
+    EXPECT_GT(ms, 40) << name;
+    EXPECT_LT(ms, 500) << name;
+    EXPECT_GT(Rms(bank.Get(name)), 0.05) << name;
+  }
+  EXPECT_TRUE(bank.Get("nope").empty());
+}
+
+TEST(Earcons, AFileAtTheWrongRateIsRefusedWithItsName) {
+  const std::string dir = TempPath("earcons");
+  fs::create_directories(dir);
+  for (const std::string& name : EarconNames()) {
+    devices::audio::WavSink w(dir + "/" + name + ".wav");
+    ASSERT_TRUE(w.Open({44100, 1}).ok());
+    const auto s = MakeEarcon(name, 44100);
+    w.Write(s.data(), s.size());
+  }
+  EarconBank bank;
+  const Status st = bank.Load(dir);
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("22050"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(AlsaSink, WithoutASoundCardItSaysSo) {
+  devices::audio::AlsaSink sink("idog_no_such_device");
+  const Status s = sink.Open({});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("no sound output"), std::string::npos);
+  std::int16_t x[4] = {};
+  EXPECT_FALSE(sink.Write(x, 4).ok());
+}
+
+}  // namespace
+}  // namespace idog::access
