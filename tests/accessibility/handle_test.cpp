@@ -1,0 +1,114 @@
+// The handle adapter: input_event records read from a pipe (as from /dev/input/eventN),
+// mapped to buttons and turned into gestures and commands; rumble effect encoding; the
+// keyboard fallback.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "accessibility/button_map.hpp"
+#include "accessibility/command_map.hpp"
+#include "accessibility/keyboard.hpp"
+#include "devices/handle/input_events.hpp"
+
+namespace idog::access {
+namespace {
+
+input_event Ev(std::uint16_t type, std::uint16_t code, int value, int ms) {
+  input_event e{};
+  e.input_event_sec = ms / 1000;
+  e.input_event_usec = (ms % 1000) * 1000;
+  e.type = type;
+  e.code = code;
+  e.value = value;
+  return e;
+}
+
+TEST(HandleAdapter, ReadsInputEventsFromAPipeIntoGesturesAndCommands) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  // A click of the main button (KEY_ENTER) with its SYN reports, and a bounce.
+  const input_event events[] = {Ev(EV_MSC, MSC_SCAN, 0x28, 1000), Ev(EV_KEY, KEY_ENTER, 1, 1000),
+                                Ev(EV_SYN, SYN_REPORT, 0, 1000),  Ev(EV_KEY, KEY_ENTER, 0, 1010),
+                                Ev(EV_KEY, KEY_ENTER, 1, 1020),   Ev(EV_KEY, KEY_ENTER, 0, 1120),
+                                Ev(EV_SYN, SYN_REPORT, 0, 1120),  Ev(EV_KEY, KEY_A, 1, 1200)};
+  ASSERT_EQ(write(fds[1], events, sizeof events), static_cast<ssize_t>(sizeof events));
+  close(fds[1]);
+  // Read in odd-sized pieces, as a device may deliver them.
+  devices::handle::InputEventDecoder decoder;
+  std::vector<devices::handle::KeyChange> keys;
+  char buf[37];
+  ssize_t n;
+  while ((n = read(fds[0], buf, sizeof buf)) > 0) {
+    for (const auto& k : decoder.Feed(buf, static_cast<std::size_t>(n))) keys.push_back(k);
+  }
+  close(fds[0]);
+  ASSERT_EQ(keys.size(), 5u);
+  EXPECT_EQ(keys[0].code, KEY_ENTER);
+  EXPECT_TRUE(keys[0].pressed);
+  EXPECT_EQ(keys[0].at, std::chrono::milliseconds(1000));
+
+  const ButtonMap buttons = ButtonMap::Default();
+  GestureRecognizer gestures;
+  HandleCommands commands;
+  std::vector<Gesture> seen;
+  for (const auto& k : keys) {
+    const auto b = buttons.Lookup(k.code);
+    if (!b) continue;  // KEY_A is not a handle button.
+    for (const auto& g : gestures.Event(*b, k.pressed, k.at)) seen.push_back(g);
+  }
+  for (const auto& g : gestures.Tick(std::chrono::milliseconds(1500))) seen.push_back(g);
+  ASSERT_EQ(seen.size(), 3u);  // Press, release, click: the bounce is gone.
+  EXPECT_EQ(seen[2].kind, GestureKind::kClick);
+  EXPECT_EQ(commands.OnGesture(seen[0], false), std::nullopt);  // Press while stopped: nothing.
+  EXPECT_EQ(commands.OnGesture(seen[2], false), UserAction::kStart);
+}
+
+TEST(ButtonMap, NamesFromTheConfig) {
+  ButtonMap m;
+  std::string error;
+  EXPECT_TRUE(m.Add("BTN_TRIGGER", Button::kDeadman, &error));
+  EXPECT_EQ(m.Lookup(BTN_TRIGGER), Button::kDeadman);
+  EXPECT_FALSE(m.Add("KEY_NOPE", Button::kMain, &error));
+  EXPECT_NE(error.find("KEY_NOPE"), std::string::npos);
+  EXPECT_EQ(ButtonMap::Default().Lookup(BTN_SOUTH), Button::kMain);
+}
+
+TEST(Rumble, EffectsCarryTheirOwnLengthAndDelay) {
+  const auto pattern = ToRumble(Pattern(HapticCue::kStop));
+  ASSERT_EQ(pattern.size(), 2u);
+  const ff_effect e = devices::handle::EncodeRumble(pattern[1]);
+  EXPECT_EQ(e.type, FF_RUMBLE);
+  EXPECT_EQ(e.id, -1);  // A new effect.
+  EXPECT_EQ(e.replay.length, 150);
+  EXPECT_EQ(e.replay.delay, 250);
+  EXPECT_EQ(e.u.rumble.strong_magnitude, static_cast<std::uint16_t>(std::lround(0.9 * 0xFFFF)));
+  const ff_effect full = devices::handle::EncodeRumble({1.5, -1, 0, 100000}, 3);
+  EXPECT_EQ(full.id, 3);
+  EXPECT_EQ(full.u.rumble.strong_magnitude, 0xFFFF);
+  EXPECT_EQ(full.u.rumble.weak_magnitude, 0);
+  EXPECT_EQ(full.replay.length, 0x7FFF);  // Clamped: never "forever".
+}
+
+TEST(Keyboard, ArrowsOverrideAndKeysAreButtons) {
+  KeyboardDecoder k;
+  using K = KeyboardCommand;
+  auto out = k.Feed("\x1b[A\x1b[D ");
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0], (K{K::Kind::kOverride, K::Direction::kForward}));
+  EXPECT_EQ(out[1], (K{K::Kind::kOverride, K::Direction::kLeft}));
+  EXPECT_EQ(out[2].kind, K::Kind::kButton);
+  EXPECT_EQ(out[2].button, Button::kMain);
+  EXPECT_TRUE(k.Feed("\x1b[").empty());  // Split sequence: waits.
+  out = k.Feed("Cw+x");
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_EQ(out[0].direction, K::Direction::kRight);
+  EXPECT_EQ(out[1].action, UserAction::kWhy);
+  EXPECT_EQ(out[2].button, Button::kUp);
+  EXPECT_EQ(out[3].action, UserAction::kStop);
+}
+
+}  // namespace
+}  // namespace idog::access
