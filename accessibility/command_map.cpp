@@ -109,7 +109,13 @@ std::optional<UserAction> CommandMap::Lookup(const Gesture& g) const {
 namespace idog::access {
 
 std::optional<UserAction> HandleCommands::OnGesture(const Gesture& g, bool moving) {
-  const std::optional<UserAction> a = map_.Lookup(g);
+  if (deadman_ && g.button == Button::kDeadman) {
+    if (g.kind == GestureKind::kPress && !moving) return UserAction::kStart;
+    if (g.kind == GestureKind::kRelease && moving) return UserAction::kStop;
+    return std::nullopt;
+  }
+  std::optional<UserAction> a = map_.Lookup(g);
+  if (deadman_ && a == UserAction::kStart) return std::nullopt;  // Only the dead-man starts.
   if (g.kind == GestureKind::kPress) press_stopped_[g.button] = false;
   if (!a) return std::nullopt;
   if (*a == UserAction::kStop) {

@@ -60,12 +60,16 @@ class CommandMap {
 // start of a click whose own press stopped the robot (press = stop, release = click).
 class HandleCommands {
  public:
-  explicit HandleCommands(CommandMap map = CommandMap::Default()) : map_(std::move(map)) {}
+  // With `deadman`, guiding needs the dead-man button held: its press starts, its release
+  // stops (DESIGN.md, safety rules), whatever the map says.
+  explicit HandleCommands(CommandMap map = CommandMap::Default(), bool deadman = false)
+      : map_(std::move(map)), deadman_(deadman) {}
   std::optional<UserAction> OnGesture(const Gesture& gesture, bool moving);
   const CommandMap& map() const { return map_; }
 
  private:
   CommandMap map_;
+  bool deadman_ = false;
   std::map<Button, bool> press_stopped_;
 };
 

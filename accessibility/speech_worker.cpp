@@ -1,5 +1,7 @@
 #include "accessibility/speech_worker.hpp"
 
+#include <algorithm>
+
 namespace idog::access {
 namespace {
 
@@ -39,6 +41,27 @@ Announcer::Decision SpeechWorker::Say(Announcement a) {
   return d;
 }
 
+void SpeechWorker::Earcon(const std::string& name) {
+  if (!earcons_) return;
+  const auto& e = earcons_->Get(name);
+  if (e.empty()) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  overlay_ = e;  // A new earcon replaces one still sounding.
+  overlay_pos_ = 0;
+  overlay_at_ = Now();
+  cv_.notify_one();
+}
+
+void SpeechWorker::MixOverlay(std::int16_t* piece, std::size_t n) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (overlay_pos_ >= overlay_.size()) return;
+  if (overlay_pos_ == 0) stats_.latency_ms.push_back(Ms(Now() - overlay_at_));
+  for (std::size_t i = 0; i < n && overlay_pos_ < overlay_.size(); ++i, ++overlay_pos_) {
+    piece[i] =
+        static_cast<std::int16_t>(std::clamp(piece[i] + overlay_[overlay_pos_], -32768, 32767));
+  }
+}
+
 void SpeechWorker::SetMuted(bool muted) {
   std::lock_guard<std::mutex> lock(mu_);
   announcer_.SetMuted(muted);
@@ -46,7 +69,9 @@ void SpeechWorker::SetMuted(bool muted) {
 
 void SpeechWorker::Flush(std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mu_);
-  idle_cv_.wait_for(lock, timeout, [this] { return !busy_ && announcer_.waiting() == 0; });
+  idle_cv_.wait_for(lock, timeout, [this] {
+    return !busy_ && announcer_.waiting() == 0 && overlay_pos_ >= overlay_.size();
+  });
 }
 
 void SpeechWorker::Stop() {
@@ -64,18 +89,26 @@ SpeechStats SpeechWorker::stats() const {
   return stats_;
 }
 
-bool SpeechWorker::Play(const std::int16_t* samples, std::size_t n, const Announcement& a,
+bool SpeechWorker::Play(const std::int16_t* samples, std::size_t n, const Announcement* a,
                         bool* first) {
   constexpr std::size_t kPiece = 441;  // 20 ms at 22050 Hz.
+  std::int16_t piece[kPiece];
   for (std::size_t i = 0; i < n; i += kPiece) {
     if (interrupt_) return false;
-    if (*first) {
+    const std::size_t m = std::min(kPiece, n - i);
+    if (samples) {
+      std::copy(samples + i, samples + i + m, piece);
+    } else {
+      std::fill(piece, piece + m, 0);
+    }
+    if (a && *first) {
       *first = false;
       std::lock_guard<std::mutex> lock(mu_);
-      stats_.latency_ms.push_back(Ms(Now() - a.pushed_at));
+      stats_.latency_ms.push_back(Ms(Now() - a->pushed_at));
     }
-    if (!sink_ok_) continue;  // No device: the words are lost, the worker goes on.
-    const Status s = sink_->Write(samples + i, std::min(kPiece, n - i));
+    MixOverlay(piece, m);
+    if (!sink_ok_) continue;  // No device: the sound is lost, the worker goes on.
+    const Status s = sink_->Write(piece, m);
     if (!s.ok()) {
       sink_ok_ = false;
       {
@@ -111,8 +144,21 @@ void SpeechWorker::Run() {
       std::unique_lock<std::mutex> lock(mu_);
       busy_ = false;
       idle_cv_.notify_all();
-      cv_.wait(lock, [this] { return stop_ || announcer_.waiting() > 0; });
+      cv_.wait(lock, [this] {
+        return stop_ || announcer_.waiting() > 0 || overlay_pos_ < overlay_.size();
+      });
       if (stop_) break;
+      if (announcer_.waiting() == 0) {
+        // Only an earcon to sound: play it over silence.
+        const std::size_t left = overlay_.size() - overlay_pos_;
+        busy_ = true;
+        interrupt_ = false;
+        lock.unlock();
+        bool unused = false;
+        Play(nullptr, left, nullptr, &unused);
+        if (sink_ok_) sink_->Drain();
+        continue;
+      }
       a = *announcer_.Next(Now());
       busy_ = true;
       interrupt_ = false;
@@ -120,7 +166,7 @@ void SpeechWorker::Run() {
     bool first = true, completed = true;
     if (earcons_ && !a.earcon.empty()) {
       const auto& e = earcons_->Get(a.earcon);
-      completed = Play(e.data(), e.size(), a, &first);
+      completed = Play(e.data(), e.size(), &a, &first);
     }
     if (completed && !a.text.empty() && synth_ok) {
       const auto t0 = Now();
@@ -131,7 +177,7 @@ void SpeechWorker::Run() {
           std::lock_guard<std::mutex> lock(mu_);
           stats_.synthesis_ms.push_back(Ms(Now() - t0));  // Time to the first audio.
         }
-        completed = Play(p, n, a, &first);
+        completed = Play(p, n, &a, &first);
         return completed;
       });
     }

@@ -1,8 +1,10 @@
 // The speech worker: the one thread that owns espeak-ng and the audio sink (DESIGN.md, "Run
 // time"). The io_context thread hands it announcements with Say(), which never blocks; the
 // worker asks the Announcer what to play next, plays its earcon, then speaks its text, in
-// 20 ms pieces so that an urgent message interrupts within a piece. With no sound device the
-// worker says so once (on_error) and keeps taking announcements, so guiding goes on.
+// 20 ms pieces so that an urgent message interrupts within a piece. Earcon() mixes a sound into
+// the stream at once (summed with the speech, clipped), for button feedback without waiting. With
+// no sound device the worker says so once (on_error) and keeps taking announcements, so guiding
+// goes on.
 #pragma once
 
 #include <atomic>
@@ -47,6 +49,8 @@ class SpeechWorker {
   // the sound device cannot work (the worker runs on regardless, silently).
   Status Start();
   Announcer::Decision Say(Announcement a);
+  // Plays an earcon now, mixed into whatever is being said (button feedback); never queued.
+  void Earcon(const std::string& name);
   void SetMuted(bool muted);
   // Waits until everything queued has been played (tests, shutdown announcements).
   void Flush(std::chrono::milliseconds timeout = std::chrono::milliseconds(10000));
@@ -55,7 +59,8 @@ class SpeechWorker {
 
  private:
   void Run();
-  bool Play(const std::int16_t* samples, std::size_t n, const Announcement& a, bool* first);
+  bool Play(const std::int16_t* samples, std::size_t n, const Announcement* a, bool* first);
+  void MixOverlay(std::int16_t* piece, std::size_t n);
 
   std::unique_ptr<devices::audio::AudioSink> sink_;
   VoiceOptions voice_;
@@ -67,6 +72,9 @@ class SpeechWorker {
   SpeechStats stats_;
   bool stop_ = false, started_ = false, busy_ = false, sink_ok_ = false;
   std::atomic<bool> interrupt_{false};
+  std::vector<std::int16_t> overlay_;  // Earcon samples still to be mixed in (under mu_).
+  std::size_t overlay_pos_ = 0;
+  std::chrono::nanoseconds overlay_at_{0};
   Status start_status_ = Status::Ok();
   std::thread thread_;
 };

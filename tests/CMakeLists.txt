@@ -25,7 +25,7 @@ target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_test_support GTe
 gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
 
 # Gestures, commands, messages, announcements, haptics.
-add_executable(access_tests accessibility/announcer_test.cpp accessibility/gestures_test.cpp accessibility/handle_test.cpp)
+add_executable(access_tests accessibility/announcer_test.cpp accessibility/gestures_test.cpp accessibility/guide_voice_test.cpp accessibility/handle_test.cpp)
 target_link_libraries(access_tests PRIVATE idog_access GTest::gtest_main idog_warnings)
 gtest_discover_tests(access_tests DISCOVERY_TIMEOUT 60)
 

@@ -101,3 +101,36 @@ TEST(SpeechWorker, WithoutASoundCardItReportsOnceAndKeepsGoing) {
 
 }  // namespace
 }  // namespace idog::access
+
+namespace idog::access {
+namespace {
+
+TEST(SpeechWorker, ButtonEarconsAreMixedIntoSpeechAtOnce) {
+  EarconBank bank;
+  ASSERT_TRUE(bank.Load(IDOG_SOUNDS_DIR).ok());
+  const std::string path = TempPath("mix.wav");
+  SpeechStats s;
+  {
+    SpeechWorker w(std::make_unique<devices::audio::WavSink>(path, true), {}, &bank);
+    ASSERT_TRUE(w.Start().ok());
+    w.Earcon("button");  // Alone, over silence.
+    w.Flush();
+    w.Say({"Speed zero point three five metres a second.", Priority::kChatty, "status", ""});
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    w.Earcon("button");  // During the speech: mixed in, not queued behind it.
+    w.Flush();
+    s = w.stats();
+    w.Stop();
+  }
+  EXPECT_EQ(s.spoken, 1);
+  EXPECT_EQ(s.interrupted, 0);
+  ASSERT_EQ(s.latency_ms.size(), 3u);  // Two earcons and one phrase.
+  const long frames = WavFrames(path);
+  const long button = static_cast<long>(bank.Get("button").size());
+  // The file is the lone earcon plus the phrase: the second earcon added no time.
+  EXPECT_GT(frames, button + 22050);
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace idog::access

@@ -1,0 +1,82 @@
+#include <gtest/gtest.h>
+
+#include "accessibility/command_map.hpp"
+#include "accessibility/guide_voice.hpp"
+
+namespace idog::access {
+namespace {
+
+using nav::GuideReason;
+using nav::GuideState;
+
+nav::GuideTransition T(GuideState from, GuideState to, GuideReason r) { return {{}, from, to, r}; }
+
+TEST(GuideVoice, EveryStopIsAnnouncedUrgentlyWithItsReasonAndAVibration) {
+  const MessageCatalogue m = MessageCatalogue::English();
+  for (GuideReason r :
+       {GuideReason::kUserStop, GuideReason::kObstacleAhead, GuideReason::kBlocked,
+        GuideReason::kPathLost, GuideReason::kBumper, GuideReason::kCliff, GuideReason::kWheelDrop,
+        GuideReason::kCameraStale, GuideReason::kLidarStale, GuideReason::kBaseStale}) {
+    const Feedback f = ForTransition(T(GuideState::kGuiding, GuideState::kPaused, r), m);
+    ASSERT_TRUE(f.speech) << nav::ToString(r);
+    EXPECT_EQ(f.speech->priority, Priority::kUrgent) << nav::ToString(r);
+    EXPECT_FALSE(f.speech->earcon.empty());
+    EXPECT_TRUE(f.haptic) << nav::ToString(r);
+    EXPECT_EQ(f.speech->text.find('{'), std::string::npos) << f.speech->text;
+  }
+  EXPECT_EQ(ForTransition(T(GuideState::kGuiding, GuideState::kFault, GuideReason::kLidarStale), m)
+                .speech->text,
+            "The laser scanner is not working. Stopped.");
+  // Recovery is announced too.
+  const Feedback back =
+      ForTransition(T(GuideState::kAvoiding, GuideState::kGuiding, GuideReason::kPathClear), m);
+  EXPECT_EQ(back.speech->text, "The way is clear.");
+  EXPECT_EQ(back.haptic, HapticCue::kStart);
+}
+
+TEST(GuideVoice, ObstaclesLeftAndRightAreToldApart) {
+  const MessageCatalogue m = MessageCatalogue::English();
+  const auto t = T(GuideState::kGuiding, GuideState::kAvoiding, GuideReason::kObstacleAhead);
+  EXPECT_EQ(ForTransition(t, m, 0.2).speech->text, "Obstacle on the left.");
+  EXPECT_EQ(ForTransition(t, m, 0.2).haptic, HapticCue::kObstacleLeft);
+  EXPECT_EQ(ForTransition(t, m, -0.2).haptic, HapticCue::kObstacleRight);
+  EXPECT_EQ(ForTransition(t, m, 0.0).speech->text, "Obstacle ahead.");
+}
+
+TEST(GuideVoice, WhyDidYouStopAlwaysHasAnAnswer) {
+  const MessageCatalogue m = MessageCatalogue::English();
+  EXPECT_EQ(WhyAnswer(GuideState::kPaused, GuideReason::kBlocked, m).text,
+            "I stopped because the way is blocked.");
+  EXPECT_EQ(WhyAnswer(GuideState::kFault, GuideReason::kBumper, m).text,
+            "I stopped because I bumped into something.");
+  EXPECT_EQ(WhyAnswer(GuideState::kGuiding, GuideReason::kUserStart, m).text,
+            "I have not stopped.");
+  EXPECT_FALSE(WhyAnswer(GuideState::kIdle, std::nullopt, m).text.empty());
+}
+
+TEST(SpeedSetting, StepsOfFiveCentimetresSpokenAndLimited) {
+  const MessageCatalogue m = MessageCatalogue::English();
+  SpeedSetting s(0.35, 0.1, 0.5);
+  EXPECT_EQ(s.Faster(m).text, "Faster, 0.40 metres a second.");
+  EXPECT_NEAR(s.value_mps(), 0.40, 1e-9);
+  s.Faster(m);
+  s.Faster(m);
+  EXPECT_NEAR(s.value_mps(), 0.50, 1e-9);
+  EXPECT_EQ(s.Faster(m).text, "That is the limit, 0.50 metres a second.");
+  EXPECT_NEAR(s.value_mps(), 0.50, 1e-9);
+  EXPECT_EQ(s.Slower(m).text, "Slower, 0.45 metres a second.");
+  EXPECT_EQ(s.Slower(m).earcon, "speed_down");
+}
+
+TEST(Deadman, GuidesOnlyWhileHeld) {
+  HandleCommands h(CommandMap::Default(), /*deadman=*/true);
+  const std::chrono::nanoseconds t{0};
+  EXPECT_EQ(h.OnGesture({Button::kDeadman, GestureKind::kPress, 1, t}, false), UserAction::kStart);
+  EXPECT_EQ(h.OnGesture({Button::kDeadman, GestureKind::kRelease, 1, t}, true), UserAction::kStop);
+  // The main button's click does not start in dead-man mode; its press still stops.
+  EXPECT_FALSE(h.OnGesture({Button::kMain, GestureKind::kClick, 1, t}, false));
+  EXPECT_EQ(h.OnGesture({Button::kMain, GestureKind::kPress, 1, t}, true), UserAction::kStop);
+}
+
+}  // namespace
+}  // namespace idog::access
