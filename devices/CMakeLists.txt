@@ -1,3 +1,4 @@
+add_subdirectory(common)
 add_subdirectory(sim)
 add_subdirectory(hokuyo)
 add_subdirectory(create)

@@ -7,124 +7,13 @@
 
 #include <toml++/toml.h>
 
+#include "devices/common/toml_reader.hpp"
+
 namespace idog::devices::sim {
 namespace {
 
+using devices::TableReader;
 constexpr double kPi = 3.14159265358979323846;
-
-// Reads typed values out of one table, noting every problem with its line.
-class TableReader {
- public:
-  TableReader(const toml::table& table, std::string where, std::string source,
-              std::vector<std::string>& errors)
-      : table_(table), where_(std::move(where)), source_(std::move(source)), errors_(errors) {}
-
-  void Number(const std::string& key, double& out, double lo, double hi) {
-    seen_.push_back(key);
-    const toml::node* n = table_.get(key);
-    if (!n) return;
-    std::optional<double> v;
-    if (const auto* f = n->as_floating_point()) v = f->get();
-    if (const auto* i = n->as_integer()) v = static_cast<double>(i->get());
-    if (!v) return Error(*n, key, "must be a number");
-    if (!(*v >= lo && *v <= hi)) {
-      std::ostringstream os;
-      os << "is " << *v << "; allowed: " << lo << " to " << hi;
-      return Error(*n, key, os.str());
-    }
-    out = *v;
-  }
-  void OptionalNumber(const std::string& key, std::optional<double>& out, double lo, double hi) {
-    if (!table_.get(key)) {
-      seen_.push_back(key);
-      return;
-    }
-    double v = 0;
-    const std::size_t before = errors_.size();
-    Number(key, v, lo, hi);
-    if (errors_.size() == before) out = v;
-  }
-  void Integer(const std::string& key, std::uint64_t& out) {
-    seen_.push_back(key);
-    const toml::node* n = table_.get(key);
-    if (!n) return;
-    const auto* i = n->as_integer();
-    if (!i || i->get() < 0) return Error(*n, key, "must be a whole number, 0 or more");
-    out = static_cast<std::uint64_t>(i->get());
-  }
-  void String(const std::string& key, std::string& out, const std::vector<std::string>& allowed) {
-    seen_.push_back(key);
-    const toml::node* n = table_.get(key);
-    if (!n) return;
-    const auto* s = n->as_string();
-    std::string list;
-    for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
-    if (!s) return Error(*n, key, "must be a string: " + list);
-    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s->get()) == allowed.end()) {
-      return Error(*n, key, "is \"" + s->get() + "\"; allowed: " + list);
-    }
-    out = s->get();
-  }
-  void Bool(const std::string& key, bool& out) {
-    seen_.push_back(key);
-    const toml::node* n = table_.get(key);
-    if (!n) return;
-    const auto* b = n->as_boolean();
-    if (!b) return Error(*n, key, "must be true or false");
-    out = b->get();
-  }
-  void Pair(const std::string& key, std::optional<cv::Point2d>& out, double lo, double hi) {
-    seen_.push_back(key);
-    const toml::node* n = table_.get(key);
-    if (!n) return;
-    const auto* a = n->as_array();
-    if (!a || a->size() != 2) return Error(*n, key, "must be a pair of numbers, like [0.4, 0.6]");
-    double v[2];
-    for (std::size_t i = 0; i < 2; ++i) {
-      const auto d = (*a)[i].value<double>();
-      if (!d || !(*d >= lo && *d <= hi)) {
-        std::ostringstream os;
-        os << "must hold numbers from " << lo << " to " << hi;
-        return Error(*n, key, os.str());
-      }
-      v[i] = *d;
-    }
-    out = cv::Point2d(v[0], v[1]);
-  }
-  void Require(const std::string& key) {
-    if (!table_.get(key)) {
-      errors_.push_back(source_ + ":" + std::to_string(table_.source().begin.line) + ": " + where_ +
-                        " needs '" + key + "'");
-    }
-  }
-  // Every key not read is unknown.
-  void RejectUnknown() {
-    for (const auto& [k, v] : table_) {
-      const std::string key(k.str());
-      if (std::find(seen_.begin(), seen_.end(), key) == seen_.end()) {
-        Error(v, key,
-              "is not a known key" + (seen_.empty() ? std::string() : "; known: " + Known()));
-      }
-    }
-  }
-
- private:
-  std::string Known() const {
-    std::string s;
-    for (const auto& k : seen_) s += (s.empty() ? "" : ", ") + k;
-    return s;
-  }
-  void Error(const toml::node& n, const std::string& key, const std::string& what) {
-    const std::string name = where_.empty() ? key : where_ + "." + key;
-    errors_.push_back(source_ + ":" + std::to_string(n.source().begin.line) + ": '" + name + "' " +
-                      what);
-  }
-
-  const toml::table& table_;
-  std::string where_, source_;
-  std::vector<std::string>& errors_;
-  std::vector<std::string> seen_;
-};
 
 const toml::table* SubTable(const toml::table& root, const std::string& key,
                             const std::string& source, std::vector<std::string>& errors) {
@@ -142,14 +31,9 @@ const toml::table* SubTable(const toml::table& root, const std::string& key,
 
 ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   ScenarioLoad load;
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    load.errors.push_back(source + ":" + std::to_string(e.source().begin.line) + ": " +
-                          std::string(e.description()));
-    return load;
-  }
+  const std::optional<toml::table> parsed = devices::ParseToml(text, source, load.errors);
+  if (!parsed) return load;
+  const toml::table& root = *parsed;
   Scenario s;
   auto& errors = load.errors;
   TableReader top(root, "", source, errors);
@@ -169,7 +53,7 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     r.Number("wall_height_m", s.world.wall_height_m, 1.8, 10);
     r.Number("setback_m", s.world.setback_m, 0.5, 50);
     r.Number("lighting", s.world.lighting, 0.05, 2);
-    r.Integer("texture_seed", s.world.texture_seed);
+    r.Unsigned("texture_seed", s.world.texture_seed);
     r.RejectUnknown();
   } else {
     errors.push_back(source + ":1: a scenario needs a [world] table");

@@ -154,16 +154,16 @@ TEST(Scenario, ErrorsNameTheKeyAndTheLine) {
     }
     return false;
   };
-  EXPECT_TRUE(has("bad.toml:4: 'world.kind' is \"castle\""));
-  EXPECT_TRUE(has("bad.toml:5: 'world.width_m' must be a number"));
-  EXPECT_TRUE(has("bad.toml:6: 'world.colour' is not a known key"));
+  EXPECT_TRUE(has("bad.toml:4:8: 'world.kind' is \"castle\""));
+  EXPECT_TRUE(has("bad.toml:5:11: 'world.width_m' must be a number"));
+  EXPECT_TRUE(has("bad.toml:6:10: 'world.colour' is not a known key"));
   EXPECT_TRUE(has("needs exactly one of radius_m"));
 }
 
 TEST(Scenario, SyntaxErrorsSayWhere) {
   const ScenarioLoad load = ParseScenario("name = \"x\"\nduration_s = = 3\n", "s.toml");
   ASSERT_EQ(load.errors.size(), 1u);
-  EXPECT_EQ(load.errors[0].rfind("s.toml:2:", 0), 0u) << load.errors[0];
+  EXPECT_EQ(load.errors[0].rfind("s.toml:2:", 0), 0u) << load.errors[0];  // Line 2, and its column.
 }
 
 TEST(Scenario, ReadsAWholeScenario) {

@@ -1,0 +1,162 @@
+#include "devices/common/toml_reader.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace idog::devices {
+
+std::string TableReader::Where(const toml::node& n) const {
+  return source_ + ":" + std::to_string(n.source().begin.line) + ":" +
+         std::to_string(n.source().begin.column) + ": ";
+}
+
+void TableReader::Error(const toml::node& n, const std::string& key, const std::string& what) {
+  const std::string name = where_.empty() ? key : where_ + "." + key;
+  errors_.push_back(Where(n) + "'" + name + "' " + what);
+}
+
+void TableReader::Number(const std::string& key, double& out, double lo, double hi) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return;
+  std::optional<double> v;
+  if (const auto* f = n->as_floating_point()) v = f->get();
+  if (const auto* i = n->as_integer()) v = static_cast<double>(i->get());
+  if (!v) return Error(*n, key, "must be a number");
+  if (!(*v >= lo && *v <= hi)) {
+    std::ostringstream os;
+    os << "is " << *v << "; allowed: " << lo << " to " << hi;
+    return Error(*n, key, os.str());
+  }
+  out = *v;
+}
+
+void TableReader::OptionalNumber(const std::string& key, std::optional<double>& out, double lo,
+                                 double hi) {
+  if (!table_.get(key)) {
+    seen_.push_back(key);
+    return;
+  }
+  double v = 0;
+  const std::size_t before = errors_.size();
+  Number(key, v, lo, hi);
+  if (errors_.size() == before) out = v;
+}
+
+void TableReader::Integer(const std::string& key, int& out, int lo, int hi) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return;
+  const auto* i = n->as_integer();
+  if (!i) return Error(*n, key, "must be a whole number");
+  if (i->get() < lo || i->get() > hi) {
+    return Error(*n, key,
+                 "is " + std::to_string(i->get()) + "; allowed: " + std::to_string(lo) + " to " +
+                     std::to_string(hi));
+  }
+  out = static_cast<int>(i->get());
+}
+
+void TableReader::Unsigned(const std::string& key, std::uint64_t& out) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return;
+  const auto* i = n->as_integer();
+  if (!i || i->get() < 0) return Error(*n, key, "must be a whole number, 0 or more");
+  out = static_cast<std::uint64_t>(i->get());
+}
+
+void TableReader::String(const std::string& key, std::string& out,
+                         const std::vector<std::string>& allowed) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return;
+  const auto* s = n->as_string();
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+  if (!list.empty()) list += "\"";
+  if (!s) return Error(*n, key, allowed.empty() ? "must be a string" : "must be one of " + list);
+  if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s->get()) == allowed.end()) {
+    return Error(*n, key, "is \"" + s->get() + "\"; allowed: " + list);
+  }
+  out = s->get();
+}
+
+void TableReader::Bool(const std::string& key, bool& out) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return;
+  const auto* b = n->as_boolean();
+  if (!b) return Error(*n, key, "must be true or false");
+  out = b->get();
+}
+
+void TableReader::Pair(const std::string& key, std::optional<cv::Point2d>& out, double lo,
+                       double hi) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return;
+  const auto* a = n->as_array();
+  if (!a || a->size() != 2) return Error(*n, key, "must be a pair of numbers, like [0.4, 0.6]");
+  double v[2];
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto d = (*a)[i].value<double>();
+    if (!d || !(*d >= lo && *d <= hi)) {
+      std::ostringstream os;
+      os << "must hold numbers from " << lo << " to " << hi;
+      return Error(*n, key, os.str());
+    }
+    v[i] = *d;
+  }
+  out = cv::Point2d(v[0], v[1]);
+}
+
+const toml::table* TableReader::Table(const std::string& key) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return nullptr;
+  if (!n->is_table()) {
+    Error(*n, key, "must be a table, [" + (where_.empty() ? key : where_ + "." + key) + "]");
+    return nullptr;
+  }
+  return n->as_table();
+}
+
+void TableReader::Require(const std::string& key) {
+  if (!table_.get(key)) {
+    errors_.push_back(Where(table_) + (where_.empty() ? "the file" : "[" + where_ + "]") +
+                      " needs '" + key + "'");
+  }
+}
+
+std::string TableReader::Known() const {
+  std::string s;
+  for (const auto& k : seen_) s += (s.empty() ? "" : ", ") + k;
+  return s;
+}
+
+void TableReader::RejectUnknown(const std::vector<std::string>& also_known) {
+  for (const auto& [k, v] : table_) {
+    const std::string key(k.str());
+    if (std::find(seen_.begin(), seen_.end(), key) != seen_.end() ||
+        std::find(also_known.begin(), also_known.end(), key) != also_known.end()) {
+      continue;
+    }
+    std::string known = Known();
+    for (const auto& a : also_known) known += (known.empty() ? "" : ", ") + a;
+    Error(v, key, "is not a known key" + (known.empty() ? std::string() : "; known: " + known));
+  }
+}
+
+std::optional<toml::table> ParseToml(const std::string& text, const std::string& source,
+                                     std::vector<std::string>& errors) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    errors.push_back(source + ":" + std::to_string(e.source().begin.line) + ":" +
+                     std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+    return std::nullopt;
+  }
+}
+
+}  // namespace idog::devices

@@ -1,0 +1,51 @@
+// Reading typed values out of a TOML table (toml++) for the caregiver's config and the
+// simulator's scenarios: every problem is noted as "FILE:LINE:COLUMN: 'table.key' ..." with
+// what is allowed, unknown keys are errors, and all problems are collected, not just the first.
+// (toml++'s value_or would quietly give the default on a wrong type.)
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+#include <opencv2/core/types.hpp>
+
+namespace idog::devices {
+
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string where, std::string source,
+              std::vector<std::string>& errors)
+      : table_(table), where_(std::move(where)), source_(std::move(source)), errors_(errors) {}
+
+  void Number(const std::string& key, double& out, double lo, double hi);
+  void OptionalNumber(const std::string& key, std::optional<double>& out, double lo, double hi);
+  void Integer(const std::string& key, int& out, int lo, int hi);
+  void Unsigned(const std::string& key, std::uint64_t& out);
+  void String(const std::string& key, std::string& out, const std::vector<std::string>& allowed);
+  void Bool(const std::string& key, bool& out);
+  void Pair(const std::string& key, std::optional<cv::Point2d>& out, double lo, double hi);
+  // A sub-table; null (and an error if present but not a table).
+  const toml::table* Table(const std::string& key);
+  void Require(const std::string& key);
+  // Every key not read (nor named in `also_known`) is unknown.
+  void RejectUnknown(const std::vector<std::string>& also_known = {});
+  void Error(const toml::node& n, const std::string& key, const std::string& what);
+
+ private:
+  std::string Known() const;
+  std::string Where(const toml::node& n) const;
+
+  const toml::table& table_;
+  std::string where_, source_;
+  std::vector<std::string>& errors_;
+  std::vector<std::string> seen_;
+};
+
+// Parses TOML text; on a syntax error returns nullopt and notes "FILE:LINE:COLUMN: message".
+std::optional<toml::table> ParseToml(const std::string& text, const std::string& source,
+                                     std::vector<std::string>& errors);
+
+}  // namespace idog::devices
