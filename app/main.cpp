@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/allocator_tuning.hpp"
+#include "app/config_command.hpp"
 #include "app/sim_command.hpp"
 #include "app/vp_command.hpp"
 
@@ -43,6 +44,13 @@ int main(int argc, char** argv) {
                       "Write the camera frames with the vision overlay (AVI)");
   sim_cmd->add_flag("--realtime", sim.realtime, "Pace the run to the wall clock");
 
+  std::string config_file;
+  CLI::App* config_cmd = app.add_subcommand("config", "Work with config files");
+  config_cmd->require_subcommand(1);
+  CLI::App* check_cmd =
+      config_cmd->add_subcommand("check", "Validate a config file and list every problem");
+  check_cmd->add_option("file", config_file, "The config file (TOML)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -62,5 +70,6 @@ int main(int argc, char** argv) {
     return idog::app::RunVpCommand(vp, std::cout, std::cerr);
   }
   if (sim_cmd->parsed()) return idog::app::RunSimCommand(sim, std::cout, std::cerr);
+  if (check_cmd->parsed()) return idog::app::RunConfigCheck(config_file, std::cout, std::cerr);
   return idog::app::kExitUsage;
 }

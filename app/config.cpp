@@ -1,0 +1,188 @@
+#include "app/config.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "accessibility/button_map.hpp"
+#include "accessibility/command_map.hpp"
+#include "devices/common/toml_reader.hpp"
+
+namespace idog::app {
+namespace {
+
+using devices::TableReader;
+
+void ReadCamera(TableReader& r, CameraConfig& c) {
+  r.String("source", c.source, {});
+  r.Integer("width", c.width, 32, 4096);
+  r.Integer("height", c.height, 32, 4096);
+  r.Number("fps", c.fps, 1, 120);
+}
+
+}  // namespace
+
+ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
+  ConfigLoad load;
+  auto& errors = load.errors;
+  const std::optional<toml::table> parsed = devices::ParseToml(text, source, errors);
+  if (!parsed) return load;
+  Config c;
+  TableReader top(*parsed, "", source, errors);
+
+  if (const toml::table* t = top.Table("camera")) {
+    TableReader r(*t, "camera", source, errors);
+    ReadCamera(r, c.camera);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("lidar")) {
+    TableReader r(*t, "lidar", source, errors);
+    r.String("port", c.lidar.port, {});
+    int baud = static_cast<int>(c.lidar.baud);
+    r.Integer("baud", baud, 9600, 1000000);
+    c.lidar.baud = static_cast<unsigned>(baud);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("robot")) {
+    TableReader r(*t, "robot", source, errors);
+    r.String("port", c.robot.port, {});
+    r.String("model", c.robot.model, {"create"});
+    r.Number("max_speed_mps", c.robot.max_speed_mps, 0.05, 0.5);
+    r.Bool("full_mode", c.robot.full_mode);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("handle")) {
+    TableReader r(*t, "handle", source, errors);
+    r.String("device", c.handle.device, {});
+    r.Bool("deadman", c.handle.deadman);
+    if (const toml::table* keys = r.Table("keys")) {
+      TableReader k(*keys, "handle.keys", source, errors);
+      for (const char* b : {"main", "up", "down", "deadman"}) {
+        std::string name;
+        k.String(b, name, {});
+        if (name.empty()) continue;
+        access::ButtonMap probe;
+        std::string why;
+        if (!probe.Add(name, access::Button::kMain, &why)) {
+          k.Error(*keys->get(b), b, why.substr(why.find(' ') + 1));
+        } else {
+          c.handle.keys[b] = name;
+        }
+      }
+      k.RejectUnknown();
+    }
+    if (const toml::table* g = r.Table("gestures")) {
+      for (const auto& [key, node] : *g) {
+        const std::string gesture(key.str());
+        TableReader gr(*g, "handle.gestures", source, errors);
+        std::string why;
+        if (!access::ParseBinding(gesture, &why)) {
+          gr.Error(node, gesture, why.substr(why.find(':') + 2));
+          continue;
+        }
+        const auto* s = node.as_string();
+        if (!s || !access::ParseUserAction(s->get())) {
+          gr.Error(node, gesture,
+                   "must name an action: \"start\", \"stop\", \"faster\", \"slower\", \"mute\", "
+                   "\"why\", "
+                   "\"status\" or \"release\"");
+          continue;
+        }
+        c.handle.gestures[gesture] = s->get();
+      }
+    }
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("audio")) {
+    TableReader r(*t, "audio", source, errors);
+    r.String("sink", c.audio.sink, {});
+    r.String("fallback", c.audio.fallback, {});
+    r.String("voice", c.audio.voice.voice, {});
+    r.Integer("rate_wpm", c.audio.voice.rate_wpm, 80, 450);
+    r.Integer("pitch", c.audio.voice.pitch, 0, 100);
+    r.Integer("volume", c.audio.voice.volume, 0, 200);
+    r.String("messages", c.audio.messages, {});
+    r.String("earcons", c.audio.earcons, {});
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("vision")) {
+    TableReader r(*t, "vision", source, errors);
+    std::string method = "robust";
+    r.String("method", method, {"robust", "paper"});
+    c.vision = method == "paper" ? nav::VpOptions::Paper() : nav::VpOptions::Robust();
+    bool outdoor = false;
+    r.Bool("outdoor", outdoor);
+    if (outdoor) c.vision.scene = nav::VpScene::kOutdoor;
+    r.Pair("principal_point_px", c.vision.principal_point_px, -10000, 10000);
+    r.Number("canny_high_per_mean", c.vision.canny_high_per_mean, 0.01, 100);
+    r.Number("reject_vertical_deg", c.vision.reject_vertical_deg, 0, 45);
+    r.Number("reject_horizontal_deg", c.vision.reject_horizontal_deg, 0, 45);
+    r.Number("band_top_fraction", c.vision.band_top_fraction, 0, 0.99);
+    r.Number("band_bottom_fraction", c.vision.band_bottom_fraction, 0.01, 1);
+    r.Integer("temporal_window", c.vision.temporal_window, 1, 100);
+    r.RejectUnknown();
+    if (const Status s = c.vision.Validate(); !s.ok())
+      errors.push_back(source + ": " + s.message());
+  }
+  if (const toml::table* t = top.Table("control")) {
+    TableReader r(*t, "control", source, errors);
+    r.Number("period_s", c.control.period_s, 0.01, 1);
+    r.Number("set_speed_mps", c.control.set_speed_mps, 0.05, 0.5);
+    r.Number("accel_mps2", c.control.accel_mps2, 0.05, 2);
+    r.Number("kp", c.control.pid.kp, 0, 100);
+    r.Number("ki", c.control.pid.ki, 0, 100);
+    r.Number("kd", c.control.pid.kd, 0, 100);
+    r.Number("window_s", c.control.pid.window_s, 0.1, 60);
+    r.Number("centering_gain", c.control.centering_gain, 0, 10);
+    r.Number("camera_hfov_deg", c.control.camera_hfov_deg, 20, 150);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("safety")) {
+    TableReader r(*t, "safety", source, errors);
+    r.Number("side_margin_m", c.control.envelope.side_margin_m, 0, 1);
+    r.Number("front_clearance_m", c.control.envelope.front_clearance_m, 0.1, 3);
+    r.Integer("threshold_points", c.control.envelope.threshold_points, 0, 600);
+    r.Number("decel_mps2", c.control.envelope.decel_mps2, 0.1, 5);
+    r.Number("camera_stale_s", c.safety.camera_stale_s, 0.1, 5);
+    r.Number("lidar_stale_s", c.safety.lidar_stale_s, 0.1, 5);
+    r.Number("base_watchdog_s", c.safety.base_watchdog_s, 0.1, 5);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("guide")) {
+    TableReader r(*t, "guide", source, errors);
+    r.Bool("autostart", c.guide.autostart);
+    r.RejectUnknown();
+  }
+  if (const toml::table* t = top.Table("sim")) {
+    TableReader r(*t, "sim", source, errors);
+    r.String("scenario", c.sim.scenario, {});
+    r.RejectUnknown();
+  }
+  top.RejectUnknown();
+  // The robot's limit caps the guiding speed.
+  c.control.max_speed_mps = c.robot.max_speed_mps;
+  if (c.control.set_speed_mps > c.control.max_speed_mps) {
+    errors.push_back(source + ": 'control.set_speed_mps' is above 'robot.max_speed_mps'");
+  }
+  if (const Status s = c.control.Validate(); !s.ok() && errors.empty())
+    errors.push_back(source + ": " + s.message());
+  if (c.handle.deadman && !c.handle.keys.count("deadman") && c.handle.device != "keyboard") {
+    errors.push_back(source + ": 'handle.deadman' is on but 'handle.keys.deadman' names no key");
+  }
+  if (!errors.empty()) return load;
+  load.config = c;
+  return load;
+}
+
+ConfigLoad LoadConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    ConfigLoad load;
+    load.errors.push_back(path + ": cannot open the config file");
+    return load;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseConfig(ss.str(), path);
+}
+
+}  // namespace idog::app

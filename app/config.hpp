@@ -1,0 +1,87 @@
+// The caregiver's config: one TOML file read into one options tree and validated before anything
+// starts (DESIGN.md). Every key has a default, so a file need only hold what it changes; every
+// error names the key, its line and column, and what is allowed; unknown keys are errors; all
+// errors are listed. `idog config check FILE` runs only this.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "accessibility/speech_synth.hpp"
+#include "nav_core/guide_controller.hpp"
+#include "nav_core/vanishing_point_options.hpp"
+
+namespace idog::app {
+
+struct CameraConfig {
+  std::string source = "sim";  // "sim", /dev/videoN, a video file or an image pattern.
+  int width = 640;
+  int height = 480;
+  double fps = 15;
+};
+
+struct LidarConfig {
+  std::string port = "sim";  // "sim" or a serial device path.
+  unsigned baud = 115200;
+};
+
+struct RobotConfig {
+  std::string port = "sim";
+  std::string model = "create";
+  double max_speed_mps = 0.5;
+  bool full_mode = false;
+};
+
+struct HandleConfig {
+  std::string device = "keyboard";  // "none", "keyboard" or an input device path.
+  bool deadman = false;
+  std::map<std::string, std::string> keys;      // Button name -> key name, e.g. main = "KEY_ENTER".
+  std::map<std::string, std::string> gestures;  // "main.press" -> "stop".
+};
+
+struct AudioConfig {
+  std::string sink = "default";                      // "default", an ALSA device, or "wav:PATH".
+  std::string fallback = "wav:out/idog-speech.wav";  // Used when `sink` cannot open; "" = silence.
+  access::VoiceOptions voice;
+  std::string messages;  // A message file replacing the English texts; "" = none.
+  std::string earcons = "sounds";
+};
+
+struct SafetyConfig {
+  double camera_stale_s = 0.5;
+  double lidar_stale_s = 0.3;
+  double base_watchdog_s = 0.3;
+};
+
+struct GuideConfig {
+  bool autostart = false;
+};
+
+struct SimConfig {
+  std::string scenario = "config/scenarios/straight_offset.toml";
+};
+
+struct Config {
+  CameraConfig camera;
+  LidarConfig lidar;
+  RobotConfig robot;
+  HandleConfig handle;
+  AudioConfig audio;
+  nav::VpOptions vision = nav::VpOptions::Default();
+  nav::ControlOptions control;
+  SafetyConfig safety;
+  GuideConfig guide;
+  SimConfig sim;
+};
+
+struct ConfigLoad {
+  std::optional<Config> config;
+  std::vector<std::string> errors;  // "FILE:LINE:COLUMN: 'table.key' ...", all of them.
+};
+
+ConfigLoad LoadConfig(const std::string& path);
+ConfigLoad ParseConfig(const std::string& toml_text, const std::string& source);
+
+}  // namespace idog::app

@@ -1,0 +1,26 @@
+#include "app/config_command.hpp"
+
+#include <ostream>
+
+#include "app/config.hpp"
+
+namespace idog::app {
+
+int RunConfigCheck(const std::string& path, std::ostream& out, std::ostream& err) {
+  const ConfigLoad load = LoadConfig(path);
+  if (!load.config) {
+    err << "idog: the config " << path << " has " << load.errors.size()
+        << (load.errors.size() == 1 ? " error" : " errors")
+        << "; nothing will start until it is fixed:\n";
+    for (const auto& e : load.errors) err << "  " << e << "\n";
+    return 2;
+  }
+  const Config& c = *load.config;
+  out << path << ": valid. camera " << c.camera.source << ", lidar " << c.lidar.port << ", robot "
+      << c.robot.port << ", handle " << c.handle.device << ", audio " << c.audio.sink
+      << ", guiding at " << c.control.set_speed_mps << " m/s"
+      << (c.guide.autostart ? ", starts by itself" : "") << "\n";
+  return 0;
+}
+
+}  // namespace idog::app

@@ -1,0 +1,99 @@
+#include "app/config.hpp"
+
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "app/config_command.hpp"
+
+namespace idog::app {
+namespace {
+
+TEST(Config, EveryShippedFileIsValid) {
+  int n = 0;
+  for (const auto& f : std::filesystem::directory_iterator(IDOG_CONFIG_DIR)) {
+    if (f.path().extension() != ".toml") continue;
+    ++n;
+    const ConfigLoad load = LoadConfig(f.path().string());
+    EXPECT_TRUE(load.config) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
+  }
+  EXPECT_EQ(n, 2);
+}
+
+TEST(Config, TheDefaultIsTheSimulatedWorld) {
+  const ConfigLoad load = LoadConfig(std::string(IDOG_CONFIG_DIR) + "/idog.toml");
+  ASSERT_TRUE(load.config);
+  EXPECT_EQ(load.config->camera.source, "sim");
+  EXPECT_EQ(load.config->lidar.port, "sim");
+  EXPECT_EQ(load.config->robot.port, "sim");
+  EXPECT_TRUE(load.config->guide.autostart);
+  const ConfigLoad empty = ParseConfig("", "empty.toml");  // Every key has a default.
+  ASSERT_TRUE(empty.config);
+  EXPECT_EQ(empty.config->vision.method, nav::VpMethod::kRobust);
+  EXPECT_FALSE(empty.config->guide.autostart);
+}
+
+TEST(Config, EveryErrorNamesKeyLineColumnAndWhatIsAllowed) {
+  const ConfigLoad load = ParseConfig(
+      "[camera]\n"
+      "fps = \"fast\"\n"
+      "[robot]\n"
+      "max_speed_mps = 2.0\n"
+      "wheels = 3\n"
+      "[audio]\n"
+      "rate_wpm = 1000\n"
+      "[handle.keys]\n"
+      "main = \"KEY_NOPE\"\n"
+      "[handle.gestures]\n"
+      "\"main.wiggle\" = \"stop\"\n"
+      "\"up.click1\" = \"fly\"\n"
+      "[vision]\n"
+      "method = \"magic\"\n"
+      "[colour]\n"
+      "x = 1\n",
+      "bad.toml");
+  EXPECT_FALSE(load.config);
+  auto has = [&](const std::string& s) {
+    for (const auto& e : load.errors) {
+      if (e.find(s) != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_GE(load.errors.size(), 8u);  // All of them, not just the first.
+  EXPECT_TRUE(has("bad.toml:2:7: 'camera.fps' must be a number"));
+  EXPECT_TRUE(has("bad.toml:4:17: 'robot.max_speed_mps' is 2; allowed: 0.05 to 0.5"));
+  EXPECT_TRUE(
+      has("bad.toml:5:10: 'robot.wheels' is not a known key; known: port, model, max_speed_mps, "
+          "full_mode"));
+  EXPECT_TRUE(has("'audio.rate_wpm' is 1000; allowed: 80 to 450"));
+  EXPECT_TRUE(has("'handle.keys.main' is not a key name"));
+  EXPECT_TRUE(has("'handle.gestures.main.wiggle'"));
+  EXPECT_TRUE(has("'handle.gestures.up.click1' must name an action"));
+  EXPECT_TRUE(has("'vision.method' is \"magic\"; allowed: \"robust\", \"paper\""));
+  EXPECT_TRUE(has("'colour' is not a known key"));
+}
+
+TEST(Config, SyntaxErrorsSayWhere) {
+  const ConfigLoad load = ParseConfig("[camera]\nfps = = 3\n", "s.toml");
+  ASSERT_EQ(load.errors.size(), 1u);
+  EXPECT_EQ(load.errors[0].rfind("s.toml:2:", 0), 0u) << load.errors[0];
+}
+
+TEST(ConfigCheck, ExitStatusesAndAReadableReport) {
+  std::ostringstream out, err;
+  EXPECT_EQ(RunConfigCheck(std::string(IDOG_CONFIG_DIR) + "/real-robot.example.toml", out, err), 0);
+  EXPECT_NE(out.str().find("valid"), std::string::npos);
+  std::ostringstream out2, err2;
+  EXPECT_EQ(RunConfigCheck("/nonexistent/idog.toml", out2, err2), 2);
+  EXPECT_NE(err2.str().find("cannot open"), std::string::npos);
+  const int rc = std::system(
+      (std::string(IDOG_BINARY) + " config check " + IDOG_CONFIG_DIR "/idog.toml >/dev/null")
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 0);
+}
+
+}  // namespace
+}  // namespace idog::app
