@@ -135,8 +135,7 @@ void SpeechWorker::Run() {
     start_status_ = s;
     started_ = true;
   }
-  idle_cv_.notify_all();
-  if (!s.ok() && on_error_) on_error_(s.message());
+  idle_cv_.notify_all();  // Start() returns `s`: it is not reported twice through on_error_.
 
   while (true) {
     Announcement a;

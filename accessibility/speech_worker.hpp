@@ -37,7 +37,8 @@ struct SpeechStats {
 
 class SpeechWorker {
  public:
-  // `earcons` may be null (no earcons). `on_error` runs on the worker thread: post from it.
+  // `earcons` may be null (no earcons). `on_error` reports device errors after Start() (which
+  // returns its own); it runs on the worker thread: post from it.
   SpeechWorker(std::unique_ptr<devices::audio::AudioSink> sink, VoiceOptions voice,
                const EarconBank* earcons, AnnouncerOptions policy = {},
                std::function<void(const std::string&)> on_error = {});

@@ -1,12 +1,14 @@
 // The idog program: the command line only. Each subcommand lives in its own file; CLI11 is
 // confined to this translation unit because it is slow to compile.
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "app/allocator_tuning.hpp"
 #include "app/config_command.hpp"
+#include "app/guide_app.hpp"
 #include "app/sim_command.hpp"
 #include "app/vp_command.hpp"
 
@@ -44,6 +46,13 @@ int main(int argc, char** argv) {
                       "Write the camera frames with the vision overlay (AVI)");
   sim_cmd->add_flag("--realtime", sim.realtime, "Pace the run to the wall clock");
 
+  std::string run_config = "config/idog.toml";
+  std::optional<double> run_duration;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run", "Guide: the whole robot, from the config (default: the simulated world)");
+  run_cmd->add_option("--config", run_config, "Config file (TOML); default config/idog.toml");
+  run_cmd->add_option("--duration", run_duration, "Stop after this many seconds");
+
   std::string config_file;
   CLI::App* config_cmd = app.add_subcommand("config", "Work with config files");
   config_cmd->require_subcommand(1);
@@ -70,6 +79,11 @@ int main(int argc, char** argv) {
     return idog::app::RunVpCommand(vp, std::cout, std::cerr);
   }
   if (sim_cmd->parsed()) return idog::app::RunSimCommand(sim, std::cout, std::cerr);
+  if (run_cmd->parsed()) {
+    idog::app::RunOptions options;
+    options.duration_s = run_duration;
+    return idog::app::RunGuide(run_config, options, std::cout, std::cerr);
+  }
   if (check_cmd->parsed()) return idog::app::RunConfigCheck(config_file, std::cout, std::cerr);
   return idog::app::kExitUsage;
 }

@@ -1,5 +1,7 @@
 find_package(GTest REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IDOG_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 include(GoogleTest)
 
 # Device emulators on pseudo-terminals (used by the driver tests and as standalone programs).
@@ -60,6 +62,16 @@ if(EXISTS "${IDOG_SHARED_DIR}/data/lidar/mines-urg04lx/exp1.dat")
 elseif(DEFINED ENV{CI})
   message(FATAL_ERROR "CI run without the real laser data in ${IDOG_SHARED_DIR}/data/lidar")
 endif()
+
+# idog run end to end (the simulated world; the real drivers on the emulators).
+add_executable(run_tests app/run_test.cpp)
+target_link_libraries(run_tests PRIVATE idog_emulators idog_test_support idog_opencv_io ${IDOG_OPENCV_videoio}
+                                        PkgConfig::IDOG_SNDFILE GTest::gtest_main idog_warnings)
+target_compile_definitions(run_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>"
+                           IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"
+                           IDOG_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")
+add_dependencies(run_tests idog)
+gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # Closed-loop runs of every shipped scenario.
 add_executable(sim_scenario_tests app/sim_scenarios_test.cpp)

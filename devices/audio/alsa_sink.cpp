@@ -4,8 +4,14 @@
 
 namespace idog::devices::audio {
 
+namespace {
+// ALSA prints its own errors to stderr; ours say the same in words a caregiver can act on.
+void Quiet(const char*, int, const char*, int, const char*, ...) {}
+}  // namespace
+
 Status AlsaSink::Open(const AudioFormat& format) {
   Close();
+  snd_lib_error_set_handler(Quiet);
   int err = snd_pcm_open(&pcm_, device_.c_str(), SND_PCM_STREAM_PLAYBACK, 0);
   if (err < 0) {
     pcm_ = nullptr;

@@ -96,7 +96,7 @@ TEST(SpeechWorker, WithoutASoundCardItReportsOnceAndKeepsGoing) {
   EXPECT_EQ(w.stats().spoken, 2);  // Taken and let go: the queue never backs up.
   w.Stop();
   std::lock_guard<std::mutex> lock(mu);
-  EXPECT_EQ(errors.size(), 1u);
+  EXPECT_TRUE(errors.empty());  // Said once, by Start(); nothing more while it goes on.
 }
 
 }  // namespace

@@ -1,0 +1,181 @@
+// `idog run` end to end: in the simulated world, and on the real drivers against the URG-04LX
+// and Create emulators with the camera on a video file.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <sndfile.h>
+#include <opencv2/videoio.hpp>
+
+#include "tests/emulators/create_emulator.hpp"
+#include "tests/emulators/urg_emulator.hpp"
+#include "tests/support/synthetic_corridor.hpp"
+
+extern char** environ;
+
+namespace idog::app {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+class Run : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("idog_run_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p) << text;
+    return p;
+  }
+  // Starts idog with arguments; stderr goes to a file.
+  pid_t Spawn(const std::vector<std::string>& args) {
+    std::vector<std::string> all = {IDOG_BINARY};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / "stderr.txt").c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    pid_t pid = -1;
+    EXPECT_EQ(posix_spawn(&pid, IDOG_BINARY, &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    return pid;
+  }
+  int Wait(pid_t pid) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string Log() {
+    std::ifstream in(dir_ / "stderr.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  double WavSeconds(const std::string& path) {
+    SF_INFO info{};
+    SNDFILE* f = sf_open(path.c_str(), SFM_READ, &info);
+    if (!f) return -1;
+    sf_close(f);
+    return static_cast<double>(info.frames) / info.samplerate;
+  }
+  fs::path dir_;
+};
+
+TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
+  const std::string wav = (dir_ / "speech.wav").string();
+  const std::string cfg =
+      Write("sim.toml", "[audio]\nsink = \"wav:" + wav +
+                            "\"\nearcons = \"" IDOG_SOUNDS_DIR
+                            "\"\n[guide]\nautostart = true\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
+                            "/straight_offset.toml\"\n");
+  const pid_t pid = Spawn({"run", "--config", cfg, "--duration", "4"});
+  EXPECT_EQ(Wait(pid), 0);
+  const std::string log = Log();
+  EXPECT_NE(log.find("ready"), std::string::npos) << log;
+  EXPECT_NE(log.find("idle -> guiding"), std::string::npos) << log;
+  EXPECT_NE(log.find("stopping: the run's duration is over"), std::string::npos) << log;
+  EXPECT_GT(WavSeconds(wav), 2.0);  // "iDog is ready...", "Guiding.", "Stopped."
+}
+
+TEST_F(Run, AnInvalidConfigNeverMovesTheRobot) {
+  const std::string cfg = Write("bad.toml", "[robot]\nmax_speed_mps = 3\n");
+  EXPECT_EQ(Wait(Spawn({"run", "--config", cfg, "--duration", "1"})), 2);
+  EXPECT_NE(Log().find("'robot.max_speed_mps' is 3"), std::string::npos);
+}
+
+// Runs `f` on the emulators' thread and waits for its answer.
+template <typename F>
+auto OnLoop(boost::asio::io_context& io, F f) {
+  std::promise<decltype(f())> p;
+  boost::asio::post(io, [&] { p.set_value(f()); });
+  return p.get_future().get();
+}
+
+TEST_F(Run, DrivesTheRealDriversOnEmulatorsAndStopsOnBumpAndSignal) {
+  boost::asio::io_context io;
+  auto work = boost::asio::make_work_guard(io);
+  testing::UrgEmulatorOptions uo;
+  uo.link = (dir_ / "urg").string();
+  uo.scans = {std::vector<std::uint16_t>(682, 1100)};  // Walls 1.1 m to the sides, nothing ahead.
+  for (int i = 0; i < 682; ++i) {
+    const double a = (44 + i - 384) * 2 * M_PI / 1024;
+    const double side = std::abs(std::sin(a)) > 0.05 ? 1.1 / std::abs(std::sin(a)) : 5000;
+    uo.scans[0][static_cast<std::size_t>(i)] =
+        static_cast<std::uint16_t>(std::min(5000.0, side * 1000));
+  }
+  testing::UrgEmulator urg(io.get_executor(), uo);
+  testing::CreateEmulatorOptions co;
+  co.link = (dir_ / "create").string();
+  testing::CreateEmulator create(io.get_executor(), co);
+  ASSERT_TRUE(urg.Start());
+  ASSERT_TRUE(create.Start());
+  std::thread loop([&] { io.run(); });
+
+  const std::string video = (dir_ / "walk.avi").string();
+  {
+    cv::VideoWriter w(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15, {640, 480});
+    for (int i = 0; i < 10; ++i) {
+      idog::testing::SyntheticCorridorOptions o;
+      o.seed = static_cast<std::uint64_t>(i + 1);
+      w.write(idog::testing::DrawSyntheticCorridor(o));
+    }
+  }
+  const std::string wav = (dir_ / "speech.wav").string();
+  const std::string cfg = Write(
+      "real.toml", "[camera]\nsource = \"" + video + "\"\n[lidar]\nport = \"" + uo.link +
+                       "\"\n[robot]\nport = \"" + co.link + "\"\n[audio]\nsink = \"wav:" + wav +
+                       "\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[guide]\nautostart = true\n");
+  const pid_t pid = Spawn({"run", "--config", cfg});
+  std::this_thread::sleep_for(2500ms);
+  const auto rx = OnLoop(io, [&] { return create.received(); });
+  ASSERT_GE(rx.size(), 2u) << Log();
+  EXPECT_EQ(rx[0], 128);  // Start
+  EXPECT_EQ(rx[1], 131);  // Safe
+  EXPECT_TRUE(OnLoop(io, [&] { return create.moving(); })) << Log();
+  EXPECT_EQ(OnLoop(io, [&] { return urg.streaming(); }), true);
+
+  OnLoop(io, [&] {
+    create.SetBump(true, false);
+    return 0;
+  });
+  std::this_thread::sleep_for(300ms);
+  EXPECT_FALSE(OnLoop(io, [&] { return create.moving(); })) << Log();
+
+  kill(pid, SIGTERM);
+  EXPECT_EQ(Wait(pid), 0);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_FALSE(OnLoop(io, [&] { return create.moving(); }));
+  EXPECT_FALSE(OnLoop(io, [&] { return urg.streaming(); }));  // QT was sent.
+  const std::string log = Log();
+  EXPECT_NE(log.find("guiding -> fault: I bumped into something"), std::string::npos) << log;
+  EXPECT_NE(log.find("stopping: asked to end (SIGTERM)"), std::string::npos) << log;
+  EXPECT_GT(WavSeconds(wav), 1.0);
+  work.reset();
+  io.stop();
+  loop.join();
+}
+
+}  // namespace
+}  // namespace idog::app
