@@ -9,6 +9,7 @@
 #include "app/allocator_tuning.hpp"
 #include "app/config_command.hpp"
 #include "app/guide_app.hpp"
+#include "app/selftest.hpp"
 #include "app/sim_command.hpp"
 #include "app/vp_command.hpp"
 
@@ -53,6 +54,15 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--config", run_config, "Config file (TOML); default config/idog.toml");
   run_cmd->add_option("--duration", run_duration, "Stop after this many seconds");
 
+  std::string selftest_config = "config/idog.toml";
+  bool selftest_json = false;
+  CLI::App* selftest_cmd =
+      app.add_subcommand("selftest", "Check every configured device and pipeline, headless");
+  selftest_cmd->add_option("--config", selftest_config,
+                           "Config file (TOML); default config/idog.toml");
+  selftest_cmd->add_flag("--json", selftest_json,
+                         "One JSON object: {passed, checks: [{name, passed, detail, ms}]}");
+
   std::string config_file;
   CLI::App* config_cmd = app.add_subcommand("config", "Work with config files");
   config_cmd->require_subcommand(1);
@@ -84,6 +94,8 @@ int main(int argc, char** argv) {
     options.duration_s = run_duration;
     return idog::app::RunGuide(run_config, options, std::cout, std::cerr);
   }
+  if (selftest_cmd->parsed())
+    return idog::app::RunSelftest(selftest_config, selftest_json, std::cout, std::cerr);
   if (check_cmd->parsed()) return idog::app::RunConfigCheck(config_file, std::cout, std::cerr);
   return idog::app::kExitUsage;
 }

@@ -177,5 +177,67 @@ TEST_F(Run, DrivesTheRealDriversOnEmulatorsAndStopsOnBumpAndSignal) {
   loop.join();
 }
 
+TEST_F(Run, SelftestPassesInTheSimulatorWithAWavSinkAndSaysItInJson) {
+  const std::string wav = (dir_ / "selftest.wav").string();
+  const std::string cfg = Write("sim.toml", "[audio]\nsink = \"wav:" + wav +
+                                                "\"\nearcons = \"" IDOG_SOUNDS_DIR
+                                                "\"\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
+                                                "/straight_offset.toml\"\n");
+  const std::string out = (dir_ / "out.json").string();
+  const int rc = std::system(
+      (std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + out).c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 0);
+  std::ifstream in(out);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_NE(line.find("\"passed\":true"), std::string::npos) << line;
+  for (const char* name :
+       {"config", "camera", "lidar", "base", "handle", "audio", "vision", "closed loop"}) {
+    EXPECT_NE(line.find(std::string("\"name\":\"") + name + "\""), std::string::npos) << name;
+  }
+  EXPECT_GT(WavSeconds(wav), 1.0);  // The test phrase and the summary were spoken.
+}
+
+TEST_F(Run, SelftestChecksTheRealDriversOnEmulators) {
+  boost::asio::io_context io;
+  auto work = boost::asio::make_work_guard(io);
+  testing::UrgEmulatorOptions uo;
+  uo.link = (dir_ / "urg").string();
+  testing::UrgEmulator urg(io.get_executor(), uo);
+  testing::CreateEmulatorOptions co;
+  co.link = (dir_ / "create").string();
+  testing::CreateEmulator create(io.get_executor(), co);
+  ASSERT_TRUE(urg.Start());
+  ASSERT_TRUE(create.Start());
+  std::thread loop([&] { io.run(); });
+  const std::string cfg =
+      Write("real.toml", "[camera]\nsource = \"/dev/video93\"\n[lidar]\nport = \"" + uo.link +
+                             "\"\n[robot]\nport = \"" + co.link + "\"\n[audio]\nsink = \"wav:" +
+                             (dir_ / "s.wav").string() + "\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n");
+  const std::string out = (dir_ / "report.txt").string();
+  const int rc =
+      std::system((std::string(IDOG_BINARY) + " selftest --config " + cfg + " > " + out).c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 1);  // No camera at /dev/video93.
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string report = ss.str();
+  EXPECT_NE(report.find("FAIL camera      no camera at /dev/video93"), std::string::npos) << report;
+  EXPECT_NE(report.find("ok   lidar       SOKUIKI Sensor URG-04LX"), std::string::npos) << report;
+  EXPECT_NE(report.find("ok   base        OI mode safe, battery 98 %"), std::string::npos)
+      << report;
+  work.reset();
+  io.stop();
+  loop.join();
+}
+
+TEST_F(Run, SelftestOfAnInvalidConfigFails) {
+  const std::string cfg = Write("bad.toml", "[camera]\nfps = 0\n");
+  const int rc = std::system(
+      (std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > /dev/null 2>&1")
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+}
+
 }  // namespace
 }  // namespace idog::app

@@ -1,0 +1,282 @@
+#include "app/selftest.hpp"
+
+#include <utility>  // Before Asio under C++20 with Boost 1.74.
+
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <ostream>
+
+#include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
+
+#include "accessibility/messages.hpp"
+#include "accessibility/speech_worker.hpp"
+#include "app/config.hpp"
+#include "app/sim_runner.hpp"
+#include "devices/audio/audio_sink.hpp"
+#include "devices/camera/camera_source.hpp"
+#include "devices/create/create_driver.hpp"
+#include "devices/handle/handle_device.hpp"
+#include "devices/hokuyo/urg_driver.hpp"
+#include "devices/sim/scenario.hpp"
+#include "devices/sim/sim_camera.hpp"
+#include "devices/sim/sim_lidar.hpp"
+#include "nav_core/vanishing_point.hpp"
+#include "tests/support/synthetic_corridor.hpp"
+
+namespace idog::app {
+namespace {
+
+namespace asio = boost::asio;
+using namespace std::chrono_literals;
+
+struct Check {
+  std::string name;
+  bool passed = false;
+  std::string detail;
+  double ms = 0;
+};
+
+Check Timed(const std::string& name, const std::function<bool(std::string&)>& f) {
+  Check c;
+  c.name = name;
+  const auto t0 = std::chrono::steady_clock::now();
+  c.passed = f(c.detail);
+  c.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return c;
+}
+
+std::string Fmt(const char* f, double a, double b = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+bool CameraCheck(const Config& c, const std::optional<devices::sim::Scenario>& sc, std::string& d) {
+  if (c.camera.source == "sim") {
+    if (!sc) return d = "no scenario for the simulated camera", false;
+    devices::sim::SimCamera cam(sc->camera);
+    const cv::Mat f = cam.Render(sc->world, sc->start, 0, 0);
+    if (devices::camera::IsBlack(f)) return d = "the simulated frame is black", false;
+    d = "simulated camera, " + std::to_string(f.cols) + "x" + std::to_string(f.rows);
+    return true;
+  }
+  devices::camera::CameraSource cam(
+      {c.camera.source, c.camera.width, c.camera.height, c.camera.fps, true, 500ms});
+  if (const Status s = cam.Open(); !s.ok()) return d = s.message(), false;
+  const auto t0 = std::chrono::steady_clock::now();
+  int frames = 0, black = 0;
+  while (frames < 15 && std::chrono::steady_clock::now() - t0 < 3s) {
+    const auto r = cam.Read();
+    if (!r.frame) return d = r.error, false;
+    ++frames;
+    black += devices::camera::IsBlack(r.frame->image);
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double fps = frames / std::max(secs, 1e-3);
+  d = Fmt("%.1f frames a second (configured %.0f)", fps, c.camera.fps);
+  if (black == frames) return d += "; every frame is black: is the lens covered?", false;
+  // A file plays as fast as it is read; a device must keep up with its rate.
+  return cam.kind() != devices::camera::SourceKind::kDevice || fps >= 0.8 * c.camera.fps;
+}
+
+bool LidarCheck(const Config& c, const std::optional<devices::sim::Scenario>& sc, std::string& d) {
+  if (c.lidar.port == "sim") {
+    devices::sim::SimLidar l({});
+    const auto s = l.Scan(sc->world, sc->start, 0);
+    int valid = 0;
+    for (int i = 0; i < static_cast<int>(s.ranges_mm.size()); ++i) valid += s.Valid(i);
+    d = "simulated URG-04LX, " + std::to_string(valid) + " of 682 beams return";
+    return valid > 0;
+  }
+  asio::io_context io;
+  int scans = 0, valid = 0;
+  std::string identity, last_event;
+  devices::hokuyo::UrgOptions o;
+  o.port = c.lidar.port;
+  o.baud = c.lidar.baud;
+  std::chrono::steady_clock::time_point first;
+  devices::hokuyo::UrgDriver drv(
+      io.get_executor(), o,
+      [&](const nav::LaserScan& s) {
+        if (scans++ == 0) first = std::chrono::steady_clock::now();
+        valid = 0;
+        for (int i = 0; i < static_cast<int>(s.ranges_mm.size()); ++i) valid += s.Valid(i);
+      },
+      [&](const devices::hokuyo::UrgDriver::Event& e) {
+        if (e.kind == devices::hokuyo::UrgDriver::EventKind::kStreaming) identity = e.message;
+        last_event = e.message;
+      });
+  drv.Start();
+  io.run_for(2500ms);
+  const double secs =
+      scans > 1 ? std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count()
+                : 0;
+  drv.Stop();
+  if (identity.empty())
+    return d = last_event.empty() ? "no answer from " + c.lidar.port : last_event, false;
+  const double hz = secs > 0 ? (scans - 1) / secs : 0;
+  d = identity + Fmt("; %.1f scans a second, %.0f valid ranges", hz, valid);
+  return hz >= 8.0 && valid > 0;
+}
+
+bool BaseCheck(const Config& c, std::string& d) {
+  if (c.robot.port == "sim") return d = "simulated iRobot Create", true;
+  asio::io_context io;
+  std::string last;
+  devices::create::CreateOptions o;
+  o.port = c.robot.port;
+  devices::create::CreateDriver drv(
+      io.get_executor(), o, nullptr,
+      [&](const devices::create::CreateDriver::Event& e) { last = e.message; });
+  drv.Start();
+  const auto until = std::chrono::steady_clock::now() + 2s;
+  while (!drv.ready() && std::chrono::steady_clock::now() < until) io.run_for(50ms);
+  io.run_for(100ms);
+  const bool ok = drv.ready();
+  const auto pct = drv.state().BatteryPercent();
+  d = ok ? std::string("OI mode ") + devices::create::ToString(drv.state().oi_mode) + ", battery " +
+               (pct ? std::to_string(*pct) + " %" : std::string("unknown")) +
+               Fmt(", %.2f V", drv.state().voltage_mv / 1000.0)
+         : (last.empty() ? "no answer from " + c.robot.port : last);
+  drv.Stop();
+  return ok;
+}
+
+bool HandleCheck(const Config& c, std::string& d) {
+  if (c.handle.device == "none") return d = "no handle configured", true;
+  if (c.handle.device == "keyboard")
+    return d = "keyboard fallback (for developers at a terminal)", true;
+  asio::io_context io;
+  std::string msg;
+  bool connected = false;
+  devices::handle::HandleDevice h(
+      io.get_executor(), {c.handle.device, {}, 1000ms}, nullptr,
+      [&](const devices::handle::HandleDevice::Event& e) {
+        msg = e.message;
+        connected = e.kind == devices::handle::HandleDevice::EventKind::kConnected;
+      });
+  h.Start();
+  io.run_for(100ms);
+  h.Stop();
+  d = msg.empty() ? "no answer from " + c.handle.device : msg;
+  return connected;
+}
+
+bool VisionCheck(const Config& c, std::string& d) {
+  idog::testing::SyntheticCorridorOptions o;
+  o.vp = {352.0, 228.0};
+  o.clutter_lines = 6;
+  o.seed = 7;
+  nav::VanishingPointEstimator est(c.vision);
+  const nav::VpReport r = est.Estimate(idog::testing::DrawSyntheticCorridor(o));
+  if (!r.found) return d = "no vanishing point in the reference image: " + r.reason, false;
+  const double err = std::hypot(r.vp_least_squares->x - o.vp.x, r.vp_least_squares->y - o.vp.y);
+  d = Fmt("reference corridor: vanishing point %.1f px from where it is", err);
+  return err < 5.0;
+}
+
+bool LoopCheck(const Config& c, std::string& d) {
+  auto load = devices::sim::LoadScenario(c.sim.scenario);
+  if (!load.scenario) return d = load.errors.empty() ? "no scenario" : load.errors[0], false;
+  load.scenario->duration_s = 15;
+  const SimResult r = RunScenario(*load.scenario);
+  d = Fmt("15 s simulated: %.1f m driven, collisions ", r.distance_m) +
+      std::to_string(r.collisions) +
+      (r.time_to_parallel_s ? Fmt(", parallel after %.1f s", *r.time_to_parallel_s)
+                            : ", never parallel");
+  return r.collisions == 0 && r.time_to_parallel_s.has_value() && r.distance_m > 1.0;
+}
+
+}  // namespace
+
+int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err) {
+  std::vector<Check> checks;
+  const ConfigLoad load = LoadConfig(config_path);
+  checks.push_back({"config", load.config.has_value(),
+                    load.config ? config_path + " is valid"
+                                : std::to_string(load.errors.size()) + " errors: " + load.errors[0],
+                    0});
+  if (!load.config) {
+    err << "idog selftest: the config " << config_path << " has errors:\n";
+    for (const auto& e : load.errors) err << "  " << e << "\n";
+  } else {
+    const Config& c = *load.config;
+    std::optional<devices::sim::Scenario> sc;
+    if (c.camera.source == "sim" || c.lidar.port == "sim")
+      sc = devices::sim::LoadScenario(c.sim.scenario).scenario;
+    checks.push_back(Timed("camera", [&](std::string& d) { return CameraCheck(c, sc, d); }));
+    checks.push_back(Timed("lidar", [&](std::string& d) { return LidarCheck(c, sc, d); }));
+    checks.push_back(Timed("base", [&](std::string& d) { return BaseCheck(c, d); }));
+    checks.push_back(Timed("handle", [&](std::string& d) { return HandleCheck(c, d); }));
+    std::unique_ptr<access::SpeechWorker> speech;
+    access::EarconBank earcons;
+    earcons.Load(c.audio.earcons);
+    checks.push_back(Timed("audio", [&](std::string& d) {
+      speech = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(c.audio.sink),
+                                                      c.audio.voice, &earcons);
+      const Status s = speech->Start();
+      if (!s.ok()) {
+        d = s.message();
+        speech.reset();
+        return false;
+      }
+      speech->Say(
+          {"This is the iDog self test.", access::Priority::kNormal, "selftest", "button", {}});
+      speech->Flush();
+      d = "speaks through " + c.audio.sink;
+      return speech->stats().spoken == 1 && speech->stats().device_errors == 0;
+    }));
+    checks.push_back(Timed("vision", [&](std::string& d) { return VisionCheck(c, d); }));
+    checks.push_back(Timed("closed loop", [&](std::string& d) { return LoopCheck(c, d); }));
+    // Speak the summary (where audio works).
+    int failed = 0;
+    std::string names;
+    for (const auto& k : checks) {
+      if (!k.passed) {
+        ++failed;
+        names += (names.empty() ? "" : ", ") + k.name;
+      }
+    }
+    if (speech) {
+      const auto m = access::MessageCatalogue::English();
+      speech->Say({failed == 0 ? m.Text(access::MessageId::kSelftestPassed)
+                               : m.Format(access::MessageId::kSelftestFailed,
+                                          {{"count", std::to_string(failed)},
+                                           {"detail", "Check " + names + "."}}),
+                   access::Priority::kNormal,
+                   "summary",
+                   "",
+                   {}});
+      speech->Flush();
+      speech->Stop();
+    }
+  }
+  bool all = true;
+  for (const auto& k : checks) all = all && k.passed;
+  if (json) {
+    nlohmann::json j;
+    j["passed"] = all;
+    j["checks"] = nlohmann::json::array();
+    for (const auto& k : checks) {
+      j["checks"].push_back({{"name", k.name},
+                             {"passed", k.passed},
+                             {"detail", k.detail},
+                             {"ms", std::round(k.ms * 10) / 10}});
+    }
+    out << j.dump() << "\n";
+  } else {
+    out << "iDog self test (" << config_path << ")\n";
+    for (const auto& k : checks) {
+      char line[64];
+      std::snprintf(line, sizeof line, "  %-4s %-12s", k.passed ? "ok" : "FAIL", k.name.c_str());
+      out << line << k.detail << "\n";
+    }
+    out << (all ? "All checks passed.\n" : "Some checks failed.\n");
+  }
+  if (!load.config) return 2;
+  return all ? 0 : 1;
+}
+
+}  // namespace idog::app

@@ -1,0 +1,16 @@
+// `idog selftest [--config FILE] [--json]`: a headless check of everything the config names, for
+// the caregiver: the config; the camera (frames at the configured rate, not black); the laser
+// (handshake, scan rate, sane ranges); the base (handshake, a sensor packet, the battery); the
+// handle; audio (opens, speaks a test phrase); the vision pipeline on a reference image; a short
+// closed-loop run in the simulator. Prints a readable report (or one JSON object), speaks the
+// summary, and exits 0 only when every check passes (1 otherwise, 2 for an invalid config).
+#pragma once
+
+#include <iosfwd>
+#include <string>
+
+namespace idog::app {
+
+int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err);
+
+}  // namespace idog::app
