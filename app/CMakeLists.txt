@@ -8,3 +8,7 @@ target_link_libraries(idog_app_commands PUBLIC idog_nav_core idog_sim idog_hokuy
 
 add_executable(idog main.cpp)
 target_link_libraries(idog PRIVATE idog_app_commands CLI11::CLI11 idog_warnings)
+
+include(GNUInstallDirs)
+install(TARGETS idog RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/sounds ${PROJECT_SOURCE_DIR}/config DESTINATION ${CMAKE_INSTALL_DATADIR}/idog)
