@@ -1,5 +1,8 @@
 #include "app/guide_app.hpp"
 
+#include <termios.h>
+#include <unistd.h>
+
 #include <cstdio>
 
 #include "devices/audio/audio_sink.hpp"
@@ -31,9 +34,17 @@ GuideApp::GuideApp(asio::io_context& io, Config config, RunOptions options, std:
       frame_timer_(io),
       duration_timer_(io),
       exit_timer_(io),
-      signals_(io, SIGINT, SIGTERM) {}
+      signals_(io, SIGINT, SIGTERM),
+      stdin_(io),
+      gesture_timer_(io) {}
 
 GuideApp::~GuideApp() {
+  if (terminal_raw_) {
+    termios t{};
+    tcgetattr(0, &t);
+    t.c_lflag |= ICANON | ECHO;
+    tcsetattr(0, TCSANOW, &t);
+  }
   {
     std::lock_guard<std::mutex> lock(vision_mu_);
     vision_stop_ = true;
@@ -107,6 +118,7 @@ Status GuideApp::Start() {
     StartReal();
   }
 
+  StartHandle();
   signals_.async_wait([this](const boost::system::error_code& e, int sig) {
     if (!e) Shutdown(sig == SIGINT ? "interrupted (SIGINT)" : "asked to end (SIGTERM)");
   });
@@ -305,6 +317,10 @@ void GuideApp::ControlTick() {
     in.events.lidar_stale = last_scan_s_ >= 0 && now - last_scan_s_ > config_.safety.lidar_stale_s;
     in.events.base_stale = started_command_sent_ && !base_ready_;
     if (sim_base_) in.odometry_yaw_rad = sim_base_->pose().yaw_rad;
+    if (started_command_sent_) {
+      in.events.command = pending_command_;
+      pending_command_ = nav::UserCommand::kNone;
+    }
     if (have_all && !started_command_sent_) {
       started_command_sent_ = true;
       Announce(
@@ -329,6 +345,7 @@ void GuideApp::ControlTick() {
       if (out.envelope.centroid_in_robot_frame) y = out.envelope.centroid_in_robot_frame->y;
       const access::Feedback f = access::ForTransition(t, messages_, y);
       if (f.speech) Announce(*f.speech);
+      if (f.haptic && handle_) handle_->Vibrate(access::ToRumble(access::Pattern(*f.haptic)));
     }
     ControlTick();
   });
@@ -358,6 +375,178 @@ void GuideApp::Shutdown(const std::string& why) {
   signals_.cancel();
   if (speech_) speech_->Flush(std::chrono::milliseconds(3000));
   io_.stop();
+}
+
+void GuideApp::StartHandle() {
+  access::CommandMap map = access::CommandMap::Default();
+  for (const auto& [gesture, action] : config_.handle.gestures) {
+    std::string ignored;
+    map.Bind(*access::ParseBinding(gesture, &ignored),
+             *access::ParseUserAction(action));  // Validated.
+  }
+  commands_ = std::make_unique<access::HandleCommands>(map, config_.handle.deadman);
+  speed_.emplace(config_.control.set_speed_mps, 0.1, config_.control.max_speed_mps);
+  if (!config_.handle.keys.empty()) {
+    buttons_ = access::ButtonMap();
+    const std::map<std::string, access::Button> names = {{"main", access::Button::kMain},
+                                                         {"up", access::Button::kUp},
+                                                         {"down", access::Button::kDown},
+                                                         {"deadman", access::Button::kDeadman}};
+    for (const auto& [b, key] : config_.handle.keys) {
+      std::string ignored;
+      buttons_.Add(key, names.at(b), &ignored);  // Validated with the config.
+    }
+  }
+  gesture_timer_.expires_after(std::chrono::milliseconds(50));
+  GestureTick();
+  if (config_.handle.device == "none") return;
+  if (config_.handle.device == "keyboard") {
+    if (!isatty(0)) return;  // A service or a test: no terminal to read.
+    termios t{};
+    tcgetattr(0, &t);
+    t.c_lflag &= static_cast<tcflag_t>(~(ICANON | ECHO));
+    tcsetattr(0, TCSANOW, &t);
+    terminal_raw_ = true;
+    stdin_.assign(dup(0));
+    Log("keyboard: space = main button (click: start, press: stop), + / - = faster / slower, w = "
+        "why, s = status, "
+        "m = mute, x = stop");
+    ReadKeyboard();
+    return;
+  }
+  devices::handle::HandleOptions h;
+  h.device = config_.handle.device;
+  h.keys = buttons_.codes();
+  handle_ = std::make_unique<devices::handle::HandleDevice>(
+      io_.get_executor(), h,
+      [this](const devices::handle::KeyChange& k) {
+        const auto b = buttons_.Lookup(k.code);
+        if (!b || k.repeat) return;
+        // The kernel's event times share no clock with ours: the gesture timing uses arrival.
+        OnGestures(
+            gestures_.Event(*b, k.pressed, std::chrono::steady_clock::now().time_since_epoch()));
+      },
+      [this](const devices::handle::HandleDevice::Event& e) {
+        Log("handle: " + e.message);
+        if (e.kind == devices::handle::HandleDevice::EventKind::kLost) {
+          pending_command_ =
+              nav::UserCommand::kStop;  // Without its handle the user cannot stop it.
+          Announce({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
+                    access::Priority::kUrgent,
+                    "handle",
+                    "fault",
+                    {}});
+        } else if (e.kind == devices::handle::HandleDevice::EventKind::kConnected &&
+                   started_command_sent_) {
+          Announce({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
+                    access::Priority::kNormal,
+                    "handle",
+                    "start",
+                    {}});
+        }
+      });
+  handle_->Start();
+}
+
+void GuideApp::ReadKeyboard() {
+  stdin_.async_read_some(asio::buffer(key_buffer_), [this](const boost::system::error_code& e,
+                                                           std::size_t n) {
+    if (e || shutting_down_) return;
+    const auto now = std::chrono::steady_clock::now().time_since_epoch();
+    for (const access::KeyboardCommand& k : keyboard_.Feed(std::string(key_buffer_.data(), n))) {
+      using K = access::KeyboardCommand;
+      if (k.kind == K::Kind::kButton) {
+        // A key is a press and a release at once: a click.
+        OnGestures(gestures_.Event(k.button, true, now));
+        OnGestures(gestures_.Event(k.button, false, now + std::chrono::milliseconds(60)));
+      } else if (k.kind == K::Kind::kAction) {
+        Act(k.action);
+      } else {
+        Log("arrow keys: the manual override is not available in idog run; use the buttons");
+      }
+    }
+    ReadKeyboard();
+  });
+}
+
+void GuideApp::GestureTick() {
+  gesture_timer_.async_wait([this](const boost::system::error_code& e) {
+    if (e) return;
+    gesture_timer_.expires_at(gesture_timer_.expiry() + std::chrono::milliseconds(50));
+    OnGestures(gestures_.Tick(std::chrono::steady_clock::now().time_since_epoch()));
+    GestureTick();
+  });
+}
+
+void GuideApp::OnGestures(const std::vector<access::Gesture>& gestures) {
+  const bool moving = controller_.state() == nav::GuideState::kGuiding ||
+                      controller_.state() == nav::GuideState::kAvoiding;
+  for (const access::Gesture& g : gestures) {
+    if (const auto a = commands_->OnGesture(g, moving)) Act(*a);
+  }
+}
+
+void GuideApp::Act(access::UserAction action) {
+  using access::UserAction;
+  Log(std::string("user: ") + access::ToString(action));
+  if (speech_ && action != UserAction::kStop) speech_->Earcon("button");
+  switch (action) {
+    case UserAction::kStart:
+      pending_command_ = nav::UserCommand::kStart;
+      break;
+    case UserAction::kStop:
+      pending_command_ = nav::UserCommand::kStop;
+      Drive(nav::DriveCommand::Stop());  // At once, before the next control period.
+      break;
+    case UserAction::kFaster:
+    case UserAction::kSlower: {
+      const access::Announcement a =
+          action == UserAction::kFaster ? speed_->Faster(messages_) : speed_->Slower(messages_);
+      controller_.set_speed_mps(speed_->value_mps());
+      Announce(a);
+      break;
+    }
+    case UserAction::kMute:
+      muted_ = !muted_;
+      if (speech_) {
+        if (!muted_) speech_->SetMuted(false);
+        speech_->Earcon("mute");
+        Announce({messages_.Text(muted_ ? access::MessageId::kMuted : access::MessageId::kUnmuted),
+                  access::Priority::kUrgent,
+                  "mute",
+                  "",
+                  {}});
+        if (muted_) speech_->SetMuted(true);
+      }
+      break;
+    case UserAction::kWhy:
+      Announce(access::WhyAnswer(controller_.state(), controller_.reason(), messages_));
+      break;
+    case UserAction::kStatus: {
+      std::string pct = "unknown";
+      if (create_ && create_->state().BatteryPercent())
+        pct = std::to_string(*create_->state().BatteryPercent());
+      if (sim_) pct = "100";
+      Announce({messages_.Format(access::MessageId::kStatus,
+                                 {{"speed", access::SpeedSetting::Words(speed_->value_mps())},
+                                  {"percent", pct}}),
+                access::Priority::kChatty,
+                "status",
+                "",
+                {}});
+      break;
+    }
+    case UserAction::kRelease:
+      pending_command_ = nav::UserCommand::kStop;
+      Drive(nav::DriveCommand::Stop());
+      if (create_) create_->ReleaseMotors();
+      Announce({messages_.Text(access::MessageId::kMotorsReleased),
+                access::Priority::kUrgent,
+                "state",
+                "stop",
+                {}});
+      break;
+  }
 }
 
 int RunGuide(const std::string& config_path, const RunOptions& options, std::ostream& out,

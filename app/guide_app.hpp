@@ -9,6 +9,7 @@
 
 #include <utility>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -23,10 +24,14 @@
 
 #include <boost/asio.hpp>
 
+#include "accessibility/button_map.hpp"
+#include "accessibility/command_map.hpp"
 #include "accessibility/guide_voice.hpp"
+#include "accessibility/keyboard.hpp"
 #include "accessibility/speech_worker.hpp"
 #include "app/config.hpp"
 #include "devices/create/create_driver.hpp"
+#include "devices/handle/handle_device.hpp"
 #include "devices/hokuyo/urg_driver.hpp"
 #include "devices/sim/scenario.hpp"
 #include "devices/sim/sim_base.hpp"
@@ -65,6 +70,11 @@ class GuideApp {
   void VisionLoop();
   void Drive(const nav::DriveCommand& c);
   void Announce(const access::Announcement& a);
+  void StartHandle();
+  void ReadKeyboard();
+  void GestureTick();
+  void OnGestures(const std::vector<access::Gesture>& gestures);
+  void Act(access::UserAction action);
   double Now() const;
 
   boost::asio::io_context& io_;
@@ -79,6 +89,21 @@ class GuideApp {
   boost::asio::steady_timer control_timer_, physics_timer_, scan_timer_, frame_timer_,
       duration_timer_, exit_timer_;
   boost::asio::signal_set signals_;
+
+  // The user's side: handle (or keyboard), gestures, commands, speed.
+  std::unique_ptr<devices::handle::HandleDevice> handle_;
+  access::ButtonMap buttons_ = access::ButtonMap::Default();
+  access::GestureRecognizer gestures_;
+  std::unique_ptr<access::HandleCommands> commands_;
+  access::KeyboardDecoder keyboard_;
+  boost::asio::posix::stream_descriptor stdin_;
+  std::array<char, 64> key_buffer_{};
+  bool terminal_raw_ = false;
+  boost::asio::steady_timer gesture_timer_;
+  std::optional<access::SpeedSetting> speed_;
+  nav::UserCommand pending_command_ = nav::UserCommand::kNone;
+  bool muted_ = false;
+  std::optional<int> battery_percent_;
 
   // Latest sensor data, on the io thread.
   std::optional<int> deviation_;

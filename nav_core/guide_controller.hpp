@@ -10,6 +10,7 @@
 // The guide state machine decides which of these applies. Pure: time and data are arguments.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <vector>
@@ -82,6 +83,10 @@ class GuideController {
   GuideState state() const { return machine_.state(); }
   std::optional<GuideReason> reason() const { return machine_.reason(); }
   const ControlOptions& options() const { return options_; }
+  // The user's speed choice (the up and down buttons), clamped to (0, max_speed_mps].
+  void set_speed_mps(double v) {
+    options_.set_speed_mps = std::clamp(v, 0.05, options_.max_speed_mps);
+  }
 
  private:
   ControlOptions options_;

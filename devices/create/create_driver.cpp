@@ -248,6 +248,14 @@ void CreateDriver::PlaySong(std::uint8_t number, const std::vector<Note>& notes)
   Send(b);
 }
 
+void CreateDriver::ReleaseMotors() {
+  if (!ready_) return;
+  Bytes b = create::Drive(0, nav::kRadiusStraight);
+  for (std::uint8_t x : create::Start()) b.push_back(x);  // Start = Passive.
+  Send(b);
+  moving_ = false;
+}
+
 void CreateDriver::StopNow() {
   if (!port_.is_open()) return;
   // Synchronous: this runs on shutdown paths where the loop may not turn again.

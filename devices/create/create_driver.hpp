@@ -82,6 +82,9 @@ class CreateDriver {
   // the watchdog. Ignored while not connected.
   void Drive(const nav::DriveCommand& command);
   void PlaySong(std::uint8_t number, const std::vector<Note>& notes);
+  // Stops and puts the OI in Passive mode: the motors are released and the robot can be pushed.
+  // The next drive command re-enters Safe (or Full).
+  void ReleaseMotors();
   // Stops the wheels, pauses the stream, closes the port; no callbacks after it returns.
   void Stop();
 
