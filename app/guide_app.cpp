@@ -5,6 +5,8 @@
 
 #include <cstdio>
 
+#include <opencv2/core/utility.hpp>
+
 #include "devices/audio/audio_sink.hpp"
 #include "devices/camera/camera_source.hpp"
 #include "nav_core/scan_filters.hpp"
@@ -197,12 +199,14 @@ void GuideApp::SimFrameTick() {
 }
 
 void GuideApp::VisionLoop() {
+  // One core for vision: the io_context thread and speech keep the other.
+  cv::setNumThreads(1);
   nav::VanishingPointEstimator estimator(config_.vision);
   std::unique_ptr<devices::camera::CameraSource> camera;
   if (!sim_) {
     camera = std::make_unique<devices::camera::CameraSource>(devices::camera::CameraOptions{
         config_.camera.source, config_.camera.width, config_.camera.height, config_.camera.fps,
-        true, std::chrono::milliseconds(500)});
+        true, true, std::chrono::milliseconds(500)});
     if (const Status s = camera->Open(); !s.ok()) {
       asio::post(io_, [this, m = s.message()] { Log("camera: " + m); });
     }

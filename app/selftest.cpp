@@ -63,7 +63,7 @@ bool CameraCheck(const Config& c, const std::optional<devices::sim::Scenario>& s
     return true;
   }
   devices::camera::CameraSource cam(
-      {c.camera.source, c.camera.width, c.camera.height, c.camera.fps, true, 500ms});
+      {c.camera.source, c.camera.width, c.camera.height, c.camera.fps, true, true, 500ms});
   if (const Status s = cam.Open(); !s.ok()) return d = s.message(), false;
   const auto t0 = std::chrono::steady_clock::now();
   int frames = 0, black = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <regex>
+#include <thread>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -179,6 +180,14 @@ ReadResult CameraSource::Read() {
       }
       return r;
     }
+  }
+  if (options_.pace && kind_ != SourceKind::kDevice && options_.fps > 0) {
+    // A file holds no time of its own: deliver it at the camera's rate.
+    const auto now = std::chrono::steady_clock::now();
+    if (next_frame_ > now) std::this_thread::sleep_until(next_frame_);
+    next_frame_ = std::max(now, next_frame_) +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(1.0 / options_.fps));
   }
   CameraFrame f;
   f.image = ToBgr(image);

@@ -26,6 +26,8 @@ struct CameraOptions {
   int height = 480;
   double fps = 15;
   bool loop = false;  // Files and sequences start again at their end.
+  bool pace =
+      true;  // Files and sequences play at `fps`, as a camera would; false = as fast as read.
   std::chrono::milliseconds reopen_interval{500};
 };
 
@@ -71,6 +73,7 @@ class CameraSource {
   cv::Size size_;
   double fps_ = 0;
   std::chrono::steady_clock::time_point last_reopen_{};
+  std::chrono::steady_clock::time_point next_frame_{};
 };
 
 // Watches frame arrival times: a stall is no frame for `timeout` (DESIGN.md: 0.5 s); it is
