@@ -177,6 +177,78 @@ TEST_F(Run, DrivesTheRealDriversOnEmulatorsAndStopsOnBumpAndSignal) {
   loop.join();
 }
 
+TEST_F(Run, AnObstacleTurnsItAwayAndAStalledLaserStopsIt) {
+  boost::asio::io_context io;
+  auto work = boost::asio::make_work_guard(io);
+  testing::UrgEmulatorOptions uo;
+  uo.link = (dir_ / "urg").string();
+  uo.scans = {std::vector<std::uint16_t>(682, 0)};  // Nothing within reach: a wide open space.
+  testing::UrgEmulator urg(io.get_executor(), uo);
+  testing::CreateEmulatorOptions co;
+  co.link = (dir_ / "create").string();
+  testing::CreateEmulator create(io.get_executor(), co);
+  ASSERT_TRUE(urg.Start());
+  ASSERT_TRUE(create.Start());
+  std::thread loop([&] { io.run(); });
+  const std::string video = (dir_ / "walk.avi").string();
+  {
+    cv::VideoWriter w(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15, {640, 480});
+    for (int i = 0; i < 10; ++i) w.write(idog::testing::DrawSyntheticCorridor({}));
+  }
+  const std::string cfg =
+      Write("real.toml", "[camera]\nsource = \"" + video + "\"\n[lidar]\nport = \"" + uo.link +
+                             "\"\n[robot]\nport = \"" + co.link +
+                             "\"\n[audio]\nsink = \"wav:" + (dir_ / "s.wav").string() +
+                             "\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[guide]\nautostart = true\n");
+  const pid_t pid = Spawn({"run", "--config", cfg});
+  std::this_thread::sleep_for(2000ms);
+  ASSERT_TRUE(OnLoop(io, [&] { return create.moving(); })) << Log();
+  // Someone steps in front, 0.45 m from the laser.
+  const auto t0 = std::chrono::steady_clock::now();
+  OnLoop(io, [&] {
+    urg.InjectObstacle(450, 20.0);
+    return 0;
+  });
+  auto turning = [&] {
+    return OnLoop(
+        io, [&] { return !create.moving() || (!create.direct() && create.radius_mm() != -32768); });
+  };
+  while (!turning() && std::chrono::steady_clock::now() - t0 < 1s) std::this_thread::sleep_for(5ms);
+  const double react_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(turning());
+  EXPECT_LT(react_ms, 250);  // One scan (100 ms), one control period (100 ms), and the link.
+  std::printf("obstacle to turning away: %.0f ms\n", react_ms);
+  // Clear again, then the laser stalls: the base must stop.
+  OnLoop(io, [&] {
+    urg.InjectObstacle(0, 0);
+    return 0;
+  });
+  std::this_thread::sleep_for(2500ms);
+  const auto t1 = std::chrono::steady_clock::now();
+  OnLoop(io, [&] {
+    urg.InjectStall(true);
+    return 0;
+  });
+  while (OnLoop(io, [&] { return create.moving(); }) &&
+         std::chrono::steady_clock::now() - t1 < 2s) {
+    std::this_thread::sleep_for(5ms);
+  }
+  const double stop_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+  EXPECT_FALSE(OnLoop(io, [&] { return create.moving(); }));
+  EXPECT_LT(stop_ms, 550);  // 0.3 s without a scan, then the next control period.
+  std::printf("laser stall to stop: %.0f ms\n", stop_ms);
+  kill(pid, SIGTERM);
+  EXPECT_EQ(Wait(pid), 0);
+  const std::string log = Log();
+  EXPECT_NE(log.find("-> avoiding: there is an obstacle ahead"), std::string::npos) << log;
+  EXPECT_NE(log.find("-> fault: the laser scanner stopped working"), std::string::npos) << log;
+  work.reset();
+  io.stop();
+  loop.join();
+}
+
 TEST_F(Run, SelftestPassesInTheSimulatorWithAWavSinkAndSaysItInJson) {
   const std::string wav = (dir_ / "selftest.wav").string();
   const std::string cfg = Write("sim.toml", "[audio]\nsink = \"wav:" + wav +
