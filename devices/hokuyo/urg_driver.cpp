@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "devices/common/serial.hpp"
+
 namespace idog::devices::hokuyo {
 namespace {
 namespace asio = boost::asio;
@@ -70,18 +72,7 @@ void UrgDriver::Emit(EventKind kind, std::string message) {
 
 void UrgDriver::Open() {
   if (stopped_) return;
-  boost::system::error_code ec;
-  port_.open(options_.port, ec);
-  if (!ec) {
-    using sp = asio::serial_port_base;
-    port_.set_option(sp::baud_rate(options_.baud), ec);
-    ec.clear();  // A pty or a USB CDC device ignores the rate; that is not an error.
-    port_.set_option(sp::character_size(8), ec);
-    port_.set_option(sp::parity(sp::parity::none), ec);
-    port_.set_option(sp::stop_bits(sp::stop_bits::one), ec);
-    port_.set_option(sp::flow_control(sp::flow_control::none), ec);
-    ec.clear();
-  }
+  const boost::system::error_code ec = OpenSerial(port_, options_.port, options_.baud);
   if (ec) {
     Fail(EventKind::kOpenFailed,
          "cannot open the laser scanner at " + options_.port + ": " + ec.message());

@@ -147,39 +147,17 @@ cv::Mat SimCamera::Render(const World& w, const RobotPose& pose, double t_s,
       for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
         const Obstacle& o = w.obstacles[k];
         const cv::Point2d c = centres[k];
-        double t = -1;
+        const std::optional<double> entry = o.RayEntry(c, {ox, oy}, {dx, dy});
+        const double t = entry.value_or(-1);
         bool edge = false;
-        if (o.shape == Obstacle::Shape::kCylinder) {
-          const double fx = ox - c.x, fy = oy - c.y;
-          const double a = dx * dx + dy * dy, b = 2 * (fx * dx + fy * dy),
-                       cc = fx * fx + fy * fy - o.radius_m * o.radius_m;
-          const double disc = b * b - 4 * a * cc;
-          if (disc >= 0 && a > 1e-12) t = (-b - std::sqrt(disc)) / (2 * a);
-        } else {
-          // Slab test against the box.
-          double t0 = 0, t1 = 1e9;
-          const double lo[2] = {c.x - o.size_m.x / 2, c.y - o.size_m.y / 2};
-          const double hi[2] = {c.x + o.size_m.x / 2, c.y + o.size_m.y / 2};
-          const double org[2] = {ox, oy}, dir[2] = {dx, dy};
-          bool miss = false;
-          for (int i = 0; i < 2 && !miss; ++i) {
-            if (std::abs(dir[i]) < 1e-12) {
-              miss = org[i] < lo[i] || org[i] > hi[i];
-            } else {
-              double ta = (lo[i] - org[i]) / dir[i], tb = (hi[i] - org[i]) / dir[i];
-              if (ta > tb) std::swap(ta, tb);
-              t0 = std::max(t0, ta);
-              t1 = std::min(t1, tb);
-              miss = t0 > t1;
-            }
-          }
-          if (!miss) {
-            t = t0;
-            const cv::Point3d p = at(t);
-            edge = std::min(std::abs(p.x - lo[0]) + std::abs(p.y - lo[1]),
-                            std::abs(p.x - hi[0]) + std::abs(p.y - hi[1])) < 0.03 ||
-                   std::abs(p.z - o.height_m) < 0.02;
-          }
+        if (entry && o.shape == Obstacle::Shape::kBox) {
+          // Box edges (vertical corners and the top) are drawn darker, as edges catch the eye.
+          const cv::Point3d p = at(t);
+          const double lx = c.x - o.size_m.x / 2, ly = c.y - o.size_m.y / 2;
+          const double hx = c.x + o.size_m.x / 2, hy = c.y + o.size_m.y / 2;
+          edge = std::min(std::abs(p.x - lx) + std::abs(p.y - ly),
+                          std::abs(p.x - hx) + std::abs(p.y - hy)) < 0.03 ||
+                 std::abs(p.z - o.height_m) < 0.02;
         }
         if (t > 0 && t < hit.t) {
           const double z = oz + dz * t;

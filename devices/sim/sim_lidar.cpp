@@ -36,33 +36,7 @@ nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s)
     for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
       const Obstacle& o = w.obstacles[k];
       const cv::Point2d c = centres[k];
-      if (o.shape == Obstacle::Shape::kCylinder) {
-        const double fx = ox - c.x, fy = oy - c.y;
-        const double b = fx * dx + fy * dy, cc = fx * fx + fy * fy - o.radius_m * o.radius_m;
-        const double disc = b * b - cc;
-        if (disc >= 0) {
-          const double t = -b - std::sqrt(disc);
-          if (t > 0) best = std::min(best, t);
-        }
-      } else {
-        double t0 = 0, t1 = 1e9;
-        const double lo[2] = {c.x - o.size_m.x / 2, c.y - o.size_m.y / 2};
-        const double hi[2] = {c.x + o.size_m.x / 2, c.y + o.size_m.y / 2};
-        const double org[2] = {ox, oy}, dir[2] = {dx, dy};
-        bool miss = false;
-        for (int j = 0; j < 2 && !miss; ++j) {
-          if (std::abs(dir[j]) < 1e-12) {
-            miss = org[j] < lo[j] || org[j] > hi[j];
-          } else {
-            double ta = (lo[j] - org[j]) / dir[j], tb = (hi[j] - org[j]) / dir[j];
-            if (ta > tb) std::swap(ta, tb);
-            t0 = std::max(t0, ta);
-            t1 = std::min(t1, tb);
-            miss = t0 > t1;
-          }
-        }
-        if (!miss && t0 > 0) best = std::min(best, t0);
-      }
+      if (const auto t = o.RayEntry(c, {ox, oy}, {dx, dy})) best = std::min(best, *t);
     }
     if (best > max_m) continue;  // No return: the error code stays.
     const double mm = best * 1000.0 + noise(rng_);

@@ -14,6 +14,35 @@ double Obstacle::SurfaceDistance(cv::Point2d p, double t_s) const {
   return std::hypot(std::max(dx, 0.0), std::max(dy, 0.0));
 }
 
+std::optional<double> Obstacle::RayEntry(cv::Point2d c, cv::Point2d o, cv::Point2d d) const {
+  if (shape == Shape::kCylinder) {
+    const double fx = o.x - c.x, fy = o.y - c.y;
+    const double a = d.x * d.x + d.y * d.y, b = 2 * (fx * d.x + fy * d.y),
+                 cc = fx * fx + fy * fy - radius_m * radius_m;
+    const double disc = b * b - 4 * a * cc;
+    if (disc < 0 || a < 1e-12) return std::nullopt;
+    const double t = (-b - std::sqrt(disc)) / (2 * a);
+    return t > 0 ? std::optional<double>(t) : std::nullopt;
+  }
+  // Slab test against the box.
+  double t0 = 0, t1 = 1e9;
+  const double lo[2] = {c.x - size_m.x / 2, c.y - size_m.y / 2},
+               hi[2] = {c.x + size_m.x / 2, c.y + size_m.y / 2};
+  const double org[2] = {o.x, o.y}, dir[2] = {d.x, d.y};
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(dir[i]) < 1e-12) {
+      if (org[i] < lo[i] || org[i] > hi[i]) return std::nullopt;
+      continue;
+    }
+    double ta = (lo[i] - org[i]) / dir[i], tb = (hi[i] - org[i]) / dir[i];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return std::nullopt;
+  }
+  return t0 > 0 ? std::optional<double>(t0) : std::nullopt;
+}
+
 void World::Build() {
   doors.clear();
   if (kind != WorldKind::kCorridor) return;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,10 @@ struct Obstacle {
   cv::Point2d CentreAt(double t_s) const { return centre_m + velocity_mps * t_s; }
   // Distance from point p to the obstacle's surface at time t (negative inside), metres.
   double SurfaceDistance(cv::Point2d p, double t_s) const;
+  // Where the ray origin + s * direction (in the ground plane; direction need not be unit)
+  // first enters the obstacle centred at `centre`: the ray parameter s > 0, or nullopt.
+  std::optional<double> RayEntry(cv::Point2d centre, cv::Point2d origin,
+                                 cv::Point2d direction) const;
 };
 
 struct Door {
