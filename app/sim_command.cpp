@@ -90,17 +90,22 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
   if (args.json) {
     out << ResultJson(result).dump() << "\n";
   } else {
+    char clearance[64] = "no obstacles";
+    if (result.min_clearance_m < 1e8) {
+      std::snprintf(clearance, sizeof clearance, "closest obstacle %.2f m", result.min_clearance_m);
+    }
+    char parallel[32] = "never";
+    if (result.time_to_parallel_s) {
+      std::snprintf(parallel, sizeof parallel, "%.1f", *result.time_to_parallel_s);
+    }
     char line[512];
     std::snprintf(
         line, sizeof line,
-        "%s: %s after %.1f s, %.1f m driven, %d collision(s), closest obstacle %.2f m, "
-        "parallel after %s s, heading RMS %.2f deg, lateral RMS %.3f m, %d stop(s), "
-        "vision found the VP in %.0f%% of %d frames; ran %.1fx real time\n",
+        "%s: %s after %.1f s, %.1f m driven, %d collision(s), %s, parallel after %s s, heading "
+        "RMS %.2f deg, lateral RMS %.3f m, %d stop(s), vision found the VP in %.0f%% of %d "
+        "frames; ran %.1fx real time\n",
         result.scenario.c_str(), result.reached_goal ? "reached the goal" : "ended",
-        result.duration_s, result.distance_m, result.collisions,
-        result.min_clearance_m > 1e8 ? -1.0 : result.min_clearance_m,
-        result.time_to_parallel_s ? std::to_string(*result.time_to_parallel_s).substr(0, 4).c_str()
-                                  : "never",
+        result.duration_s, result.distance_m, result.collisions, clearance, parallel,
         result.heading_rms_deg, result.lateral_rms_m, result.stops, 100 * result.vision_found_ratio,
         result.frames, result.wall_time_s > 0 ? result.duration_s / result.wall_time_s : 0.0);
     out << line;

@@ -233,10 +233,13 @@ cv::Mat PlotRun(const Scenario& sc, const SimResult& res) {
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   char text[300];
-  std::snprintf(text, sizeof text,
-                "%s: %.1f s, %.1f m, collisions %d, min clearance %.2f m, stops %d",
-                res.scenario.c_str(), res.duration_s, res.distance_m, res.collisions,
-                res.min_clearance_m > 1e8 ? -1.0 : res.min_clearance_m, res.stops);
+  char clearance[48] = "no obstacles";
+  if (res.min_clearance_m < 1e8) {
+    std::snprintf(clearance, sizeof clearance, "min clearance %.2f m", res.min_clearance_m);
+  }
+  std::snprintf(text, sizeof text, "%s: %.1f s, %.1f m, collisions %d, %s, stops %d",
+                res.scenario.c_str(), res.duration_s, res.distance_m, res.collisions, clearance,
+                res.stops);
   cv::putText(img, text, cv::Point(margin, height - 30), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   std::snprintf(text, sizeof text,
