@@ -82,7 +82,7 @@ void CreateDriver::Open() {
     return;
   }
   parser_ = StreamParser(ids_);
-  writes_.clear();
+  writes_.Clear();
   ready_ = false;
   ReadNext();
   Bytes start = create::Start();
@@ -113,27 +113,7 @@ void CreateDriver::Fail(EventKind kind, const std::string& why) {
 
 void CreateDriver::Send(Bytes bytes) {
   if (!port_.is_open()) return;
-  writes_.push_back(std::move(bytes));
-  if (writes_.size() == 1) WriteNext();
-}
-
-void CreateDriver::WriteNext() {
-  if (writes_.empty() || !port_.is_open()) return;
-  std::weak_ptr<int> alive = alive_;
-  asio::async_write(port_, asio::buffer(writes_.front()),
-                    [this, alive](const boost::system::error_code& e, std::size_t) {
-                      if (alive.expired() || stopped_) return;
-                      if (e) {
-                        if (e != asio::error::operation_aborted) {
-                          ++stats_.disconnects;
-                          Fail(EventKind::kLost,
-                               "writing to the robot base failed: " + e.message());
-                        }
-                        return;
-                      }
-                      writes_.pop_front();
-                      WriteNext();
-                    });
+  writes_.Push(std::move(bytes));
 }
 
 void CreateDriver::ReadNext() {
@@ -267,7 +247,7 @@ void CreateDriver::Stop() {
   port_.close(ec);
   ready_ = false;
   moving_ = false;
-  writes_.clear();
+  writes_.Clear();
 }
 
 }  // namespace idog::devices::create

@@ -21,6 +21,8 @@
 
 #include <boost/asio.hpp>
 
+#include "devices/common/write_queue.hpp"
+
 #include "devices/create/oi_codec.hpp"
 #include "nav_core/drive_command.hpp"
 
@@ -96,7 +98,6 @@ class CreateDriver {
   void Open();
   void Fail(EventKind kind, const std::string& why);
   void Send(Bytes bytes);
-  void WriteNext();
   void ReadNext();
   void OnFrame(const SensorState& before);
   void ArmStreamDeadline();
@@ -111,7 +112,12 @@ class CreateDriver {
   boost::asio::serial_port port_;
   boost::asio::steady_timer stream_deadline_, watchdog_, reopen_timer_;
   std::array<std::uint8_t, 1024> buffer_{};
-  std::deque<Bytes> writes_;
+  devices::WriteQueue<boost::asio::serial_port, Bytes> writes_{
+      port_, [this](const boost::system::error_code& e) {
+        if (stopped_) return;
+        ++stats_.disconnects;
+        Fail(EventKind::kLost, "writing to the robot base failed: " + e.message());
+      }};
   std::vector<std::uint8_t> ids_;
   StreamParser parser_;
   SensorState state_;

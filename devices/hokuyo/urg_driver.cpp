@@ -63,7 +63,7 @@ void UrgDriver::Stop() {
     port_.close(ec);
   }
   phase_ = Phase::kIdle;
-  writes_.clear();
+  writes_.Clear();
 }
 
 void UrgDriver::Emit(EventKind kind, std::string message) {
@@ -79,7 +79,7 @@ void UrgDriver::Open() {
     return;
   }
   parser_.Clear();
-  writes_.clear();
+  writes_.Clear();
   ReadNext();
   // Stop whatever the sensor was doing; its answer also tells SCIP 2.0 from SCIP 1.1.
   Expect(Phase::kProbe, QtCommand(), options_.reply_timeout);
@@ -122,29 +122,7 @@ void UrgDriver::ArmDeadline(std::chrono::milliseconds timeout) {
   });
 }
 
-void UrgDriver::Send(std::string command) {
-  writes_.push_back(std::move(command));
-  if (writes_.size() == 1) WriteNext();
-}
-
-void UrgDriver::WriteNext() {
-  if (writes_.empty() || !port_.is_open()) return;
-  std::weak_ptr<int> alive = alive_;
-  asio::async_write(port_, asio::buffer(writes_.front()),
-                    [this, alive](const boost::system::error_code& e, std::size_t) {
-                      if (alive.expired() || stopped_) return;
-                      if (e) {
-                        if (e != asio::error::operation_aborted) {
-                          ++stats_.disconnects;
-                          Fail(EventKind::kLost,
-                               "writing to the laser scanner failed: " + e.message());
-                        }
-                        return;
-                      }
-                      writes_.pop_front();
-                      WriteNext();
-                    });
-}
+void UrgDriver::Send(std::string command) { writes_.Push(std::move(command)); }
 
 void UrgDriver::ReadNext() {
   std::weak_ptr<int> alive = alive_;

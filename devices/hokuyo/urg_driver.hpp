@@ -22,6 +22,8 @@
 
 #include <boost/asio.hpp>
 
+#include "devices/common/write_queue.hpp"
+
 #include "devices/hokuyo/scip_codec.hpp"
 #include "nav_core/laser_scan.hpp"
 
@@ -83,7 +85,6 @@ class UrgDriver {
   void Open();
   void Fail(EventKind kind, const std::string& why);
   void Send(std::string command);
-  void WriteNext();
   void ReadNext();
   void Handle(const Reply& reply);
   void Expect(Phase phase, std::string command, std::chrono::milliseconds timeout);
@@ -97,7 +98,12 @@ class UrgDriver {
   boost::asio::serial_port port_;
   boost::asio::steady_timer deadline_, reopen_timer_;
   std::array<char, 4096> buffer_{};
-  std::deque<std::string> writes_;
+  devices::WriteQueue<boost::asio::serial_port, std::string> writes_{
+      port_, [this](const boost::system::error_code& e) {
+        if (stopped_) return;
+        ++stats_.disconnects;
+        Fail(EventKind::kLost, "writing to the laser scanner failed: " + e.message());
+      }};
   ReplyParser parser_;
   Phase phase_ = Phase::kIdle;
   bool stopped_ = true;

@@ -201,25 +201,7 @@ void CreateEmulator::Reflex() {
   }
 }
 
-void CreateEmulator::Write(std::vector<std::uint8_t> bytes) {
-  writes_.push_back(std::move(bytes));
-  if (writes_.size() == 1) WriteNext();
-}
-
-void CreateEmulator::WriteNext() {
-  if (writes_.empty() || !pty_.is_open()) return;
-  const int gen = generation_;
-  asio::async_write(pty_.master(), asio::buffer(writes_.front()),
-                    [this, gen](const boost::system::error_code& e, std::size_t) {
-                      if (gen != generation_) return;
-                      if (e) {
-                        writes_.clear();
-                        return;
-                      }
-                      writes_.pop_front();
-                      WriteNext();
-                    });
-}
+void CreateEmulator::Write(std::vector<std::uint8_t> bytes) { writes_.Push(std::move(bytes)); }
 
 void CreateEmulator::Tick() {
   const int gen = generation_;
@@ -260,7 +242,7 @@ void CreateEmulator::HangUp() {
   streaming_ = false;
   stream_timer_.cancel();
   retry_.cancel();
-  writes_.clear();
+  writes_.Clear();
   pending_.clear();
   pty_.Close();
   state_.oi_mode = OiMode::kOff;  // As if the cable were pulled and the robot power-cycled.

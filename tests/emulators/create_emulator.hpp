@@ -17,6 +17,8 @@
 
 #include <boost/asio.hpp>
 
+#include "devices/common/write_queue.hpp"
+
 #include "devices/create/oi_codec.hpp"
 #include "tests/emulators/pty.hpp"
 
@@ -61,7 +63,6 @@ class CreateEmulator {
   void Consume();
   void Execute(const std::vector<std::uint8_t>& cmd);
   void Write(std::vector<std::uint8_t> bytes);
-  void WriteNext();
   void Tick();
   void Reflex();
 
@@ -71,7 +72,8 @@ class CreateEmulator {
   boost::asio::steady_timer retry_, stream_timer_;
   std::array<std::uint8_t, 512> buffer_{};
   std::vector<std::uint8_t> pending_, received_;
-  std::deque<std::vector<std::uint8_t>> writes_;
+  devices::WriteQueue<boost::asio::posix::stream_descriptor, std::vector<std::uint8_t>> writes_{
+      pty_.master(), [this](const boost::system::error_code&) { writes_.Clear(); }};
   devices::create::SensorState state_;
   std::vector<std::uint8_t> stream_ids_;
   bool streaming_ = false, paused_ = false, silent_ = false;

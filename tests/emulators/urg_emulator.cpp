@@ -67,25 +67,7 @@ void UrgEmulator::Read() {
       });
 }
 
-void UrgEmulator::Write(std::string bytes) {
-  writes_.push_back(std::move(bytes));
-  if (writes_.size() == 1) WriteNext();
-}
-
-void UrgEmulator::WriteNext() {
-  if (writes_.empty() || !pty_.is_open()) return;
-  const int gen = generation_;
-  asio::async_write(pty_.master(), asio::buffer(writes_.front()),
-                    [this, gen](const boost::system::error_code& e, std::size_t) {
-                      if (gen != generation_) return;
-                      if (e) {
-                        writes_.clear();
-                        return;
-                      }
-                      writes_.pop_front();
-                      WriteNext();
-                    });
-}
+void UrgEmulator::Write(std::string bytes) { writes_.Push(std::move(bytes)); }
 
 void UrgEmulator::OnLine(const std::string& line) {
   commands_.push_back(line);
@@ -256,7 +238,7 @@ void UrgEmulator::HangUp() {
   laser_on_ = false;
   stream_timer_.cancel();
   retry_.cancel();
-  writes_.clear();
+  writes_.Clear();
   line_.clear();
   pty_.Close();
 }

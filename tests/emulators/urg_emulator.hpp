@@ -18,6 +18,8 @@
 
 #include <boost/asio.hpp>
 
+#include "devices/common/write_queue.hpp"
+
 #include "tests/emulators/pty.hpp"
 
 namespace idog::testing {
@@ -54,7 +56,6 @@ class UrgEmulator {
   void Read();
   void OnLine(const std::string& line);
   void Write(std::string bytes);
-  void WriteNext();
   void Tick();
   std::string Block();
   std::vector<std::string> NextScanLines();
@@ -65,7 +66,8 @@ class UrgEmulator {
   boost::asio::steady_timer retry_, stream_timer_;
   std::array<char, 1024> buffer_{};
   std::string line_;
-  std::deque<std::string> writes_;
+  devices::WriteQueue<boost::asio::posix::stream_descriptor, std::string> writes_{
+      pty_.master(), [this](const boost::system::error_code&) { writes_.Clear(); }};
   std::vector<std::string> commands_;
   std::chrono::steady_clock::time_point epoch_ = std::chrono::steady_clock::now();
   bool scip2_ = true, laser_on_ = false, streaming_ = false, stalled_ = false;
