@@ -90,10 +90,13 @@ TEST(SpeechWorker, WithoutASoundCardItReportsOnceAndKeepsGoing) {
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("no sound output"), std::string::npos);
   EXPECT_EQ(w.Say({"Guiding.", Priority::kNormal, "state", ""}), Announcer::Decision::kQueued);
-  EXPECT_EQ(w.Say({"Obstacle ahead.", Priority::kUrgent, "obstacle", ""}),
-            Announcer::Decision::kQueued);
+  // The worker may already be on the first one, which the urgent one then interrupts.
+  EXPECT_NE(w.Say({"Obstacle ahead.", Priority::kUrgent, "obstacle", ""}),
+            Announcer::Decision::kDropped);
   w.Flush();
-  EXPECT_EQ(w.stats().spoken, 2);  // Taken and let go: the queue never backs up.
+  const SpeechStats after = w.stats();
+  EXPECT_EQ(after.spoken + after.interrupted, 2);  // Taken and let go: the queue never backs up.
+  EXPECT_GE(after.spoken, 1);
   w.Stop();
   std::lock_guard<std::mutex> lock(mu);
   EXPECT_TRUE(errors.empty());  // Said once, by Start(); nothing more while it goes on.
