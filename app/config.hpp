@@ -52,7 +52,8 @@ struct AudioConfig {
 struct SafetyConfig {
   double camera_stale_s = 0.5;
   double lidar_stale_s = 0.3;
-  double base_watchdog_s = 0.3;
+  double base_watchdog_s = 0.3;  // The robot module stops the base without drive commands.
+  double base_stale_s = 0.5;     // The controller stops when the base's reports stop.
 };
 
 struct GuideConfig {

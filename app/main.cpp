@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
       "run", "Guide: the whole robot, from the config (default: the simulated world)");
   run_cmd->add_option("--config", run_config, "Config file (TOML); default config/idog.toml");
   run_cmd->add_option("--duration", run_duration, "Stop after this many seconds");
+  std::string run_record;
+  run_cmd->add_option("--record", run_record,
+                      "Keep the session in this folder: frames, scans, commands, events");
 
   std::string selftest_config = "config/idog.toml";
   bool selftest_json = false;
@@ -92,6 +95,7 @@ int main(int argc, char** argv) {
   if (run_cmd->parsed()) {
     idog::app::RunOptions options;
     options.duration_s = run_duration;
+    options.record_dir = run_record;
     return idog::app::RunGuide(run_config, options, std::cout, std::cerr);
   }
   if (selftest_cmd->parsed())

@@ -66,12 +66,17 @@ endif()
 # idog run end to end (the simulated world; the real drivers on the emulators).
 add_executable(run_tests app/run_test.cpp)
 target_link_libraries(run_tests PRIVATE idog_emulators idog_test_support idog_opencv_io ${IDOG_OPENCV_videoio}
-                                        PkgConfig::IDOG_SNDFILE GTest::gtest_main idog_warnings)
+                                        PkgConfig::IDOG_SNDFILE nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
 target_compile_definitions(run_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>"
                            IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"
                            IDOG_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")
 add_dependencies(run_tests idog)
 gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+
+# The bus and the modules in one process (the robot module on the Create emulator).
+add_executable(modules_tests app/modules_test.cpp)
+target_link_libraries(modules_tests PRIVATE idog_app_commands idog_emulators GTest::gtest_main idog_warnings)
+gtest_discover_tests(modules_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # Closed-loop runs of every shipped scenario.
 add_executable(sim_scenario_tests app/sim_scenarios_test.cpp)

@@ -9,10 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
 #include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sndfile.h>
 #include <opencv2/videoio.hpp>
 
@@ -90,13 +92,46 @@ TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
                             "\"\nearcons = \"" IDOG_SOUNDS_DIR
                             "\"\n[guide]\nautostart = true\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
                             "/straight_offset.toml\"\n");
-  const pid_t pid = Spawn({"run", "--config", cfg, "--duration", "4"});
+  const std::string rec = (dir_ / "rec").string();
+  const pid_t pid = Spawn({"run", "--config", cfg, "--duration", "4", "--record", rec});
   EXPECT_EQ(Wait(pid), 0);
   const std::string log = Log();
   EXPECT_NE(log.find("ready"), std::string::npos) << log;
   EXPECT_NE(log.find("idle -> guiding"), std::string::npos) << log;
   EXPECT_NE(log.find("stopping: the run's duration is over"), std::string::npos) << log;
   EXPECT_GT(WavSeconds(wav), 2.0);  // "iDog is ready...", "Guiding.", "Stopped."
+
+  // The recording: every line JSON, every kind of message there, the frames and scans at
+  // their rates (15 fps and 10 Hz for 4 s), and the video as long as its index.
+  std::map<std::string, int> channels;
+  std::ifstream events(rec + "/events.jsonl");
+  bool guiding_recorded = false;
+  for (std::string line; std::getline(events, line);) {
+    const auto j = nlohmann::json::parse(line);
+    ++channels[j.at("channel").get<std::string>()];
+    if (j.contains("transition") && j["transition"]["to"] == "guiding") guiding_recorded = true;
+  }
+  EXPECT_TRUE(guiding_recorded);
+  for (const char* c : {"IDOG_VISION", "IDOG_DRIVE", "IDOG_BASE", "IDOG_STATUS", "IDOG_SPEECH",
+                        "IDOG_EVENT"}) {
+    EXPECT_GT(channels[c], 0) << c;
+  }
+  EXPECT_GE(channels["IDOG_DRIVE"], 35);  // 10 Hz.
+  int scans = 0;
+  std::ifstream scan_file(rec + "/scans.jsonl");
+  for (std::string line; std::getline(scan_file, line); ++scans) {
+    EXPECT_EQ(nlohmann::json::parse(line).at("ranges_mm").size(), 682u);
+  }
+  EXPECT_GE(scans, 35);
+  int indexed = 0;
+  std::ifstream frame_index(rec + "/frames.jsonl");
+  for (std::string line; std::getline(frame_index, line);) ++indexed;
+  EXPECT_GE(indexed, 45);  // 15 fps, minus start-up.
+  cv::VideoCapture video(rec + "/frames.avi");
+  ASSERT_TRUE(video.isOpened());
+  int frames = 0;
+  for (cv::Mat f; video.read(f); ++frames) EXPECT_EQ(f.cols, 640);
+  EXPECT_EQ(frames, indexed);
 }
 
 TEST_F(Run, AnInvalidConfigNeverMovesTheRobot) {
@@ -156,10 +191,21 @@ TEST_F(Run, DrivesTheRealDriversOnEmulatorsAndStopsOnBumpAndSignal) {
   EXPECT_TRUE(OnLoop(io, [&] { return create.moving(); })) << Log();
   EXPECT_EQ(OnLoop(io, [&] { return urg.streaming(); }), true);
 
+  const auto bumped = std::chrono::steady_clock::now();
   OnLoop(io, [&] {
     create.SetBump(true, false);
     return 0;
   });
+  while (OnLoop(io, [&] { return create.moving(); }) &&
+         std::chrono::steady_clock::now() - bumped < 1s) {
+    std::this_thread::sleep_for(2ms);
+  }
+  const double bump_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bumped).count();
+  EXPECT_FALSE(OnLoop(io, [&] { return create.moving(); })) << Log();
+  EXPECT_LT(bump_ms, 100);  // The issue's bound: a sensor frame (15 ms) and the robot module.
+  std::printf("bump to stop: %.0f ms\n", bump_ms);
+  // And it stays stopped while the bumper is pressed.
   std::this_thread::sleep_for(300ms);
   EXPECT_FALSE(OnLoop(io, [&] { return create.moving(); })) << Log();
 
@@ -217,7 +263,7 @@ TEST_F(Run, AnObstacleTurnsItAwayAndAStalledLaserStopsIt) {
   const double react_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_TRUE(turning());
-  EXPECT_LT(react_ms, 250);  // One scan (100 ms), one control period (100 ms), and the link.
+  EXPECT_LT(react_ms, 150);  // The issue's bound: one scan (100 ms) plus 50 ms.
   std::printf("obstacle to turning away: %.0f ms\n", react_ms);
   // Clear again, then the laser stalls: the base must stop.
   OnLoop(io, [&] {
@@ -237,8 +283,11 @@ TEST_F(Run, AnObstacleTurnsItAwayAndAStalledLaserStopsIt) {
   const double stop_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
   EXPECT_FALSE(OnLoop(io, [&] { return create.moving(); }));
-  EXPECT_LT(stop_ms, 550);  // 0.3 s without a scan, then the next control period.
+  // The issue's bound: 0.3 s after the last scan, which came before the stall began; 20 ms
+  // allowed for the emulator's thread and the link.
+  EXPECT_LT(stop_ms, 320);
   std::printf("laser stall to stop: %.0f ms\n", stop_ms);
+  std::this_thread::sleep_for(300ms);  // The next control period enters the fault and says so.
   kill(pid, SIGTERM);
   EXPECT_EQ(Wait(pid), 0);
   const std::string log = Log();

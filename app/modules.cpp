@@ -1,0 +1,34 @@
+#include "app/modules.hpp"
+
+namespace idog::app {
+
+access::MessageCatalogue Catalogue(const Config& config) {
+  access::MessageCatalogue c = access::MessageCatalogue::English();
+  if (!config.audio.messages.empty()) c.LoadOverrides(config.audio.messages);  // Errors: speech.
+  return c;
+}
+
+const std::vector<std::string>& ModuleNames() {
+  static const std::vector<std::string> names = {"speech", "robot",  "laser",
+                                                 "vision", "handle", "controller"};
+  return names;
+}
+
+bool ModuleSimulated(const std::string& name, const Config& config) {
+  if (name == "vision") return config.camera.source == "sim";
+  if (name == "laser") return config.lidar.port == "sim";
+  if (name == "robot") return config.robot.port == "sim";
+  return false;
+}
+
+std::unique_ptr<Module> MakeModule(const std::string& name, ModuleContext& context) {
+  if (name == "vision") return std::make_unique<VisionModule>(context);
+  if (name == "laser") return std::make_unique<LaserModule>(context);
+  if (name == "robot") return std::make_unique<RobotModule>(context);
+  if (name == "controller") return std::make_unique<ControllerModule>(context);
+  if (name == "handle") return std::make_unique<HandleModule>(context);
+  if (name == "speech") return std::make_unique<SpeechModule>(context);
+  return nullptr;
+}
+
+}  // namespace idog::app

@@ -1,0 +1,256 @@
+// The modules of paper 3.1 (vision, laser, controller, robot) and of iDog (handle, speech), each
+// talking to the others only through the bus (app/bus). `idog run` starts them all in one
+// process; `idog daemon MODULE` starts one of them on the LCM bus. A module's code is the same
+// either way.
+//
+// Simulation is per device: a "sim" camera renders, and a "sim" laser scans, the scenario's
+// world from the pose the robot module reports (the truth for a simulated base, odometry for a
+// real one), so a simulated camera and laser can run against a real Create or its emulator.
+#pragma once
+
+#include <utility>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <boost/asio.hpp>
+#include <opencv2/core/mat.hpp>
+
+#include "accessibility/button_map.hpp"
+#include "accessibility/command_map.hpp"
+#include "accessibility/guide_voice.hpp"
+#include "accessibility/keyboard.hpp"
+#include "accessibility/messages.hpp"
+#include "accessibility/speech_worker.hpp"
+#include "app/bus/bus.hpp"
+#include "app/bus/messages.hpp"
+#include "app/config.hpp"
+#include "devices/create/create_driver.hpp"
+#include "devices/handle/handle_device.hpp"
+#include "devices/hokuyo/urg_driver.hpp"
+#include "devices/sim/scenario.hpp"
+#include "devices/sim/sim_base.hpp"
+#include "devices/sim/sim_camera.hpp"
+#include "devices/sim/sim_lidar.hpp"
+#include "nav_core/guide_controller.hpp"
+#include "nav_core/status.hpp"
+
+namespace idog::app {
+
+// What every module is given.
+struct ModuleContext {
+  boost::asio::io_context& io;
+  Bus& bus;
+  const Config& config;
+  // The scenario when anything is simulated (loaded once by whoever starts the modules).
+  const devices::sim::Scenario* scenario = nullptr;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+
+  double Now() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  void Log(const std::string& module, const std::string& text) const {
+    bus.Publish(msg::Event{msg::NowMicros(), module, text});
+  }
+};
+
+class Module {
+ public:
+  explicit Module(ModuleContext& context) : ctx_(context) {}
+  virtual ~Module() = default;
+  Module(const Module&) = delete;
+  Module& operator=(const Module&) = delete;
+
+  virtual const char* name() const = 0;
+  // Opens the module's devices and starts its loops; an error means nothing started.
+  virtual Status Start() = 0;
+  // For the shutdown path: stop whatever moves or streams, at once (synchronously).
+  virtual void Stop() {}
+
+ protected:
+  ModuleContext& ctx_;
+};
+
+// The message catalogue with the caregiver's replacements (config [audio] messages).
+access::MessageCatalogue Catalogue(const Config& config);
+
+// Names accepted by `idog daemon`, in the order `idog run` starts them.
+const std::vector<std::string>& ModuleNames();
+// Makes the module called `name` (one of ModuleNames()).
+std::unique_ptr<Module> MakeModule(const std::string& name, ModuleContext& context);
+// True when `name`'s devices are simulated in this config (it then needs the scenario).
+bool ModuleSimulated(const std::string& name, const Config& config);
+
+// Vision (paper 3.2): frames from the camera (or rendered) on a worker thread, one at a time
+// (a frame due while the last is still being processed is skipped), the VP estimator, and a
+// msg::Vision per frame.
+class VisionModule : public Module {
+ public:
+  using FrameTap = std::function<void(std::int64_t frame, std::int64_t t_us, const cv::Mat&)>;
+  explicit VisionModule(ModuleContext& context);
+  ~VisionModule() override;
+  const char* name() const override { return "vision"; }
+  Status Start() override;
+  void Stop() override;
+  // Called on the vision thread with every frame processed (the recorder).
+  void SetFrameTap(FrameTap tap) { tap_ = std::move(tap); }
+
+ private:
+  void FrameTick();
+  void Loop();
+
+  bool sim_ = false;
+  std::unique_ptr<devices::sim::SimCamera> camera_;
+  devices::sim::RobotPose pose_;
+  double sim_t_ = 0;
+  boost::asio::steady_timer frame_timer_;
+  std::thread thread_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::function<cv::Mat()> job_;
+  bool stop_ = false, busy_ = false;
+  std::int64_t frames_ = 0;
+  FrameTap tap_;
+};
+
+// Laser (paper 3.3): the URG-04LX (or the simulated scanner) at 10 Hz, the spatial median
+// filter, and per scan a msg::Scan (raw) and a msg::Obstacles (filtered, robot frame).
+class LaserModule : public Module {
+ public:
+  explicit LaserModule(ModuleContext& context);
+  const char* name() const override { return "laser"; }
+  Status Start() override;
+  void Stop() override;
+
+ private:
+  void SimTick();
+  void Publish(const nav::LaserScan& scan, const nav::LaserMount& mount);
+
+  std::unique_ptr<devices::sim::SimLidar> sim_;
+  devices::sim::RobotPose pose_;
+  double sim_t_ = 0;
+  boost::asio::steady_timer timer_;
+  std::unique_ptr<devices::hokuyo::UrgDriver> urg_;
+  std::int64_t seq_ = 0;
+};
+
+// Robot (paper 3.5): drive commands to the Create (or the simulated base), its sensors and
+// pose out. Its own safety layer: no drive command for the watchdog time stops the base; while
+// a bumper, cliff or wheel-drop sensor is active, commands that move the base are refused.
+class RobotModule : public Module {
+ public:
+  explicit RobotModule(ModuleContext& context);
+  const char* name() const override { return "robot"; }
+  Status Start() override;
+  void Stop() override;
+
+ private:
+  void OnDrive(const msg::Drive& d);
+  void PhysicsTick();
+  void WatchdogTick();
+  void PublishState();
+  void Apply(const nav::DriveCommand& c);
+
+  std::unique_ptr<devices::sim::SimBase> sim_;
+  double sim_t_ = 0;
+  boost::asio::steady_timer physics_timer_, watchdog_timer_;
+  std::unique_ptr<devices::create::CreateDriver> create_;
+  msg::Base state_;
+  bool hazard_ = false, moving_ = false, watchdog_stopped_ = false;
+  std::chrono::steady_clock::time_point last_drive_{};
+  long refused_ = 0;
+};
+
+// Controller (paper 3.4): the guide state machine and the arbitration every control period,
+// from the latest vision, obstacles and base messages; the user's commands; every stream's
+// deadline. Publishes the drive command, the status, what to say and what to vibrate.
+class ControllerModule : public Module {
+ public:
+  explicit ControllerModule(ModuleContext& context);
+  const char* name() const override { return "controller"; }
+  Status Start() override;
+  void Stop() override;
+
+ private:
+  void Tick();
+  void OnUser(const msg::User& u);
+  void OnBase(const msg::Base& b);
+  void Send(const nav::DriveCommand& c, bool manual = false);
+  void Say(const access::Announcement& a);
+  std::optional<nav::DriveCommand> ManualCommand(double now) const;
+  // Re-arms a stream's deadline; when it passes, the base is stopped at once (the next
+  // control period then enters the fault and says so).
+  void Arm(boost::asio::steady_timer& deadline, double seconds, const char* stream);
+  bool Moving() const;
+
+  nav::GuideController controller_;
+  access::MessageCatalogue messages_ = access::MessageCatalogue::English();
+  boost::asio::steady_timer timer_, camera_deadline_, lidar_deadline_, base_deadline_;
+  nav::DriveCommand last_sent_;
+  std::optional<access::SpeedSetting> speed_;
+  std::optional<int> deviation_;
+  std::vector<cv::Point2d> points_;
+  msg::Base base_;
+  double last_vision_s_ = -1, last_scan_s_ = -1, last_base_s_ = -1;
+  bool ready_said_ = false, stopped_ = false, battery_low_said_ = false;
+  nav::UserCommand pending_ = nav::UserCommand::kNone;
+  // The arrow-key override (paper 3.5): the last direction and until when it holds.
+  std::optional<msg::User::Direction> manual_;
+  double manual_until_s_ = -1;
+  bool manual_refused_said_ = false;
+};
+
+// The handle (or the keyboard at a terminal): buttons to gestures to user commands, and the
+// vibration patterns the controller asks for.
+class HandleModule : public Module {
+ public:
+  explicit HandleModule(ModuleContext& context);
+  ~HandleModule() override;
+  const char* name() const override { return "handle"; }
+  Status Start() override;
+
+ private:
+  void ReadKeyboard();
+  void GestureTick();
+  void OnGestures(const std::vector<access::Gesture>& gestures);
+  void Act(access::UserAction action);
+
+  access::MessageCatalogue messages_ = access::MessageCatalogue::English();
+  std::unique_ptr<devices::handle::HandleDevice> handle_;
+  access::ButtonMap buttons_ = access::ButtonMap::Default();
+  access::GestureRecognizer gestures_;
+  std::unique_ptr<access::HandleCommands> commands_;
+  access::KeyboardDecoder keyboard_;
+  boost::asio::posix::stream_descriptor stdin_;
+  std::array<char, 64> key_buffer_{};
+  bool terminal_raw_ = false, moving_ = false, connected_before_ = false;
+  boost::asio::steady_timer gesture_timer_;
+  std::string source_ = "handle";
+};
+
+// Speech: espeak-ng on its worker, earcons, the announcement policy; mute is the user's.
+class SpeechModule : public Module {
+ public:
+  explicit SpeechModule(ModuleContext& context);
+  ~SpeechModule() override;
+  const char* name() const override { return "speech"; }
+  Status Start() override;
+  void Stop() override;
+  // Says `text` urgently and waits (at most `wait`) until it has been played: the shutdown path.
+  void SayFinal(const std::string& text, std::chrono::milliseconds wait);
+
+ private:
+  access::MessageCatalogue messages_ = access::MessageCatalogue::English();
+  access::EarconBank earcons_;
+  std::unique_ptr<access::SpeechWorker> speech_;
+  bool muted_ = false;
+};
+
+}  // namespace idog::app

@@ -1,0 +1,64 @@
+#include "app/recorder.hpp"
+
+#include <filesystem>
+
+#include <opencv2/videoio.hpp>
+
+#include "app/bus/json.hpp"
+
+namespace idog::app {
+
+Recorder::Recorder(Bus& bus, std::string dir, double fps)
+    : bus_(bus), dir_(std::move(dir)), fps_(fps) {}
+
+Recorder::~Recorder() {
+  std::lock_guard<std::mutex> lock(frame_mu_);
+  if (video_) video_->release();
+}
+
+template <class M>
+void Recorder::Keep(const char* channel) {
+  bus_.Subscribe<M>([this, channel](const M& m) {
+    nlohmann::json j = msg::ToJson(m);
+    j["channel"] = channel;
+    events_file_ << j.dump() << '\n';
+    ++events_;
+  });
+}
+
+Status Recorder::Open() {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) return Status::Error("cannot make the recording folder " + dir_ + ": " + ec.message());
+  events_file_.open(dir_ + "/events.jsonl");
+  scans_file_.open(dir_ + "/scans.jsonl");
+  frames_file_.open(dir_ + "/frames.jsonl");
+  if (!events_file_ || !scans_file_ || !frames_file_)
+    return Status::Error("cannot write in the recording folder " + dir_);
+  Keep<msg::Vision>(msg::Vision::kChannel);
+  Keep<msg::Drive>(msg::Drive::kChannel);
+  Keep<msg::Base>(msg::Base::kChannel);
+  Keep<msg::User>(msg::User::kChannel);
+  Keep<msg::Status>(msg::Status::kChannel);
+  Keep<msg::Speech>(msg::Speech::kChannel);
+  Keep<msg::Haptic>(msg::Haptic::kChannel);
+  Keep<msg::Event>(msg::Event::kChannel);
+  bus_.Subscribe<msg::Scan>([this](const msg::Scan& s) {
+    scans_file_ << msg::ToJson(s).dump() << '\n';
+  });
+  return Status::Ok();
+}
+
+void Recorder::Frame(std::int64_t frame, std::int64_t t_us, const cv::Mat& image) {
+  std::lock_guard<std::mutex> lock(frame_mu_);
+  if (!video_) {
+    video_ = std::make_unique<cv::VideoWriter>(dir_ + "/frames.avi",
+                                               cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
+                                               image.size(), image.channels() == 3);
+  }
+  if (!video_->isOpened()) return;
+  video_->write(image);
+  frames_file_ << nlohmann::json{{"frame", frame}, {"t_us", t_us}}.dump() << '\n';
+}
+
+}  // namespace idog::app

@@ -1,0 +1,52 @@
+// `idog run --record DIR`: keeps a session for later analysis (DESIGN.md, "Recording and
+// replay"). In DIR:
+//   events.jsonl  one JSON object a line, {"channel": ..., "t_us": ..., ...}: vision results,
+//                 drive commands, base reports, user commands, status, speech, vibration and
+//                 log events, in the order the bus delivered them;
+//   scans.jsonl   every raw laser scan (millimetres, with the URG's error codes);
+//   frames.avi    every camera frame processed (Motion JPEG, at the camera's rate), with
+//   frames.jsonl  the frame number and time of each, so frames and events line up.
+// A recorded frames.avi can be the camera source of a later run ([camera] source).
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <opencv2/core/mat.hpp>
+
+#include "app/bus/bus.hpp"
+#include "nav_core/status.hpp"
+
+namespace cv {
+class VideoWriter;
+}
+
+namespace idog::app {
+
+class Recorder {
+ public:
+  Recorder(Bus& bus, std::string dir, double fps);
+  ~Recorder();
+  // Creates DIR (and its parents) and the files; then subscribes to the bus.
+  Status Open();
+  // Any thread (the vision worker).
+  void Frame(std::int64_t frame, std::int64_t t_us, const cv::Mat& image);
+  long events() const { return events_; }
+
+ private:
+  template <class M>
+  void Keep(const char* channel);
+
+  Bus& bus_;
+  std::string dir_;
+  double fps_;
+  std::ofstream events_file_, scans_file_, frames_file_;
+  std::mutex frame_mu_;
+  std::unique_ptr<cv::VideoWriter> video_;
+  long events_ = 0;
+};
+
+}  // namespace idog::app

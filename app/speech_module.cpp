@@ -1,0 +1,73 @@
+// Speech as a module: everything the others ask to be said or played, through the speech
+// worker (espeak-ng and the earcons on their own thread); mute is the user's toggle.
+#include "app/modules.hpp"
+#include "devices/audio/audio_sink.hpp"
+
+namespace idog::app {
+
+SpeechModule::SpeechModule(ModuleContext& context)
+    : Module(context), messages_(access::MessageCatalogue::English()) {}
+
+SpeechModule::~SpeechModule() { Stop(); }
+
+Status SpeechModule::Start() {
+  const AudioConfig& audio = ctx_.config.audio;
+  if (const Status e = earcons_.Load(audio.earcons); !e.ok())
+    ctx_.Log("speech", "no earcons: " + e.message());
+  if (!audio.messages.empty()) {
+    for (const auto& e : messages_.LoadOverrides(audio.messages))
+      ctx_.Log("speech", "message file: " + e);
+  }
+  auto on_error = [this](const std::string& e) { ctx_.Log("speech", "sound: " + e); };
+  speech_ = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.sink),
+                                                   audio.voice, &earcons_,
+                                                   access::AnnouncerOptions{}, on_error);
+  if (const Status s = speech_->Start(); !s.ok()) {
+    ctx_.Log("speech", s.message());
+    speech_.reset();
+    if (!audio.fallback.empty()) {
+      ctx_.Log("speech", "speech goes to " + audio.fallback + " instead");
+      speech_ = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.fallback),
+                                                       audio.voice, &earcons_,
+                                                       access::AnnouncerOptions{}, on_error);
+      if (const Status f = speech_->Start(); !f.ok()) {
+        ctx_.Log("speech", "no speech at all: " + f.message() + "; guiding goes on without it");
+        speech_.reset();
+      }
+    }
+  }
+  ctx_.bus.Subscribe<msg::Speech>([this](const msg::Speech& s) {
+    if (!speech_) return;
+    if (s.kind == msg::Speech::Kind::kEarcon) {
+      speech_->Earcon(s.earcon);
+    } else {
+      speech_->Say(s.announcement);
+    }
+  });
+  ctx_.bus.Subscribe<msg::User>([this](const msg::User& u) {
+    if (u.kind != msg::User::Kind::kAction || u.action != access::UserAction::kMute) return;
+    muted_ = !muted_;
+    if (!speech_) return;
+    if (!muted_) speech_->SetMuted(false);
+    speech_->Earcon("mute");
+    speech_->Say({messages_.Text(muted_ ? access::MessageId::kMuted : access::MessageId::kUnmuted),
+                  access::Priority::kUrgent,
+                  "mute",
+                  "",
+                  {}});
+    if (muted_) speech_->SetMuted(true);
+  });
+  return Status::Ok();
+}
+
+void SpeechModule::SayFinal(const std::string& text, std::chrono::milliseconds wait) {
+  if (!speech_) return;
+  speech_->Say({text, access::Priority::kUrgent, "state", "stop", {}});
+  speech_->Flush(wait);
+}
+
+void SpeechModule::Stop() {
+  if (speech_) speech_->Stop();
+}
+
+}  // namespace idog::app

@@ -1,0 +1,135 @@
+// Vision (paper 3.2) as a module: capture or render on a worker, estimate, publish.
+#include <opencv2/core/utility.hpp>
+
+#include "app/modules.hpp"
+#include "devices/camera/camera_source.hpp"
+#include "nav_core/vanishing_point.hpp"
+
+namespace idog::app {
+namespace {
+
+std::chrono::steady_clock::duration Seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(s));
+}
+
+}  // namespace
+
+VisionModule::VisionModule(ModuleContext& context)
+    : Module(context), frame_timer_(context.io) {}
+
+VisionModule::~VisionModule() { Stop(); }
+
+Status VisionModule::Start() {
+  sim_ = ModuleSimulated("vision", ctx_.config);
+  if (sim_) {
+    if (!ctx_.scenario) return Status::Error("the simulated camera needs a scenario");
+    devices::sim::CameraModel cam = ctx_.scenario->camera;
+    cam.width = ctx_.config.camera.width;
+    cam.height = ctx_.config.camera.height;
+    camera_ = std::make_unique<devices::sim::SimCamera>(cam);
+    pose_ = ctx_.scenario->start;
+    // The simulated camera looks at the world from wherever the base says it is.
+    ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) {
+      pose_ = {b.x_m, b.y_m, b.yaw_rad};
+      sim_t_ = b.sim_time_s;
+    });
+    frame_timer_.expires_after(Seconds(1.0 / ctx_.config.camera.fps));
+    FrameTick();
+  }
+  thread_ = std::thread([this] { Loop(); });
+  return Status::Ok();
+}
+
+void VisionModule::Stop() {
+  frame_timer_.cancel();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void VisionModule::FrameTick() {
+  frame_timer_.async_wait([this](const boost::system::error_code& e) {
+    if (e) return;
+    frame_timer_.expires_at(frame_timer_.expiry() + Seconds(1.0 / ctx_.config.camera.fps));
+    // Render on the worker, from the pose known now; skip the frame while one is in hand.
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!busy_) {
+      busy_ = true;
+      const devices::sim::RobotPose pose = pose_;
+      const double t = sim_t_;
+      const std::int64_t n = frames_;
+      job_ = [this, pose, t, n] {
+        return camera_->Render(ctx_.scenario->world, pose, t, static_cast<std::uint64_t>(n));
+      };
+      cv_.notify_one();
+    }
+    FrameTick();
+  });
+}
+
+void VisionModule::Loop() {
+  // One core for vision: the io_context thread and speech keep the other.
+  cv::setNumThreads(1);
+  nav::VanishingPointEstimator estimator(ctx_.config.vision);
+  std::unique_ptr<devices::camera::CameraSource> camera;
+  if (!sim_) {
+    const auto& c = ctx_.config.camera;
+    camera = std::make_unique<devices::camera::CameraSource>(devices::camera::CameraOptions{
+        c.source, c.width, c.height, c.fps, true, true, std::chrono::milliseconds(500)});
+    if (const Status s = camera->Open(); !s.ok()) ctx_.Log("vision", "camera: " + s.message());
+  }
+  while (true) {
+    cv::Mat frame;
+    if (sim_) {
+      std::function<cv::Mat()> job;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [this] { return stop_ || job_; });
+        if (stop_) return;
+        job = std::move(job_);
+        job_ = nullptr;
+      }
+      frame = job();
+    } else {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (stop_) return;
+      }
+      const devices::camera::ReadResult r = camera->Read();
+      if (!r.frame) {
+        ctx_.Log("vision", "camera: " + r.error);
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait_for(lock, std::chrono::milliseconds(100), [this] { return stop_; });
+        continue;
+      }
+      frame = r.frame->image;
+    }
+    const std::int64_t t_us = msg::NowMicros();
+    const std::int64_t n = frames_;
+    const auto t0 = std::chrono::steady_clock::now();
+    const nav::VpReport report = estimator.Estimate(frame);
+    msg::Vision v;
+    v.t_us = t_us;
+    v.frame = n;
+    v.found = report.found;
+    v.deviation = report.deviation;
+    if (report.vp_buffered) {
+      v.vp_x = report.vp_buffered->x;
+      v.vp_y = report.vp_buffered->y;
+    }
+    v.confidence = report.confidence;
+    v.why = report.reason;
+    v.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ctx_.bus.Publish(std::move(v));
+    if (tap_) tap_(n, t_us, frame);
+    std::lock_guard<std::mutex> lock(mu_);
+    ++frames_;
+    busy_ = false;
+  }
+}
+
+}  // namespace idog::app

@@ -1,0 +1,245 @@
+// The bus and the modules on it, in one process: delivery, the robot module's own safety layer,
+// the controller's deadlines and the arrow-key override (paper 3.5).
+#include <utility>
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "app/bus/bus.hpp"
+#include "app/modules.hpp"
+#include "tests/emulators/create_emulator.hpp"
+
+namespace idog::app {
+namespace {
+
+namespace asio = boost::asio;
+using namespace std::chrono_literals;
+
+void RunFor(asio::io_context& io, std::chrono::milliseconds d) {
+  io.restart();
+  io.run_for(d);
+}
+
+TEST(Bus, DeliversInOrderOnTheLoopThreadFromAnyThread) {
+  asio::io_context io;
+  Bus bus(io.get_executor());
+  std::vector<int> got;
+  std::vector<std::thread::id> threads;
+  bus.Subscribe<msg::Event>([&](const msg::Event& e) {
+    got.push_back(std::stoi(e.text));
+    threads.push_back(std::this_thread::get_id());
+  });
+  std::thread other([&] {
+    for (int i = 0; i < 100; ++i) bus.Publish(msg::Event{0, "t", std::to_string(i)});
+  });
+  other.join();
+  EXPECT_TRUE(got.empty());  // Nothing is delivered inside Publish.
+  io.run();
+  ASSERT_EQ(got.size(), 100u);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(got[static_cast<std::size_t>(i)], i);
+  for (const auto& t : threads) EXPECT_EQ(t, std::this_thread::get_id());
+}
+
+TEST(Bus, ATransportSeesOnlyLocalMessagesSoNothingEchoes) {
+  asio::io_context io;
+  Bus bus(io.get_executor());
+  int everyone = 0, outgoing = 0, other_type = 0;
+  bus.Subscribe<msg::Drive>([&](const msg::Drive&) { ++everyone; });
+  bus.SubscribeLocal<msg::Drive>([&](const msg::Drive&) { ++outgoing; });
+  bus.Subscribe<msg::Haptic>([&](const msg::Haptic&) { ++other_type; });
+  bus.Publish(msg::Drive{});
+  bus.Inject(msg::Drive{});
+  bus.Inject(msg::Drive{});
+  io.run();
+  EXPECT_EQ(everyone, 3);
+  EXPECT_EQ(outgoing, 1);
+  EXPECT_EQ(other_type, 0);
+}
+
+// A robot module on the Create emulator, with the messages it publishes collected.
+class RobotOnEmulator : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    link_ = "/tmp/idog_modules_create_" + std::to_string(::getpid());
+    create_ = std::make_unique<testing::CreateEmulator>(io_.get_executor(),
+                                                        testing::CreateEmulatorOptions{link_});
+    ASSERT_TRUE(create_->Start());
+    config_.robot.port = link_;
+    bus_.Subscribe<msg::Event>([this](const msg::Event& e) { events_ += e.text + "\n"; });
+    bus_.Subscribe<msg::Base>([this](const msg::Base& b) { last_ = b; });
+    robot_ = std::make_unique<RobotModule>(context_);
+    ASSERT_TRUE(robot_->Start().ok());
+    RunFor(io_, 300ms);
+    ASSERT_TRUE(last_.ready) << events_;
+  }
+  void Drive(int mm_s) {
+    bus_.Publish(msg::Drive{msg::NowMicros(), nav::DriveFromCurvature(mm_s / 1000.0, 0), false});
+  }
+
+  asio::io_context io_;
+  Bus bus_{io_.get_executor()};
+  Config config_;
+  ModuleContext context_{io_, bus_, config_};
+  std::string link_;
+  std::unique_ptr<testing::CreateEmulator> create_;
+  std::unique_ptr<RobotModule> robot_;
+  msg::Base last_;
+  std::string events_;
+};
+
+TEST_F(RobotOnEmulator, DrivesAndStopsWhenTheCommandsStop) {
+  for (int i = 0; i < 5; ++i) {
+    Drive(200);
+    RunFor(io_, 50ms);
+  }
+  EXPECT_TRUE(create_->moving());
+  EXPECT_EQ(create_->velocity_mm_s(), 200);
+  RunFor(io_, 450ms);  // No command for longer than the watchdog (0.3 s).
+  EXPECT_FALSE(create_->moving()) << events_;
+  EXPECT_NE(events_.find("no drive command for"), std::string::npos) << events_;
+  Drive(100);
+  RunFor(io_, 50ms);
+  EXPECT_TRUE(create_->moving());
+  EXPECT_NE(events_.find("drive commands are arriving again"), std::string::npos) << events_;
+}
+
+TEST_F(RobotOnEmulator, ABumpStopsAtOnceAndMovingIsRefusedWhileItLasts) {
+  Drive(200);
+  RunFor(io_, 50ms);
+  ASSERT_TRUE(create_->moving());
+  create_->SetBump(true, false);
+  RunFor(io_, 40ms);  // Two or three sensor frames; no drive command in between.
+  EXPECT_FALSE(create_->moving()) << events_;
+  EXPECT_TRUE(last_.bump);
+  for (int i = 0; i < 4; ++i) {
+    Drive(200);  // A command the controller sent before it knew.
+    RunFor(io_, 50ms);
+    EXPECT_FALSE(create_->moving());
+  }
+  EXPECT_NE(events_.find("bumper: stopped at once"), std::string::npos) << events_;
+  EXPECT_NE(events_.find("refusing to move"), std::string::npos) << events_;
+  create_->SetBump(false, false);
+  RunFor(io_, 40ms);
+  Drive(200);
+  RunFor(io_, 50ms);
+  EXPECT_TRUE(create_->moving());
+}
+
+// The controller alone, fed by hand.
+class ControllerAlone : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    bus_.Subscribe<msg::Drive>([this](const msg::Drive& d) { drives_.push_back(d); });
+    bus_.Subscribe<msg::Event>([this](const msg::Event& e) { events_ += e.text + "\n"; });
+    bus_.Subscribe<msg::Status>([this](const msg::Status& s) { status_ = s; });
+    controller_ = std::make_unique<ControllerModule>(context_);
+    ASSERT_TRUE(controller_->Start().ok());
+  }
+  // Sensors for `ms`: the base ready, a VP straight ahead, and `points` from the laser.
+  void Feed(std::chrono::milliseconds ms, std::vector<cv::Point2d> points = {},
+            std::function<void()> each = {}) {
+    const auto end = std::chrono::steady_clock::now() + ms;
+    while (std::chrono::steady_clock::now() < end) {
+      msg::Base b;
+      b.ready = true;
+      b.battery_percent = 90;
+      bus_.Publish(b);
+      msg::Vision v;
+      v.found = true;
+      v.deviation = 128;
+      bus_.Publish(v);
+      bus_.Publish(msg::Obstacles{msg::NowMicros(), 0, points});
+      if (each) each();
+      RunFor(io_, 30ms);
+    }
+  }
+  void Manual(msg::User::Direction d) {
+    bus_.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kManual, access::UserAction::kStop,
+                           d, "keyboard"});
+  }
+  void Action(access::UserAction a) {
+    bus_.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kAction, a, {}, "keyboard"});
+  }
+
+  asio::io_context io_;
+  Bus bus_{io_.get_executor()};
+  Config config_;
+  ModuleContext context_{io_, bus_, config_};
+  std::unique_ptr<ControllerModule> controller_;
+  std::vector<msg::Drive> drives_;
+  msg::Status status_;
+  std::string events_;
+};
+
+TEST_F(ControllerAlone, ArrowKeysDriveSlowlyWhenStoppedAndOnlyWhileHeld) {
+  Feed(300ms);
+  ASSERT_EQ(status_.state, nav::GuideState::kIdle);
+  drives_.clear();
+  Feed(300ms, {}, [&] { Manual(msg::User::Direction::kForward); });
+  ASSERT_FALSE(drives_.empty());
+  EXPECT_TRUE(drives_.back().manual);
+  EXPECT_EQ(drives_.back().command.velocity_mm_s, 150);
+  EXPECT_TRUE(drives_.back().command.IsStraight());
+  Feed(200ms, {}, [&] { Manual(msg::User::Direction::kLeft); });
+  EXPECT_TRUE(drives_.back().command.IsSpin());
+  EXPECT_EQ(drives_.back().command.radius_mm, nav::kRadiusSpinLeft);
+  // Released: stopped within the hold time and a control period.
+  Feed(600ms);
+  EXPECT_TRUE(drives_.back().command.IsStop());
+  EXPECT_FALSE(drives_.back().manual);
+}
+
+TEST_F(ControllerAlone, ArrowKeysNeverDriveIntoAnObstacleOrWhileGuiding) {
+  const std::vector<cv::Point2d> wall = {{0.30, -0.05}, {0.30, 0.0}, {0.30, 0.05}};
+  Feed(300ms);
+  drives_.clear();
+  Feed(300ms, wall, [&] { Manual(msg::User::Direction::kForward); });
+  ASSERT_FALSE(drives_.empty());
+  for (const auto& d : drives_) EXPECT_TRUE(d.command.IsStop());
+  // Turning away is allowed.
+  Feed(200ms, wall, [&] { Manual(msg::User::Direction::kRight); });
+  EXPECT_TRUE(drives_.back().command.IsSpin());
+  Feed(600ms);
+  // While guiding the arrows are refused, with a word why.
+  Action(access::UserAction::kStart);
+  Feed(500ms);
+  ASSERT_EQ(status_.state, nav::GuideState::kGuiding);
+  drives_.clear();
+  Feed(200ms, {}, [&] { Manual(msg::User::Direction::kBack); });
+  for (const auto& d : drives_) EXPECT_FALSE(d.manual);
+  EXPECT_NE(events_.find("stop guiding first"), std::string::npos) << events_;
+}
+
+TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
+  Action(access::UserAction::kStart);
+  Feed(600ms);
+  ASSERT_EQ(status_.state, nav::GuideState::kGuiding);
+  ASSERT_FALSE(drives_.back().command.IsStop());
+  // The laser goes silent; camera and base go on.
+  const auto t0 = std::chrono::steady_clock::now();
+  double stopped_ms = -1;
+  while (std::chrono::steady_clock::now() - t0 < 600ms) {
+    msg::Base b;
+    b.ready = true;
+    bus_.Publish(b);
+    msg::Vision v;
+    v.found = true;
+    v.deviation = 128;
+    bus_.Publish(v);
+    RunFor(io_, 10ms);
+    if (stopped_ms < 0 && drives_.back().command.IsStop()) {
+      stopped_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
+  }
+  EXPECT_GE(stopped_ms, 250);
+  EXPECT_LE(stopped_ms, 340);
+  EXPECT_EQ(status_.state, nav::GuideState::kFault);
+  EXPECT_NE(events_.find("no data from the laser: stopped the base"), std::string::npos)
+      << events_;
+}
+
+}  // namespace
+}  // namespace idog::app
