@@ -158,6 +158,18 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     r.String("scenario", c.sim.scenario, {});
     r.RejectUnknown();
   }
+  if (const toml::table* t = top.Table("lcm")) {
+    TableReader r(*t, "lcm", source, errors);
+    r.String("url", c.lcm.url, {});
+    r.String("key_file", c.lcm.key_file, {});
+    r.Number("max_age_s", c.lcm.max_age_s, 0.05, 10);
+    r.RejectUnknown();
+    if (c.lcm.url.rfind("udpm://", 0) != 0 && c.lcm.url.rfind("memq://", 0) != 0) {
+      errors.push_back(source + ": 'lcm.url' is \"" + c.lcm.url +
+                       "\"; allowed: \"udpm://GROUP:PORT?ttl=N\" (or \"memq://\" for one "
+                       "process)");
+    }
+  }
   top.RejectUnknown();
   // The robot's limit caps the guiding speed.
   c.control.max_speed_mps = c.robot.max_speed_mps;

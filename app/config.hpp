@@ -64,6 +64,14 @@ struct SimConfig {
   std::string scenario = "config/scenarios/straight_offset.toml";
 };
 
+// The LCM bus for `idog daemon` (modules in separate processes, maybe on separate machines).
+struct LcmConfig {
+  // LCM's URL: multicast group, port and TTL (0 = this host only; 1 = the local network).
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string key_file;    // The shared HMAC key, readable only by the service user.
+  double max_age_s = 0.5;  // Older messages are dropped.
+};
+
 struct Config {
   CameraConfig camera;
   LidarConfig lidar;
@@ -75,6 +83,7 @@ struct Config {
   SafetyConfig safety;
   GuideConfig guide;
   SimConfig sim;
+  LcmConfig lcm;
 };
 
 struct ConfigLoad {

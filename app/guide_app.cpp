@@ -1,9 +1,11 @@
 #include "app/guide_app.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "accessibility/guide_voice.hpp"
 #include "app/bus/json.hpp"
+#include "app/lcm/lcm_transport.hpp"
 
 namespace idog::app {
 namespace {
@@ -39,7 +41,7 @@ GuideApp::~GuideApp() {
 void GuideApp::Log(const std::string& line) {
   char stamp[32];
   std::snprintf(stamp, sizeof stamp, "[%7.2f s] ", context_.Now());
-  log_ << "idog: " << stamp << line << std::endl;
+  log_ << options_.log_tag << ": " << stamp << line << std::endl;
 }
 
 Module* GuideApp::Find(const std::string& name) {
@@ -63,15 +65,16 @@ Status GuideApp::Start() {
   }
 
   // The log: what a person and journald read.
-  bus_.Subscribe<msg::Event>([this](const msg::Event& e) { Log(e.text); });
-  bus_.Subscribe<msg::Status>([this](const msg::Status& s) {
-    status_ = s;
+  // Only what happens in this process: a daemon logs its own module, not the others'.
+  bus_.SubscribeLocal<msg::Event>([this](const msg::Event& e) { Log(e.text); });
+  bus_.Subscribe<msg::Status>([this](const msg::Status& s) { status_ = s; });
+  bus_.SubscribeLocal<msg::Status>([this](const msg::Status& s) {
     if (s.transition) {
       Log(std::string(nav::ToString(s.transition->from)) + " -> " +
           nav::ToString(s.transition->to) + ": " + access::ReasonWords(s.transition->reason));
     }
   });
-  bus_.Subscribe<msg::User>([this](const msg::User& u) {
+  bus_.SubscribeLocal<msg::User>([this](const msg::User& u) {
     if (u.kind == msg::User::Kind::kAction) {
       Log(std::string("user: ") + access::ToString(u.action));
     }
@@ -170,6 +173,64 @@ int RunGuide(const std::string& config_path, const RunOptions& options, std::ost
     return 1;
   }
   out << "idog: ended in state " << nav::ToString(app.state()) << "\n";
+  return 0;
+}
+
+Status MakeKeyFile(const std::string& path) { return lcmbus::WriteNewKey(path); }
+
+int RunDaemon(const std::string& config_path, const DaemonOptions& options, std::ostream& out,
+              std::ostream& log) {
+  const ConfigLoad load = LoadConfig(config_path);
+  if (!load.config) {
+    log << "idog: the config " << config_path << " has errors; the robot will not move:\n";
+    for (const auto& e : load.errors) log << "  " << e << "\n";
+    return 2;
+  }
+  const auto& names = ModuleNames();
+  if (std::find(names.begin(), names.end(), options.module) == names.end()) {
+    std::string all;
+    for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+    log << "idog: there is no module \"" << options.module << "\"; the modules are: " << all
+        << "\n";
+    return kExitUsage;
+  }
+  if (options.replay && options.module == "robot") {
+    log << "idog: the robot module never takes a replayed session\n";
+    return kExitUsage;
+  }
+  asio::io_context io;
+  RunOptions run;
+  run.duration_s = options.duration_s;
+  run.modules = {options.module};
+  run.log_tag = "idog " + options.module;
+  GuideApp app(io, *load.config, run, log);
+  lcmbus::LcmOptions lo;
+  lo.url = load.config->lcm.url;
+  lo.key_file = load.config->lcm.key_file;
+  lo.max_age_s = load.config->lcm.max_age_s;
+  lo.replay = options.replay;
+  lo.sender_name = options.module;
+  lcmbus::LcmTransport transport(io, app.bus(), lo);
+  if (const Status s = transport.Start(); !s.ok()) {
+    log << "idog " << options.module << ": cannot join the LCM bus: " << s.message() << "\n";
+    return 1;
+  }
+  log << "idog " << options.module << ": on the LCM bus " << lo.url << " as " << transport.sender()
+      << (options.replay ? " (replay: recorded timestamps accepted)" : "") << "\n";
+  if (const Status s = app.Start(); !s.ok()) {
+    log << "idog " << options.module << ": cannot start: " << s.message() << "\n";
+    return 1;
+  }
+  try {
+    io.run();
+  } catch (const std::exception& e) {
+    log << "idog " << options.module << ": fatal error: " << e.what() << "; stopping\n";
+    app.Shutdown(std::string("fatal error: ") + e.what());
+    return 1;
+  }
+  log << "idog " << options.module << ": messages received: " << transport.counters().Summary()
+      << "\n";
+  out << "idog " << options.module << ": ended\n";
   return 0;
 }
 

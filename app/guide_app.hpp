@@ -21,6 +21,7 @@
 #include "app/config.hpp"
 #include "app/modules.hpp"
 #include "app/recorder.hpp"
+#include "app/vp_command.hpp"
 #include "devices/sim/scenario.hpp"
 
 namespace idog::app {
@@ -29,6 +30,7 @@ struct RunOptions {
   std::optional<double> duration_s;  // Stop after this long; none = until a signal.
   std::string record_dir;            // Keep the session here; "" = do not record.
   std::vector<std::string> modules;  // Which modules run here; empty = all of them.
+  std::string log_tag = "idog";      // Each log line starts with this.
 };
 
 class GuideApp {
@@ -68,5 +70,16 @@ class GuideApp {
 // duration; the exit status.
 int RunGuide(const std::string& config_path, const RunOptions& options, std::ostream& out,
              std::ostream& log);
+
+struct DaemonOptions {
+  std::string module;
+  std::optional<double> duration_s;
+  bool replay = false;  // Accept a recorded session (lcm-logplayer); never with a robot.
+};
+// `idog keygen FILE`.
+Status MakeKeyFile(const std::string& path);
+// `idog daemon MODULE`: one module in this process, the others reached over LCM.
+int RunDaemon(const std::string& config_path, const DaemonOptions& options, std::ostream& out,
+              std::ostream& log);
 
 }  // namespace idog::app

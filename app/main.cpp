@@ -57,6 +57,24 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--record", run_record,
                       "Keep the session in this folder: frames, scans, commands, events");
 
+  idog::app::DaemonOptions daemon;
+  std::string daemon_config = "config/idog.toml";
+  CLI::App* daemon_cmd = app.add_subcommand(
+      "daemon", "Run one module in this process, talking to the others over LCM");
+  daemon_cmd
+      ->add_option("module", daemon.module,
+                   "vision, laser, controller, robot, handle or speech")
+      ->required();
+  daemon_cmd->add_option("--config", daemon_config, "Config file (TOML); default config/idog.toml");
+  daemon_cmd->add_option("--duration", daemon.duration_s, "Stop after this many seconds");
+  daemon_cmd->add_flag("--replay", daemon.replay,
+                       "Take a recorded session (lcm-logplayer): accept its old timestamps");
+
+  std::string key_file;
+  CLI::App* keygen_cmd = app.add_subcommand(
+      "keygen", "Make a new key file for the LCM bus (mode 0600; share it with every machine)");
+  keygen_cmd->add_option("file", key_file, "The key file to create")->required();
+
   std::string selftest_config = "config/idog.toml";
   bool selftest_json = false;
   CLI::App* selftest_cmd =
@@ -97,6 +115,17 @@ int main(int argc, char** argv) {
     options.duration_s = run_duration;
     options.record_dir = run_record;
     return idog::app::RunGuide(run_config, options, std::cout, std::cerr);
+  }
+  if (daemon_cmd->parsed())
+    return idog::app::RunDaemon(daemon_config, daemon, std::cout, std::cerr);
+  if (keygen_cmd->parsed()) {
+    if (const auto s = idog::app::MakeKeyFile(key_file); !s.ok()) {
+      std::cerr << "idog: " << s.message() << "\n";
+      return 1;
+    }
+    std::cout << "idog: wrote a new key to " << key_file
+              << "; copy it to every machine of the robot, readable only by the service user\n";
+    return 0;
   }
   if (selftest_cmd->parsed())
     return idog::app::RunSelftest(selftest_config, selftest_json, std::cout, std::cerr);

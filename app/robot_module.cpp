@@ -41,6 +41,9 @@ Status RobotModule::Start() {
         ctx_.io.get_executor(), c,
         [this](const devices::create::SensorState& s) {
           // Odometry: the distance and angle since the last frame, at the midpoint heading.
+          // The Create 1 rounds its angle badly (../shared/specs/create_oi.md, section 7), so
+          // this heading drifts on a real base: the guide steers by vision and the walls, and
+          // uses it only to limit an escape turn and to place a simulated camera and laser.
           const double d = s.distance_mm / 1000.0, a = s.angle_deg * kPi / 180.0;
           state_.x_m += d * std::cos(state_.yaw_rad + a / 2);
           state_.y_m += d * std::sin(state_.yaw_rad + a / 2);

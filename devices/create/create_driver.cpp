@@ -7,8 +7,9 @@
 namespace idog::devices::create {
 namespace {
 namespace asio = boost::asio;
-// The packets streamed: bumps and wheel drops, cliffs, voltage, current, charge, capacity, mode.
-const std::vector<std::uint8_t> kStreamIds = {7, 9, 10, 11, 12, 22, 23, 25, 26, 35};
+// The packets streamed: bumps and wheel drops, cliffs, distance and angle (odometry; the
+// stream resets them every frame), voltage, current, charge, capacity, mode.
+const std::vector<std::uint8_t> kStreamIds = {7, 9, 10, 11, 12, 19, 20, 22, 23, 25, 26, 35};
 }  // namespace
 
 const char* ToString(CreateDriver::EventKind kind) {

@@ -179,8 +179,11 @@ TEST(CreateDriver, GarbageAndBadChecksumsAreCountedNotFatal) {
   Harness h("create_garbage");
   h.driver->Start();
   h.RunFor(200ms);
-  h.emu->InjectGarbage({19, 24, 7,  0,  9,  1,  2,  3,  4,  5,  6,  7,  8, 9,
-                        10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22});
+  // A frame of the streamed length (12 packets: 30 bytes) with nonsense in it and a wrong
+  // checksum.
+  std::vector<std::uint8_t> bad = {19, 30, 7, 0, 9};
+  for (std::uint8_t i = 1; bad.size() < 2 + 30 + 1; ++i) bad.push_back(i);
+  h.emu->InjectGarbage(bad);
   h.emu->InjectGarbage({0xFF, 0x13, 0x00, 0x42});
   h.RunFor(200ms);
   EXPECT_GE(h.driver->stats().bad_checksums + h.driver->stats().bad_frames, 1);

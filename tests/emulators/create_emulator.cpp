@@ -1,5 +1,7 @@
 #include "tests/emulators/create_emulator.hpp"
 
+#include <cmath>
+
 namespace idog::testing {
 namespace {
 
@@ -208,9 +210,38 @@ void CreateEmulator::Tick() {
   stream_timer_.async_wait([this, gen](const boost::system::error_code& e) {
     if (e || gen != generation_ || !streaming_ || paused_) return;
     stream_timer_.expires_at(stream_timer_.expiry() + options_.frame_period);
+    Integrate(std::chrono::duration<double>(options_.frame_period).count());
     if (!silent_) Write(devices::create::EncodeStreamFrame(stream_ids_, state_));
+    // Streaming resets the distance and angle counters every frame.
+    state_.distance_mm = 0;
+    state_.angle_deg = 0;
     Tick();
   });
+}
+
+void CreateEmulator::Integrate(double dt_s) {
+  constexpr double kWheelBaseMm = 258, kPi = 3.14159265358979323846;
+  const auto mode = state_.oi_mode;
+  if (mode != devices::create::OiMode::kSafe && mode != devices::create::OiMode::kFull) return;
+  double forward = 0, yaw_rate = 0;  // mm/s, rad/s.
+  if (direct_) {
+    forward = (right_ + left_) / 2.0;
+    yaw_rate = (right_ - left_) / kWheelBaseMm;
+  } else if (radius_ == 1 || radius_ == -1) {
+    yaw_rate = radius_ * velocity_ / (kWheelBaseMm / 2);
+  } else if (radius_ == -32768 || radius_ == 32767) {
+    forward = velocity_;
+  } else {
+    forward = velocity_;
+    yaw_rate = velocity_ / static_cast<double>(radius_);
+  }
+  odometry_mm_ += forward * dt_s;
+  odometry_deg_ += yaw_rate * dt_s * 180 / kPi;
+  const double mm = std::trunc(odometry_mm_), deg = std::trunc(odometry_deg_);
+  odometry_mm_ -= mm;
+  odometry_deg_ -= deg;
+  state_.distance_mm = static_cast<std::int16_t>(state_.distance_mm + mm);
+  state_.angle_deg = static_cast<std::int16_t>(state_.angle_deg + deg);
 }
 
 void CreateEmulator::SetBump(bool left, bool right) {

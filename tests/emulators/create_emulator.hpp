@@ -3,7 +3,8 @@
 // are ignored in Off and Passive; a cliff while driving forward or a wheel drop in Safe mode
 // stops the motors and drops to Passive), answers Sensors and Query List, streams the requested
 // packets every 15 ms with header-included checksums, and lets a test inject a bump, a wheel
-// drop, a cliff, a low battery, garbage, a silent stream and a hang-up.
+// drop, a cliff, a low battery, garbage, a silent stream and a hang-up. It reports distance and
+// angle (packets 19 and 20) from the motion it accepted, as if its wheels turned freely.
 #pragma once
 
 #include <utility>
@@ -65,6 +66,7 @@ class CreateEmulator {
   void Write(std::vector<std::uint8_t> bytes);
   void Tick();
   void Reflex();
+  void Integrate(double dt_s);
 
   boost::asio::any_io_executor executor_;
   CreateEmulatorOptions options_;
@@ -80,6 +82,9 @@ class CreateEmulator {
   int velocity_ = 0, radius_ = -32768, right_ = 0, left_ = 0;
   bool direct_ = false;
   long drives_ignored_ = 0, drive_commands_ = 0;
+  // Odometry from the accepted motion, with the sub-unit remainders carried from frame to
+  // frame (a real Create 1 loses them: the spec's angle pitfall).
+  double odometry_mm_ = 0, odometry_deg_ = 0;
   int generation_ = 0;
 };
 
