@@ -78,6 +78,16 @@ add_executable(modules_tests app/modules_test.cpp)
 target_link_libraries(modules_tests PRIVATE idog_app_commands idog_emulators GTest::gtest_main idog_warnings)
 gtest_discover_tests(modules_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
+# The LCM bus and the daemons, each test in a private network namespace (tests/netns-run).
+add_executable(lcm_tests app/lcm_test.cpp)
+target_link_libraries(lcm_tests PRIVATE idog_lcm idog_app_commands idog_emulators GTest::gtest_main idog_warnings)
+target_compile_definitions(lcm_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>"
+                           IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"
+                           IDOG_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")
+set_target_properties(lcm_tests PROPERTIES CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/netns-run)
+add_dependencies(lcm_tests idog)
+gtest_discover_tests(lcm_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+
 # Closed-loop runs of every shipped scenario.
 add_executable(sim_scenario_tests app/sim_scenarios_test.cpp)
 target_link_libraries(sim_scenario_tests PRIVATE idog_app_commands GTest::gtest_main idog_warnings)
