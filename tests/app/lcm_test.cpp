@@ -12,7 +12,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -411,8 +413,9 @@ class Daemons : public ::testing::Test {
                      << key_path_ << "\"\n";
     return p;
   }
-  pid_t Spawn(const std::string& name, std::vector<std::string> args, const std::string& log) {
-    std::vector<std::string> all = {IDOG_BINARY};
+  pid_t Spawn(const std::string& name, std::vector<std::string> args, const std::string& log,
+              const std::string& program = IDOG_BINARY) {
+    std::vector<std::string> all = {program};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& a : all) argv.push_back(a.data());
@@ -424,7 +427,7 @@ class Daemons : public ::testing::Test {
     posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     pid_t pid = -1;
-    EXPECT_EQ(posix_spawn(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ), 0);
+    EXPECT_EQ(posix_spawnp(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ), 0);
     posix_spawn_file_actions_destroy(&fa);
     pids_[name] = pid;
     return pid;
@@ -438,7 +441,7 @@ class Daemons : public ::testing::Test {
   int Stop(const std::string& name, int sig = SIGTERM) {
     const pid_t pid = pids_[name];
     if (pid <= 0) return -1;
-    kill(pid, sig);
+    if (sig) kill(pid, sig);
     int status = 0;
     waitpid(pid, &status, 0);
     pids_[name] = -1;
@@ -599,6 +602,112 @@ TEST_F(Daemons, ForgedAndReplayedDriveCommandsNeverMoveTheRobot) {
   work.reset();
   io.stop();
   loop.join();
+}
+
+// The drive commands and guide transitions in a session, with their times (microseconds).
+struct Session {
+  std::vector<std::pair<std::int64_t, nav::DriveCommand>> drives;
+  std::vector<std::pair<std::int64_t, std::string>> transitions;  // "guiding -> avoiding"
+  std::int64_t first_vision_us = -1;
+  void Add(const std::string& channel, std::int64_t t, const std::uint8_t* data, int n) {
+    idog_lcm::signed_t s;
+    if (s.decode(data, 0, n) != n) return;
+    if (channel == "IDOG_VISION" && first_vision_us < 0) first_vision_us = t;
+    if (channel == "IDOG_DRIVE") {
+      idog_lcm::drive_t d;
+      d.decode(s.payload.data(), 0, s.payload_size);
+      if (auto m = FromLcm(d)) drives.push_back({t, m->command});
+    }
+    if (channel == "IDOG_STATUS") {
+      idog_lcm::status_t st;
+      st.decode(s.payload.data(), 0, s.payload_size);
+      if (st.has_transition) transitions.push_back({t, st.from_state + " -> " + st.to_state});
+    }
+  }
+};
+
+TEST_F(Daemons, ASessionRecordedWithLcmLoggerReplaysIntoAControllerWithTheSameCommands) {
+  const std::string cfg = Config("sim");
+  const std::string file = (dir_ / "session.lcmlog").string();
+  Spawn("logger", {"-q", "-f", "--lcm-url", kUrl, file}, "logger.log", "lcm-logger");
+  std::this_thread::sleep_for(300ms);
+  for (const char* m : {"robot", "laser", "vision", "controller"}) {
+    Daemon(m, cfg, {"--duration", "6"});
+  }
+  for (const char* m : {"robot", "laser", "vision", "controller"}) EXPECT_EQ(Stop(m, 0), 0) << m;
+  std::this_thread::sleep_for(200ms);
+  Stop("logger", SIGINT);
+
+  Session original;
+  lcm_eventlog_t* log = lcm_eventlog_create(file.c_str(), "r");
+  ASSERT_NE(log, nullptr);
+  while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
+    original.Add(e->channel, e->timestamp, static_cast<const std::uint8_t*>(e->data), e->datalen);
+    lcm_eventlog_free_event(e);
+  }
+  lcm_eventlog_destroy(log);
+  ASSERT_GT(original.drives.size(), 50u);
+  ASSERT_FALSE(original.transitions.empty());
+
+  // Replay the controller's inputs only into a new controller, and keep what it says.
+  RawLcm raw;
+  for (const char* c : {"IDOG_DRIVE", "IDOG_STATUS", "IDOG_VISION"}) raw.Keep(c);
+  Daemon("controller", cfg, {"--replay"});
+  std::this_thread::sleep_for(500ms);
+  Spawn("player", {"-e", "IDOG_(VISION|OBSTACLES|BASE|USER)", "-l", kUrl, file}, "player.log",
+        "lcm-logplayer");
+  EXPECT_EQ(Stop("player", 0), 0);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(Stop("controller"), 0);
+  EXPECT_NE(Log("controller").find("replay"), std::string::npos);
+  Session replayed;
+  for (const char* c : {"IDOG_DRIVE", "IDOG_STATUS", "IDOG_VISION"}) {
+    for (const auto& [t, bytes] : raw.Kept(c))
+      replayed.Add(c, t, bytes.data(), static_cast<int>(bytes.size()));
+  }
+  ASSERT_GT(replayed.drives.size(), 50u) << Log("controller");
+  ASSERT_GE(replayed.first_vision_us, 0);
+
+  // The same transitions in the same order while the recording lasts (after it, the replayed
+  // controller rightly finds its inputs gone and stops with a fault).
+  const std::int64_t shift = original.first_vision_us - replayed.first_vision_us;
+  const std::int64_t recorded_end = original.drives.back().first;
+  std::vector<std::string> a, b;
+  for (const auto& [t, x] : original.transitions) a.push_back(x);
+  for (const auto& [t, x] : replayed.transitions)
+    if (t + shift <= recorded_end) b.push_back(x);
+  EXPECT_EQ(a, b);
+
+  // The same commands: each original command during guiding against the replayed one nearest
+  // in time (the two sessions aligned on their first vision result). The controller's 10 Hz
+  // period starts at a different phase in the replay, so a command may see the previous or next
+  // scan; the body motion they ask for must agree closely.
+  int compared = 0, same = 0, exactly = 0;
+  double worst_forward = 0, worst_yaw = 0;
+  std::vector<double> yaw_diffs;
+  const std::int64_t start = original.drives.front().first + 1'000'000,
+                     end = original.drives.back().first - 300'000;
+  for (const auto& [t, c] : original.drives) {
+    if (t < start || t > end) continue;
+    const auto nearest = std::min_element(
+        replayed.drives.begin(), replayed.drives.end(), [&, t = t](const auto& x, const auto& y) {
+          return std::llabs(x.first + shift - t) < std::llabs(y.first + shift - t);
+        });
+    const nav::BodyVelocity o = nav::ToBodyVelocity(c), r = nav::ToBodyVelocity(nearest->second);
+    const double df = std::abs(o.forward_mps - r.forward_mps),
+                 dy = std::abs(o.yaw_rate_rps - r.yaw_rate_rps);
+    worst_forward = std::max(worst_forward, df);
+    worst_yaw = std::max(worst_yaw, dy);
+    ++compared;
+    if (df <= 0.03 && dy <= 0.05) ++same;
+    if (c == nearest->second) ++exactly;
+  }
+  std::printf("replay: %d commands compared, %d agree (%.1f %%), %d identical; worst difference "
+              "%.3f m/s, %.3f rad/s\n",
+              compared, same, 100.0 * same / std::max(compared, 1), exactly, worst_forward,
+              worst_yaw);
+  EXPECT_GT(compared, 30);
+  EXPECT_GE(same, compared * 95 / 100);
 }
 
 }  // namespace
