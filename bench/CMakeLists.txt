@@ -8,3 +8,6 @@ target_compile_definitions(vp_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}"
 add_executable(device_bench device_bench.cpp)
 target_link_libraries(device_bench PRIVATE idog_hokuyo idog_create benchmark::benchmark idog_warnings)
 target_compile_definitions(device_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")
+
+add_executable(lcm_bench lcm_bench.cpp)
+target_link_libraries(lcm_bench PRIVATE idog_lcm idog_app_commands benchmark::benchmark idog_warnings)
