@@ -76,6 +76,26 @@ TEST(Config, EveryErrorNamesKeyLineColumnAndWhatIsAllowed) {
   EXPECT_TRUE(has("'colour' is not a known key"));
 }
 
+TEST(Config, TheLcmBusKeys) {
+  const ConfigLoad good = ParseConfig(
+      "[lcm]\nurl = \"udpm://239.255.76.67:7700?ttl=1\"\nkey_file = \"/etc/idog/lcm.key\"\n"
+      "max_age_s = 0.3\n[safety]\nbase_stale_s = 0.4\n",
+      "l.toml");
+  ASSERT_TRUE(good.config) << good.errors[0];
+  EXPECT_EQ(good.config->lcm.url, "udpm://239.255.76.67:7700?ttl=1");
+  EXPECT_EQ(good.config->lcm.key_file, "/etc/idog/lcm.key");
+  EXPECT_EQ(good.config->lcm.max_age_s, 0.3);
+  EXPECT_EQ(good.config->safety.base_stale_s, 0.4);
+  const ConfigLoad bad =
+      ParseConfig("[lcm]\nurl = \"tcp://robot:80\"\nmax_age_s = 60\nport = 3\n", "b.toml");
+  ASSERT_FALSE(bad.config);
+  std::string all;
+  for (const auto& e : bad.errors) all += e + "\n";
+  EXPECT_NE(all.find("'lcm.url' is \"tcp://robot:80\""), std::string::npos) << all;
+  EXPECT_NE(all.find("'lcm.max_age_s'"), std::string::npos) << all;
+  EXPECT_NE(all.find("'lcm.port'"), std::string::npos) << all;
+}
+
 TEST(Config, SyntaxErrorsSayWhere) {
   const ConfigLoad load = ParseConfig("[camera]\nfps = = 3\n", "s.toml");
   ASSERT_EQ(load.errors.size(), 1u);

@@ -604,6 +604,23 @@ TEST_F(Daemons, ForgedAndReplayedDriveCommandsNeverMoveTheRobot) {
   loop.join();
 }
 
+TEST_F(Daemons, RefuseAnUnknownModuleAMissingKeyAndAReplayIntoTheRobot) {
+  const std::string cfg = Config("sim");
+  Spawn("x", {"daemon", "wheels", "--config", cfg}, "x.log");
+  EXPECT_EQ(Stop("x", 0), 2);
+  EXPECT_NE(Log("x").find("there is no module \"wheels\"; the modules are: speech, robot"),
+            std::string::npos)
+      << Log("x");
+  Spawn("r", {"daemon", "robot", "--replay", "--config", cfg}, "r.log");
+  EXPECT_EQ(Stop("r", 0), 2);
+  EXPECT_NE(Log("r").find("never takes a replayed session"), std::string::npos) << Log("r");
+  fs::remove(key_path_);
+  Spawn("k", {"daemon", "robot", "--config", cfg}, "k.log");
+  EXPECT_EQ(Stop("k", 0), 1);
+  EXPECT_NE(Log("k").find("cannot join the LCM bus: the key file"), std::string::npos)
+      << Log("k");
+}
+
 // The drive commands and guide transitions in a session, with their times (microseconds).
 struct Session {
   std::vector<std::pair<std::int64_t, nav::DriveCommand>> drives;
