@@ -146,6 +146,7 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     r.Number("lidar_stale_s", c.safety.lidar_stale_s, 0.1, 5);
     r.Number("base_watchdog_s", c.safety.base_watchdog_s, 0.1, 5);
     r.Number("base_stale_s", c.safety.base_stale_s, 0.05, 5);
+    r.Number("handle_stale_s", c.safety.handle_stale_s, 0.3, 10);
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("guide")) {

@@ -54,6 +54,7 @@ struct SafetyConfig {
   double lidar_stale_s = 0.3;
   double base_watchdog_s = 0.3;  // The robot module stops the base without drive commands.
   double base_stale_s = 0.5;     // The controller stops when the base's reports stop.
+  double handle_stale_s = 1.0;   // ... and when the handle module goes silent.
 };
 
 struct GuideConfig {

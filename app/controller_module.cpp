@@ -30,7 +30,8 @@ ControllerModule::ControllerModule(ModuleContext& context)
       timer_(context.io),
       camera_deadline_(context.io),
       lidar_deadline_(context.io),
-      base_deadline_(context.io) {}
+      base_deadline_(context.io),
+      handle_deadline_(context.io) {}
 
 Status ControllerModule::Start() {
   speed_.emplace(ctx_.config.control.set_speed_mps, 0.1, ctx_.config.control.max_speed_mps);
@@ -54,6 +55,27 @@ Status ControllerModule::Start() {
   });
   ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) { OnBase(b); });
   ctx_.bus.Subscribe<msg::User>([this](const msg::User& u) { OnUser(u); });
+  // The handle is the user's way to stop: once a handle module has been heard, its silence
+  // (a dead process, a lost link) stops guiding as if the user had pressed stop.
+  ctx_.bus.Subscribe<msg::Handle>([this](const msg::Handle&) {
+    if (handle_silent_) {
+      handle_silent_ = false;
+      ctx_.Log("controller", "the handle module is back");
+      Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
+           access::Priority::kNormal, "handle", "start", {}});
+    }
+    handle_deadline_.expires_after(Seconds(ctx_.config.safety.handle_stale_s));
+    handle_deadline_.async_wait([this](const boost::system::error_code& e) {
+      if (e || stopped_) return;
+      handle_silent_ = true;
+      ctx_.Log("controller", "the handle module went silent: stopping");
+      pending_ = nav::UserCommand::kStop;
+      manual_.reset();
+      if (Moving()) Send(nav::DriveCommand::Stop());
+      Say({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
+           access::Priority::kUrgent, "handle", "fault", {}});
+    });
+  });
   timer_.expires_after(Seconds(ctx_.config.control.period_s));
   Tick();
   return Status::Ok();
@@ -61,7 +83,8 @@ Status ControllerModule::Start() {
 
 void ControllerModule::Stop() {
   stopped_ = true;
-  for (auto* t : {&timer_, &camera_deadline_, &lidar_deadline_, &base_deadline_}) t->cancel();
+  for (auto* t : {&timer_, &camera_deadline_, &lidar_deadline_, &base_deadline_, &handle_deadline_})
+    t->cancel();
   Send(nav::DriveCommand::Stop());
 }
 

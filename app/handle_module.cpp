@@ -12,7 +12,8 @@ HandleModule::HandleModule(ModuleContext& context)
     : Module(context),
       messages_(Catalogue(context.config)),
       stdin_(context.io),
-      gesture_timer_(context.io) {}
+      gesture_timer_(context.io),
+      alive_timer_(context.io) {}
 
 HandleModule::~HandleModule() {
   if (terminal_raw_) {
@@ -51,6 +52,8 @@ Status HandleModule::Start() {
   });
   gesture_timer_.expires_after(std::chrono::milliseconds(50));
   GestureTick();
+  alive_timer_.expires_after(std::chrono::milliseconds(0));
+  AliveTick();
   if (config.device == "none") return Status::Ok();
   if (config.device == "keyboard") {
     source_ = "keyboard";
@@ -60,6 +63,7 @@ Status HandleModule::Start() {
     t.c_lflag &= static_cast<tcflag_t>(~(ICANON | ECHO));
     tcsetattr(0, TCSANOW, &t);
     terminal_raw_ = true;
+    connected_ = true;
     stdin_.assign(dup(0));
     ctx_.Log("handle",
              "keyboard: space = main button (click: start, press: stop), + / - = faster / "
@@ -83,6 +87,7 @@ Status HandleModule::Start() {
       [this](const devices::handle::HandleDevice::Event& e) {
         ctx_.Log("handle", "handle: " + e.message);
         using K = devices::handle::HandleDevice::EventKind;
+        connected_ = e.kind == K::kConnected;
         if (e.kind == K::kLost) {
           // Without its handle the user cannot stop it.
           ctx_.bus.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kAction,
@@ -141,6 +146,15 @@ void HandleModule::ReadKeyboard() {
         }
         ReadKeyboard();
       });
+}
+
+void HandleModule::AliveTick() {
+  alive_timer_.async_wait([this](const boost::system::error_code& e) {
+    if (e) return;
+    alive_timer_.expires_at(alive_timer_.expiry() + std::chrono::milliseconds(200));
+    ctx_.bus.Publish(msg::Handle{msg::NowMicros(), connected_, ctx_.config.handle.device});
+    AliveTick();
+  });
 }
 
 void HandleModule::GestureTick() {

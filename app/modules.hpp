@@ -192,7 +192,9 @@ class ControllerModule : public Module {
 
   nav::GuideController controller_;
   access::MessageCatalogue messages_ = access::MessageCatalogue::English();
-  boost::asio::steady_timer timer_, camera_deadline_, lidar_deadline_, base_deadline_;
+  boost::asio::steady_timer timer_, camera_deadline_, lidar_deadline_, base_deadline_,
+      handle_deadline_;
+  bool handle_silent_ = false;
   nav::DriveCommand last_sent_;
   std::optional<access::SpeedSetting> speed_;
   std::optional<int> deviation_;
@@ -231,8 +233,10 @@ class HandleModule : public Module {
   boost::asio::posix::stream_descriptor stdin_;
   std::array<char, 64> key_buffer_{};
   bool terminal_raw_ = false, moving_ = false, connected_before_ = false;
-  boost::asio::steady_timer gesture_timer_;
+  boost::asio::steady_timer gesture_timer_, alive_timer_;
   std::string source_ = "handle";
+  bool connected_ = false;
+  void AliveTick();
 };
 
 // Speech: espeak-ng on its worker, earcons, the announcement policy; mute is the user's.

@@ -42,6 +42,7 @@ Status Recorder::Open() {
   Keep<msg::Status>(msg::Status::kChannel);
   Keep<msg::Speech>(msg::Speech::kChannel);
   Keep<msg::Haptic>(msg::Haptic::kChannel);
+  Keep<msg::Handle>(msg::Handle::kChannel);
   Keep<msg::Event>(msg::Event::kChannel);
   bus_.Subscribe<msg::Scan>([this](const msg::Scan& s) {
     scans_file_ << msg::ToJson(s).dump() << '\n';

@@ -102,6 +102,10 @@ json ToJson(const Speech& m) {
 
 json ToJson(const Haptic& m) { return {{"t_us", m.t_us}, {"cue", access::ToString(m.cue)}}; }
 
+json ToJson(const Handle& m) {
+  return {{"t_us", m.t_us}, {"connected", m.connected}, {"device", m.device}};
+}
+
 json ToJson(const Event& m) {
   return {{"t_us", m.t_us}, {"module", m.module}, {"text", m.text}};
 }

@@ -16,6 +16,7 @@ nlohmann::json ToJson(const User& m);
 nlohmann::json ToJson(const Status& m);
 nlohmann::json ToJson(const Speech& m);
 nlohmann::json ToJson(const Haptic& m);
+nlohmann::json ToJson(const Handle& m);
 nlohmann::json ToJson(const Event& m);
 
 const char* ToString(User::Direction d);

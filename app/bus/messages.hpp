@@ -122,6 +122,15 @@ struct Haptic {
   access::HapticCue cue = access::HapticCue::kAck;
 };
 
+// The handle module is alive (5 Hz), and whether its device is there. The user's only way to
+// stop the robot must not go silent unnoticed.
+struct Handle {
+  static constexpr const char* kChannel = "IDOG_HANDLE";
+  std::int64_t t_us = 0;
+  bool connected = false;  // A device (or a terminal) to read; false with device = "none".
+  std::string device;
+};
+
 // A line for the log: a device's event, a fault, a module's state. The program that runs the
 // module prints it; a recording keeps it.
 struct Event {

@@ -285,6 +285,18 @@ std::optional<msg::Haptic> FromLcm(const idog_lcm::haptic_t& l) {
   return msg::Haptic{l.t_us, *cue};
 }
 
+idog_lcm::handle_t ToLcm(const msg::Handle& m) {
+  idog_lcm::handle_t l;
+  l.t_us = m.t_us;
+  l.connected = m.connected;
+  l.device = m.device;
+  return l;
+}
+
+std::optional<msg::Handle> FromLcm(const idog_lcm::handle_t& l) {
+  return msg::Handle{l.t_us, l.connected != 0, l.device};
+}
+
 idog_lcm::event_t ToLcm(const msg::Event& m) {
   idog_lcm::event_t l;
   l.t_us = m.t_us;

@@ -9,6 +9,7 @@
 #include "idog_lcm/base_t.hpp"
 #include "idog_lcm/drive_t.hpp"
 #include "idog_lcm/event_t.hpp"
+#include "idog_lcm/handle_t.hpp"
 #include "idog_lcm/haptic_t.hpp"
 #include "idog_lcm/obstacles_t.hpp"
 #include "idog_lcm/scan_t.hpp"
@@ -59,6 +60,10 @@ struct LcmType<msg::Haptic> {
   using type = idog_lcm::haptic_t;
 };
 template <>
+struct LcmType<msg::Handle> {
+  using type = idog_lcm::handle_t;
+};
+template <>
 struct LcmType<msg::Event> {
   using type = idog_lcm::event_t;
 };
@@ -72,6 +77,7 @@ idog_lcm::user_t ToLcm(const msg::User& m);
 idog_lcm::status_t ToLcm(const msg::Status& m);
 idog_lcm::speech_t ToLcm(const msg::Speech& m);
 idog_lcm::haptic_t ToLcm(const msg::Haptic& m);
+idog_lcm::handle_t ToLcm(const msg::Handle& m);
 idog_lcm::event_t ToLcm(const msg::Event& m);
 
 std::optional<msg::Vision> FromLcm(const idog_lcm::vision_t& m);
@@ -83,6 +89,7 @@ std::optional<msg::User> FromLcm(const idog_lcm::user_t& m);
 std::optional<msg::Status> FromLcm(const idog_lcm::status_t& m);
 std::optional<msg::Speech> FromLcm(const idog_lcm::speech_t& m);
 std::optional<msg::Haptic> FromLcm(const idog_lcm::haptic_t& m);
+std::optional<msg::Handle> FromLcm(const idog_lcm::handle_t& m);
 std::optional<msg::Event> FromLcm(const idog_lcm::event_t& m);
 
 }  // namespace idog::app::lcmbus

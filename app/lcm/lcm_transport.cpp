@@ -62,6 +62,7 @@ Status LcmTransport::Start() {
   Carry<msg::Status>();
   Carry<msg::Speech>();
   Carry<msg::Haptic>();
+  Carry<msg::Handle>();
   Carry<msg::Event>();
   Wait();
   return Status::Ok();

@@ -220,6 +220,7 @@ TEST(Convert, EveryMessageSurvivesTheTripThroughLcm) {
   EXPECT_EQ(RoundTrip(msg::Haptic{1, access::HapticCue::kObstacleLeft}).cue,
             access::HapticCue::kObstacleLeft);
   EXPECT_EQ(RoundTrip(msg::Event{1, "robot", "ready"}).text, "ready");
+  EXPECT_TRUE(RoundTrip(msg::Handle{1, true, "/dev/input/idog-handle"}).connected);
 }
 
 TEST(Convert, ValuesNoModuleCouldHaveSentAreRefused) {

@@ -241,5 +241,23 @@ TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
       << events_;
 }
 
+TEST_F(ControllerAlone, AHandleModuleThatGoesSilentStopsGuiding) {
+  auto alive = [&] { bus_.Publish(msg::Handle{msg::NowMicros(), true, "keyboard"}); };
+  Action(access::UserAction::kStart);
+  Feed(600ms, {}, alive);
+  ASSERT_EQ(status_.state, nav::GuideState::kGuiding);
+  Feed(500ms, {}, alive);
+  EXPECT_EQ(status_.state, nav::GuideState::kGuiding);
+  // The handle's process dies; everything else goes on.
+  Feed(1300ms);
+  EXPECT_EQ(status_.state, nav::GuideState::kPaused);
+  EXPECT_TRUE(drives_.back().command.IsStop());
+  EXPECT_NE(events_.find("the handle module went silent: stopping"), std::string::npos)
+      << events_;
+  Feed(300ms, {}, alive);
+  EXPECT_NE(events_.find("the handle module is back"), std::string::npos) << events_;
+  EXPECT_EQ(status_.state, nav::GuideState::kPaused);  // Waits for the user to start again.
+}
+
 }  // namespace
 }  // namespace idog::app
