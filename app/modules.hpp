@@ -163,7 +163,7 @@ class RobotModule : public Module {
   boost::asio::steady_timer physics_timer_, watchdog_timer_;
   std::unique_ptr<devices::create::CreateDriver> create_;
   msg::Base state_;
-  bool hazard_ = false, moving_ = false, watchdog_stopped_ = false;
+  bool hazard_ = false, moving_ = false, watchdog_stopped_ = false, announced_silence_ = false;
   std::chrono::steady_clock::time_point last_drive_{};
   long refused_ = 0;
 };

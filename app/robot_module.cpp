@@ -98,6 +98,15 @@ void RobotModule::OnDrive(const msg::Drive& d) {
   if (watchdog_stopped_) {
     watchdog_stopped_ = false;
     ctx_.Log("robot", "drive commands are arriving again");
+    if (announced_silence_) {
+      announced_silence_ = false;
+      ctx_.bus.Publish(msg::Speech{
+          msg::NowMicros(), msg::Speech::Kind::kSay,
+          access::Announcement{Catalogue(ctx_.config).Format(access::MessageId::kDeviceBack,
+                                                             {{"device", "guide controller"}}),
+                               access::Priority::kNormal, "controller", "start", {}},
+          ""});
+    }
   }
   if (hazard_ && !d.command.IsStop()) {
     if (refused_++ == 0)
@@ -151,6 +160,7 @@ void RobotModule::WatchdogTick() {
       ctx_.Log("robot", "no drive command for " + std::to_string(static_cast<int>(silent * 1000)) +
                             " ms: stopped the base");
       if (was_moving) {
+        announced_silence_ = true;
         access::Announcement a{
             Catalogue(ctx_.config).Format(access::MessageId::kDeviceLost,
                                                        {{"device", "guide controller"}}),

@@ -485,6 +485,8 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   auto moving = [&] { return OnLoop(io, [&] { return create.moving(); }); };
 
   const std::string cfg = Config((dir_ / "create").string());
+  RawLcm raw;
+  raw.Keep("IDOG_SPEECH");
   Daemon("robot", cfg);
   Daemon("laser", cfg);
   Daemon("vision", cfg);
@@ -532,6 +534,20 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
 
   for (const char* m : {"controller", "vision", "laser", "robot"}) EXPECT_EQ(Stop(m), 0) << m;
   EXPECT_FALSE(moving());
+  // What was said, by whichever module said it.
+  std::string said;
+  for (const auto& [t, bytes] : raw.Kept("IDOG_SPEECH")) {
+    idog_lcm::signed_t s;
+    idog_lcm::speech_t sp;
+    if (s.decode(bytes.data(), 0, static_cast<int>(bytes.size())) > 0 &&
+        sp.decode(s.payload.data(), 0, s.payload_size) > 0) {
+      said += sp.text + "\n";
+    }
+  }
+  EXPECT_NE(said.find("The guide controller is not working. Stopped."), std::string::npos)
+      << said;
+  EXPECT_NE(said.find("The guide controller is back."), std::string::npos) << said;
+  EXPECT_NE(said.find("The camera is not working. Stopped."), std::string::npos) << said;
   work.reset();
   io.stop();
   loop.join();
