@@ -12,6 +12,7 @@
 #include "app/selftest.hpp"
 #include "app/sim_command.hpp"
 #include "app/vp_command.hpp"
+#include "devices/create/crash_stop.hpp"
 
 int main(int argc, char** argv) {
   using idog::app::VpCommandArgs;
@@ -99,6 +100,7 @@ int main(int argc, char** argv) {
   }
 
   idog::app::TuneAllocatorForFrames();
+  idog::devices::create::InstallCrashStop();
   if (vp_cmd->parsed()) {
     const auto parsed = idog::nav::ParseVpMethod(method);
     vp.options = parsed == idog::nav::VpMethod::kPaper ? idog::nav::VpOptions::Paper()

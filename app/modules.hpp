@@ -117,6 +117,7 @@ class VisionModule : public Module {
   std::function<cv::Mat()> job_;
   bool stop_ = false, busy_ = false;
   std::int64_t frames_ = 0;
+  long errors_ = 0;
   FrameTap tap_;
 };
 

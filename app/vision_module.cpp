@@ -111,7 +111,19 @@ void VisionModule::Loop() {
     const std::int64_t t_us = msg::NowMicros();
     const std::int64_t n = frames_;
     const auto t0 = std::chrono::steady_clock::now();
-    const nav::VpReport report = estimator.Estimate(frame);
+    nav::VpReport report;
+    try {
+      report = estimator.Estimate(frame);
+    } catch (const std::exception& e) {
+      // One bad frame must not end the program (and leave the base driving): it is skipped;
+      // if every frame fails, no results come and the camera's deadline stops the base.
+      if (errors_++ % 100 == 0)
+        ctx_.Log("vision", std::string("a frame could not be processed: ") + e.what());
+      std::lock_guard<std::mutex> lock(mu_);
+      ++frames_;
+      busy_ = false;
+      continue;
+    }
     msg::Vision v;
     v.t_us = t_us;
     v.frame = n;

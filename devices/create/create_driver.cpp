@@ -1,5 +1,7 @@
 #include "devices/create/create_driver.hpp"
 
+#include "devices/create/crash_stop.hpp"
+
 #include <algorithm>
 
 #include "devices/common/serial.hpp"
@@ -62,6 +64,7 @@ CreateDriver::~CreateDriver() {
   StopNow();
   alive_.reset();
   boost::system::error_code ec;
+  if (port_.is_open()) UnregisterCrashStopFd(port_.native_handle());
   port_.close(ec);
 }
 
@@ -82,6 +85,7 @@ void CreateDriver::Open() {
          "cannot open the robot base at " + options_.port + ": " + ec.message());
     return;
   }
+  RegisterCrashStopFd(port_.native_handle());
   parser_ = StreamParser(ids_);
   writes_.Clear();
   ready_ = false;
@@ -97,6 +101,7 @@ void CreateDriver::Open() {
 void CreateDriver::Fail(EventKind kind, const std::string& why) {
   if (stopped_) return;
   boost::system::error_code ec;
+  if (port_.is_open()) UnregisterCrashStopFd(port_.native_handle());
   port_.close(ec);
   stream_deadline_.cancel();
   watchdog_.cancel();
@@ -245,6 +250,7 @@ void CreateDriver::Stop() {
   watchdog_.cancel();
   reopen_timer_.cancel();
   boost::system::error_code ec;
+  if (port_.is_open()) UnregisterCrashStopFd(port_.native_handle());
   port_.close(ec);
   ready_ = false;
   moving_ = false;

@@ -1,10 +1,14 @@
 // The Create driver end to end against the Create emulator on a pseudo-terminal.
+#include "devices/create/crash_stop.hpp"
 #include "devices/create/create_driver.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -191,6 +195,40 @@ TEST(CreateDriver, GarbageAndBadChecksumsAreCountedNotFatal) {
   EXPECT_EQ(h.Count(CreateDriver::EventKind::kStale), 0);
   EXPECT_TRUE(h.driver->ready());
 }
+
+// A crash of the program driving the Create (here a child process) still stops the wheels:
+// without the crash stop the Create would go on at its last command.
+void CrashWhileDriving(int how) {
+  Harness h("create_crash");
+  const pid_t child = fork();
+  if (child == 0) {
+    InstallCrashStop();
+    asio::io_context io;
+    CreateOptions d;
+    d.port = h.emu->path();
+    CreateDriver driver(io.get_executor(), d, nullptr, nullptr);
+    driver.Start();
+    io.run_for(300ms);
+    driver.Drive(nav::DriveFromCurvature(0.3, 0.0));
+    io.run_for(50ms);
+    if (how == 0) raise(SIGSEGV);
+    // An exception escaping a thread: std::terminate, then SIGABRT.
+    std::thread([] { throw std::runtime_error("uncaught"); }).join();
+  }
+  bool moved = false;
+  int status = 0;
+  while (waitpid(child, &status, WNOHANG) == 0) {
+    h.RunFor(5ms);
+    moved = moved || h.emu->moving();
+  }
+  h.RunFor(50ms);
+  EXPECT_TRUE(WIFSIGNALED(status));
+  EXPECT_TRUE(moved);
+  EXPECT_FALSE(h.emu->moving());
+}
+
+TEST(CreateDriver, ASegfaultStillStopsTheWheels) { CrashWhileDriving(0); }
+TEST(CreateDriver, AnUncaughtExceptionStillStopsTheWheels) { CrashWhileDriving(1); }
 
 TEST(CreateDriver, StopAndDestructionStopTheWheels) {
   {
