@@ -40,6 +40,12 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     int baud = static_cast<int>(c.lidar.baud);
     r.Integer("baud", baud, 9600, 1000000);
     c.lidar.baud = static_cast<unsigned>(baud);
+    r.String("filter", c.lidar.filter, {"median", "average", "none"});
+    r.Integer("filter_window", c.lidar.filter_window, 1, 31);
+    if (c.lidar.filter_window % 2 == 0) {
+      errors.push_back(source + ": 'lidar.filter_window' is " +
+                       std::to_string(c.lidar.filter_window) + "; allowed: an odd number of beams");
+    }
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("robot")) {

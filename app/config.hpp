@@ -25,6 +25,9 @@ struct CameraConfig {
 struct LidarConfig {
   std::string port = "sim";  // "sim" or a serial device path.
   unsigned baud = 115200;
+  // The spatial filter over neighbouring beams (paper 3.3): "median", "average" or "none".
+  std::string filter = "median";
+  int filter_window = 3;  // Beams, odd.
 };
 
 struct RobotConfig {

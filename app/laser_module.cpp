@@ -67,7 +67,11 @@ void LaserModule::Publish(const nav::LaserScan& scan, const nav::LaserMount& mou
   msg::Obstacles o;
   o.t_us = t_us;
   o.seq = seq_++;
-  o.points = nav::ScanToPoints(nav::MovingMedian(scan, 3), mount);
+  const auto& cfg = ctx_.config.lidar;
+  const nav::LaserScan filtered = cfg.filter == "median"    ? nav::MovingMedian(scan, cfg.filter_window)
+                                  : cfg.filter == "average" ? nav::MovingAverage(scan, cfg.filter_window)
+                                                            : scan;
+  o.points = nav::ScanToPoints(filtered, mount);
   ctx_.bus.Publish(std::move(o));
 }
 

@@ -79,21 +79,27 @@ TEST(Config, EveryErrorNamesKeyLineColumnAndWhatIsAllowed) {
 TEST(Config, TheLcmBusKeys) {
   const ConfigLoad good = ParseConfig(
       "[lcm]\nurl = \"udpm://239.255.76.67:7700?ttl=1\"\nkey_file = \"/etc/idog/lcm.key\"\n"
-      "max_age_s = 0.3\n[safety]\nbase_stale_s = 0.4\n",
+      "max_age_s = 0.3\n[safety]\nbase_stale_s = 0.4\n[lidar]\nfilter = \"average\"\n"
+      "filter_window = 5\n",
       "l.toml");
   ASSERT_TRUE(good.config) << good.errors[0];
   EXPECT_EQ(good.config->lcm.url, "udpm://239.255.76.67:7700?ttl=1");
   EXPECT_EQ(good.config->lcm.key_file, "/etc/idog/lcm.key");
   EXPECT_EQ(good.config->lcm.max_age_s, 0.3);
   EXPECT_EQ(good.config->safety.base_stale_s, 0.4);
+  EXPECT_EQ(good.config->lidar.filter, "average");
+  EXPECT_EQ(good.config->lidar.filter_window, 5);
   const ConfigLoad bad =
-      ParseConfig("[lcm]\nurl = \"tcp://robot:80\"\nmax_age_s = 60\nport = 3\n", "b.toml");
+      ParseConfig("[lcm]\nurl = \"tcp://robot:80\"\nmax_age_s = 60\nport = 3\n"
+                  "[lidar]\nfilter_window = 4\n",
+                  "b.toml");
   ASSERT_FALSE(bad.config);
   std::string all;
   for (const auto& e : bad.errors) all += e + "\n";
   EXPECT_NE(all.find("'lcm.url' is \"tcp://robot:80\""), std::string::npos) << all;
   EXPECT_NE(all.find("'lcm.max_age_s'"), std::string::npos) << all;
   EXPECT_NE(all.find("'lcm.port'"), std::string::npos) << all;
+  EXPECT_NE(all.find("'lidar.filter_window' is 4"), std::string::npos) << all;
 }
 
 TEST(Config, SyntaxErrorsSayWhere) {
