@@ -487,6 +487,7 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   const std::string cfg = Config((dir_ / "create").string());
   RawLcm raw;
   raw.Keep("IDOG_SPEECH");
+  raw.Keep("IDOG_BASE");
   Daemon("robot", cfg);
   Daemon("laser", cfg);
   Daemon("vision", cfg);
@@ -498,6 +499,21 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   EXPECT_EQ(rx[1], 131);  // Safe
   std::this_thread::sleep_for(1500ms);  // Guiding down the simulated corridor.
   EXPECT_TRUE(moving());
+  // The robot's odometry (from the emulator's distance and angle) carries the simulated
+  // camera and laser down the corridor.
+  {
+    std::vector<double> xs;
+    for (const auto& [t, bytes] : raw.Kept("IDOG_BASE")) {
+      idog_lcm::signed_t s;
+      idog_lcm::base_t b;
+      if (s.decode(bytes.data(), 0, static_cast<int>(bytes.size())) > 0 &&
+          b.decode(s.payload.data(), 0, s.payload_size) > 0) {
+        xs.push_back(b.x_m);
+      }
+    }
+    ASSERT_GT(xs.size(), 50u);
+    EXPECT_GT(xs.back() - xs.front(), 0.3) << xs.front() << " -> " << xs.back();
+  }
 
   // The controller dies: the robot module stops the base on its own.
   Stop("controller", SIGKILL);
