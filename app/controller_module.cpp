@@ -18,7 +18,7 @@ std::chrono::steady_clock::duration Seconds(double s) {
 // The arrow-key override (paper 3.5), deliberately slow: it is for moving the robot by hand
 // while debugging, not for guiding.
 constexpr double kManualForwardMps = 0.15, kManualBackMps = 0.10, kManualSpinMps = 0.10;
-constexpr double kManualHoldS = 0.4;  // A key's autorepeat (~30 Hz) keeps it going.
+constexpr double kManualHoldS = 0.4;    // A key's autorepeat (~30 Hz) keeps it going.
 constexpr double kManualClearM = 0.40;  // Forward is refused with a return closer than this.
 
 }  // namespace
@@ -47,9 +47,8 @@ Status ControllerModule::Start() {
     // Something has come into the envelope while driving forward: brake now, one scan after
     // it appeared; the next period decides where to turn (paper 3.4). A spin is left alone.
     if (nav::ToBodyVelocity(last_sent_).forward_mps > 0.01) {
-      const nav::EnvelopeReport r =
-          nav::EvaluateEnvelope(points_, nav::ToBodyVelocity(last_sent_).forward_mps,
-                                ctx_.config.control.envelope);
+      const nav::EnvelopeReport r = nav::EvaluateEnvelope(
+          points_, nav::ToBodyVelocity(last_sent_).forward_mps, ctx_.config.control.envelope);
       if (r.occupied) Send(nav::DriveCommand::Stop());
     }
   });
@@ -62,7 +61,10 @@ Status ControllerModule::Start() {
       handle_silent_ = false;
       ctx_.Log("controller", "the handle module is back");
       Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
-           access::Priority::kNormal, "handle", "start", {}});
+           access::Priority::kNormal,
+           "handle",
+           "start",
+           {}});
     }
     handle_deadline_.expires_after(Seconds(ctx_.config.safety.handle_stale_s));
     handle_deadline_.async_wait([this](const boost::system::error_code& e) {
@@ -73,7 +75,10 @@ Status ControllerModule::Start() {
       manual_.reset();
       if (Moving()) Send(nav::DriveCommand::Stop());
       Say({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
-           access::Priority::kUrgent, "handle", "fault", {}});
+           access::Priority::kUrgent,
+           "handle",
+           "fault",
+           {}});
     });
   });
   timer_.expires_after(Seconds(ctx_.config.control.period_s));
@@ -160,8 +165,8 @@ void ControllerModule::OnUser(const msg::User& u) {
       break;
     case UserAction::kFaster:
     case UserAction::kSlower: {
-      const access::Announcement a = u.action == UserAction::kFaster ? speed_->Faster(messages_)
-                                                                       : speed_->Slower(messages_);
+      const access::Announcement a =
+          u.action == UserAction::kFaster ? speed_->Faster(messages_) : speed_->Slower(messages_);
       controller_.set_speed_mps(speed_->value_mps());
       Say(a);
       break;
@@ -172,9 +177,9 @@ void ControllerModule::OnUser(const msg::User& u) {
     case UserAction::kStatus: {
       const std::string pct =
           base_.battery_percent ? std::to_string(*base_.battery_percent) : "unknown";
-      Say({messages_.Format(access::MessageId::kStatus,
-                            {{"speed", access::SpeedSetting::Words(speed_->value_mps())},
-                             {"percent", pct}}),
+      Say({messages_.Format(
+               access::MessageId::kStatus,
+               {{"speed", access::SpeedSetting::Words(speed_->value_mps())}, {"percent", pct}}),
            access::Priority::kChatty,
            "status",
            "",

@@ -95,8 +95,8 @@ Status GuideApp::Start() {
       });
     }
     if (const Status s = m->Start(); !s.ok()) {
-      return Status::Error(std::string("the ") + m->name() + " module cannot start: " +
-                           s.message());
+      return Status::Error(std::string("the ") + m->name() +
+                           " module cannot start: " + s.message());
     }
     modules_.push_back(std::move(m));
   }
@@ -144,7 +144,8 @@ void GuideApp::Shutdown(const std::string& why) {
     return;
   }
   // No speech here (a daemon): ask the speech module elsewhere, and give the message a moment.
-  bus_.Publish(msg::Speech{msg::NowMicros(), msg::Speech::Kind::kSay,
+  bus_.Publish(msg::Speech{msg::NowMicros(),
+                           msg::Speech::Kind::kSay,
                            {stopped, access::Priority::kUrgent, "state", "stop", {}},
                            ""});
   exit_timer_.expires_after(std::chrono::milliseconds(100));

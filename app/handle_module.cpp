@@ -90,8 +90,11 @@ Status HandleModule::Start() {
         connected_ = e.kind == K::kConnected;
         if (e.kind == K::kLost) {
           // Without its handle the user cannot stop it.
-          ctx_.bus.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kAction,
-                                     access::UserAction::kStop, {}, "handle lost"});
+          ctx_.bus.Publish(msg::User{msg::NowMicros(),
+                                     msg::User::Kind::kAction,
+                                     access::UserAction::kStop,
+                                     {},
+                                     "handle lost"});
           ctx_.bus.Publish(msg::Speech{
               msg::NowMicros(), msg::Speech::Kind::kSay,
               access::Announcement{
@@ -176,8 +179,7 @@ void HandleModule::Act(access::UserAction action) {
   if (action != access::UserAction::kStop) {
     ctx_.bus.Publish(msg::Speech{msg::NowMicros(), msg::Speech::Kind::kEarcon, {}, "button"});
   }
-  ctx_.bus.Publish(
-      msg::User{msg::NowMicros(), msg::User::Kind::kAction, action, {}, source_});
+  ctx_.bus.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kAction, action, {}, source_});
 }
 
 }  // namespace idog::app

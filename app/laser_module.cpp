@@ -27,12 +27,10 @@ Status LaserModule::Start() {
   u.stall_timeout =
       std::chrono::milliseconds(static_cast<int>(ctx_.config.safety.lidar_stale_s * 1000));
   urg_ = std::make_unique<devices::hokuyo::UrgDriver>(
-      ctx_.io.get_executor(), u,
-      [this](const nav::LaserScan& s) { Publish(s, nav::LaserMount{}); },
+      ctx_.io.get_executor(), u, [this](const nav::LaserScan& s) { Publish(s, nav::LaserMount{}); },
       [this](const devices::hokuyo::UrgDriver::Event& e) {
-        ctx_.Log("laser",
-                 std::string("laser scanner: ") + devices::hokuyo::ToString(e.kind) + ": " +
-                     e.message);
+        ctx_.Log("laser", std::string("laser scanner: ") + devices::hokuyo::ToString(e.kind) +
+                              ": " + e.message);
       });
   urg_->Start();
   return Status::Ok();
@@ -68,9 +66,10 @@ void LaserModule::Publish(const nav::LaserScan& scan, const nav::LaserMount& mou
   o.t_us = t_us;
   o.seq = seq_++;
   const auto& cfg = ctx_.config.lidar;
-  const nav::LaserScan filtered = cfg.filter == "median"    ? nav::MovingMedian(scan, cfg.filter_window)
-                                  : cfg.filter == "average" ? nav::MovingAverage(scan, cfg.filter_window)
-                                                            : scan;
+  const nav::LaserScan filtered =
+      cfg.filter == "median"    ? nav::MovingMedian(scan, cfg.filter_window)
+      : cfg.filter == "average" ? nav::MovingAverage(scan, cfg.filter_window)
+                                : scan;
   o.points = nav::ScanToPoints(filtered, mount);
   ctx_.bus.Publish(std::move(o));
 }

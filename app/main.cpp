@@ -63,8 +63,7 @@ int main(int argc, char** argv) {
   CLI::App* daemon_cmd = app.add_subcommand(
       "daemon", "Run one module in this process, talking to the others over LCM");
   daemon_cmd
-      ->add_option("module", daemon.module,
-                   "vision, laser, controller, robot, handle or speech")
+      ->add_option("module", daemon.module, "vision, laser, controller, robot, handle or speech")
       ->required();
   daemon_cmd->add_option("--config", daemon_config, "Config file (TOML); default config/idog.toml");
   daemon_cmd->add_option("--duration", daemon.duration_s, "Stop after this many seconds");

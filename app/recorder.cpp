@@ -44,9 +44,8 @@ Status Recorder::Open() {
   Keep<msg::Haptic>(msg::Haptic::kChannel);
   Keep<msg::Handle>(msg::Handle::kChannel);
   Keep<msg::Event>(msg::Event::kChannel);
-  bus_.Subscribe<msg::Scan>([this](const msg::Scan& s) {
-    scans_file_ << msg::ToJson(s).dump() << '\n';
-  });
+  bus_.Subscribe<msg::Scan>(
+      [this](const msg::Scan& s) { scans_file_ << msg::ToJson(s).dump() << '\n'; });
   return Status::Ok();
 }
 

@@ -24,8 +24,7 @@ Status RobotModule::Start() {
   }
   if (ModuleSimulated("robot", ctx_.config)) {
     if (!ctx_.scenario) return Status::Error("the simulated base needs a scenario");
-    sim_ = std::make_unique<devices::sim::SimBase>(devices::sim::BaseModel{},
-                                                   ctx_.scenario->start);
+    sim_ = std::make_unique<devices::sim::SimBase>(devices::sim::BaseModel{}, ctx_.scenario->start);
     state_.simulated = true;
     state_.ready = true;
     state_.battery_percent = 100;
@@ -56,8 +55,8 @@ Status RobotModule::Start() {
         },
         [this](const devices::create::CreateDriver::Event& e) {
           using K = devices::create::CreateDriver::EventKind;
-          ctx_.Log("robot", std::string("robot base: ") + devices::create::ToString(e.kind) +
-                                ": " + e.message);
+          ctx_.Log("robot", std::string("robot base: ") + devices::create::ToString(e.kind) + ": " +
+                                e.message);
           if (e.kind == K::kReady) state_.ready = true;
           if (e.kind == K::kLost || e.kind == K::kStale || e.kind == K::kOpenFailed) {
             state_.ready = false;
@@ -102,9 +101,13 @@ void RobotModule::OnDrive(const msg::Drive& d) {
       announced_silence_ = false;
       ctx_.bus.Publish(msg::Speech{
           msg::NowMicros(), msg::Speech::Kind::kSay,
-          access::Announcement{Catalogue(ctx_.config).Format(access::MessageId::kDeviceBack,
-                                                             {{"device", "guide controller"}}),
-                               access::Priority::kNormal, "controller", "start", {}},
+          access::Announcement{
+              Catalogue(ctx_.config)
+                  .Format(access::MessageId::kDeviceBack, {{"device", "guide controller"}}),
+              access::Priority::kNormal,
+              "controller",
+              "start",
+              {}},
           ""});
     }
   }
@@ -137,8 +140,9 @@ void RobotModule::PublishState() {
   if (hazard && !hazard_) {
     Apply(nav::DriveCommand::Stop());  // At once; the controller hears of it next.
     refused_ = 0;
-    ctx_.Log("robot", std::string(state_.bump ? "bumper" : state_.cliff ? "cliff sensor"
-                                                                         : "wheel drop") +
+    ctx_.Log("robot", std::string(state_.bump    ? "bumper"
+                                  : state_.cliff ? "cliff sensor"
+                                                 : "wheel drop") +
                           ": stopped at once");
   }
   hazard_ = hazard;
@@ -162,8 +166,8 @@ void RobotModule::WatchdogTick() {
       if (was_moving) {
         announced_silence_ = true;
         access::Announcement a{
-            Catalogue(ctx_.config).Format(access::MessageId::kDeviceLost,
-                                                       {{"device", "guide controller"}}),
+            Catalogue(ctx_.config)
+                .Format(access::MessageId::kDeviceLost, {{"device", "guide controller"}}),
             access::Priority::kUrgent,
             "controller",
             "fault",

@@ -19,9 +19,9 @@ Status SpeechModule::Start() {
       ctx_.Log("speech", "message file: " + e);
   }
   auto on_error = [this](const std::string& e) { ctx_.Log("speech", "sound: " + e); };
-  speech_ = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.sink),
-                                                   audio.voice, &earcons_,
-                                                   access::AnnouncerOptions{}, on_error);
+  speech_ =
+      std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.sink), audio.voice,
+                                             &earcons_, access::AnnouncerOptions{}, on_error);
   if (const Status s = speech_->Start(); !s.ok()) {
     ctx_.Log("speech", s.message());
     speech_.reset();

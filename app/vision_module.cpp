@@ -15,8 +15,7 @@ std::chrono::steady_clock::duration Seconds(double s) {
 
 }  // namespace
 
-VisionModule::VisionModule(ModuleContext& context)
-    : Module(context), frame_timer_(context.io) {}
+VisionModule::VisionModule(ModuleContext& context) : Module(context), frame_timer_(context.io) {}
 
 VisionModule::~VisionModule() { Stop(); }
 

@@ -96,8 +96,8 @@ void BM_VisionToDriveInOneProcess(benchmark::State& state) {
 BENCHMARK(BM_VisionToDriveInOneProcess)->UseManualTime()->Iterations(5000);
 
 std::string KeyFile() {
-  const std::string path = std::filesystem::temp_directory_path() /
-                           ("idog_bench_" + std::to_string(getpid()) + ".key");
+  const std::string path =
+      std::filesystem::temp_directory_path() / ("idog_bench_" + std::to_string(getpid()) + ".key");
   std::filesystem::remove(path);
   idog::app::lcmbus::WriteNewKey(path);
   return path;

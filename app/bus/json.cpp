@@ -30,8 +30,11 @@ const char* ToString(User::Direction d) {
 }
 
 json ToJson(const Vision& m) {
-  json j = {{"t_us", m.t_us},       {"frame", m.frame},           {"found", m.found},
-            {"confidence", m.confidence}, {"ms", m.ms}};
+  json j = {{"t_us", m.t_us},
+            {"frame", m.frame},
+            {"found", m.found},
+            {"confidence", m.confidence},
+            {"ms", m.ms}};
   if (m.deviation) j["deviation"] = *m.deviation;
   if (m.found) j["vp"] = {m.vp_x, m.vp_y};
   if (!m.why.empty()) j["why"] = m.why;
@@ -58,9 +61,9 @@ json ToJson(const Drive& m) {
 }
 
 json ToJson(const Base& m) {
-  json j = {{"t_us", m.t_us},     {"ready", m.ready},         {"bump", m.bump},
-            {"cliff", m.cliff},   {"wheel_drop", m.wheel_drop}, {"x_m", m.x_m},
-            {"y_m", m.y_m},       {"yaw_rad", m.yaw_rad},     {"simulated", m.simulated}};
+  json j = {{"t_us", m.t_us},   {"ready", m.ready},           {"bump", m.bump},
+            {"cliff", m.cliff}, {"wheel_drop", m.wheel_drop}, {"x_m", m.x_m},
+            {"y_m", m.y_m},     {"yaw_rad", m.yaw_rad},       {"simulated", m.simulated}};
   if (m.battery_percent) j["battery_percent"] = *m.battery_percent;
   return j;
 }
@@ -106,8 +109,6 @@ json ToJson(const Handle& m) {
   return {{"t_us", m.t_us}, {"connected", m.connected}, {"device", m.device}};
 }
 
-json ToJson(const Event& m) {
-  return {{"t_us", m.t_us}, {"module", m.module}, {"text", m.text}};
-}
+json ToJson(const Event& m) { return {{"t_us", m.t_us}, {"module", m.module}, {"text", m.text}}; }
 
 }  // namespace idog::app::msg

@@ -33,7 +33,7 @@ struct Vision {
   std::optional<int> deviation;  // Buffered deviation 0..255 (paper 3.2); none = no VP.
   double vp_x = 0, vp_y = 0;     // The buffered VP in pixels, when found.
   double confidence = 0;
-  double ms = 0;  // Processing time.
+  double ms = 0;    // Processing time.
   std::string why;  // Why no VP, when none.
 };
 

@@ -29,7 +29,7 @@ void Put64(crypto_auth_hmacsha256_state& st, std::int64_t v) {
 }  // namespace
 
 std::optional<Key> LoadKey(const std::string& path, std::string* error) {
-  struct stat st{};
+  struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     *error = "the key file " + path + " cannot be read: " + std::strerror(errno);
     return std::nullopt;
@@ -37,7 +37,8 @@ std::optional<Key> LoadKey(const std::string& path, std::string* error) {
   if (st.st_mode & (S_IRWXG | S_IRWXO)) {
     *error = "the key file " + path +
              " may be read by other users; make it readable only by the service user "
-             "(chmod 600 " + path + ")";
+             "(chmod 600 " +
+             path + ")";
     return std::nullopt;
   }
   std::ifstream in(path, std::ios::binary);
@@ -133,8 +134,8 @@ const char* ToString(Verdict v) {
   return "?";
 }
 
-Verdict ReplayGuard::Check(const std::string& sender, const std::string& channel,
-                           std::int64_t seq, std::int64_t t_us, std::int64_t now_us) {
+Verdict ReplayGuard::Check(const std::string& sender, const std::string& channel, std::int64_t seq,
+                           std::int64_t t_us, std::int64_t now_us) {
   // Forget senders silent for a minute (restarted modules), at most once a second.
   if (now_us - last_prune_us_ > 1000000) {
     last_prune_us_ = now_us;

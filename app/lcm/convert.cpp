@@ -194,8 +194,8 @@ std::optional<msg::User> FromLcm(const idog_lcm::user_t& l) {
   if (l.kind != 0 && l.kind != 1) return std::nullopt;
   m.kind = l.kind == 1 ? msg::User::Kind::kManual : msg::User::Kind::kAction;
   const auto a = access::ParseUserAction(l.action);
-  const auto d = ByName<msg::User::Direction, static_cast<int>(msg::User::Direction::kRight)>(
-      l.direction);
+  const auto d =
+      ByName<msg::User::Direction, static_cast<int>(msg::User::Direction::kRight)>(l.direction);
   if (!a || !d) return std::nullopt;
   m.action = *a;
   m.direction = *d;
@@ -235,7 +235,8 @@ std::optional<msg::Status> FromLcm(const idog_lcm::status_t& l) {
     const auto from = State(l.from_state), to = State(l.to_state);
     const auto why = Reason(l.transition_reason);
     if (!from || !to || !why) return std::nullopt;
-    m.transition = nav::GuideTransition{std::chrono::nanoseconds(l.transition_ns), *from, *to, *why};
+    m.transition =
+        nav::GuideTransition{std::chrono::nanoseconds(l.transition_ns), *from, *to, *why};
   }
   m.set_speed_mps = l.set_speed_mps;
   m.speed_mps = l.speed_mps;

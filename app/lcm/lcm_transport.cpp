@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
-#include <lcm/lcm-cpp.hpp>
 #include <sodium.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include "app/bus/messages.hpp"
 #include "app/lcm/convert.hpp"
@@ -17,8 +17,8 @@ LcmTransport::LcmTransport(boost::asio::io_context& io, Bus& bus, LcmOptions opt
       options_(std::move(options)),
       fd_(io),
       report_timer_(io),
-      guard_(FreshnessOptions{static_cast<std::int64_t>(options_.max_age_s * 1e6),
-                              options_.replay}) {}
+      guard_(
+          FreshnessOptions{static_cast<std::int64_t>(options_.max_age_s * 1e6), options_.replay}) {}
 
 LcmTransport::~LcmTransport() {
   report_timer_.cancel();
@@ -102,15 +102,14 @@ void LcmTransport::Carry() {
   lcm_->subscribeFunction(
       channel,
       +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Receiver* r) {
-        r->self->Receive(r->channel, static_cast<const std::uint8_t*>(rbuf->data),
-                         rbuf->data_size, r->deliver);
+        r->self->Receive(r->channel, static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size,
+                         r->deliver);
       },
       receiver.get());
   receivers_.push_back(std::move(receiver));
 }
 
-void LcmTransport::Receive(const std::string& channel, const std::uint8_t* data,
-                           std::size_t size,
+void LcmTransport::Receive(const std::string& channel, const std::uint8_t* data, std::size_t size,
                            const std::function<bool(const std::uint8_t*, std::size_t)>& deliver) {
   idog_lcm::signed_t s;
   if (s.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size) ||
@@ -141,8 +140,8 @@ void LcmTransport::Count(Verdict v, const std::string& channel) {
     report_timer_.async_wait([this](const boost::system::error_code& e) {
       if (e) return;
       if (counters_.dropped() != reported_dropped_) {
-        bus_.Publish(msg::Event{msg::NowMicros(), "lcm",
-                                "dropped messages so far: " + counters_.Summary()});
+        bus_.Publish(
+            msg::Event{msg::NowMicros(), "lcm", "dropped messages so far: " + counters_.Summary()});
       }
       reported_dropped_ = 0;
     });

@@ -30,8 +30,8 @@ struct LcmOptions {
   std::string url = "udpm://239.255.76.67:7667?ttl=0";
   std::string key_file;
   double max_age_s = 0.5;
-  bool replay = false;        // Accept a recorded session's old timestamps (never on a robot).
-  std::string sender_name;    // The module's name; the host, pid and a random tag are added.
+  bool replay = false;      // Accept a recorded session's old timestamps (never on a robot).
+  std::string sender_name;  // The module's name; the host, pid and a random tag are added.
 };
 
 class LcmTransport {

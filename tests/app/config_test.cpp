@@ -89,10 +89,10 @@ TEST(Config, TheLcmBusKeys) {
   EXPECT_EQ(good.config->safety.base_stale_s, 0.4);
   EXPECT_EQ(good.config->lidar.filter, "average");
   EXPECT_EQ(good.config->lidar.filter_window, 5);
-  const ConfigLoad bad =
-      ParseConfig("[lcm]\nurl = \"tcp://robot:80\"\nmax_age_s = 60\nport = 3\n"
-                  "[lidar]\nfilter_window = 4\n",
-                  "b.toml");
+  const ConfigLoad bad = ParseConfig(
+      "[lcm]\nurl = \"tcp://robot:80\"\nmax_age_s = 60\nport = 3\n"
+      "[lidar]\nfilter_window = 4\n",
+      "b.toml");
   ASSERT_FALSE(bad.config);
   std::string all;
   for (const auto& e : bad.errors) all += e + "\n";

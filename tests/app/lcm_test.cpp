@@ -24,8 +24,8 @@
 
 #include <gtest/gtest.h>
 #include <lcm/eventlog.h>
-#include <lcm/lcm-cpp.hpp>
 #include <sodium.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include "app/bus/bus.hpp"
 #include "app/lcm/auth.hpp"
@@ -46,9 +46,9 @@ using namespace std::chrono_literals;
 const char* kUrl = "udpm://239.255.76.67:7667?ttl=0";
 
 fs::path TempDir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("idog_lcm_" + std::to_string(::getpid()) + "_" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const fs::path d =
+      fs::temp_directory_path() / ("idog_lcm_" + std::to_string(::getpid()) + "_" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -106,8 +106,8 @@ TEST(Auth, TheMacCoversChannelSenderSequenceTimeAndPayload) {
   const std::vector<std::uint8_t> p = {1, 2, 3, 4};
   const Mac m = ComputeMac(k, "IDOG_DRIVE", "controller/a", 5, 1000, p.data(), p.size());
   EXPECT_TRUE(VerifyMac(k, "IDOG_DRIVE", "controller/a", 5, 1000, p.data(), p.size(), m.data()));
-  EXPECT_FALSE(VerifyMac(TestKey(8), "IDOG_DRIVE", "controller/a", 5, 1000, p.data(), p.size(),
-                         m.data()));
+  EXPECT_FALSE(
+      VerifyMac(TestKey(8), "IDOG_DRIVE", "controller/a", 5, 1000, p.data(), p.size(), m.data()));
   EXPECT_FALSE(VerifyMac(k, "IDOG_USER", "controller/a", 5, 1000, p.data(), p.size(), m.data()));
   EXPECT_FALSE(VerifyMac(k, "IDOG_DRIVE", "controller/b", 5, 1000, p.data(), p.size(), m.data()));
   EXPECT_FALSE(VerifyMac(k, "IDOG_DRIVE", "controller/a", 6, 1000, p.data(), p.size(), m.data()));
@@ -162,8 +162,7 @@ M RoundTrip(const M& m) {
   std::vector<std::uint8_t> buf(static_cast<std::size_t>(l.getEncodedSize()));
   EXPECT_EQ(l.encode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
   typename LcmType<M>::type back;
-  EXPECT_EQ(back.decode(buf.data(), 0, static_cast<int>(buf.size())),
-            static_cast<int>(buf.size()));
+  EXPECT_EQ(back.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
   const auto r = FromLcm(back);
   EXPECT_TRUE(r.has_value());
   return r.value_or(M{});
@@ -196,17 +195,17 @@ TEST(Convert, EveryMessageSurvivesTheTripThroughLcm) {
   EXPECT_EQ(RoundTrip(b).battery_percent, 42);
   EXPECT_TRUE(RoundTrip(b).bump);
 
-  msg::User u{9, msg::User::Kind::kManual, access::UserAction::kFaster,
-              msg::User::Direction::kLeft, "keyboard"};
+  msg::User u{9, msg::User::Kind::kManual, access::UserAction::kFaster, msg::User::Direction::kLeft,
+              "keyboard"};
   EXPECT_EQ(RoundTrip(u).direction, msg::User::Direction::kLeft);
   EXPECT_EQ(RoundTrip(u).action, access::UserAction::kFaster);
 
   msg::Status st;
   st.state = nav::GuideState::kAvoiding;
   st.reason = nav::GuideReason::kObstacleAhead;
-  st.transition = nav::GuideTransition{std::chrono::seconds(3), nav::GuideState::kGuiding,
-                                       nav::GuideState::kAvoiding,
-                                       nav::GuideReason::kObstacleAhead};
+  st.transition =
+      nav::GuideTransition{std::chrono::seconds(3), nav::GuideState::kGuiding,
+                           nav::GuideState::kAvoiding, nav::GuideReason::kObstacleAhead};
   const auto st2 = RoundTrip(st);
   EXPECT_EQ(st2.state, nav::GuideState::kAvoiding);
   ASSERT_TRUE(st2.transition);
@@ -263,7 +262,8 @@ class RawLcm {
         +[](const lcm::ReceiveBuffer* rbuf, const std::string& ch, RawLcm* self) {
           std::lock_guard<std::mutex> lock(self->mu_);
           const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
-          self->kept_[ch].push_back({rbuf->recv_utime, std::vector<std::uint8_t>(p, p + rbuf->data_size)});
+          self->kept_[ch].push_back(
+              {rbuf->recv_utime, std::vector<std::uint8_t>(p, p + rbuf->data_size)});
         },
         this);
   }
@@ -275,8 +275,8 @@ class RawLcm {
     lcm_.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
   }
   // A drive command signed with `key` as `sender`.
-  void PublishDrive(const Key& key, const std::string& sender, std::int64_t seq,
-                    std::int64_t t_us, const nav::DriveCommand& c) {
+  void PublishDrive(const Key& key, const std::string& sender, std::int64_t seq, std::int64_t t_us,
+                    const nav::DriveCommand& c) {
     const idog_lcm::drive_t d = ToLcm(msg::Drive{t_us, c, false});
     idog_lcm::signed_t s;
     s.sender = sender;
@@ -285,8 +285,8 @@ class RawLcm {
     s.payload_size = d.getEncodedSize();
     s.payload.resize(static_cast<std::size_t>(s.payload_size));
     d.encode(s.payload.data(), 0, s.payload_size);
-    const Mac m = ComputeMac(key, "IDOG_DRIVE", sender, seq, t_us, s.payload.data(),
-                             s.payload.size());
+    const Mac m =
+        ComputeMac(key, "IDOG_DRIVE", sender, seq, t_us, s.payload.data(), s.payload.size());
     std::copy(m.begin(), m.end(), s.mac);
     lcm_.publish("IDOG_DRIVE", &s);
   }
@@ -406,8 +406,9 @@ class Daemons : public ::testing::Test {
   }
   std::string Config(const std::string& robot_port, bool autostart = true) {
     const std::string p = (dir_ / "idog.toml").string();
-    std::ofstream(p) << "[robot]\nport = \"" << robot_port << "\"\n[audio]\nsink = \"wav:"
-                     << (dir_ / "speech.wav").string() << "\"\nearcons = \"" << IDOG_SOUNDS_DIR
+    std::ofstream(p) << "[robot]\nport = \"" << robot_port
+                     << "\"\n[audio]\nsink = \"wav:" << (dir_ / "speech.wav").string()
+                     << "\"\nearcons = \"" << IDOG_SOUNDS_DIR
                      << "\"\n[guide]\nautostart = " << (autostart ? "true" : "false")
                      << "\n[sim]\nscenario = \"" << IDOG_SCENARIO_DIR
                      << "/straight_offset.toml\"\n[lcm]\nurl = \"" << kUrl << "\"\nkey_file = \""
@@ -495,8 +496,8 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   MillisUntil(moving, 5000ms);
   ASSERT_TRUE(moving()) << Log("controller") << Log("robot");
   const auto rx = OnLoop(io, [&] { return create.received(); });
-  EXPECT_EQ(rx[0], 128);  // Start
-  EXPECT_EQ(rx[1], 131);  // Safe
+  EXPECT_EQ(rx[0], 128);                // Start
+  EXPECT_EQ(rx[1], 131);                // Safe
   std::this_thread::sleep_for(1500ms);  // Guiding down the simulated corridor.
   EXPECT_TRUE(moving());
   // The robot's odometry (from the emulator's distance and angle) carries the simulated
@@ -537,8 +538,7 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   EXPECT_LT(vision_ms, 600);  // 0.5 s after the last vision result.
   std::printf("vision killed -> base stopped: %.0f ms\n", vision_ms);
   std::this_thread::sleep_for(300ms);
-  EXPECT_NE(Log("controller").find("no data from the camera: stopped the base"),
-            std::string::npos)
+  EXPECT_NE(Log("controller").find("no data from the camera: stopped the base"), std::string::npos)
       << Log("controller");
   EXPECT_NE(Log("controller").find("-> fault: the camera stopped working"), std::string::npos)
       << Log("controller");
@@ -560,8 +560,7 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
       said += sp.text + "\n";
     }
   }
-  EXPECT_NE(said.find("The guide controller is not working. Stopped."), std::string::npos)
-      << said;
+  EXPECT_NE(said.find("The guide controller is not working. Stopped."), std::string::npos) << said;
   EXPECT_NE(said.find("The guide controller is back."), std::string::npos) << said;
   EXPECT_NE(said.find("The camera is not working. Stopped."), std::string::npos) << said;
   work.reset();
@@ -585,8 +584,7 @@ TEST_F(Daemons, ForgedAndReplayedDriveCommandsNeverMoveTheRobot) {
   };
   Daemon("robot", Config((dir_ / "create").string()));
   RawLcm raw;
-  MillisUntil([&] { return Log("robot").find("robot base: ready") != std::string::npos; },
-              3000ms);
+  MillisUntil([&] { return Log("robot").find("robot base: ready") != std::string::npos; }, 3000ms);
   ASSERT_NE(Log("robot").find("robot base: ready"), std::string::npos) << Log("robot");
   const auto forward = nav::DriveFromCurvature(0.3, 0);
   auto burst = [&](auto publish) {
@@ -598,7 +596,9 @@ TEST_F(Daemons, ForgedAndReplayedDriveCommandsNeverMoveTheRobot) {
   };
 
   // Forged: signed with another key, 10 times.
-  burst([&](int i) { raw.PublishDrive(TestKey(3), "controller/evil", i, msg::NowMicros(), forward); });
+  burst([&](int i) {
+    raw.PublishDrive(TestKey(3), "controller/evil", i, msg::NowMicros(), forward);
+  });
   EXPECT_FALSE(ever_moved);
   // A genuine command, kept, to be replayed: it moves the robot (so the rest is meaningful).
   raw.Keep("IDOG_DRIVE");
@@ -624,8 +624,7 @@ TEST_F(Daemons, ForgedAndReplayedDriveCommandsNeverMoveTheRobot) {
 
   EXPECT_EQ(Stop("robot"), 0);
   const std::string log = Log("robot");
-  EXPECT_NE(log.find("dropped a message on IDOG_DRIVE: unauthenticated"), std::string::npos)
-      << log;
+  EXPECT_NE(log.find("dropped a message on IDOG_DRIVE: unauthenticated"), std::string::npos) << log;
   EXPECT_NE(log.find("unauthenticated 10"), std::string::npos) << log;
   EXPECT_NE(log.find("too old 10"), std::string::npos) << log;
   // Ten with the used sequence number, then the older one: out of order once, replayed after.
@@ -650,8 +649,7 @@ TEST_F(Daemons, RefuseAnUnknownModuleAMissingKeyAndAReplayIntoTheRobot) {
   fs::remove(key_path_);
   Spawn("k", {"daemon", "robot", "--config", cfg}, "k.log");
   EXPECT_EQ(Stop("k", 0), 1);
-  EXPECT_NE(Log("k").find("cannot join the LCM bus: the key file"), std::string::npos)
-      << Log("k");
+  EXPECT_NE(Log("k").find("cannot join the LCM bus: the key file"), std::string::npos) << Log("k");
 }
 
 // The drive commands and guide transitions in a session, with their times (microseconds).
@@ -752,10 +750,10 @@ TEST_F(Daemons, ASessionRecordedWithLcmLoggerReplaysIntoAControllerWithTheSameCo
     if (df <= 0.03 && dy <= 0.05) ++same;
     if (c == nearest->second) ++exactly;
   }
-  std::printf("replay: %d commands compared, %d agree (%.1f %%), %d identical; worst difference "
-              "%.3f m/s, %.3f rad/s\n",
-              compared, same, 100.0 * same / std::max(compared, 1), exactly, worst_forward,
-              worst_yaw);
+  std::printf(
+      "replay: %d commands compared, %d agree (%.1f %%), %d identical; worst difference "
+      "%.3f m/s, %.3f rad/s\n",
+      compared, same, 100.0 * same / std::max(compared, 1), exactly, worst_forward, worst_yaw);
   EXPECT_GT(compared, 30);
   EXPECT_GE(same, compared * 95 / 100);
 }

@@ -156,8 +156,8 @@ class ControllerAlone : public ::testing::Test {
     }
   }
   void Manual(msg::User::Direction d) {
-    bus_.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kManual, access::UserAction::kStop,
-                           d, "keyboard"});
+    bus_.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kManual, access::UserAction::kStop, d,
+                           "keyboard"});
   }
   void Action(access::UserAction a) {
     bus_.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kAction, a, {}, "keyboard"});
@@ -237,8 +237,7 @@ TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
   EXPECT_GE(stopped_ms, 250);
   EXPECT_LE(stopped_ms, 340);
   EXPECT_EQ(status_.state, nav::GuideState::kFault);
-  EXPECT_NE(events_.find("no data from the laser: stopped the base"), std::string::npos)
-      << events_;
+  EXPECT_NE(events_.find("no data from the laser: stopped the base"), std::string::npos) << events_;
 }
 
 TEST_F(ControllerAlone, AHandleModuleThatGoesSilentStopsGuiding) {
@@ -252,8 +251,7 @@ TEST_F(ControllerAlone, AHandleModuleThatGoesSilentStopsGuiding) {
   Feed(1300ms);
   EXPECT_EQ(status_.state, nav::GuideState::kPaused);
   EXPECT_TRUE(drives_.back().command.IsStop());
-  EXPECT_NE(events_.find("the handle module went silent: stopping"), std::string::npos)
-      << events_;
+  EXPECT_NE(events_.find("the handle module went silent: stopping"), std::string::npos) << events_;
   Feed(300ms, {}, alive);
   EXPECT_NE(events_.find("the handle module is back"), std::string::npos) << events_;
   EXPECT_EQ(status_.state, nav::GuideState::kPaused);  // Waits for the user to start again.

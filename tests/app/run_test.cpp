@@ -14,8 +14,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sndfile.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "tests/emulators/create_emulator.hpp"
@@ -112,8 +112,8 @@ TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
     if (j.contains("transition") && j["transition"]["to"] == "guiding") guiding_recorded = true;
   }
   EXPECT_TRUE(guiding_recorded);
-  for (const char* c : {"IDOG_VISION", "IDOG_DRIVE", "IDOG_BASE", "IDOG_STATUS", "IDOG_SPEECH",
-                        "IDOG_EVENT"}) {
+  for (const char* c :
+       {"IDOG_VISION", "IDOG_DRIVE", "IDOG_BASE", "IDOG_STATUS", "IDOG_SPEECH", "IDOG_EVENT"}) {
     EXPECT_GT(channels[c], 0) << c;
   }
   EXPECT_GE(channels["IDOG_DRIVE"], 35);  // 10 Hz.

@@ -1,6 +1,6 @@
 // The Create driver end to end against the Create emulator on a pseudo-terminal.
-#include "devices/create/crash_stop.hpp"
 #include "devices/create/create_driver.hpp"
+#include "devices/create/crash_stop.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
