@@ -112,9 +112,7 @@ void ControllerModule::Send(const nav::DriveCommand& c, bool manual) {
   ctx_.bus.Publish(msg::Drive{msg::NowMicros(), c, manual});
 }
 
-void ControllerModule::Say(const access::Announcement& a) {
-  ctx_.bus.Publish(msg::Speech{msg::NowMicros(), msg::Speech::Kind::kSay, a, ""});
-}
+void ControllerModule::Say(const access::Announcement& a) { ctx_.Say(a); }
 
 void ControllerModule::OnBase(const msg::Base& b) {
   const bool hazard_before = base_.bump || base_.cliff || base_.wheel_drop;

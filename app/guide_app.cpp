@@ -152,14 +152,17 @@ void GuideApp::Shutdown(const std::string& why) {
   exit_timer_.async_wait([this](const boost::system::error_code&) { io_.stop(); });
 }
 
+// An invalid config: every error, and nothing opened or moved; exit status 2.
+static int ExplainInvalid(const std::string& path, const ConfigLoad& load, std::ostream& log) {
+  log << "idog: the config " << path << " has errors; the robot will not move:\n";
+  for (const auto& e : load.errors) log << "  " << e << "\n";
+  return 2;
+}
+
 int RunGuide(const std::string& config_path, const RunOptions& options, std::ostream& out,
              std::ostream& log) {
   const ConfigLoad load = LoadConfig(config_path);
-  if (!load.config) {
-    log << "idog: the config " << config_path << " has errors; the robot will not move:\n";
-    for (const auto& e : load.errors) log << "  " << e << "\n";
-    return 2;
-  }
+  if (!load.config) return ExplainInvalid(config_path, load, log);
   asio::io_context io;
   GuideApp app(io, *load.config, options, log);
   if (const Status s = app.Start(); !s.ok()) {
@@ -182,11 +185,7 @@ Status MakeKeyFile(const std::string& path) { return lcmbus::WriteNewKey(path); 
 int RunDaemon(const std::string& config_path, const DaemonOptions& options, std::ostream& out,
               std::ostream& log) {
   const ConfigLoad load = LoadConfig(config_path);
-  if (!load.config) {
-    log << "idog: the config " << config_path << " has errors; the robot will not move:\n";
-    for (const auto& e : load.errors) log << "  " << e << "\n";
-    return 2;
-  }
+  if (!load.config) return ExplainInvalid(config_path, load, log);
   const auto& names = ModuleNames();
   if (std::find(names.begin(), names.end(), options.module) == names.end()) {
     std::string all;

@@ -95,26 +95,18 @@ Status HandleModule::Start() {
                                      access::UserAction::kStop,
                                      {},
                                      "handle lost"});
-          ctx_.bus.Publish(msg::Speech{
-              msg::NowMicros(), msg::Speech::Kind::kSay,
-              access::Announcement{
-                  messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
-                  access::Priority::kUrgent,
-                  "handle",
-                  "fault",
-                  {}},
-              ""});
+          ctx_.Say({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
+                    access::Priority::kUrgent,
+                    "handle",
+                    "fault",
+                    {}});
         } else if (e.kind == K::kConnected) {
           if (connected_before_) {
-            ctx_.bus.Publish(msg::Speech{
-                msg::NowMicros(), msg::Speech::Kind::kSay,
-                access::Announcement{
-                    messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
-                    access::Priority::kNormal,
-                    "handle",
-                    "start",
-                    {}},
-                ""});
+            ctx_.Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
+                      access::Priority::kNormal,
+                      "handle",
+                      "start",
+                      {}});
           }
           connected_before_ = true;
         }

@@ -59,6 +59,10 @@ struct ModuleContext {
   void Log(const std::string& module, const std::string& text) const {
     bus.Publish(msg::Event{msg::NowMicros(), module, text});
   }
+  // Asks the speech module (here or elsewhere) to say it.
+  void Say(access::Announcement a) const {
+    bus.Publish(msg::Speech{msg::NowMicros(), msg::Speech::Kind::kSay, std::move(a), ""});
+  }
 };
 
 class Module {

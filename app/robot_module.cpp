@@ -99,16 +99,12 @@ void RobotModule::OnDrive(const msg::Drive& d) {
     ctx_.Log("robot", "drive commands are arriving again");
     if (announced_silence_) {
       announced_silence_ = false;
-      ctx_.bus.Publish(msg::Speech{
-          msg::NowMicros(), msg::Speech::Kind::kSay,
-          access::Announcement{
-              Catalogue(ctx_.config)
-                  .Format(access::MessageId::kDeviceBack, {{"device", "guide controller"}}),
-              access::Priority::kNormal,
-              "controller",
-              "start",
-              {}},
-          ""});
+      ctx_.Say({Catalogue(ctx_.config)
+                    .Format(access::MessageId::kDeviceBack, {{"device", "guide controller"}}),
+                access::Priority::kNormal,
+                "controller",
+                "start",
+                {}});
     }
   }
   if (hazard_ && !d.command.IsStop()) {
@@ -172,7 +168,7 @@ void RobotModule::WatchdogTick() {
             "controller",
             "fault",
             {}};
-        ctx_.bus.Publish(msg::Speech{msg::NowMicros(), msg::Speech::Kind::kSay, a, ""});
+        ctx_.Say(a);
       }
     }
     WatchdogTick();

@@ -1,5 +1,6 @@
 # Developer tools: the README's sample image and the York Urban accuracy measurement.
 add_library(idog_test_support STATIC
+  ${PROJECT_SOURCE_DIR}/tests/support/spawn.cpp
   ${PROJECT_SOURCE_DIR}/tests/support/synthetic_corridor.cpp
   ${PROJECT_SOURCE_DIR}/tests/support/york_urban.cpp)
 target_include_directories(idog_test_support PUBLIC ${PROJECT_SOURCE_DIR})

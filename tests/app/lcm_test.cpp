@@ -33,6 +33,7 @@
 #include "app/lcm/lcm_transport.hpp"
 #include "idog_lcm/signed_t.hpp"
 #include "tests/emulators/create_emulator.hpp"
+#include "tests/support/spawn.hpp"
 
 extern char** environ;
 
@@ -299,6 +300,21 @@ class RawLcm {
   std::map<std::string, std::vector<std::pair<std::int64_t, std::vector<std::uint8_t>>>> kept_;
 };
 
+// The messages kept on a channel, out of their signed envelopes.
+template <class L>
+std::vector<L> Payloads(RawLcm& raw, const std::string& channel) {
+  std::vector<L> out;
+  for (const auto& [t, bytes] : raw.Kept(channel)) {
+    idog_lcm::signed_t s;
+    L l;
+    if (s.decode(bytes.data(), 0, static_cast<int>(bytes.size())) > 0 &&
+        l.decode(s.payload.data(), 0, s.payload_size) > 0) {
+      out.push_back(l);
+    }
+  }
+  return out;
+}
+
 class TwoTransports : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -417,20 +433,9 @@ class Daemons : public ::testing::Test {
   }
   pid_t Spawn(const std::string& name, std::vector<std::string> args, const std::string& log,
               const std::string& program = IDOG_BINARY) {
-    std::vector<std::string> all = {program};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / log).c_str(), O_WRONLY | O_CREAT | O_APPEND,
-                                     0644);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    pid_t pid = -1;
-    EXPECT_EQ(posix_spawnp(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
+    args.insert(args.begin(), program);
+    const pid_t pid = idog::testing::SpawnWithLog(args, (dir_ / log).string(), true);
+    EXPECT_GT(pid, 0) << program;
     pids_[name] = pid;
     return pid;
   }
@@ -504,14 +509,7 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   // camera and laser down the corridor.
   {
     std::vector<double> xs;
-    for (const auto& [t, bytes] : raw.Kept("IDOG_BASE")) {
-      idog_lcm::signed_t s;
-      idog_lcm::base_t b;
-      if (s.decode(bytes.data(), 0, static_cast<int>(bytes.size())) > 0 &&
-          b.decode(s.payload.data(), 0, s.payload_size) > 0) {
-        xs.push_back(b.x_m);
-      }
-    }
+    for (const auto& b : Payloads<idog_lcm::base_t>(raw, "IDOG_BASE")) xs.push_back(b.x_m);
     ASSERT_GT(xs.size(), 50u);
     EXPECT_GT(xs.back() - xs.front(), 0.3) << xs.front() << " -> " << xs.back();
   }
@@ -552,14 +550,7 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   EXPECT_FALSE(moving());
   // What was said, by whichever module said it.
   std::string said;
-  for (const auto& [t, bytes] : raw.Kept("IDOG_SPEECH")) {
-    idog_lcm::signed_t s;
-    idog_lcm::speech_t sp;
-    if (s.decode(bytes.data(), 0, static_cast<int>(bytes.size())) > 0 &&
-        sp.decode(s.payload.data(), 0, s.payload_size) > 0) {
-      said += sp.text + "\n";
-    }
-  }
+  for (const auto& sp : Payloads<idog_lcm::speech_t>(raw, "IDOG_SPEECH")) said += sp.text + "\n";
   EXPECT_NE(said.find("The guide controller is not working. Stopped."), std::string::npos) << said;
   EXPECT_NE(said.find("The guide controller is back."), std::string::npos) << said;
   EXPECT_NE(said.find("The camera is not working. Stopped."), std::string::npos) << said;

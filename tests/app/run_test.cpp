@@ -20,6 +20,7 @@
 
 #include "tests/emulators/create_emulator.hpp"
 #include "tests/emulators/urg_emulator.hpp"
+#include "tests/support/spawn.hpp"
 #include "tests/support/synthetic_corridor.hpp"
 
 extern char** environ;
@@ -50,25 +51,11 @@ class Run : public ::testing::Test {
   pid_t Spawn(const std::vector<std::string>& args) {
     std::vector<std::string> all = {IDOG_BINARY};
     all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / "stderr.txt").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    pid_t pid = -1;
-    EXPECT_EQ(posix_spawn(&pid, IDOG_BINARY, &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
+    const pid_t pid = idog::testing::SpawnWithLog(all, (dir_ / "stderr.txt").string());
+    EXPECT_GT(pid, 0);
     return pid;
   }
-  int Wait(pid_t pid) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  int Wait(pid_t pid) { return idog::testing::WaitExit(pid); }
   std::string Log() {
     std::ifstream in(dir_ / "stderr.txt");
     std::stringstream ss;
