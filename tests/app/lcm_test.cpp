@@ -315,7 +315,8 @@ std::vector<L> Payloads(RawLcm& raw, const std::string& channel) {
   return out;
 }
 
-class TwoTransports : public ::testing::Test {
+// A test folder with a fresh key in it.
+class WithKey : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = TempDir();
@@ -323,6 +324,16 @@ class TwoTransports : public ::testing::Test {
     ASSERT_TRUE(WriteNewKey(key_path_).ok());
     std::string e;
     key_ = *LoadKey(key_path_, &e);
+  }
+  fs::path dir_;
+  std::string key_path_;
+  Key key_{};
+};
+
+class TwoTransports : public WithKey {
+ protected:
+  void SetUp() override {
+    WithKey::SetUp();
     LcmOptions o;
     o.url = kUrl;
     o.key_file = key_path_;
@@ -341,9 +352,6 @@ class TwoTransports : public ::testing::Test {
     io_.run_for(d);
   }
 
-  fs::path dir_;
-  std::string key_path_;
-  Key key_{};
   asio::io_context io_;
   Bus bus_a_{io_.get_executor()}, bus_b_{io_.get_executor()};
   std::unique_ptr<LcmTransport> a_, b_;
@@ -402,15 +410,8 @@ TEST_F(TwoTransports, ForgedTamperedReplayedAndOldMessagesAreDroppedAndCounted) 
 // ---------------------------------------------------------------------------------------------
 // Daemons in separate processes.
 
-class Daemons : public ::testing::Test {
+class Daemons : public WithKey {
  protected:
-  void SetUp() override {
-    dir_ = TempDir();
-    key_path_ = (dir_ / "key").string();
-    ASSERT_TRUE(WriteNewKey(key_path_).ok());
-    std::string e;
-    key_ = *LoadKey(key_path_, &e);
-  }
   void TearDown() override {
     for (auto& [name, pid] : pids_) {
       if (pid > 0) {
@@ -461,9 +462,6 @@ class Daemons : public ::testing::Test {
     return ss.str();
   }
 
-  fs::path dir_;
-  std::string key_path_;
-  Key key_{};
   std::map<std::string, pid_t> pids_;
 };
 
