@@ -4,6 +4,7 @@
 // stream has a deadline (DESIGN.md, safety rules): once a stream has delivered, its silence for
 // longer than the deadline is a fault that stops the base; before the first data the robot
 // waits in idle and says nothing.
+#include "app/bus/json.hpp"
 #include "app/modules.hpp"
 #include "nav_core/safety_envelope.hpp"
 
@@ -146,6 +147,9 @@ void ControllerModule::OnUser(const msg::User& u) {
       return;
     }
     manual_refused_said_ = false;
+    if (manual_ != u.direction || ctx_.Now() > manual_until_s_)
+      ctx_.Log("controller",
+               std::string("arrow keys: moving by hand, ") + msg::ToString(u.direction));
     manual_ = u.direction;
     manual_until_s_ = ctx_.Now() + kManualHoldS;
     if (const auto c = ManualCommand(ctx_.Now())) Send(*c, true);
