@@ -8,11 +8,13 @@
 #include <ostream>
 
 #include <boost/asio.hpp>
+#include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
 #include "accessibility/messages.hpp"
 #include "accessibility/speech_worker.hpp"
 #include "app/config.hpp"
+#include "app/lcm/auth.hpp"
 #include "app/sim_runner.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/camera/camera_source.hpp"
@@ -177,6 +179,17 @@ bool VisionCheck(const Config& c, std::string& d) {
   return err < 5.0;
 }
 
+// The LCM bus of `idog daemon`, when a key is configured: the key is private and well formed,
+// and the bus opens.
+bool LcmCheck(const Config& c, std::string& d) {
+  std::string e;
+  if (!lcmbus::LoadKey(c.lcm.key_file, &e)) return d = e, false;
+  lcm::LCM bus(c.lcm.url);
+  if (!bus.good()) return d = "LCM cannot open " + c.lcm.url, false;
+  d = "key " + c.lcm.key_file + " is private, " + c.lcm.url + " opens";
+  return true;
+}
+
 bool LoopCheck(const Config& c, std::string& d) {
   auto load = devices::sim::LoadScenario(c.sim.scenario);
   if (!load.scenario) return d = load.errors.empty() ? "no scenario" : load.errors[0], false;
@@ -230,6 +243,8 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
     }));
     checks.push_back(Timed("vision", [&](std::string& d) { return VisionCheck(c, d); }));
     checks.push_back(Timed("closed loop", [&](std::string& d) { return LoopCheck(c, d); }));
+    if (!c.lcm.key_file.empty())
+      checks.push_back(Timed("lcm", [&](std::string& d) { return LcmCheck(c, d); }));
     // Speak the summary (where audio works).
     int failed = 0;
     std::string names;

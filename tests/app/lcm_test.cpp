@@ -641,6 +641,29 @@ TEST_F(Daemons, RefuseAnUnknownModuleAMissingKeyAndAReplayIntoTheRobot) {
   EXPECT_NE(Log("k").find("cannot join the LCM bus: the key file"), std::string::npos) << Log("k");
 }
 
+TEST_F(Daemons, TheSelftestChecksTheKeyAndTheBus) {
+  const std::string cfg = Config("sim");
+  auto selftest = [&](const std::string& name) {
+    const std::string json = (dir_ / (name + ".json")).string();
+    Spawn(name,
+          {"-c", std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + json},
+          name + ".log", "sh");
+    const int status = Stop(name, 0);
+    std::ifstream in(json);
+    std::string line;
+    std::getline(in, line);
+    return std::make_pair(status, line);
+  };
+  const auto [ok_status, ok] = selftest("ok");
+  EXPECT_EQ(ok_status, 0) << ok << Log("ok");
+  EXPECT_NE(ok.find("\"name\":\"lcm\",\"passed\":true"), std::string::npos) << ok;
+  ::chmod(key_path_.c_str(), 0644);
+  const auto [bad_status, bad] = selftest("bad");
+  EXPECT_EQ(bad_status, 1);
+  EXPECT_NE(bad.find("\"name\":\"lcm\",\"passed\":false"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("may be read by other users"), std::string::npos) << bad;
+}
+
 // The drive commands and guide transitions in a session, with their times (microseconds).
 struct Session {
   std::vector<std::pair<std::int64_t, nav::DriveCommand>> drives;
