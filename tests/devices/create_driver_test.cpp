@@ -120,6 +120,9 @@ TEST(CreateDriver, ReportsBumpsCliffsWheelDropsAndReentersSafeAfterAReflex) {
   h.emu->SetCliff(false);
   h.RunFor(100ms);
   EXPECT_EQ(h.Count(CreateDriver::EventKind::kCliffCleared), 1);
+  // The watchdog's stop, 0.3 s after the last drive, reaches the robot in Passive and is
+  // ignored there (harmlessly); let it pass before counting, or a slow machine counts it.
+  h.RunFor(300ms);
   // The next drive re-enters Safe first, so it is not ignored.
   const long ignored = h.emu->drives_ignored();
   h.DriveFor(nav::DriveFromCurvature(0.1, 0.0), 200ms);
