@@ -23,7 +23,17 @@ void Recorder::Keep(const char* channel) {
     j["channel"] = channel;
     events_file_ << j.dump() << '\n';
     ++events_;
+    FlushNowAndThen();
   });
+}
+
+void Recorder::FlushNowAndThen() {
+  // Once a second: a crash loses at most the last second of events and scans.
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_flush_ < std::chrono::seconds(1)) return;
+  last_flush_ = now;
+  events_file_.flush();
+  scans_file_.flush();
 }
 
 Status Recorder::Open() {

@@ -9,6 +9,7 @@
 // A recorded frames.avi can be the camera source of a later run ([camera] source).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <fstream>
 #include <memory>
@@ -39,6 +40,7 @@ class Recorder {
  private:
   template <class M>
   void Keep(const char* channel);
+  void FlushNowAndThen();
 
   Bus& bus_;
   std::string dir_;
@@ -47,6 +49,7 @@ class Recorder {
   std::mutex frame_mu_;
   std::unique_ptr<cv::VideoWriter> video_;
   long events_ = 0;
+  std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace idog::app
