@@ -206,6 +206,9 @@ std::optional<nav::DriveCommand> ControllerModule::ManualCommand(double now) con
   using D = msg::User::Direction;
   switch (*manual_) {
     case D::kForward:
+      // Never blind: without a fresh scan there is no way to know what is ahead.
+      if (last_scan_s_ < 0 || now - last_scan_s_ > ctx_.config.safety.lidar_stale_s)
+        return nav::DriveCommand::Stop();
       // From the latest scan, not the last period's envelope: a key may come between them.
       if (nav::EvaluateEnvelope(points_, kManualForwardMps, ctx_.config.control.envelope)
               .nearest_m < kManualClearM)

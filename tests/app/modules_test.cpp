@@ -212,6 +212,26 @@ TEST_F(ControllerAlone, ArrowKeysNeverDriveIntoAnObstacleOrWhileGuiding) {
   EXPECT_NE(events_.find("stop guiding first"), std::string::npos) << events_;
 }
 
+TEST_F(ControllerAlone, ArrowKeysNeverDriveForwardBlind) {
+  Feed(300ms);
+  drives_.clear();
+  // The laser is silent (its last scan is older than its deadline): forward is refused,
+  // turning in place still works.
+  const auto end = std::chrono::steady_clock::now() + 600ms;
+  while (std::chrono::steady_clock::now() < end) {
+    msg::Base b;
+    b.ready = true;
+    bus_.Publish(b);
+    Manual(msg::User::Direction::kForward);
+    RunFor(io_, 30ms);
+  }
+  ASSERT_FALSE(drives_.empty());
+  EXPECT_TRUE(drives_.back().command.IsStop());
+  Manual(msg::User::Direction::kLeft);
+  RunFor(io_, 30ms);
+  EXPECT_TRUE(drives_.back().command.IsSpin());
+}
+
 TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
   Action(access::UserAction::kStart);
   Feed(600ms);
