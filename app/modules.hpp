@@ -163,6 +163,7 @@ class RobotModule : public Module {
   void PublishState();
   void Apply(const nav::DriveCommand& c);
 
+  access::MessageCatalogue messages_;
   std::unique_ptr<devices::sim::SimBase> sim_;
   double sim_t_ = 0;
   boost::asio::steady_timer physics_timer_, watchdog_timer_;

@@ -14,7 +14,10 @@ constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 RobotModule::RobotModule(ModuleContext& context)
-    : Module(context), physics_timer_(context.io), watchdog_timer_(context.io) {}
+    : Module(context),
+      messages_(Catalogue(context.config)),
+      physics_timer_(context.io),
+      watchdog_timer_(context.io) {}
 
 Status RobotModule::Start() {
   if (ctx_.scenario) {
@@ -99,8 +102,7 @@ void RobotModule::OnDrive(const msg::Drive& d) {
     ctx_.Log("robot", "drive commands are arriving again");
     if (announced_silence_) {
       announced_silence_ = false;
-      ctx_.Say({Catalogue(ctx_.config)
-                    .Format(access::MessageId::kDeviceBack, {{"device", "guide controller"}}),
+      ctx_.Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "guide controller"}}),
                 access::Priority::kNormal,
                 "controller",
                 "start",
@@ -162,8 +164,7 @@ void RobotModule::WatchdogTick() {
       if (was_moving) {
         announced_silence_ = true;
         access::Announcement a{
-            Catalogue(ctx_.config)
-                .Format(access::MessageId::kDeviceLost, {{"device", "guide controller"}}),
+            messages_.Format(access::MessageId::kDeviceLost, {{"device", "guide controller"}}),
             access::Priority::kUrgent,
             "controller",
             "fault",

@@ -79,7 +79,7 @@ target_link_libraries(modules_tests PRIVATE idog_app_commands idog_emulators GTe
 gtest_discover_tests(modules_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # The LCM bus and the daemons, each test in a private network namespace (tests/netns-run).
-add_executable(lcm_tests app/lcm_test.cpp)
+add_executable(lcm_tests app/lcm_test.cpp app/lcm_daemons_test.cpp)
 target_link_libraries(lcm_tests PRIVATE idog_lcm idog_app_commands idog_emulators idog_test_support GTest::gtest_main idog_warnings)
 target_compile_definitions(lcm_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>"
                            IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"
