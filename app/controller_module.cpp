@@ -47,10 +47,10 @@ Status ControllerModule::Start() {
     Arm(lidar_deadline_, ctx_.config.safety.lidar_stale_s, "laser");
     // Something has come into the envelope while driving forward: brake now, one scan after
     // it appeared; the next period decides where to turn (paper 3.4). A spin is left alone.
-    if (nav::ToBodyVelocity(last_sent_).forward_mps > 0.01) {
-      const nav::EnvelopeReport r = nav::EvaluateEnvelope(
-          points_, nav::ToBodyVelocity(last_sent_).forward_mps, ctx_.config.control.envelope);
-      if (r.occupied) Send(nav::DriveCommand::Stop());
+    const double forward = nav::ToBodyVelocity(last_sent_).forward_mps;
+    if (forward > 0.01 &&
+        nav::EvaluateEnvelope(points_, forward, ctx_.config.control.envelope).occupied) {
+      Send(nav::DriveCommand::Stop());
     }
   });
   ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) { OnBase(b); });
