@@ -1,5 +1,6 @@
 #include "app/config.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -13,7 +14,8 @@ namespace {
 using devices::TableReader;
 
 void ReadCamera(TableReader& r, CameraConfig& c) {
-  r.String("source", c.source, {});
+  r.NonEmptyString("source", c.source,
+                   "\"sim\", a camera (/dev/videoN), a video file or an image pattern");
   r.Integer("width", c.width, 32, 4096);
   r.Integer("height", c.height, 32, 4096);
   r.Number("fps", c.fps, 1, 120);
@@ -36,7 +38,7 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = top.Table("lidar")) {
     TableReader r(*t, "lidar", source, errors);
-    r.String("port", c.lidar.port, {});
+    r.NonEmptyString("port", c.lidar.port, "\"sim\" or the laser's serial port (/dev/ttyACM0)");
     int baud = static_cast<int>(c.lidar.baud);
     r.Integer("baud", baud, 9600, 1000000);
     c.lidar.baud = static_cast<unsigned>(baud);
@@ -50,7 +52,7 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = top.Table("robot")) {
     TableReader r(*t, "robot", source, errors);
-    r.String("port", c.robot.port, {});
+    r.NonEmptyString("port", c.robot.port, "\"sim\" or the Create's serial port (/dev/ttyUSB0)");
     r.String("model", c.robot.model, {"create"});
     r.Number("max_speed_mps", c.robot.max_speed_mps, 0.05, 0.5);
     r.Bool("full_mode", c.robot.full_mode);
@@ -58,7 +60,8 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = top.Table("handle")) {
     TableReader r(*t, "handle", source, errors);
-    r.String("device", c.handle.device, {});
+    r.NonEmptyString("device", c.handle.device,
+                     "\"none\", \"keyboard\" or the handle's input device (/dev/input/...)");
     r.Bool("deadman", c.handle.deadman);
     if (const toml::table* keys = r.Table("keys")) {
       TableReader k(*keys, "handle.keys", source, errors);
@@ -100,14 +103,14 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = top.Table("audio")) {
     TableReader r(*t, "audio", source, errors);
-    r.String("sink", c.audio.sink, {});
+    r.NonEmptyString("sink", c.audio.sink, "\"default\", an ALSA device name or \"wav:PATH\"");
     r.String("fallback", c.audio.fallback, {});
     r.String("voice", c.audio.voice.voice, {});
     r.Integer("rate_wpm", c.audio.voice.rate_wpm, 80, 450);
     r.Integer("pitch", c.audio.voice.pitch, 0, 100);
     r.Integer("volume", c.audio.voice.volume, 0, 200);
     r.String("messages", c.audio.messages, {});
-    r.String("earcons", c.audio.earcons, {});
+    r.NonEmptyString("earcons", c.audio.earcons, "the folder of earcon WAV files");
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("vision")) {
@@ -162,12 +165,12 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = top.Table("sim")) {
     TableReader r(*t, "sim", source, errors);
-    r.String("scenario", c.sim.scenario, {});
+    r.NonEmptyString("scenario", c.sim.scenario, "a scenario file");
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("lcm")) {
     TableReader r(*t, "lcm", source, errors);
-    r.String("url", c.lcm.url, {});
+    r.NonEmptyString("url", c.lcm.url, "\"udpm://GROUP:PORT?ttl=N\"");
     r.String("key_file", c.lcm.key_file, {});
     r.Number("max_age_s", c.lcm.max_age_s, 0.05, 10);
     r.RejectUnknown();
@@ -194,14 +197,28 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
 }
 
 ConfigLoad LoadConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    ConfigLoad load;
-    load.errors.push_back(path + ": cannot open the config file");
+  ConfigLoad load;
+  // A directory opens as a stream and reads as empty, which would pass as "all defaults" and
+  // run the simulated world: only a regular file (or a link to one) is a config.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) {
+    load.errors.push_back(path + ": cannot open the config file: it does not exist");
     return load;
   }
+  if (!std::filesystem::is_regular_file(status)) {
+    load.errors.push_back(
+        path + ": cannot open the config file: " +
+        (std::filesystem::is_directory(status) ? "it is a directory" : "it is not a regular file"));
+    return load;
+  }
+  std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
+  if (!in || in.bad()) {
+    load.errors.push_back(path + ": cannot read the config file");
+    return load;
+  }
   return ParseConfig(ss.str(), path);
 }
 

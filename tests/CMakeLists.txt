@@ -78,6 +78,11 @@ add_executable(modules_tests app/modules_test.cpp)
 target_link_libraries(modules_tests PRIVATE idog_app_commands idog_emulators GTest::gtest_main idog_warnings)
 gtest_discover_tests(modules_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
+# Bytes from the LCM bus checked before any decoder sees them (pure, no sockets).
+add_executable(lcm_wire_tests app/lcm_wire_test.cpp)
+target_link_libraries(lcm_wire_tests PRIVATE idog_lcm idog_app_commands GTest::gtest_main idog_warnings)
+gtest_discover_tests(lcm_wire_tests DISCOVERY_TIMEOUT 60)
+
 # The LCM bus and the daemons, each test in a private network namespace (tests/netns-run).
 add_executable(lcm_tests app/lcm_test.cpp app/lcm_daemons_test.cpp)
 target_link_libraries(lcm_tests PRIVATE idog_lcm idog_app_commands idog_emulators idog_test_support GTest::gtest_main idog_warnings)

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <climits>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -85,8 +86,8 @@ Status WriteNewKey(const std::string& path) {
   return Status::Ok();
 }
 
-Mac ComputeMac(const Key& key, const std::string& channel, const std::string& sender,
-               std::int64_t seq, std::int64_t t_us, const std::uint8_t* payload, std::size_t n) {
+Mac ComputeMac(const Key& key, std::string_view channel, std::string_view sender, std::int64_t seq,
+               std::int64_t t_us, const std::uint8_t* payload, std::size_t n) {
   SodiumReady();
   crypto_auth_hmacsha256_state st;
   crypto_auth_hmacsha256_init(&st, key.data(), key.size());
@@ -105,8 +106,8 @@ Mac ComputeMac(const Key& key, const std::string& channel, const std::string& se
   return mac;
 }
 
-bool VerifyMac(const Key& key, const std::string& channel, const std::string& sender,
-               std::int64_t seq, std::int64_t t_us, const std::uint8_t* payload, std::size_t n,
+bool VerifyMac(const Key& key, std::string_view channel, std::string_view sender, std::int64_t seq,
+               std::int64_t t_us, const std::uint8_t* payload, std::size_t n,
                const std::uint8_t* mac) {
   const Mac expected = ComputeMac(key, channel, sender, seq, t_us, payload, n);
   return sodium_memcmp(expected.data(), mac, expected.size()) == 0;
@@ -136,31 +137,39 @@ const char* ToString(Verdict v) {
 
 Verdict ReplayGuard::Check(const std::string& sender, const std::string& channel, std::int64_t seq,
                            std::int64_t t_us, std::int64_t now_us) {
+  // Any int64 may arrive here (a key holder with a bug, a forged log): the arithmetic is done
+  // in 128 bits so that no timestamp or sequence number can overflow it (issue 15).
+  __extension__ typedef __int128 Wide;
+  // Senders number their messages from 0; a negative number is never one of ours.
+  if (seq < 0) return Verdict::kMalformed;
   // Forget senders silent for a minute (restarted modules), at most once a second.
-  if (now_us - last_prune_us_ > 1000000) {
+  if (Wide{now_us} - last_prune_us_ > 1000000) {
     last_prune_us_ = now_us;
     for (auto it = windows_.begin(); it != windows_.end();) {
-      it = now_us - it->second.last_heard_us > 60000000 ? windows_.erase(it) : std::next(it);
+      it = Wide{now_us} - it->second.last_heard_us > 60000000 ? windows_.erase(it) : std::next(it);
     }
   }
-  std::int64_t age = now_us - t_us;
+  Wide age = Wide{now_us} - t_us;
   if (options_.follow_sender_clock) {
-    auto [it, fresh] = offsets_.try_emplace(sender, now_us - t_us);
-    age = now_us - (t_us + it->second);
+    const Wide offset = Wide{now_us} - t_us;
+    if (offset < INT64_MIN || offset > INT64_MAX) return Verdict::kTooOld;
+    auto [it, fresh] = offsets_.try_emplace(sender, static_cast<std::int64_t>(offset));
+    age = Wide{now_us} - (Wide{t_us} + it->second);
     (void)fresh;
   }
   if (age > options_.max_age_us) return Verdict::kTooOld;
-  if (age < -options_.max_age_us) return Verdict::kFromTheFuture;
-  Window& w = windows_[{sender, channel}];
-  if (w.last_seq >= 0 && seq <= w.last_seq) {
-    const std::int64_t back = w.last_seq - seq;
+  if (age < -Wide{options_.max_age_us}) return Verdict::kFromTheFuture;
+  auto [where, first] = windows_.try_emplace({sender, channel});
+  Window& w = where->second;
+  if (!first && seq <= w.last_seq) {
+    const std::int64_t back = w.last_seq - seq;  // Both 0 or more: no overflow.
     if (back < 64 && (w.seen >> back) & 1U) return Verdict::kReplayed;
     if (back < 64) {
       w.seen |= std::uint64_t{1} << back;  // A late one never seen: still refused, but known.
     }
     return Verdict::kOutOfOrder;
   }
-  const std::int64_t ahead = w.last_seq < 0 ? 64 : seq - w.last_seq;
+  const std::int64_t ahead = first ? 64 : seq - w.last_seq;
   w.seen = ahead >= 64 ? 1 : (w.seen << ahead) | 1U;
   w.last_seq = seq;
   w.last_heard_us = now_us;

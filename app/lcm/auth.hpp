@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -28,11 +29,11 @@ std::optional<Key> LoadKey(const std::string& path, std::string* error);
 Status WriteNewKey(const std::string& path);
 
 // The MAC over: channel, NUL, sender, NUL, seq and t_us (8 bytes each, big-endian), payload.
-Mac ComputeMac(const Key& key, const std::string& channel, const std::string& sender,
-               std::int64_t seq, std::int64_t t_us, const std::uint8_t* payload, std::size_t n);
+Mac ComputeMac(const Key& key, std::string_view channel, std::string_view sender, std::int64_t seq,
+               std::int64_t t_us, const std::uint8_t* payload, std::size_t n);
 // In constant time.
-bool VerifyMac(const Key& key, const std::string& channel, const std::string& sender,
-               std::int64_t seq, std::int64_t t_us, const std::uint8_t* payload, std::size_t n,
+bool VerifyMac(const Key& key, std::string_view channel, std::string_view sender, std::int64_t seq,
+               std::int64_t t_us, const std::uint8_t* payload, std::size_t n,
                const std::uint8_t* mac);
 
 enum class Verdict {

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "app/bus/messages.hpp"
+#include "app/lcm/wire.hpp"
 #include "idog_lcm/base_t.hpp"
 #include "idog_lcm/drive_t.hpp"
 #include "idog_lcm/event_t.hpp"
@@ -20,52 +21,73 @@
 
 namespace idog::app::lcmbus {
 
-// The lcm-gen type of each bus message.
+using F = WireField;
+
+// The lcm-gen type of each bus message, and its wire layout in schema order (app/lcm/wire.hpp;
+// booleans are kI8). tests/app/lcm_wire_test.cpp checks each against lcm-gen's encoding.
 template <class M>
 struct LcmType;
 template <>
 struct LcmType<msg::Vision> {
   using type = idog_lcm::vision_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI64, F::kI8,  F::kI16,   F::kF64,
+                                          F::kF64, F::kF64, F::kF64, F::kString};
 };
 template <>
 struct LcmType<msg::Scan> {
   using type = idog_lcm::scan_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI64, F::kI16,   F::kI16,    F::kI16,
+                                          F::kI16, F::kI16, F::kCount, F::kArray16};
 };
 template <>
 struct LcmType<msg::Obstacles> {
   using type = idog_lcm::obstacles_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI64, F::kCount, F::kArray32, F::kArray32};
 };
 template <>
 struct LcmType<msg::Drive> {
   using type = idog_lcm::drive_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI8,  F::kI16, F::kI16,
+                                          F::kI16, F::kI16, F::kI8};
 };
 template <>
 struct LcmType<msg::Base> {
   using type = idog_lcm::base_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI8,  F::kI8,  F::kI8,  F::kI8, F::kI8,
+                                          F::kF64, F::kF64, F::kF64, F::kF64, F::kI8};
 };
 template <>
 struct LcmType<msg::User> {
   using type = idog_lcm::user_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI8, F::kString, F::kString, F::kString};
 };
 template <>
 struct LcmType<msg::Status> {
   using type = idog_lcm::status_t;
+  static constexpr WireField kLayout[] = {F::kI64,    F::kString, F::kString, F::kI8,  F::kI64,
+                                          F::kString, F::kString, F::kString, F::kF64, F::kF64,
+                                          F::kF64,    F::kF64,    F::kI32};
 };
 template <>
 struct LcmType<msg::Speech> {
   using type = idog_lcm::speech_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI8,     F::kString,
+                                          F::kI8,  F::kString, F::kString};
 };
 template <>
 struct LcmType<msg::Haptic> {
   using type = idog_lcm::haptic_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kString};
 };
 template <>
 struct LcmType<msg::Handle> {
   using type = idog_lcm::handle_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI8, F::kString};
 };
 template <>
 struct LcmType<msg::Event> {
   using type = idog_lcm::event_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kString, F::kString};
 };
 
 idog_lcm::vision_t ToLcm(const msg::Vision& m);

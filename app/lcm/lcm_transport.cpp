@@ -7,9 +7,13 @@
 
 #include "app/bus/messages.hpp"
 #include "app/lcm/convert.hpp"
+#include "app/lcm/wire.hpp"
 #include "idog_lcm/signed_t.hpp"
 
 namespace idog::app::lcmbus {
+namespace {
+constexpr int kMaxMessagesPerWake = 64;
+}  // namespace
 
 LcmTransport::LcmTransport(boost::asio::io_context& io, Bus& bus, LcmOptions options)
     : io_(io),
@@ -92,8 +96,14 @@ void LcmTransport::Carry() {
   receiver->self = this;
   receiver->channel = channel;
   receiver->deliver = [this](const std::uint8_t* data, std::size_t n) {
+    // Bounds first (wire.hpp): lcm-gen's decoder trusts the lengths it reads.
+    if (!PayloadFits(data, n, L::getHash(), LcmType<M>::kLayout)) return false;
     L l;
-    if (l.decode(data, 0, static_cast<int>(n)) != static_cast<int>(n)) return false;
+    try {
+      if (l.decode(data, 0, static_cast<int>(n)) != static_cast<int>(n)) return false;
+    } catch (const std::exception&) {
+      return false;  // Nothing received may end the module.
+    }
     auto m = FromLcm(l);
     if (!m) return false;
     bus_.Inject(std::move(*m));
@@ -111,19 +121,19 @@ void LcmTransport::Carry() {
 
 void LcmTransport::Receive(const std::string& channel, const std::uint8_t* data, std::size_t size,
                            const std::function<bool(const std::uint8_t*, std::size_t)>& deliver) {
-  idog_lcm::signed_t s;
-  if (s.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size) ||
-      s.payload_size != static_cast<std::int32_t>(s.payload.size())) {
-    return Count(Verdict::kMalformed, channel);
-  }
-  if (s.sender == sender_) return Count(Verdict::kOwn, channel);
-  if (!VerifyMac(key_, channel, s.sender, s.seq, s.t_us, s.payload.data(), s.payload.size(),
-                 s.mac)) {
+  // The envelope is read in place, with every length checked, and the MAC verified before
+  // anything is copied or allocated for the payload (issue 15).
+  const std::optional<EnvelopeView> e = ParseEnvelope(data, size);
+  if (!e) return Count(Verdict::kMalformed, channel);
+  if (e->sender == sender_) return Count(Verdict::kOwn, channel);
+  if (!VerifyMac(key_, channel, e->sender, e->seq, e->t_us, e->payload.data(), e->payload.size(),
+                 e->mac.data())) {
     return Count(Verdict::kUnauthenticated, channel);
   }
-  const Verdict v = guard_.Check(s.sender, channel, s.seq, s.t_us, msg::NowMicros());
+  const Verdict v =
+      guard_.Check(std::string(e->sender), channel, e->seq, e->t_us, msg::NowMicros());
   if (v != Verdict::kAccepted) return Count(v, channel);
-  if (!deliver(s.payload.data(), s.payload.size())) return Count(Verdict::kMalformed, channel);
+  if (!deliver(e->payload.data(), e->payload.size())) return Count(Verdict::kMalformed, channel);
   Count(Verdict::kAccepted, channel);
 }
 
@@ -152,8 +162,9 @@ void LcmTransport::Wait() {
   fd_.async_wait(boost::asio::posix::stream_descriptor::wait_read,
                  [this](const boost::system::error_code& e) {
                    if (e) return;
-                   // Everything waiting, without blocking.
-                   while (lcm_->handleTimeout(0) > 0) {
+                   // What is waiting, without blocking, and at most a bounded batch: a flood
+                   // of datagrams must not hold the loop (the drive watchdog, the bumpers).
+                   for (int i = 0; i < kMaxMessagesPerWake && lcm_->handleTimeout(0) > 0; ++i) {
                    }
                    Wait();
                  });

@@ -97,6 +97,15 @@ Status CameraSource::Open() {
   return OpenCapture();
 }
 
+std::string CameraSource::backend() const {
+  if (!capture_.isOpened()) return "";
+  try {
+    return capture_.getBackendName();
+  } catch (const cv::Exception&) {
+    return "";
+  }
+}
+
 Status CameraSource::OpenCapture() {
   last_reopen_ = std::chrono::steady_clock::now();
   if (kind_ == SourceKind::kDevice) {
@@ -114,7 +123,11 @@ Status CameraSource::OpenCapture() {
   } else {
     if (!fs::exists(options_.source))
       return Status::Error("no such video file: " + options_.source);
-    capture_.open(options_.source);
+    // A named backend: OpenCV's "any" tries them all, libgphoto2's USB camera probe among
+    // them, on every open and every retry (issue 15). FFmpeg reads every file iDog records;
+    // OpenCV's own MJPEG reader is there for an AVI where FFmpeg is missing.
+    capture_.open(options_.source, cv::CAP_FFMPEG);
+    if (!capture_.isOpened()) capture_.open(options_.source, cv::CAP_OPENCV_MJPEG);
   }
   if (!capture_.isOpened()) {
     return Status::Error(std::string("cannot open the ") + ToString(kind_) + " " + options_.source);

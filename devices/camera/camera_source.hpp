@@ -59,6 +59,8 @@ class CameraSource {
   // What was actually negotiated (a device may give another size or rate).
   cv::Size size() const { return size_; }
   double fps() const { return fps_; }
+  // The OpenCV backend in use ("V4L2", "FFMPEG", "CV_IMAGES", ...); "" when not open.
+  std::string backend() const;
 
  private:
   Status OpenCapture();

@@ -76,10 +76,24 @@ void TableReader::String(const std::string& key, std::string& out,
   for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
   if (!list.empty()) list += "\"";
   if (!s) return Error(*n, key, allowed.empty() ? "must be a string" : "must be one of " + list);
+  // No name or path holds a NUL: the C calls that take them would silently cut it there.
+  if (s->get().find('\0') != std::string::npos) {
+    return Error(*n, key, "holds a NUL character (\\u0000); remove it");
+  }
   if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s->get()) == allowed.end()) {
     return Error(*n, key, "is \"" + s->get() + "\"; allowed: " + list);
   }
   out = s->get();
+}
+
+void TableReader::NonEmptyString(const std::string& key, std::string& out,
+                                 const std::string& what) {
+  const std::size_t before = errors_.size();
+  std::string v = out;
+  String(key, v, {});
+  if (errors_.size() != before) return;
+  if (v.empty()) return Error(*table_.get(key), key, "is empty; allowed: " + what);
+  out = v;
 }
 
 void TableReader::Bool(const std::string& key, bool& out) {

@@ -25,6 +25,8 @@ class TableReader {
   void Integer(const std::string& key, int& out, int lo, int hi);
   void Unsigned(const std::string& key, std::uint64_t& out);
   void String(const std::string& key, std::string& out, const std::vector<std::string>& allowed);
+  // A string that must not be empty (a device path, a file): `what` says what is allowed.
+  void NonEmptyString(const std::string& key, std::string& out, const std::string& what);
   void Bool(const std::string& key, bool& out);
   void Pair(const std::string& key, std::optional<cv::Point2d>& out, double lo, double hi);
   // A sub-table; null (and an error if present but not a table).

@@ -182,8 +182,25 @@ GeometryResult GeometryFromPp(const std::map<std::string, std::string>& items) {
   }
   int amax = 0;
   if (!number("AMAX", amax) || !number("SCAN", r.scan_rpm)) return r;
-  if (amax < g.first_step || g.steps_per_revolution <= 0) {
-    r.status = Status::Error("the sensor's PP reply gives an impossible step range");
+  // The reply is the sensor's word, not to be trusted: every item within what a SCIP 2.0
+  // sensor can report, before it sizes a buffer or goes into an MD command (issue 15). MD's
+  // step fields are four digits; ranges are at most 60 m on any URG, UTM or UST.
+  const auto in = [](int v, int lo, int hi) { return v >= lo && v <= hi; };
+  if (!in(g.steps_per_revolution, 1, 65536) || !in(g.first_step, 0, 9999) ||
+      !in(amax, g.first_step, 9999) || !in(g.front_step, g.first_step, amax) ||
+      amax >= g.steps_per_revolution) {
+    r.status = Status::Error("the sensor's PP reply gives an impossible step range: AMIN " +
+                             std::to_string(g.first_step) + ", AMAX " + std::to_string(amax) +
+                             ", AFRT " + std::to_string(g.front_step) + ", ARES " +
+                             std::to_string(g.steps_per_revolution));
+    return r;
+  }
+  if (!in(g.min_range_mm, 0, 60000) || !in(g.max_range_mm, g.min_range_mm + 1, 60000) ||
+      !in(r.scan_rpm, 1, 10000)) {
+    r.status =
+        Status::Error("the sensor's PP reply gives an impossible range or speed: DMIN " +
+                      std::to_string(g.min_range_mm) + ", DMAX " + std::to_string(g.max_range_mm) +
+                      ", SCAN " + std::to_string(r.scan_rpm));
     return r;
   }
   r.last_step = amax;
@@ -193,6 +210,11 @@ GeometryResult GeometryFromPp(const std::map<std::string, std::string>& items) {
 
 ScanDecode DecodeScan(const Reply& reply, int expected, int chars_per_value) {
   ScanDecode d;
+  if (expected < 0 || expected > 10000 || (chars_per_value != 2 && chars_per_value != 3)) {
+    d.error = "impossible scan size: " + std::to_string(expected) + " readings of " +
+              std::to_string(chars_per_value) + " characters";
+    return d;
+  }
   if (reply.lines.empty()) {
     d.error = "no time stamp line";
     return d;

@@ -72,6 +72,12 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     if (!arr) {
       errors.push_back(source + ":" + std::to_string(n->source().begin.line) +
                        ": 'obstacles' must be an array of tables, [[obstacles]]");
+    } else if (arr->size() > kMaxObstacles) {
+      // Every scan and frame looks at the obstacles near the robot; past a bound a scenario is
+      // a mistake, and would run for minutes without a word (issue 15).
+      errors.push_back(source + ":" + std::to_string(n->source().begin.line) +
+                       ": 'obstacles' has " + std::to_string(arr->size()) +
+                       " entries; allowed: at most " + std::to_string(kMaxObstacles));
     } else {
       for (std::size_t i = 0; i < arr->size(); ++i) {
         const toml::table* t = (*arr)[i].as_table();

@@ -8,6 +8,7 @@ namespace idog::devices::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kCameraRangeM = 40.0;  // Metres; a 0.5 m box there is 8 pixels wide.
 
 // A repeatable hash of integers to [0, 1), for textures that stay put as the camera moves.
 double Hash(std::int64_t a, std::int64_t b, std::uint64_t seed) {
@@ -61,8 +62,10 @@ cv::Mat SimCamera::Render(const World& w, const RobotPose& pose, double t_s,
   const bool corridor = w.kind == WorldKind::kCorridor;
   const double half = w.width_m / 2, side = w.SideWallY();
   const double facade_h = 9.0;
-  std::vector<cv::Point2d> centres;
-  for (const Obstacle& o : w.obstacles) centres.push_back(o.CentreAt(t_s));
+  // Beyond kCameraRange an obstacle covers less than a few pixels: left out, as are those
+  // wholly behind the camera.
+  const std::vector<VisibleObstacle> near =
+      w.ObstaclesNear({ox, oy}, kCameraRangeM, t_s, cv::Point2d(cy, sy));
   const std::uint64_t seed = w.texture_seed;
 
   for (int v = 0; v < rows; ++v) {
@@ -144,9 +147,9 @@ cv::Mat SimCamera::Render(const World& w, const RobotPose& pose, double t_s,
         }
       }
       // Obstacles.
-      for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
-        const Obstacle& o = w.obstacles[k];
-        const cv::Point2d c = centres[k];
+      for (const VisibleObstacle& vis : near) {
+        const Obstacle& o = *vis.obstacle;
+        const cv::Point2d c = vis.centre_m;
         const std::optional<double> entry = o.RayEntry(c, {ox, oy}, {dx, dy});
         const double t = entry.value_or(-1);
         bool edge = false;

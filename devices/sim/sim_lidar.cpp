@@ -16,10 +16,9 @@ nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s)
   const double oy = pose.y_m + model_.mount.x_m * syaw + model_.mount.y_m * cyaw;
   const double side = w.SideWallY();
   const bool corridor = w.kind == WorldKind::kCorridor;
-  std::vector<cv::Point2d> centres;
-  for (const Obstacle& o : w.obstacles) centres.push_back(o.CentreAt(t_s));
   std::normal_distribution<double> noise(0.0, model_.noise_mm);
   const double max_m = model_.geometry.max_range_mm / 1000.0;
+  const std::vector<VisibleObstacle> near = w.ObstaclesNear({ox, oy}, max_m, t_s);
 
   for (int i = 0; i < model_.beams; ++i) {
     const double a = pose.yaw_rad + model_.mount.yaw_rad + model_.geometry.BeamAngleRad(i);
@@ -33,10 +32,10 @@ nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s)
       const double t = ((dx > 0 ? w.length_m : -2.0) - ox) / dx;
       if (t > 0) best = std::min(best, t);
     }
-    for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
-      const Obstacle& o = w.obstacles[k];
-      const cv::Point2d c = centres[k];
-      if (const auto t = o.RayEntry(c, {ox, oy}, {dx, dy})) best = std::min(best, *t);
+    for (const VisibleObstacle& v : near) {
+      if (const auto t = v.obstacle->RayEntry(v.centre_m, {ox, oy}, {dx, dy})) {
+        best = std::min(best, *t);
+      }
     }
     if (best > max_m) continue;  // No return: the error code stays.
     const double mm = best * 1000.0 + noise(rng_);

@@ -43,6 +43,24 @@ std::optional<double> Obstacle::RayEntry(cv::Point2d c, cv::Point2d o, cv::Point
   return t0 > 0 ? std::optional<double>(t0) : std::nullopt;
 }
 
+double Obstacle::BoundingRadius() const {
+  return shape == Shape::kCylinder ? radius_m : std::hypot(size_m.x, size_m.y) / 2;
+}
+
+std::vector<VisibleObstacle> World::ObstaclesNear(cv::Point2d p, double range_m, double t_s,
+                                                  std::optional<cv::Point2d> facing) const {
+  std::vector<VisibleObstacle> out;
+  for (const Obstacle& o : obstacles) {
+    const cv::Point2d c = o.CentreAt(t_s);
+    const double r = o.BoundingRadius();
+    const cv::Point2d d = c - p;
+    if (std::hypot(d.x, d.y) - r > range_m) continue;
+    if (facing && d.dot(*facing) < -r * std::hypot(facing->x, facing->y)) continue;
+    out.push_back({&o, c});
+  }
+  return out;
+}
+
 void World::Build() {
   doors.clear();
   if (kind != WorldKind::kCorridor) return;

@@ -25,6 +25,8 @@ struct Obstacle {
   int shade = 70;  // Grey level 0..255.
 
   cv::Point2d CentreAt(double t_s) const { return centre_m + velocity_mps * t_s; }
+  // The radius of a circle round the centre that holds the whole obstacle.
+  double BoundingRadius() const;
   // Distance from point p to the obstacle's surface at time t (negative inside), metres.
   double SurfaceDistance(cv::Point2d p, double t_s) const;
   // Where the ray origin + s * direction (in the ground plane; direction need not be unit)
@@ -38,6 +40,15 @@ struct Door {
   double width_m;
   bool left;  // On the left wall (y > 0).
 };
+
+// An obstacle a sensor may see, and where its centre is at the time asked.
+struct VisibleObstacle {
+  const Obstacle* obstacle;
+  cv::Point2d centre_m;
+};
+
+// A scenario holds at most this many obstacles (a bound on the work per frame and scan).
+inline constexpr std::size_t kMaxObstacles = 2000;
 
 struct World {
   WorldKind kind = WorldKind::kCorridor;
@@ -55,6 +66,11 @@ struct World {
   // Nearest distance from a robot disc (centre p, radius r) to any wall or obstacle surface at
   // time t; negative = overlap. `obstacles_only` leaves the walls out.
   double Clearance(cv::Point2d p, double radius_m, double t_s, bool obstacles_only) const;
+  // The obstacles that can be within range_m of p at time t_s, and, when `facing` is given (a
+  // direction), not wholly behind p: the only ones a sensor at p can hit. One pass over the
+  // list, so that a sensor's rays each test a few obstacles, not all of them.
+  std::vector<VisibleObstacle> ObstaclesNear(cv::Point2d p, double range_m, double t_s,
+                                             std::optional<cv::Point2d> facing = {}) const;
   // Half the distance between the surfaces the laser sees at the sides: walls for a corridor,
   // facades for a sidewalk.
   double SideWallY() const {

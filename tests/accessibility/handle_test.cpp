@@ -110,5 +110,37 @@ TEST(Keyboard, ArrowsOverrideAndKeysAreButtons) {
   EXPECT_EQ(out[3].action, UserAction::kStop);
 }
 
+TEST(Keyboard, AKeyAfterALoneEscapeActsAtOnce) {
+  KeyboardDecoder k;
+  using K = KeyboardCommand;
+  EXPECT_TRUE(k.Feed("\x1b").empty());  // Could be the start of an arrow: waits.
+  auto out = k.Feed("x");               // Stop at once, now, not after a third key.
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0], (K{K::Kind::kAction, {}, Button::kMain, UserAction::kStop}));
+  out = k.Feed("\x1b ");  // Alt+space, or Esc then space: the main button.
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].kind, K::Kind::kButton);
+  out = k.Feed("\x1b\x1b[B");  // Esc, then an arrow.
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].direction, K::Direction::kBack);
+}
+
+TEST(Keyboard, OtherSequencesAreSkippedWholeAndGarbageIsBounded) {
+  KeyboardDecoder k;
+  using K = KeyboardCommand;
+  // F5 (ESC [ 1 5 ~) and Page Up (ESC [ 5 ~) are not keys iDog uses; nothing of them leaks.
+  auto out = k.Feed("\x1b[15~\x1b[5~w");
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].action, UserAction::kWhy);
+  EXPECT_TRUE(k.Feed("\x1b[1;5").empty());  // Ctrl+arrow, split: waits ...
+  out = k.Feed("Ax");                       // ... and is not an unmodified arrow.
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].action, UserAction::kStop);
+  // An endless parameter run is dropped, not buffered for ever; the key after it counts.
+  out = k.Feed("\x1b[" + std::string(10000, '1') + "x");
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0], (K{K::Kind::kAction, {}, Button::kMain, UserAction::kStop}));
+}
+
 }  // namespace
 }  // namespace idog::access

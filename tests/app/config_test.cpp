@@ -121,5 +121,39 @@ TEST(ConfigCheck, ExitStatusesAndAReadableReport) {
   EXPECT_EQ(WEXITSTATUS(rc), 0);
 }
 
+// Issue 15: each of these was called valid. A directory read as an empty file (all defaults:
+// the simulated world would have run); an empty device path made `idog run` retry for ever; a
+// NUL inside a path was cut there by the C calls.
+TEST(ConfigCheck, ADirectoryIsNotAConfig) {
+  std::ostringstream out, err;
+  EXPECT_EQ(RunConfigCheck(IDOG_CONFIG_DIR, out, err), 2);
+  EXPECT_NE(err.str().find("it is a directory"), std::string::npos) << err.str();
+  std::ostringstream out2, err2;
+  EXPECT_EQ(RunConfigCheck("/dev/null", out2, err2), 2);
+  EXPECT_NE(err2.str().find("not a regular file"), std::string::npos) << err2.str();
+}
+
+TEST(Config, EmptyDevicePathsAndNulsAreRefused) {
+  const std::string text =
+      "[camera]\nsource = \"\"\n"
+      "[lidar]\nport = \"\"\n"
+      "[robot]\nport = \"/dev/ttyUSB0\\u0000/etc/passwd\"\n"
+      "[handle]\ndevice = \"\"\n"
+      "[audio]\nsink = \"\"\nmessages = \"a\\u0000b\"\n";
+  const ConfigLoad load = ParseConfig(text, "e.toml");
+  EXPECT_FALSE(load.config);
+  std::string all;
+  for (const auto& e : load.errors) all += e + "\n";
+  EXPECT_NE(all.find("e.toml:2:10: 'camera.source' is empty"), std::string::npos) << all;
+  EXPECT_NE(all.find("'lidar.port' is empty"), std::string::npos) << all;
+  EXPECT_NE(all.find("'robot.port' holds a NUL"), std::string::npos) << all;
+  EXPECT_NE(all.find("'handle.device' is empty"), std::string::npos) << all;
+  EXPECT_NE(all.find("'audio.sink' is empty"), std::string::npos) << all;
+  EXPECT_NE(all.find("'audio.messages' holds a NUL"), std::string::npos) << all;
+  EXPECT_EQ(load.errors.size(), 6u) << all;
+  // What may be empty still may: no message file, no fallback, no LCM key.
+  EXPECT_TRUE(ParseConfig("[audio]\nmessages = \"\"\nfallback = \"\"\n", "ok.toml").config);
+}
+
 }  // namespace
 }  // namespace idog::app

@@ -73,6 +73,20 @@ class RawLcm {
   void PublishRaw(const std::string& channel, const std::vector<std::uint8_t>& bytes) {
     lcm_.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
   }
+  // Any payload bytes, signed with `key` as `sender` on `channel`.
+  void PublishSigned(const Key& key, const std::string& channel, const std::string& sender,
+                     std::int64_t seq, std::int64_t t_us,
+                     const std::vector<std::uint8_t>& payload) {
+    idog_lcm::signed_t s;
+    s.sender = sender;
+    s.seq = seq;
+    s.t_us = t_us;
+    s.payload_size = static_cast<std::int32_t>(payload.size());
+    s.payload = payload;
+    const Mac m = ComputeMac(key, channel, sender, seq, t_us, payload.data(), payload.size());
+    std::copy(m.begin(), m.end(), s.mac);
+    lcm_.publish(channel, &s);
+  }
   // A drive command signed with `key` as `sender`.
   void PublishDrive(const Key& key, const std::string& sender, std::int64_t seq, std::int64_t t_us,
                     const nav::DriveCommand& c) {

@@ -285,5 +285,55 @@ TEST_F(TwoTransports, ForgedTamperedReplayedAndOldMessagesAreDroppedAndCounted) 
   EXPECT_EQ(at_b_.size(), 2u);
 }
 
+// Issue 15: datagrams that each ended a module (or stalled its loop) before the checks. The
+// transport refuses and counts them, and the genuine message after them still arrives.
+TEST_F(TwoTransports, HostileDatagramsAreRefusedAndTheModuleGoesOn) {
+  RawLcm raw;
+  RunFor(50ms);
+  // Unauthenticated: a sender length of 0 (lcm-gen threw std::length_error), and a payload
+  // size of 2^31-1 (lcm-gen allocated and zeroed 2 GiB before looking).
+  std::vector<std::uint8_t> zero_sender(31, 0);
+  const auto h = static_cast<std::uint64_t>(idog_lcm::signed_t::getHash());
+  for (int i = 0; i < 8; ++i) zero_sender[i] = static_cast<std::uint8_t>(h >> (56 - 8 * i));
+  std::vector<std::uint8_t> huge = zero_sender;
+  huge.resize(8 + 4 + 2 + 16 + 4 + 32);
+  huge[11] = 2;  // Sender "x".
+  huge[12] = 'x';
+  huge[13] = 0;
+  for (int i = 0; i < 4; ++i) huge[30 + i] = i == 0 ? 0x7f : 0xff;
+  for (int k = 0; k < 20; ++k) {
+    raw.PublishRaw("IDOG_DRIVE", zero_sender);
+    raw.PublishRaw("IDOG_SPEECH", huge);
+  }
+  // Authenticated but malformed: a speech payload whose text length is 0, a scan whose count
+  // is 2^31-1.
+  msg::Speech sp;
+  sp.announcement = {"Hello.", access::Priority::kNormal, "t", "", {}};
+  idog_lcm::speech_t sl = ToLcm(sp);
+  std::vector<std::uint8_t> speech(static_cast<std::size_t>(sl.getEncodedSize()));
+  sl.encode(speech.data(), 0, static_cast<int>(speech.size()));
+  speech[17] = speech[18] = speech[19] = speech[20] = 0;
+  raw.PublishSigned(key_, "IDOG_SPEECH", "speech/z", 0, msg::NowMicros(), speech);
+  msg::Scan scan;
+  scan.ranges_mm = {100, 200};
+  idog_lcm::scan_t scl = ToLcm(scan);
+  std::vector<std::uint8_t> scan_bytes(static_cast<std::size_t>(scl.getEncodedSize()));
+  scl.encode(scan_bytes.data(), 0, static_cast<int>(scan_bytes.size()));
+  scan_bytes[34] = 0x7f;
+  scan_bytes[35] = scan_bytes[36] = scan_bytes[37] = 0xff;
+  raw.PublishSigned(key_, "IDOG_SCAN", "laser/z", 0, msg::NowMicros(), scan_bytes);
+  // A negative sequence number, exactly replayed: accepted again and again before.
+  for (int k = 0; k < 3; ++k) {
+    raw.PublishDrive(key_, "controller/neg", -5, msg::NowMicros(), nav::DriveFromCurvature(0.4, 0));
+  }
+  RunFor(300ms);
+  EXPECT_TRUE(at_b_.empty());
+  const auto& c = b_->counters().by_verdict;
+  EXPECT_EQ(c.at(Verdict::kMalformed), 40 + 2 + 3);
+  bus_a_.Publish(msg::Drive{msg::NowMicros(), nav::DriveFromCurvature(0.2, 0), false});
+  RunFor(200ms);
+  EXPECT_EQ(at_b_.size(), 1u);
+}
+
 }  // namespace
 }  // namespace idog::app::lcmbus

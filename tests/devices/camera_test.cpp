@@ -103,6 +103,7 @@ TEST_F(Camera, ReadsAVideoFile) {
   CameraSource cam(o);
   ASSERT_TRUE(cam.Open().ok());
   EXPECT_EQ(cam.kind(), SourceKind::kVideoFile);
+  EXPECT_EQ(cam.backend(), "FFMPEG");  // Named: not "any", which probes USB cameras too.
   EXPECT_NEAR(cam.fps(), 15, 0.01);
   int n = 0;
   while (cam.Read().frame) ++n;

@@ -144,6 +144,36 @@ TEST(ScipCodec, PpWithoutAnItemSaysWhich) {
   EXPECT_NE(g.status.message().find("ARES"), std::string::npos);
 }
 
+// A PP reply is the sensor's word: AMAX = 10^9 or AMIN = -2^31 overflowed the driver's
+// arithmetic (UBSan) and made it reserve what it could not; a negative AMIN or an AMAX past the
+// resolution gave a malformed MD command (issue 15). Each is refused with the values named.
+TEST(ScipCodec, PpValuesNoSensorCanHaveAreRefused) {
+  const std::map<std::string, std::string> real = {
+      {"AMIN", "44"}, {"AMAX", "725"},  {"AFRT", "384"}, {"ARES", "1024"},
+      {"DMIN", "20"}, {"DMAX", "5600"}, {"SCAN", "600"}};
+  ASSERT_TRUE(GeometryFromPp(real).geometry);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"AMAX", "1000000000"}, {"AMIN", "-2147483648"}, {"AMIN", "-1"},  {"AMAX", "1024"},
+      {"AMAX", "43"},         {"AFRT", "800"},         {"AFRT", "10"},  {"ARES", "0"},
+      {"ARES", "-1024"},      {"ARES", "2147483647"},  {"DMIN", "-5"},  {"DMAX", "20"},
+      {"DMAX", "2000000000"}, {"SCAN", "0"},           {"SCAN", "-600"}};
+  for (const auto& [label, value] : bad) {
+    auto pp = real;
+    pp[label] = value;
+    const GeometryResult g = GeometryFromPp(pp);
+    EXPECT_FALSE(g.geometry) << label << " = " << value;
+    EXPECT_NE(g.status.message().find(label), std::string::npos) << g.status.message();
+  }
+}
+
+TEST(ScipCodec, AScanOfImpossibleSizeIsRefusedNotAllocated) {
+  Reply r;
+  r.lines = {"00000"};  // The sizes are refused before the lines are looked at.
+  EXPECT_TRUE(DecodeScan(r, 2'000'000'000, 3).error.find("impossible") != std::string::npos);
+  EXPECT_TRUE(DecodeScan(r, -1, 3).error.find("impossible") != std::string::npos);
+  EXPECT_TRUE(DecodeScan(r, 682, 7).error.find("impossible") != std::string::npos);
+}
+
 // The first n real scans with their time stamps.
 std::vector<ScanBlock> Exp1Scans(int n) {
   const auto real = testing::LoadMinesScans(IDOG_LIDAR_DIR "/mines-urg04lx/exp1.dat", n);

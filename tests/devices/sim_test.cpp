@@ -187,5 +187,49 @@ TEST(Scenario, ReadsAWholeScenario) {
   EXPECT_DOUBLE_EQ(s.camera.tilt_deg, -5.0);
 }
 
+// Issue 15: 10 000 obstacles ran for more than 5 minutes for 20 simulated seconds, silently.
+// The scenario is bounded, and the sensors look only at what is near: far obstacles change
+// nothing in the scan or the frame.
+TEST(Scenario, ObstaclesAreBounded) {
+  std::string text = "name = \"crowd\"\nduration_s = 5\n[world]\nkind = \"corridor\"\n";
+  for (std::size_t i = 0; i <= kMaxObstacles; ++i) {
+    text += "[[obstacles]]\nx_m = " + std::to_string(5 + i % 30) + "\ny_m = 0\nradius_m = 0.1\n";
+  }
+  const ScenarioLoad load = ParseScenario(text, "crowd.toml");
+  EXPECT_FALSE(load.scenario);
+  ASSERT_EQ(load.errors.size(), 1u);
+  EXPECT_NE(load.errors[0].find("at most 2000"), std::string::npos) << load.errors[0];
+}
+
+TEST(SimSensors, ObstaclesOutOfRangeOrBehindChangeNothing) {
+  World near = Corridor(2.4, 1000.0);
+  Obstacle box;
+  box.shape = Obstacle::Shape::kBox;
+  box.centre_m = {4.0, 0.3};
+  box.size_m = {0.5, 0.5};
+  near.obstacles.push_back(box);
+  World crowded = near;
+  for (int i = 0; i < 1999; ++i) {
+    Obstacle o;
+    o.centre_m = {i % 2 ? 60.0 + i * 0.4 : -10.0 - i * 0.01, (i % 5 - 2) * 0.3};
+    o.radius_m = 0.2;
+    crowded.obstacles.push_back(o);
+  }
+  EXPECT_EQ(crowded.ObstaclesNear({1.0, 0.0}, 5.6, 0).size(), 1u);
+  LidarModel m;
+  SimLidar a(m), b(m);  // Same noise seed.
+  EXPECT_EQ(a.Scan(near, {1.0, 0.0, 0.0}, 0).ranges_mm,
+            b.Scan(crowded, {1.0, 0.0, 0.0}, 0).ranges_mm);
+  SimCamera cam({});
+  const cv::Mat fa = cam.Render(near, {1, 0, 0}, 0, 5), fb = cam.Render(crowded, {1, 0, 0}, 0, 5);
+  EXPECT_EQ(cv::norm(fa, fb, cv::NORM_INF), 0.0);
+  // An obstacle within range but beside the camera is kept (it may be in the wide view).
+  World beside = Corridor(2.4, 100.0);
+  Obstacle o;
+  o.centre_m = {1.0, 1.0};
+  beside.obstacles.push_back(o);
+  EXPECT_EQ(beside.ObstaclesNear({1.0, 0.0}, 40, 0, cv::Point2d(1, 0)).size(), 1u);
+}
+
 }  // namespace
 }  // namespace idog::devices::sim

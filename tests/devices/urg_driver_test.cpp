@@ -218,7 +218,9 @@ TEST(UrgDriver, GarbageIsCountedNotFatal) {
   Harness h("urg_garbage");
   h.driver->Start();
   h.RunFor(350ms);
-  h.emu->InjectGarbage(std::string("\x01\x02zz\n99b\nnot a block\n\n", 26));
+  // Every byte of the literal and none past it (the length was 26, read 3 bytes beyond: ASan).
+  const char garbage[] = "\x01\x02zz\n99b\nnot a block\n\n";
+  h.emu->InjectGarbage(std::string(garbage, sizeof garbage - 1));
   h.emu->InjectGarbage("MD0044072501000\n99b\n0cfS<\n0Re0RX\n\n");  // A block with a bad sum.
   h.RunFor(400ms);
   EXPECT_GE(h.driver->stats().bad_scans + h.driver->stats().unexpected, 1);
