@@ -1,9 +1,10 @@
 // Controller (paper 3.4) as a module. Every control period it gathers the latest messages into
 // nav::ControlInputs, lets the guide controller decide, and publishes the drive command and the
-// status; transitions become speech and vibration (accessibility/guide_voice). Each input
-// stream has a deadline (DESIGN.md, safety rules): once a stream has delivered, its silence for
-// longer than the deadline is a fault that stops the base; before the first data the robot
-// waits in idle and says nothing.
+// status; transitions become speech and vibration (accessibility/guide_voice). What may be sent
+// is the supervisor's to say (nav_core/supervisor.hpp): every command, the guide's and the
+// arrow keys', passes its Gate(), at every period, on every scan and at every stream's
+// deadline, so that a stop is at once and held for as long as its cause lasts. This file only
+// gathers the facts, arms the timers and says what the supervisor reports.
 #include "app/bus/json.hpp"
 #include "app/modules.hpp"
 #include "nav_core/safety_envelope.hpp"
@@ -16,17 +17,43 @@ std::chrono::steady_clock::duration Seconds(double s) {
       std::chrono::duration<double>(s));
 }
 
-// The arrow-key override (paper 3.5), deliberately slow: it is for moving the robot by hand
-// while debugging, not for guiding.
-constexpr double kManualForwardMps = 0.15, kManualBackMps = 0.10, kManualSpinMps = 0.10;
-constexpr double kManualHoldS = 0.4;    // A key's autorepeat (~30 Hz) keeps it going.
-constexpr double kManualClearM = 0.40;  // Forward is refused with a return closer than this.
+nav::SupervisorOptions SupervisorOptionsFrom(const Config& c) {
+  nav::SupervisorOptions o;
+  o.camera_stale_s = c.safety.camera_stale_s;
+  o.lidar_stale_s = c.safety.lidar_stale_s;
+  o.base_stale_s = c.safety.base_stale_s;
+  o.handle_stale_s = c.safety.handle_stale_s;
+  o.autostart = c.guide.autostart;
+  o.envelope = c.control.envelope;
+  return o;
+}
+
+nav::Supervisor::Direction ToDirection(msg::User::Direction d) {
+  using D = msg::User::Direction;
+  using S = nav::Supervisor::Direction;
+  switch (d) {
+    case D::kForward:
+      return S::kForward;
+    case D::kBack:
+      return S::kBack;
+    case D::kLeft:
+      return S::kLeft;
+    case D::kRight:
+      return S::kRight;
+  }
+  return S::kForward;
+}
+
+// Deadlines fire a millisecond after the limit, so that the supervisor, which counts a stream
+// stale strictly after it, finds it so.
+constexpr double kDeadlineSlackS = 0.001;
 
 }  // namespace
 
 ControllerModule::ControllerModule(ModuleContext& context)
     : Module(context),
       controller_(context.config.control),
+      supervisor_(SupervisorOptionsFrom(context.config)),
       messages_(Catalogue(context.config)),
       timer_(context.io),
       camera_deadline_(context.io),
@@ -36,51 +63,25 @@ ControllerModule::ControllerModule(ModuleContext& context)
 
 Status ControllerModule::Start() {
   speed_.emplace(ctx_.config.control.set_speed_mps, 0.1, ctx_.config.control.max_speed_mps);
-  ctx_.bus.Subscribe<msg::Vision>([this](const msg::Vision& v) {
+  const SafetyConfig& safety = ctx_.config.safety;
+  ctx_.bus.Subscribe<msg::Vision>([this, &safety](const msg::Vision& v) {
     deviation_ = v.deviation;
-    last_vision_s_ = ctx_.Now();
-    Arm(camera_deadline_, ctx_.config.safety.camera_stale_s, "camera");
+    facts_.camera_s = ctx_.Now();
+    Arm(camera_deadline_, safety.camera_stale_s, nav::Stream::kCamera);
   });
-  ctx_.bus.Subscribe<msg::Obstacles>([this](const msg::Obstacles& o) {
-    points_ = o.points;
-    last_scan_s_ = ctx_.Now();
-    Arm(lidar_deadline_, ctx_.config.safety.lidar_stale_s, "laser");
-    // Something has come into the envelope while driving forward: brake now, one scan after
-    // it appeared; the next period decides where to turn (paper 3.4). A spin is left alone.
-    const double forward = nav::ToBodyVelocity(last_sent_).forward_mps;
-    if (forward > 0.01 &&
-        nav::EvaluateEnvelope(points_, forward, ctx_.config.control.envelope).occupied) {
-      Send(nav::DriveCommand::Stop());
-    }
+  ctx_.bus.Subscribe<msg::Obstacles>([this, &safety](const msg::Obstacles& o) {
+    facts_.points_in_robot_frame = o.points;
+    facts_.laser_s = ctx_.Now();
+    Arm(lidar_deadline_, safety.lidar_stale_s, nav::Stream::kLaser);
+    // The brake on the very scan that fills the envelope, not at the next period (paper 3.3);
+    // the next period decides where to turn, and its command passes the same gate.
+    Enforce();
   });
   ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) { OnBase(b); });
   ctx_.bus.Subscribe<msg::User>([this](const msg::User& u) { OnUser(u); });
-  // The handle is the user's way to stop: once a handle module has been heard, its silence
-  // (a dead process, a lost link) stops guiding as if the user had pressed stop.
-  ctx_.bus.Subscribe<msg::Handle>([this](const msg::Handle&) {
-    if (handle_silent_) {
-      handle_silent_ = false;
-      ctx_.Log("controller", "the handle module is back");
-      Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
-           access::Priority::kNormal,
-           "handle",
-           "start",
-           {}});
-    }
-    handle_deadline_.expires_after(Seconds(ctx_.config.safety.handle_stale_s));
-    handle_deadline_.async_wait([this](const boost::system::error_code& e) {
-      if (e || stopped_) return;
-      handle_silent_ = true;
-      ctx_.Log("controller", "the handle module went silent: stopping");
-      pending_ = nav::UserCommand::kStop;
-      manual_.reset();
-      if (Moving()) Send(nav::DriveCommand::Stop());
-      Say({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
-           access::Priority::kUrgent,
-           "handle",
-           "fault",
-           {}});
-    });
+  ctx_.bus.Subscribe<msg::Handle>([this, &safety](const msg::Handle&) {
+    facts_.handle_s = ctx_.Now();
+    Arm(handle_deadline_, safety.handle_stale_s, nav::Stream::kHandle);
   });
   timer_.expires_after(Seconds(ctx_.config.control.period_s));
   Tick();
@@ -95,44 +96,83 @@ void ControllerModule::Stop() {
 }
 
 void ControllerModule::Arm(boost::asio::steady_timer& deadline, double seconds,
-                           const char* stream) {
-  deadline.expires_after(Seconds(seconds));
+                           nav::Stream stream) {
+  deadline.expires_after(Seconds(seconds + kDeadlineSlackS));
   deadline.async_wait([this, stream](const boost::system::error_code& e) {
     if (e || stopped_) return;
-    if (Moving()) {
-      ctx_.Log("controller", std::string("no data from the ") + stream + ": stopped the base");
-      Send(nav::DriveCommand::Stop());
+    Report(supervisor_.Update(ctx_.Now(), facts_));
+    if (Enforce() == nav::Veto::kStale) {
+      ctx_.Log("controller",
+               std::string("no data from the ") + nav::ToString(stream) + ": stopped the base");
     }
   });
+}
+
+nav::Veto ControllerModule::Enforce() {
+  if (!Moving()) return nav::Veto::kNone;
+  const nav::GateDecision d = supervisor_.Gate(ctx_.Now(), facts_, last_sent_, last_manual_);
+  if (d.veto != nav::Veto::kNone) Send(d.command, last_manual_);
+  return d.veto;
+}
+
+void ControllerModule::Report(const nav::SupervisorReport& r) {
+  for (const nav::Stream s : r.lost) {
+    if (s == nav::Stream::kHandle) {
+      // The handle is the user's way to stop: its silence (a dead process, a lost link) stops
+      // guiding as if the user had pressed stop.
+      ctx_.Log("controller", "the handle module went silent: stopping");
+      Say({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
+           access::Priority::kUrgent,
+           "handle",
+           "fault",
+           {}});
+    }
+  }
+  for (const nav::Stream s : r.back) {
+    if (s != nav::Stream::kHandle) continue;  // The others are said by the state machine.
+    ctx_.Log("controller", "the handle module is back");
+    Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
+         access::Priority::kNormal,
+         "handle",
+         "start",
+         {}});
+  }
+  if (r.handle_stop) {
+    pending_ = nav::UserCommand::kStop;
+    manual_.reset();
+  }
+  if (r.battery_low && facts_.battery_percent) {
+    Say({messages_.Format(access::MessageId::kBatteryLow,
+                          {{"percent", std::to_string(*facts_.battery_percent)}}),
+         access::Priority::kNormal,
+         "battery",
+         "battery_low",
+         {}});
+  }
 }
 
 bool ControllerModule::Moving() const { return !last_sent_.IsStop(); }
 
 void ControllerModule::Send(const nav::DriveCommand& c, bool manual) {
   last_sent_ = c;
+  last_manual_ = manual;
   ctx_.bus.Publish(msg::Drive{msg::NowMicros(), c, manual});
 }
 
 void ControllerModule::Say(const access::Announcement& a) { ctx_.Say(a); }
 
 void ControllerModule::OnBase(const msg::Base& b) {
-  const bool hazard_before = base_.bump || base_.cliff || base_.wheel_drop;
   base_ = b;
-  last_base_s_ = ctx_.Now();
-  Arm(base_deadline_, ctx_.config.safety.base_stale_s, "robot base");
+  facts_.base_s = ctx_.Now();
+  facts_.base_ready = b.ready;
+  facts_.bump = b.bump;
+  facts_.cliff = b.cliff;
+  facts_.wheel_drop = b.wheel_drop;
+  facts_.battery_percent = b.battery_percent;
+  Arm(base_deadline_, ctx_.config.safety.base_stale_s, nav::Stream::kBase);
   // A hazard stops at once, not at the next period (the robot module has already stopped the
   // wheels; this keeps the controller's own command a stop too).
-  if (!hazard_before && (b.bump || b.cliff || b.wheel_drop)) Send(nav::DriveCommand::Stop());
-  if (b.battery_percent && *b.battery_percent <= 15 && !battery_low_said_) {
-    battery_low_said_ = true;
-    Say({messages_.Format(access::MessageId::kBatteryLow,
-                          {{"percent", std::to_string(*b.battery_percent)}}),
-         access::Priority::kNormal,
-         "battery",
-         "battery_low",
-         {}});
-  }
-  if (b.battery_percent && *b.battery_percent >= 25) battery_low_said_ = false;
+  Enforce();
 }
 
 void ControllerModule::OnUser(const msg::User& u) {
@@ -151,7 +191,7 @@ void ControllerModule::OnUser(const msg::User& u) {
       ctx_.Log("controller",
                std::string("arrow keys: moving by hand, ") + msg::ToString(u.direction));
     manual_ = u.direction;
-    manual_until_s_ = ctx_.Now() + kManualHoldS;
+    manual_until_s_ = ctx_.Now() + supervisor_.options().manual.hold_s;
     if (const auto c = ManualCommand(ctx_.Now())) Send(*c, true);
     return;
   }
@@ -202,26 +242,7 @@ void ControllerModule::OnUser(const msg::User& u) {
 
 std::optional<nav::DriveCommand> ControllerModule::ManualCommand(double now) const {
   if (!manual_ || now > manual_until_s_) return std::nullopt;
-  if (base_.bump || base_.cliff || base_.wheel_drop) return nav::DriveCommand::Stop();
-  using D = msg::User::Direction;
-  switch (*manual_) {
-    case D::kForward:
-      // Never blind: without a fresh scan there is no way to know what is ahead.
-      if (last_scan_s_ < 0 || now - last_scan_s_ > ctx_.config.safety.lidar_stale_s)
-        return nav::DriveCommand::Stop();
-      // From the latest scan, not the last period's envelope: a key may come between them.
-      if (nav::EvaluateEnvelope(points_, kManualForwardMps, ctx_.config.control.envelope)
-              .nearest_m < kManualClearM)
-        return nav::DriveCommand::Stop();
-      return nav::DriveFromCurvature(kManualForwardMps, 0);
-    case D::kBack:
-      return nav::DriveFromCurvature(-kManualBackMps, 0);
-    case D::kLeft:
-      return nav::Spin(kManualSpinMps, true);
-    case D::kRight:
-      return nav::Spin(kManualSpinMps, false);
-  }
-  return nav::DriveCommand::Stop();
+  return supervisor_.Manual(now, facts_, ToDirection(*manual_), manual_until_s_, false).command;
 }
 
 void ControllerModule::Tick() {
@@ -229,42 +250,33 @@ void ControllerModule::Tick() {
     if (e || stopped_) return;
     timer_.expires_at(timer_.expiry() + Seconds(ctx_.config.control.period_s));
     const double now = ctx_.Now();
-    const auto& safety = ctx_.config.safety;
-    const bool have_all =
-        last_vision_s_ >= 0 && last_scan_s_ >= 0 && last_base_s_ >= 0 && base_.ready;
+    const nav::SupervisorReport report = supervisor_.Update(now, facts_);
+    Report(report);
     nav::ControlInputs in;
     in.vision_deviation = deviation_;
-    in.points_in_robot_frame = points_;
-    in.events.bumper = base_.bump;
-    in.events.cliff = base_.cliff;
-    in.events.wheel_drop = base_.wheel_drop;
-    in.events.camera_stale = last_vision_s_ >= 0 && now - last_vision_s_ > safety.camera_stale_s;
-    in.events.lidar_stale = last_scan_s_ >= 0 && now - last_scan_s_ > safety.lidar_stale_s;
-    in.events.base_stale =
-        ready_said_ && (!base_.ready || now - last_base_s_ > safety.base_stale_s);
+    in.points_in_robot_frame = facts_.points_in_robot_frame;
+    in.events = report.events;
     in.odometry_yaw_rad = base_.yaw_rad;
-    if (ready_said_) {
+    if (report.ready && !report.became_ready) {
       in.events.command = pending_;
       pending_ = nav::UserCommand::kNone;
     }
-    if (have_all && !ready_said_) {
-      ready_said_ = true;
+    if (report.became_ready) {
       Say({messages_.Text(access::MessageId::kReady), access::Priority::kNormal, "ready", "", {}});
       ctx_.Log("controller", "ready");
-      if (ctx_.config.guide.autostart) in.events.command = nav::UserCommand::kStart;
     }
+    if (report.autostart) in.events.command = nav::UserCommand::kStart;
     const nav::ControlOutput out = controller_.Update(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(now)),
         in);
     const bool moving =
         out.state == nav::GuideState::kGuiding || out.state == nav::GuideState::kAvoiding;
     const auto manual = moving ? std::nullopt : ManualCommand(now);
-    if (manual) {
-      Send(*manual, true);
-    } else {
-      if (manual_ && now > manual_until_s_) manual_.reset();
-      Send(out.command);
-    }
+    if (!manual && manual_ && now > manual_until_s_) manual_.reset();
+    // Whatever is proposed, the supervisor has the last word.
+    const nav::GateDecision d =
+        supervisor_.Gate(now, facts_, manual ? *manual : out.command, manual.has_value());
+    Send(d.command, manual.has_value());
 
     msg::Status s;
     s.t_us = msg::NowMicros();

@@ -81,8 +81,7 @@ Status HandleModule::Start() {
         const auto b = buttons_.Lookup(k.code);
         if (!b || k.repeat) return;
         // The kernel's event times share no clock with ours: the gesture timing uses arrival.
-        OnGestures(
-            gestures_.Event(*b, k.pressed, std::chrono::steady_clock::now().time_since_epoch()));
+        OnGestures(gestures_.Event(*b, k.pressed, ctx_.Elapsed()));
       },
       [this](const devices::handle::HandleDevice::Event& e) {
         ctx_.Log("handle", "handle: " + e.message);
@@ -119,7 +118,7 @@ void HandleModule::ReadKeyboard() {
   stdin_.async_read_some(
       boost::asio::buffer(key_buffer_), [this](const boost::system::error_code& e, std::size_t n) {
         if (e) return;
-        const auto now = std::chrono::steady_clock::now().time_since_epoch();
+        const auto now = ctx_.Elapsed();
         for (const access::KeyboardCommand& k :
              keyboard_.Feed(std::string(key_buffer_.data(), n))) {
           using K = access::KeyboardCommand;
@@ -156,7 +155,7 @@ void HandleModule::GestureTick() {
   gesture_timer_.async_wait([this](const boost::system::error_code& e) {
     if (e) return;
     gesture_timer_.expires_at(gesture_timer_.expiry() + std::chrono::milliseconds(50));
-    OnGestures(gestures_.Tick(std::chrono::steady_clock::now().time_since_epoch()));
+    OnGestures(gestures_.Tick(ctx_.Elapsed()));
     GestureTick();
   });
 }

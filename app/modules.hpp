@@ -41,6 +41,7 @@
 #include "devices/sim/sim_lidar.hpp"
 #include "nav_core/guide_controller.hpp"
 #include "nav_core/status.hpp"
+#include "nav_core/supervisor.hpp"
 
 namespace idog::app {
 
@@ -51,11 +52,14 @@ struct ModuleContext {
   const Config& config;
   // The scenario when anything is simulated (loaded once by whoever starts the modules).
   const devices::sim::Scenario* scenario = nullptr;
+  // The modules' clock: time since the start. Modules take time from here, never from the
+  // system directly, so that one place decides what "now" is.
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-
-  double Now() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::chrono::nanoseconds Elapsed() const {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
+                                                                start);
   }
+  double Now() const { return std::chrono::duration<double>(Elapsed()).count(); }
   void Log(const std::string& module, const std::string& text) const {
     bus.Publish(msg::Event{msg::NowMicros(), module, text});
   }
@@ -166,11 +170,11 @@ class RobotModule : public Module {
   access::MessageCatalogue messages_;
   std::unique_ptr<devices::sim::SimBase> sim_;
   double sim_t_ = 0;
+  nav::BaseGuard guard_;
   boost::asio::steady_timer physics_timer_, watchdog_timer_;
   std::unique_ptr<devices::create::CreateDriver> create_;
   msg::Base state_;
-  bool hazard_ = false, moving_ = false, watchdog_stopped_ = false, announced_silence_ = false;
-  std::chrono::steady_clock::time_point last_drive_{};
+  bool hazard_ = false, moving_ = false, announced_silence_ = false;
   long refused_ = 0;
 };
 
@@ -191,23 +195,27 @@ class ControllerModule : public Module {
   void Send(const nav::DriveCommand& c, bool manual = false);
   void Say(const access::Announcement& a);
   std::optional<nav::DriveCommand> ManualCommand(double now) const;
-  // Re-arms a stream's deadline; when it passes, the base is stopped at once (the next
-  // control period then enters the fault and says so).
-  void Arm(boost::asio::steady_timer& deadline, double seconds, const char* stream);
+  // Re-arms a stream's deadline; when it passes, the supervisor hears of it at once and what
+  // it forbids is stopped (the next control period then enters the fault and says so).
+  void Arm(boost::asio::steady_timer& deadline, double seconds, nav::Stream stream);
+  // Passes the command in force through the supervisor's gate again (new facts: a scan, a
+  // hazard, a deadline) and sends the stop it asks for; says which rule, if one did.
+  nav::Veto Enforce();
+  // Logs and says what the supervisor reports (streams lost and back, the battery).
+  void Report(const nav::SupervisorReport& report);
   bool Moving() const;
-
   nav::GuideController controller_;
+  nav::Supervisor supervisor_;
+  nav::SupervisorInputs facts_;
   access::MessageCatalogue messages_ = access::MessageCatalogue::English();
   boost::asio::steady_timer timer_, camera_deadline_, lidar_deadline_, base_deadline_,
       handle_deadline_;
-  bool handle_silent_ = false;
   nav::DriveCommand last_sent_;
+  bool last_manual_ = false;
   std::optional<access::SpeedSetting> speed_;
   std::optional<int> deviation_;
-  std::vector<cv::Point2d> points_;
   msg::Base base_;
-  double last_vision_s_ = -1, last_scan_s_ = -1, last_base_s_ = -1;
-  bool ready_said_ = false, stopped_ = false, battery_low_said_ = false;
+  bool stopped_ = false;
   nav::UserCommand pending_ = nav::UserCommand::kNone;
   // The arrow-key override (paper 3.5): the last direction and until when it holds.
   std::optional<msg::User::Direction> manual_;

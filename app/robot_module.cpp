@@ -1,7 +1,8 @@
 // Robot (paper 3.5) as a module: drive commands in, the Create's (or the simulated base's)
-// sensors and pose out, and the base's own layer of the safety rules (DESIGN.md): no drive
-// command for the watchdog time stops it; a bumper, cliff or wheel drop stops it at once,
-// before the controller has heard of it, and moving commands are refused while one is active.
+// sensors and pose out, and the base's own layer of the safety rules (DESIGN.md), decided by
+// the supervisor's BaseGuard (nav_core/supervisor.hpp): no drive command for the watchdog time
+// stops it; a bumper, cliff or wheel drop stops it at once, before the controller has heard of
+// it, and moving commands are refused while one is active.
 #include <cmath>
 
 #include "app/modules.hpp"
@@ -16,6 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 RobotModule::RobotModule(ModuleContext& context)
     : Module(context),
       messages_(Catalogue(context.config)),
+      guard_(context.config.safety.base_watchdog_s),
       physics_timer_(context.io),
       watchdog_timer_(context.io) {}
 
@@ -76,7 +78,7 @@ Status RobotModule::Start() {
       ctx_.Log("robot", "motors released (passive mode): the base can be pushed by hand");
     }
   });
-  last_drive_ = std::chrono::steady_clock::now();
+  guard_.Reset(ctx_.Now());
   watchdog_timer_.expires_after(std::chrono::milliseconds(50));
   WatchdogTick();
   return Status::Ok();
@@ -96,9 +98,8 @@ void RobotModule::Apply(const nav::DriveCommand& c) {
 }
 
 void RobotModule::OnDrive(const msg::Drive& d) {
-  last_drive_ = std::chrono::steady_clock::now();
-  if (watchdog_stopped_) {
-    watchdog_stopped_ = false;
+  const nav::BaseGuard::Applied a = guard_.OnDrive(ctx_.Now(), d.command, hazard_);
+  if (a.resumed) {
     ctx_.Log("robot", "drive commands are arriving again");
     if (announced_silence_) {
       announced_silence_ = false;
@@ -109,13 +110,10 @@ void RobotModule::OnDrive(const msg::Drive& d) {
                 {}});
     }
   }
-  if (hazard_ && !d.command.IsStop()) {
-    if (refused_++ == 0)
-      ctx_.Log("robot", "refusing to move while a bumper, cliff or wheel-drop sensor is active");
-    Apply(nav::DriveCommand::Stop());
-    return;
+  if (a.refused && refused_++ == 0) {
+    ctx_.Log("robot", "refusing to move while a bumper, cliff or wheel-drop sensor is active");
   }
-  Apply(d.command);
+  Apply(a.command);
 }
 
 void RobotModule::PhysicsTick() {
@@ -153,10 +151,8 @@ void RobotModule::WatchdogTick() {
   watchdog_timer_.async_wait([this](const boost::system::error_code& e) {
     if (e) return;
     watchdog_timer_.expires_at(watchdog_timer_.expiry() + std::chrono::milliseconds(50));
-    const double silent =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_drive_).count();
-    if (!watchdog_stopped_ && silent > ctx_.config.safety.base_watchdog_s) {
-      watchdog_stopped_ = true;
+    double silent = 0;
+    if (guard_.WatchdogExpired(ctx_.Now(), &silent)) {
       const bool was_moving = moving_;
       Apply(nav::DriveCommand::Stop());
       ctx_.Log("robot", "no drive command for " + std::to_string(static_cast<int>(silent * 1000)) +

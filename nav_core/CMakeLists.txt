@@ -8,6 +8,7 @@ add_library(idog_nav_core
   laser_scan.cpp
   pid.cpp
   safety_envelope.cpp
+  supervisor.cpp
   scan_filters.cpp
   vanishing_point.cpp
   vanishing_point_options.cpp

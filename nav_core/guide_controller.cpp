@@ -69,7 +69,12 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
                         : options_.period_s;
   last_ = now;
 
-  out.envelope = EvaluateEnvelope(in.points_in_robot_frame, speed_mps_, options_.envelope);
+  // The envelope at the speed it moves at; while avoiding (stopped), at the speed it would
+  // resume at, so that it resumes only when it can go on, not to creep in and stop again.
+  const double envelope_speed = machine_.state() == GuideState::kAvoiding
+                                    ? std::min(options_.set_speed_mps, options_.max_speed_mps)
+                                    : speed_mps_;
+  out.envelope = EvaluateEnvelope(in.points_in_robot_frame, envelope_speed, options_.envelope);
   out.corridor = EstimateCorridor(in.points_in_robot_frame, options_.walls);
 
   // The corridor's direction relative to the robot (+ = to the left). A VP right of the
@@ -131,16 +136,15 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
       break;
     }
     case GuideState::kAvoiding: {
-      // Paper 3.4: the error is pushed to its bound, away from the centroid. Brake first (the
-      // envelope is sized for this deceleration), then spin in place until it clears.
+      // Paper 3.4: the error is pushed to its bound, away from the centroid, and the forward
+      // speed is bang-bang: zero while the envelope is occupied. The brake is at once and held
+      // (issue 11: a ramp down from the guiding speed sent forward arcs into the obstacle for
+      // half a second after the first stop); the robot spins in place until it clears.
       pid_.Reset();
-      const double step = options_.envelope.decel_mps2 * dt;
-      speed_mps_ = std::max(0.0, speed_mps_ - step);
+      speed_mps_ = 0;
       out.curvature_per_m = (spin_left_ ? 1 : -1) * options_.max_curvature_per_m;
       out.error_rad = (spin_left_ ? 1 : -1) * kPi / 2;
-      out.command = speed_mps_ > 0.05 ? DriveFromCurvature(speed_mps_, out.curvature_per_m)
-                                      : Spin(options_.spin_speed_mps, spin_left_);
-      if (speed_mps_ <= 0.05) speed_mps_ = 0;
+      out.command = Spin(options_.spin_speed_mps, spin_left_);
       break;
     }
     case GuideState::kIdle:

@@ -3,8 +3,8 @@
 //  - while the safety envelope is clear, the error is the corridor's direction (from the vision
 //    deviation, fused with the walls the laser sees) plus a lateral term that steers back to the
 //    corridor's middle (beyond the paper); a PID on it gives the curvature, so the radius;
-//  - when the envelope is occupied, the laser overrides vision: the robot brakes, turning hard
-//    away from the centroid of the points inside, then spins in place until it clears;
+//  - when the envelope is occupied, the laser overrides vision: the robot stops at once and
+//    spins in place away from the centroid of the points inside until it clears;
 //  - the forward speed is bang-bang as in the paper (the set speed, or zero), ramped at the
 //    acceleration limit so the user is never jerked; faults and the user's stop stop at once.
 // The guide state machine decides which of these applies. Pure: time and data are arguments.

@@ -285,6 +285,79 @@ TEST_F(Run, AnObstacleTurnsItAwayAndAStalledLaserStopsIt) {
   loop.join();
 }
 
+// Issue 11's defect, found with an independent URG-04LX emulator: with an obstacle held 0.3 m
+// ahead across -20..+20 degrees, after the first Drive 0 the base got Drive 0 alternating with
+// forward arcs (273, 223, ... 73 mm/s) for half a second. From the first stop on, while the
+// obstacle stays, no command may move the robot forward, from any layer.
+TEST_F(Run, AHeldObstacleGetsNoForwardCommandAfterTheFirstStop) {
+  boost::asio::io_context io;
+  auto work = boost::asio::make_work_guard(io);
+  testing::UrgEmulatorOptions uo;
+  uo.link = (dir_ / "urg").string();
+  uo.scans = {std::vector<std::uint16_t>(682, 0)};
+  testing::UrgEmulator urg(io.get_executor(), uo);
+  testing::CreateEmulatorOptions co;
+  co.link = (dir_ / "create").string();
+  testing::CreateEmulator create(io.get_executor(), co);
+  ASSERT_TRUE(urg.Start());
+  ASSERT_TRUE(create.Start());
+  std::thread loop([&] { io.run(); });
+  const std::string video = (dir_ / "walk.avi").string();
+  {
+    cv::VideoWriter w(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15, {640, 480});
+    for (int i = 0; i < 10; ++i) w.write(idog::testing::DrawSyntheticCorridor({}));
+  }
+  const std::string cfg =
+      Write("real.toml", "[camera]\nsource = \"" + video + "\"\n[lidar]\nport = \"" + uo.link +
+                             "\"\n[robot]\nport = \"" + co.link +
+                             "\"\n[audio]\nsink = \"wav:" + (dir_ / "s.wav").string() +
+                             "\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[guide]\nautostart = true\n");
+  const pid_t pid = Spawn({"run", "--config", cfg});
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!OnLoop(io, [&] {
+    return create.moving() && !create.drives().empty() && create.drives().back().Forward();
+  }) && std::chrono::steady_clock::now() - t0 < 5s) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(OnLoop(io, [&] { return create.moving(); })) << Log();
+  std::this_thread::sleep_for(1000ms);  // Up to speed.
+  const std::size_t before = OnLoop(io, [&] {
+    urg.InjectObstacle(300, 20.0);
+    return create.drives().size();
+  });
+  std::this_thread::sleep_for(1500ms);  // The obstacle stays.
+  const auto drives = OnLoop(io, [&] { return create.drives(); });
+  kill(pid, SIGTERM);
+  EXPECT_EQ(Wait(pid), 0);
+  std::size_t first_stop = drives.size();
+  for (std::size_t i = before; i < drives.size(); ++i) {
+    if (drives[i].IsStop()) {
+      first_stop = i;
+      break;
+    }
+  }
+  ASSERT_LT(first_stop, drives.size()) << "never stopped for the obstacle";
+  EXPECT_LE(first_stop - before, 2u);  // Within a scan and a period.
+  int forward = 0, spins = 0;
+  for (std::size_t i = first_stop; i < drives.size(); ++i) {
+    if (drives[i].Forward()) {
+      ++forward;
+      ADD_FAILURE() << "forward command " << i - first_stop
+                    << " after the first stop: " << drives[i].velocity_mm_s << " mm/s, radius "
+                    << drives[i].radius_mm;
+    }
+    spins += !drives[i].IsStop() && !drives[i].Forward();
+  }
+  EXPECT_EQ(forward, 0);
+  EXPECT_GT(drives.size() - first_stop, 10u);  // The test saw the commands that followed.
+  EXPECT_GT(spins, 0);                         // It turns away (paper 3.4), in place.
+  std::printf("after the first stop: %zu commands, %d spins, %d forward\n",
+              drives.size() - first_stop, spins, forward);
+  work.reset();
+  io.stop();
+  loop.join();
+}
+
 TEST_F(Run, SelftestPassesInTheSimulatorWithAWavSinkAndSaysItInJson) {
   const std::string wav = (dir_ / "selftest.wav").string();
   const std::string cfg = Write("sim.toml", "[audio]\nsink = \"wav:" + wav +

@@ -153,6 +153,7 @@ void CreateEmulator::Execute(const std::vector<std::uint8_t>& c) {
       }
       state_.requested_velocity_mm_s = static_cast<std::int16_t>(velocity_);
       state_.requested_radius_mm = static_cast<std::int16_t>(radius_);
+      drives_.push_back({direct_, velocity_, radius_, right_, left_});
       Reflex();
       break;
     case 142:

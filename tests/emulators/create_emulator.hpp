@@ -58,6 +58,18 @@ class CreateEmulator {
   const std::vector<std::uint8_t>& received() const { return received_; }
   long drives_ignored() const { return drives_ignored_; }
   long drive_commands() const { return drive_commands_; }
+  // Every Drive and Drive Direct the emulator acted on, in order.
+  struct DriveRecord {
+    bool direct;
+    int velocity_mm_s, radius_mm, right_mm_s, left_mm_s;
+    bool IsStop() const { return direct ? right_mm_s == 0 && left_mm_s == 0 : velocity_mm_s == 0; }
+    // Any motion of the robot's centre forward (a spin in place has none).
+    bool Forward() const {
+      if (direct) return right_mm_s + left_mm_s > 0;
+      return velocity_mm_s > 0 && radius_mm != 1 && radius_mm != -1;
+    }
+  };
+  const std::vector<DriveRecord>& drives() const { return drives_; }
 
  private:
   void Read();
@@ -74,6 +86,7 @@ class CreateEmulator {
   boost::asio::steady_timer retry_, stream_timer_;
   std::array<std::uint8_t, 512> buffer_{};
   std::vector<std::uint8_t> pending_, received_;
+  std::vector<DriveRecord> drives_;
   devices::WriteQueue<boost::asio::posix::stream_descriptor, std::vector<std::uint8_t>> writes_{
       pty_.master(), [this](const boost::system::error_code&) { writes_.Clear(); }};
   devices::create::SensorState state_;

@@ -262,7 +262,14 @@ TEST(GuideController, ObstacleOverridesVisionAndSpinsAwayFromIt) {
   ASSERT_TRUE(out.transition);
   EXPECT_EQ(out.transition->reason, GuideReason::kObstacleAhead);
   EXPECT_LT(out.curvature_per_m, 0);  // Away from it: to the right.
-  for (int i = 1; i < 15; ++i) out = c.Update(At(2.0 + 0.1 * i), in);
+  // The brake is at once and held: no forward motion from the first period on (issue 11: a
+  // ramp down sent forward arcs of 273, 223, ... 73 mm/s for half a second).
+  EXPECT_TRUE(out.command.IsSpin());
+  EXPECT_EQ(ToBodyVelocity(out.command).forward_mps, 0.0);
+  for (int i = 1; i < 15; ++i) {
+    out = c.Update(At(2.0 + 0.1 * i), in);
+    EXPECT_LE(ToBodyVelocity(out.command).forward_mps, 0.0) << i;
+  }
   EXPECT_TRUE(out.command.IsSpin());
   EXPECT_EQ(out.command.radius_mm, kRadiusSpinRight);
   EXPECT_EQ(out.speed_mps, 0.0);
