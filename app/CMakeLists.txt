@@ -9,7 +9,7 @@ add_library(idog_app_commands allocator_tuning.cpp config.cpp config_command.cpp
                               robot_module.cpp speech_module.cpp vision_module.cpp)
 target_include_directories(idog_app_commands PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_app_commands PUBLIC idog_nav_core idog_sim idog_hokuyo idog_create idog_camera idog_access idog_audio idog_opencv_io ${IDOG_OPENCV_videoio}
-                                         PRIVATE nlohmann_json::nlohmann_json idog_lcm idog_access idog_handle idog_test_support idog_toml_reader idog_warnings)
+                                         PRIVATE nlohmann_json::nlohmann_json idog_lcm idog_access idog_handle idog_toml_reader idog_warnings)
 
 add_executable(idog main.cpp)
 target_link_libraries(idog PRIVATE idog_app_commands CLI11::CLI11 idog_warnings)

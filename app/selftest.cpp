@@ -24,8 +24,8 @@
 #include "devices/sim/scenario.hpp"
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/sim_lidar.hpp"
+#include "devices/sim/synthetic_corridor.hpp"
 #include "nav_core/vanishing_point.hpp"
-#include "tests/support/synthetic_corridor.hpp"
 
 namespace idog::app {
 namespace {
@@ -55,9 +55,10 @@ std::string Fmt(const char* f, double a, double b = 0) {
   return buf;
 }
 
-bool CameraCheck(const Config& c, const std::optional<devices::sim::Scenario>& sc, std::string& d) {
+bool CameraCheck(const Config& c, const std::optional<devices::sim::Scenario>& sc,
+                 const std::string& scenario_error, std::string& d) {
   if (c.camera.source == "sim") {
-    if (!sc) return d = "no scenario for the simulated camera", false;
+    if (!sc) return d = scenario_error, false;
     devices::sim::SimCamera cam(sc->camera);
     const cv::Mat f = cam.Render(sc->world, sc->start, 0, 0);
     if (devices::camera::IsBlack(f)) return d = "the simulated frame is black", false;
@@ -83,8 +84,11 @@ bool CameraCheck(const Config& c, const std::optional<devices::sim::Scenario>& s
   return cam.kind() != devices::camera::SourceKind::kDevice || fps >= 0.8 * c.camera.fps;
 }
 
-bool LidarCheck(const Config& c, const std::optional<devices::sim::Scenario>& sc, std::string& d) {
+bool LidarCheck(const Config& c, const std::optional<devices::sim::Scenario>& sc,
+                const std::string& scenario_error, std::string& d) {
   if (c.lidar.port == "sim") {
+    // The scenario may be unreadable: report it, never read through an empty optional.
+    if (!sc) return d = scenario_error, false;
     devices::sim::SimLidar l({});
     const auto s = l.Scan(sc->world, sc->start, 0);
     int valid = 0;
@@ -167,12 +171,12 @@ bool HandleCheck(const Config& c, std::string& d) {
 }
 
 bool VisionCheck(const Config& c, std::string& d) {
-  idog::testing::SyntheticCorridorOptions o;
+  idog::devices::sim::SyntheticCorridorOptions o;
   o.vp = {352.0, 228.0};
   o.clutter_lines = 6;
   o.seed = 7;
   nav::VanishingPointEstimator est(c.vision);
-  const nav::VpReport r = est.Estimate(idog::testing::DrawSyntheticCorridor(o));
+  const nav::VpReport r = est.Estimate(idog::devices::sim::DrawSyntheticCorridor(o));
   if (!r.found) return d = "no vanishing point in the reference image: " + r.reason, false;
   const double err = std::hypot(r.vp_least_squares->x - o.vp.x, r.vp_least_squares->y - o.vp.y);
   d = Fmt("reference corridor: vanishing point %.1f px from where it is", err);
@@ -217,10 +221,19 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
   } else {
     const Config& c = *load.config;
     std::optional<devices::sim::Scenario> sc;
-    if (c.camera.source == "sim" || c.lidar.port == "sim")
-      sc = devices::sim::LoadScenario(c.sim.scenario).scenario;
-    checks.push_back(Timed("camera", [&](std::string& d) { return CameraCheck(c, sc, d); }));
-    checks.push_back(Timed("lidar", [&](std::string& d) { return LidarCheck(c, sc, d); }));
+    std::string scenario_error;
+    if (c.camera.source == "sim" || c.lidar.port == "sim") {
+      auto scenario = devices::sim::LoadScenario(c.sim.scenario);
+      sc = std::move(scenario.scenario);
+      if (!sc) {
+        scenario_error = "the simulated world's scenario cannot be used: " +
+                         (scenario.errors.empty() ? c.sim.scenario : scenario.errors[0]);
+      }
+    }
+    checks.push_back(
+        Timed("camera", [&](std::string& d) { return CameraCheck(c, sc, scenario_error, d); }));
+    checks.push_back(
+        Timed("lidar", [&](std::string& d) { return LidarCheck(c, sc, scenario_error, d); }));
     checks.push_back(Timed("base", [&](std::string& d) { return BaseCheck(c, d); }));
     checks.push_back(Timed("handle", [&](std::string& d) { return HandleCheck(c, d); }));
     std::unique_ptr<access::SpeechWorker> speech;

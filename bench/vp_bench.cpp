@@ -9,10 +9,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/allocator_tuning.hpp"
+#include "devices/sim/synthetic_corridor.hpp"
 #include "nav_core/edge_segments.hpp"
 #include "nav_core/vanishing_point.hpp"
 #include "nav_core/vp_stages.hpp"
-#include "tests/support/synthetic_corridor.hpp"
 
 namespace {
 
@@ -20,10 +20,10 @@ using namespace idog::nav;
 
 const cv::Mat& Frame(int which) {
   static const cv::Mat corridor = [] {
-    idog::testing::SyntheticCorridorOptions o;
+    idog::devices::sim::SyntheticCorridorOptions o;
     o.vp = {340, 235};
     o.clutter_lines = 8;
-    return idog::testing::DrawSyntheticCorridor(o);
+    return idog::devices::sim::DrawSyntheticCorridor(o);
   }();
   static const cv::Mat real = [] {
     cv::Mat m = cv::imread(IDOG_SHARED_DIR "/data/vp/york_urban/P1080074.jpg");

@@ -23,7 +23,7 @@ add_executable(nav_core_tests
   nav_core/vanishing_point_test.cpp
   nav_core/vp_stages_test.cpp
 )
-target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_test_support GTest::gtest_main
+target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_sim idog_test_support GTest::gtest_main
                                              idog_warnings)
 gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
 
@@ -66,7 +66,7 @@ endif()
 
 # idog run end to end (the simulated world; the real drivers on the emulators).
 add_executable(run_tests app/run_test.cpp)
-target_link_libraries(run_tests PRIVATE idog_emulators idog_test_support idog_opencv_io ${IDOG_OPENCV_videoio}
+target_link_libraries(run_tests PRIVATE idog_emulators idog_sim idog_test_support idog_opencv_io ${IDOG_OPENCV_videoio}
                                         PkgConfig::IDOG_SNDFILE nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
 target_compile_definitions(run_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>"
                            IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"

@@ -5,18 +5,18 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "tests/support/synthetic_corridor.hpp"
+#include "devices/sim/synthetic_corridor.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: make_sample_corridor OUTPUT.png\n");
     return 2;
   }
-  idog::testing::SyntheticCorridorOptions o;
+  idog::devices::sim::SyntheticCorridorOptions o;
   o.vp = {352.0, 228.0};
   o.clutter_lines = 6;
   o.seed = 7;
-  if (!cv::imwrite(argv[1], idog::testing::DrawSyntheticCorridor(o))) {
+  if (!cv::imwrite(argv[1], idog::devices::sim::DrawSyntheticCorridor(o))) {
     std::fprintf(stderr, "make_sample_corridor: cannot write %s\n", argv[1]);
     return 1;
   }

@@ -18,10 +18,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "devices/sim/synthetic_corridor.hpp"
 #include "tests/emulators/create_emulator.hpp"
 #include "tests/emulators/urg_emulator.hpp"
 #include "tests/support/spawn.hpp"
-#include "tests/support/synthetic_corridor.hpp"
 
 extern char** environ;
 
@@ -159,9 +159,9 @@ TEST_F(Run, DrivesTheRealDriversOnEmulatorsAndStopsOnBumpAndSignal) {
   {
     cv::VideoWriter w(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15, {640, 480});
     for (int i = 0; i < 10; ++i) {
-      idog::testing::SyntheticCorridorOptions o;
+      idog::devices::sim::SyntheticCorridorOptions o;
       o.seed = static_cast<std::uint64_t>(i + 1);
-      w.write(idog::testing::DrawSyntheticCorridor(o));
+      w.write(idog::devices::sim::DrawSyntheticCorridor(o));
     }
   }
   const std::string wav = (dir_ / "speech.wav").string();
@@ -226,7 +226,7 @@ TEST_F(Run, AnObstacleTurnsItAwayAndAStalledLaserStopsIt) {
   const std::string video = (dir_ / "walk.avi").string();
   {
     cv::VideoWriter w(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15, {640, 480});
-    for (int i = 0; i < 10; ++i) w.write(idog::testing::DrawSyntheticCorridor({}));
+    for (int i = 0; i < 10; ++i) w.write(idog::devices::sim::DrawSyntheticCorridor({}));
   }
   const std::string cfg =
       Write("real.toml", "[camera]\nsource = \"" + video + "\"\n[lidar]\nport = \"" + uo.link +
@@ -305,7 +305,7 @@ TEST_F(Run, AHeldObstacleGetsNoForwardCommandAfterTheFirstStop) {
   const std::string video = (dir_ / "walk.avi").string();
   {
     cv::VideoWriter w(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15, {640, 480});
-    for (int i = 0; i < 10; ++i) w.write(idog::testing::DrawSyntheticCorridor({}));
+    for (int i = 0; i < 10; ++i) w.write(idog::devices::sim::DrawSyntheticCorridor({}));
   }
   const std::string cfg =
       Write("real.toml", "[camera]\nsource = \"" + video + "\"\n[lidar]\nport = \"" + uo.link +
@@ -410,6 +410,35 @@ TEST_F(Run, SelftestChecksTheRealDriversOnEmulators) {
   work.reset();
   io.stop();
   loop.join();
+}
+
+// Issue 11: with the laser simulated and the scenario unreadable, the laser check read through
+// an empty optional (a crash). It must report the problem.
+TEST_F(Run, SelftestOfASimulatedLaserWithoutItsScenarioReportsIt) {
+  const std::string wav = (dir_ / "selftest.wav").string();
+  const std::string cfg =
+      Write("sim.toml", "[audio]\nsink = \"wav:" + wav +
+                            "\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[sim]\nscenario = \"" +
+                            (dir_ / "missing.toml").string() + "\"\n");
+  const std::string out = (dir_ / "out.json").string();
+  const int rc = std::system(
+      (std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + out + " 2>&1")
+          .c_str());
+  ASSERT_TRUE(WIFEXITED(rc)) << "ended by a signal";
+  EXPECT_EQ(WEXITSTATUS(rc), 1);
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(ss.str().substr(0, ss.str().find('\n')));
+  bool lidar_said = false;
+  for (const auto& c : j.at("checks")) {
+    if (c.at("name") == "lidar") {
+      EXPECT_FALSE(c.at("passed").get<bool>());
+      EXPECT_NE(c.at("detail").get<std::string>().find("missing.toml"), std::string::npos) << c;
+      lidar_said = true;
+    }
+  }
+  EXPECT_TRUE(lidar_said) << ss.str();
 }
 
 TEST_F(Run, SelftestOfAnInvalidConfigFails) {

@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "tests/support/synthetic_corridor.hpp"
+#include "devices/sim/synthetic_corridor.hpp"
 
 namespace idog::app {
 namespace {
@@ -27,9 +27,9 @@ class VpCommand : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    idog::testing::SyntheticCorridorOptions o;
+    idog::devices::sim::SyntheticCorridorOptions o;
     o.vp = {300, 230};
-    corridor_ = idog::testing::DrawSyntheticCorridor(o);
+    corridor_ = idog::devices::sim::DrawSyntheticCorridor(o);
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -149,10 +149,10 @@ TEST_F(VpCommand, OverlayIsWrittenPerImage) {
 }
 
 TEST_F(VpCommand, SequenceKeepsTheBufferAcrossImages) {
-  idog::testing::SyntheticCorridorOptions o;
+  idog::devices::sim::SyntheticCorridorOptions o;
   o.vp = {470, 240};
   const std::string good = Write("good.png", corridor_),
-                    odd = Write("odd.png", idog::testing::DrawSyntheticCorridor(o));
+                    odd = Write("odd.png", idog::devices::sim::DrawSyntheticCorridor(o));
   VpCommandArgs args;
   args.json = true;
   args.images = {good, good, good, odd};

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "tests/support/synthetic_corridor.hpp"
+#include "devices/sim/synthetic_corridor.hpp"
 
 namespace idog::devices::camera {
 namespace {
@@ -28,9 +28,9 @@ class Camera : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   cv::Mat Frame(int i) {
-    idog::testing::SyntheticCorridorOptions o;
+    idog::devices::sim::SyntheticCorridorOptions o;
     o.vp = {250.0 + 20 * i, 240};
-    return idog::testing::DrawSyntheticCorridor(o);
+    return idog::devices::sim::DrawSyntheticCorridor(o);
   }
   fs::path dir_;
 };

@@ -6,14 +6,14 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "devices/sim/synthetic_corridor.hpp"
 #include "nav_core/vp_overlay.hpp"
-#include "tests/support/synthetic_corridor.hpp"
 
 namespace idog::nav {
 namespace {
 
-using idog::testing::DrawSyntheticCorridor;
-using idog::testing::SyntheticCorridorOptions;
+using idog::devices::sim::DrawSyntheticCorridor;
+using idog::devices::sim::SyntheticCorridorOptions;
 
 double Dist(cv::Point2d a, cv::Point2d b) { return std::hypot(a.x - b.x, a.y - b.y); }
 

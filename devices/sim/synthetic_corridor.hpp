@@ -1,15 +1,16 @@
 // Draws a corridor in perspective whose vanishing point is known exactly: walls, floor and
 // ceiling meeting at the VP, floor tiles and baseboards converging on it, door frames, optional
-// clutter lines that point nowhere in particular, sensor noise and blur. Used by the tests and
-// by tools/make_sample_corridor (the README's sample image). The simulator (devices/sim)
-// renders real 3-D worlds; this is a 2-D drawing with a known answer.
+// clutter lines that point nowhere in particular, sensor noise and blur. Used by `idog
+// selftest` (the vision check), the tests and tools/make_sample_corridor (the README's sample
+// image). The rest of devices/sim renders real 3-D worlds; this is a 2-D drawing with a known
+// answer.
 #pragma once
 
 #include <cstdint>
 
 #include <opencv2/core/mat.hpp>
 
-namespace idog::testing {
+namespace idog::devices::sim {
 
 struct SyntheticCorridorOptions {
   cv::Size size{640, 480};
@@ -26,4 +27,4 @@ struct SyntheticCorridorOptions {
 // 8-bit BGR image.
 cv::Mat DrawSyntheticCorridor(const SyntheticCorridorOptions& options);
 
-}  // namespace idog::testing
+}  // namespace idog::devices::sim

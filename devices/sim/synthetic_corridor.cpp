@@ -1,11 +1,11 @@
-#include "tests/support/synthetic_corridor.hpp"
+#include "devices/sim/synthetic_corridor.hpp"
 
 #include <random>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
 
-namespace idog::testing {
+namespace idog::devices::sim {
 namespace {
 
 cv::Point Px(cv::Point2d p) { return {cvRound(p.x * 16), cvRound(p.y * 16)}; }
@@ -91,4 +91,4 @@ cv::Mat DrawSyntheticCorridor(const SyntheticCorridorOptions& o) {
   return img;
 }
 
-}  // namespace idog::testing
+}  // namespace idog::devices::sim
