@@ -1,7 +1,7 @@
 add_subdirectory(lcm)
 
 # app: the idog program. Subcommands are libraries so that tests can call them directly.
-add_library(idog_app_commands allocator_tuning.cpp config.cpp config_command.cpp guide_app.cpp selftest.cpp sim_command.cpp
+add_library(idog_app_commands allocator_tuning.cpp clock.cpp config.cpp config_command.cpp guide_app.cpp selftest.cpp sim_command.cpp
                               sim_runner.cpp
                               vp_command.cpp
                               bus/json.cpp bus/messages.cpp modules.cpp recorder.cpp

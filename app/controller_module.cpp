@@ -12,11 +12,6 @@
 namespace idog::app {
 namespace {
 
-std::chrono::steady_clock::duration Seconds(double s) {
-  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(s));
-}
-
 nav::SupervisorOptions SupervisorOptionsFrom(const Config& c) {
   nav::SupervisorOptions o;
   o.camera_stale_s = c.safety.camera_stale_s;
@@ -95,8 +90,7 @@ void ControllerModule::Stop() {
   Send(nav::DriveCommand::Stop());
 }
 
-void ControllerModule::Arm(boost::asio::steady_timer& deadline, double seconds,
-                           nav::Stream stream) {
+void ControllerModule::Arm(Timer& deadline, double seconds, nav::Stream stream) {
   deadline.expires_after(Seconds(seconds + kDeadlineSlackS));
   deadline.async_wait([this, stream](const boost::system::error_code& e) {
     if (e || stopped_) return;

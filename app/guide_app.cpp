@@ -12,11 +12,6 @@ namespace {
 
 namespace asio = boost::asio;
 
-std::chrono::steady_clock::duration Seconds(double s) {
-  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(s));
-}
-
 }  // namespace
 
 GuideApp::GuideApp(asio::io_context& io, Config config, RunOptions options, std::ostream& log)

@@ -59,7 +59,7 @@ class GuideApp {
   ModuleContext context_;
   std::vector<std::unique_ptr<Module>> modules_;
   std::unique_ptr<Recorder> recorder_;
-  boost::asio::steady_timer duration_timer_, exit_timer_;
+  Timer duration_timer_, exit_timer_;
   boost::asio::signal_set signals_;
   msg::Status status_;
   msg::Base base_;

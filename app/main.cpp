@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   CLI::App* sim_cmd = app.add_subcommand(
       "sim", "Run a scenario in the simulated world: the whole guide loop, closed");
   sim_cmd->add_option("--scenario", sim.scenario_path, "Scenario file (TOML)")->required();
+  sim_cmd->add_option("--config", sim.config_path,
+                      "The caregiver's config to run with (default: every default, autostart on)");
   sim_cmd->add_flag("--json", sim.json, "Print the run's figures as one JSON object");
   sim_cmd->add_option("--plot", sim.plot_path, "Write the run seen from above to this PNG");
   sim_cmd->add_option("--video", sim.video_path,

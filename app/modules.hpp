@@ -31,6 +31,7 @@
 #include "accessibility/speech_worker.hpp"
 #include "app/bus/bus.hpp"
 #include "app/bus/messages.hpp"
+#include "app/clock.hpp"
 #include "app/config.hpp"
 #include "devices/create/create_driver.hpp"
 #include "devices/handle/handle_device.hpp"
@@ -42,6 +43,7 @@
 #include "nav_core/guide_controller.hpp"
 #include "nav_core/status.hpp"
 #include "nav_core/supervisor.hpp"
+#include "nav_core/vanishing_point.hpp"
 
 namespace idog::app {
 
@@ -54,10 +56,9 @@ struct ModuleContext {
   const devices::sim::Scenario* scenario = nullptr;
   // The modules' clock: time since the start. Modules take time from here, never from the
   // system directly, so that one place decides what "now" is.
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  AppClock::time_point start = AppClock::now();
   std::chrono::nanoseconds Elapsed() const {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
-                                                                start);
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(AppClock::now() - start);
   }
   double Now() const { return std::chrono::duration<double>(Elapsed()).count(); }
   void Log(const std::string& module, const std::string& text) const {
@@ -109,6 +110,18 @@ class VisionModule : public Module {
   void Stop() override;
   // Called on the vision thread with every frame processed (the recorder).
   void SetFrameTap(FrameTap tap) { tap_ = std::move(tap); }
+  // Called on the vision thread with every frame and its report (the simulator's --video);
+  // `keep_edges` asks the estimator for the edge image the overlay draws. Set before Start().
+  using ReportTap = std::function<void(const cv::Mat&, const nav::VpReport&)>;
+  void SetReportTap(ReportTap tap, bool keep_edges) {
+    report_tap_ = std::move(tap);
+    keep_edges_ = keep_edges;
+  }
+  // A frame is being rendered or processed (virtual time waits for it: the simulator is
+  // deterministic only if each frame is done before the clock moves on).
+  bool Busy();
+  // Waits until no frame is in hand.
+  void WaitIdle();
 
  private:
   void FrameTick();
@@ -118,7 +131,7 @@ class VisionModule : public Module {
   std::unique_ptr<devices::sim::SimCamera> camera_;
   devices::sim::RobotPose pose_;
   double sim_t_ = 0;
-  boost::asio::steady_timer frame_timer_;
+  Timer frame_timer_;
   std::thread thread_;
   std::mutex mu_;
   std::condition_variable cv_;
@@ -127,6 +140,8 @@ class VisionModule : public Module {
   std::int64_t frames_ = 0;
   long errors_ = 0;
   FrameTap tap_;
+  ReportTap report_tap_;
+  bool keep_edges_ = false;
 };
 
 // Laser (paper 3.3): the URG-04LX (or the simulated scanner) at 10 Hz, the spatial median
@@ -145,7 +160,7 @@ class LaserModule : public Module {
   std::unique_ptr<devices::sim::SimLidar> sim_;
   devices::sim::RobotPose pose_;
   double sim_t_ = 0;
-  boost::asio::steady_timer timer_;
+  Timer timer_;
   std::unique_ptr<devices::hokuyo::UrgDriver> urg_;
   std::int64_t seq_ = 0;
 };
@@ -171,7 +186,7 @@ class RobotModule : public Module {
   std::unique_ptr<devices::sim::SimBase> sim_;
   double sim_t_ = 0;
   nav::BaseGuard guard_;
-  boost::asio::steady_timer physics_timer_, watchdog_timer_;
+  Timer physics_timer_, watchdog_timer_;
   std::unique_ptr<devices::create::CreateDriver> create_;
   msg::Base state_;
   bool hazard_ = false, moving_ = false, announced_silence_ = false;
@@ -197,7 +212,7 @@ class ControllerModule : public Module {
   std::optional<nav::DriveCommand> ManualCommand(double now) const;
   // Re-arms a stream's deadline; when it passes, the supervisor hears of it at once and what
   // it forbids is stopped (the next control period then enters the fault and says so).
-  void Arm(boost::asio::steady_timer& deadline, double seconds, nav::Stream stream);
+  void Arm(Timer& deadline, double seconds, nav::Stream stream);
   // Passes the command in force through the supervisor's gate again (new facts: a scan, a
   // hazard, a deadline) and sends the stop it asks for; says which rule, if one did.
   nav::Veto Enforce();
@@ -208,8 +223,7 @@ class ControllerModule : public Module {
   nav::Supervisor supervisor_;
   nav::SupervisorInputs facts_;
   access::MessageCatalogue messages_ = access::MessageCatalogue::English();
-  boost::asio::steady_timer timer_, camera_deadline_, lidar_deadline_, base_deadline_,
-      handle_deadline_;
+  Timer timer_, camera_deadline_, lidar_deadline_, base_deadline_, handle_deadline_;
   nav::DriveCommand last_sent_;
   bool last_manual_ = false;
   std::optional<access::SpeedSetting> speed_;
@@ -247,7 +261,7 @@ class HandleModule : public Module {
   boost::asio::posix::stream_descriptor stdin_;
   std::array<char, 64> key_buffer_{};
   bool terminal_raw_ = false, moving_ = false, connected_before_ = false;
-  boost::asio::steady_timer gesture_timer_, alive_timer_;
+  Timer gesture_timer_, alive_timer_;
   std::string source_ = "handle";
   bool connected_ = false;
   void AliveTick();

@@ -198,7 +198,11 @@ bool LoopCheck(const Config& c, std::string& d) {
   auto load = devices::sim::LoadScenario(c.sim.scenario);
   if (!load.scenario) return d = load.errors.empty() ? "no scenario" : load.errors[0], false;
   load.scenario->duration_s = 15;
-  const SimResult r = RunScenario(*load.scenario);
+  // The closed loop through the modules in virtual time, with this config's settings; it
+  // starts by itself here, whatever the config says, as nobody presses the button.
+  Config sim = c;
+  sim.guide.autostart = true;
+  const SimResult r = RunScenario(*load.scenario, sim);
   d = Fmt("15 s simulated: %.1f m driven, collisions ", r.distance_m) +
       std::to_string(r.collisions) +
       (r.time_to_parallel_s ? Fmt(", parallel after %.1f s", *r.time_to_parallel_s)

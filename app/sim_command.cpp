@@ -46,6 +46,9 @@ nlohmann::json ResultJson(const SimResult& r) {
                        {"reason", nav::ToString(t.reason)}});
   }
   j["state_changes"] = changes;
+  nlohmann::json said = nlohmann::json::array();
+  for (const auto& s : r.speech) said.push_back({{"t_s", Round(s.t_s, 0.01)}, {"text", s.text}});
+  j["speech"] = said;
   return j;
 }
 
@@ -59,6 +62,16 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     return 2;
   }
   const devices::sim::Scenario& sc = *load.scenario;
+  Config config = SimDefaultConfig();
+  if (args.config_path) {
+    const ConfigLoad c = LoadConfig(*args.config_path);
+    if (!c.config) {
+      err << "idog sim: the config " << *args.config_path << " has errors:\n";
+      for (const auto& e : c.errors) err << "  " << e << "\n";
+      return 2;
+    }
+    config = *c.config;
+  }
   SimRunOptions options;
   options.realtime = args.realtime;
   cv::VideoWriter video;
@@ -74,7 +87,7 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
       video.write(nav::DrawVpOverlay(frame, r));
     };
   }
-  const SimResult result = RunScenario(sc, options);
+  const SimResult result = RunScenario(sc, config, options);
   if (args.plot_path) {
     bool ok = false;
     try {

@@ -10,6 +10,7 @@ namespace idog::app {
 
 struct SimCommandArgs {
   std::string scenario_path;
+  std::optional<std::string> config_path;  // None: SimDefaultConfig().
   bool json = false;
   std::optional<std::string> plot_path;
   std::optional<std::string> video_path;

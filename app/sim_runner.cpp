@@ -2,23 +2,22 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
 
+#include "app/bus/bus.hpp"
+#include "app/clock.hpp"
+#include "app/modules.hpp"
 #include "devices/sim/sim_base.hpp"
-#include "devices/sim/sim_camera.hpp"
-#include "devices/sim/sim_lidar.hpp"
-#include "nav_core/laser_scan.hpp"
-#include "nav_core/scan_filters.hpp"
 
 namespace idog::app {
 namespace {
 
+namespace asio = boost::asio;
 using devices::sim::Scenario;
-constexpr double kPi = 3.14159265358979323846;
-
-std::chrono::nanoseconds Ns(double s) { return std::chrono::nanoseconds(std::llround(s * 1e9)); }
+constexpr double kPi = std::numbers::pi;
 
 // Tracks when a condition first holds continuously for `hold_s`.
 struct HeldSince {
@@ -41,114 +40,137 @@ struct HeldSince {
 
 }  // namespace
 
-SimResult RunScenario(const Scenario& sc, const SimRunOptions& options) {
+Config SimDefaultConfig() {
+  Config c;
+  c.guide.autostart = true;
+  return c;
+}
+
+SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   SimResult res;
   res.scenario = sc.name;
-  devices::sim::World world = sc.world;
-  devices::sim::SimCamera camera(sc.camera);
-  devices::sim::LidarModel lidar_model;
-  devices::sim::SimLidar lidar(lidar_model, sc.world.texture_seed + 11);
-  devices::sim::SimBase base(devices::sim::BaseModel{}, sc.start);
 
-  nav::VpOptions vp =
-      sc.vision_method == "paper" ? nav::VpOptions::Paper() : nav::VpOptions::Default();
-  if (sc.outdoor) vp.scene = nav::VpScene::kOutdoor;
-  nav::VanishingPointEstimator estimator(vp);
-  nav::ControlOptions control;
-  control.camera_hfov_deg = sc.camera.hfov_deg;
-  if (sc.set_speed_mps) control.set_speed_mps = *sc.set_speed_mps;
-  nav::GuideController controller(control);
+  // The caregiver's config, with the devices the simulator provides. The scenario's camera is
+  // the hardware here, so its size, rate and field of view stand; so do its vision method and
+  // speed where it names them (a scenario is also a test of those).
+  Config config = given;
+  config.camera.source = "sim";
+  config.lidar.port = "sim";
+  config.robot.port = "sim";
+  config.handle.device = "none";
+  config.camera.width = sc.camera.width;
+  config.camera.height = sc.camera.height;
+  config.camera.fps = sc.camera_fps;
+  if (sc.vision_method == "paper") config.vision = nav::VpOptions::Paper();
+  if (sc.outdoor) config.vision.scene = nav::VpScene::kOutdoor;
+  config.control.camera_hfov_deg = sc.camera.hfov_deg;
+  if (sc.set_speed_mps) {
+    config.control.set_speed_mps = std::min(*sc.set_speed_mps, config.control.max_speed_mps);
+  }
 
-  const double dt = 0.01, control_period = control.period_s, scan_period = 0.1;
-  const double frame_period = 1.0 / sc.camera_fps;
-  double next_frame = 0, next_scan = 0, next_control = 0;
-  std::optional<int> deviation;
-  std::vector<cv::Point2d> points;
-  int found = 0;
-  bool touching = false, started = false;
+  VirtualTime clock;  // Before the io_context, its timers and the modules' start time.
+  asio::io_context io;
+  Bus bus(io.get_executor());
+  ModuleContext ctx{io, bus, config, &sc};
+  const devices::sim::World& world = sc.world;
+  const double robot_radius_m = devices::sim::BaseModel{}.radius_m;
+
+  bool done = false, touching = false, have_pose = false;
+  devices::sim::RobotPose pose = sc.start, last = sc.start;
   std::optional<double> parallel_s;
   HeldSince settled;
   double heading_ss = 0, lateral_ss = 0;
-  int heading_n = 0, lateral_n = 0;
-  devices::sim::RobotPose last = base.pose();
+  int heading_n = 0, lateral_n = 0, found = 0;
 
-  const int steps = static_cast<int>(std::ceil(sc.duration_s / dt));
-  for (int k = 0; k <= steps; ++k) {
-    const double t = k * dt;
-    if (t + 1e-9 >= next_frame) {
-      next_frame += frame_period;
-      const cv::Mat frame =
-          camera.Render(world, base.pose(), t, static_cast<std::uint64_t>(res.frames));
-      const nav::VpReport r = estimator.Estimate(frame, nav::ZeroClock(), options.keep_edges);
-      ++res.frames;
-      found += r.found ? 1 : 0;
-      deviation = r.deviation;
-      if (options.on_frame) options.on_frame(frame, r);
-    }
-    if (t + 1e-9 >= next_scan) {
-      next_scan += scan_period;
-      const nav::LaserScan scan = nav::MovingMedian(lidar.Scan(world, base.pose(), t), 3);
-      points = nav::ScanToPoints(scan, lidar_model.mount);
-    }
-    if (t + 1e-9 >= next_control) {
-      next_control += control_period;
-      nav::ControlInputs in;
-      in.vision_deviation = deviation;
-      in.points_in_robot_frame = points;
-      in.events.bumper = base.bumper();
-      in.odometry_yaw_rad = base.pose().yaw_rad;
-      if (!started) {
-        in.events.command = nav::UserCommand::kStart;  // The simulator starts at once.
-        started = true;
-      }
-      const nav::ControlOutput out = controller.Update(Ns(t), in);
-      if (out.transition) {
-        nav::GuideTransition tr = *out.transition;
-        if (tr.reason == nav::GuideReason::kUserStart && res.transitions.empty()) {
-          tr.reason = nav::GuideReason::kAutostart;
-        }
-        res.transitions.push_back(tr);
-        if (tr.to == nav::GuideState::kAvoiding || tr.to == nav::GuideState::kPaused ||
-            tr.to == nav::GuideState::kFault) {
-          ++res.stops;
-        }
-      }
-      base.Command(out.command);
-      res.trace.push_back({t, base.pose(), out.state, out.speed_mps});
-
-      const double heading_deg = base.pose().yaw_rad * 180 / kPi;
-      if (!parallel_s && std::abs(heading_deg) < 2.0) parallel_s = t;
-      settled.Update(t, std::abs(heading_deg) < 2.0 && std::abs(base.pose().y_m) < 0.10, 1.0);
-      if (settled.done) {
-        heading_ss += heading_deg * heading_deg;
-        ++heading_n;
-        lateral_ss += base.pose().y_m * base.pose().y_m;
-        ++lateral_n;
-      }
-    }
-    base.Step(world, t, dt);
-    const devices::sim::RobotPose& p = base.pose();
-    res.distance_m += std::hypot(p.x_m - last.x_m, p.y_m - last.y_m);
-    last = p;
-    const double r = base.model().radius_m;
-    res.min_clearance_m =
-        std::min(res.min_clearance_m, world.Clearance({p.x_m, p.y_m}, r, t, true));
-    const double side = world.SideWallY();
-    res.min_wall_clearance_m = std::min(res.min_wall_clearance_m, side - std::abs(p.y_m) - r);
-    if (base.bumper() && !touching) ++res.collisions;
-    touching = base.bumper();
+  // What happened, read off the bus as any module would.
+  bus.Subscribe<msg::Base>([&](const msg::Base& b) {
+    pose = {b.x_m, b.y_m, b.yaw_rad};
+    if (!have_pose) last = pose;
+    have_pose = true;
+    const double t = b.sim_time_s;
+    res.distance_m += std::hypot(pose.x_m - last.x_m, pose.y_m - last.y_m);
+    last = pose;
+    res.min_clearance_m = std::min(res.min_clearance_m,
+                                   world.Clearance({pose.x_m, pose.y_m}, robot_radius_m, t, true));
+    res.min_wall_clearance_m =
+        std::min(res.min_wall_clearance_m, world.SideWallY() - std::abs(pose.y_m) - robot_radius_m);
+    if (b.bump && !touching) ++res.collisions;
+    touching = b.bump;
     res.duration_s = t;
-    if (sc.goal_x_m && p.x_m >= *sc.goal_x_m) {
+    if (sc.goal_x_m && pose.x_m >= *sc.goal_x_m) {
       res.reached_goal = true;
-      break;
+      done = true;
     }
+  });
+  bus.Subscribe<msg::Status>([&](const msg::Status& s) {
+    const double t = ctx.Now();
+    if (s.transition) {
+      res.transitions.push_back(*s.transition);
+      const nav::GuideState to = s.transition->to;
+      if (to == nav::GuideState::kAvoiding || to == nav::GuideState::kPaused ||
+          to == nav::GuideState::kFault) {
+        ++res.stops;
+      }
+    }
+    res.trace.push_back({t, pose, s.state, s.speed_mps});
+    const double heading_deg = pose.yaw_rad * 180 / kPi;
+    if (!parallel_s && std::abs(heading_deg) < 2.0) parallel_s = t;
+    settled.Update(t, std::abs(heading_deg) < 2.0 && std::abs(pose.y_m) < 0.10, 1.0);
+    if (settled.done) {
+      heading_ss += heading_deg * heading_deg;
+      ++heading_n;
+      lateral_ss += pose.y_m * pose.y_m;
+      ++lateral_n;
+    }
+  });
+  bus.Subscribe<msg::Vision>([&](const msg::Vision& v) {
+    ++res.frames;
+    found += v.found ? 1 : 0;
+  });
+  bus.Subscribe<msg::Speech>([&](const msg::Speech& s) {
+    if (s.kind == msg::Speech::Kind::kSay) res.speech.push_back({ctx.Now(), s.announcement.text});
+  });
+
+  // The modules of `idog run`, in its order.
+  std::vector<std::unique_ptr<Module>> modules;
+  VisionModule* vision = nullptr;
+  for (const char* name : {"vision", "laser", "controller", "robot"}) {
+    std::unique_ptr<Module> m = MakeModule(name, ctx);
+    if (auto* v = dynamic_cast<VisionModule*>(m.get())) {
+      vision = v;
+      if (options.on_frame) v->SetReportTap(options.on_frame, options.keep_edges);
+    }
+    if (const Status st = m->Start(); !st.ok()) {
+      for (auto it = modules.rbegin(); it != modules.rend(); ++it) (*it)->Stop();
+      res.wall_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      res.speech.push_back(
+          {0, std::string("the ") + name + " module cannot start: " + st.message()});
+      return res;
+    }
+    modules.push_back(std::move(m));
+  }
+
+  // Virtual time: everything due now runs (a frame in hand is finished first), then the clock
+  // moves on by a millisecond.
+  const auto step = std::chrono::milliseconds(1);
+  auto settle = [&] {
+    io.poll();
+    if (vision) vision->WaitIdle();
+    io.poll();
+  };
+  settle();
+  while (!done && ctx.Now() < sc.duration_s) {
+    clock.Advance(step);
+    settle();
     if (options.realtime) {
-      std::this_thread::sleep_until(wall_start +
-                                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                        std::chrono::duration<double>(t + dt)));
+      std::this_thread::sleep_until(wall_start + ctx.Elapsed());
     }
   }
+  for (auto it = modules.rbegin(); it != modules.rend(); ++it) (*it)->Stop();
+  io.poll();
+
   res.time_to_parallel_s = parallel_s;
   res.time_to_settle_s = settled.done;
   res.heading_rms_deg = heading_n ? std::sqrt(heading_ss / heading_n) : 0.0;

@@ -1,7 +1,10 @@
-// Runs the whole guide loop closed in the simulated world: the simulated camera feeds the
-// vanishing-point estimator, the simulated URG-04LX feeds the scan filters, envelope and wall
-// fit, the guide controller drives the simulated Create. Virtual time: as fast as the machine
-// allows, or paced to the wall clock with `realtime`. Reports what a test or an engineer needs
+// `idog sim`: the shipped program in the simulated world, in virtual time (issue 11). The very
+// modules of `idog run` (vision, laser, controller with the supervisor, robot; the handle when
+// the scenario scripts presses) run on one io_context with one bus and the caregiver's config,
+// on a virtual clock (app/clock.hpp) that moves 1 ms at a time as soon as everything due has
+// run: as fast as the CPU allows, and the same run every time. Only the devices are simulated:
+// the world renders for the camera, is ray-cast for the laser, and moves the base. Speech
+// requests are kept with their time, not synthesised. Reports what a test or an engineer needs
 // to judge the run.
 #pragma once
 
@@ -12,6 +15,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "app/config.hpp"
 #include "devices/sim/scenario.hpp"
 #include "nav_core/guide_controller.hpp"
 #include "nav_core/vanishing_point.hpp"
@@ -45,16 +49,28 @@ struct SimResult {
   double wall_time_s = 0;
   std::vector<nav::GuideTransition> transitions;
   std::vector<SimTraceSample> trace;  // One per control period.
+  struct Said {
+    double t_s;
+    std::string text;
+  };
+  std::vector<Said> speech;  // Everything asked to be said, in order.
 };
 
 struct SimRunOptions {
-  bool realtime = false;
+  bool realtime = false;  // Pace the virtual clock to the wall clock (a demo to watch).
   // Called with each camera frame and its vision report (for --video); may be empty.
   std::function<void(const cv::Mat&, const nav::VpReport&)> on_frame;
   bool keep_edges = false;  // Ask the estimator for edges (for overlays).
 };
 
-SimResult RunScenario(const devices::sim::Scenario& scenario, const SimRunOptions& options = {});
+// The config `idog sim` uses without --config: every default, and autostart on, as in the
+// shipped config/idog.toml (a scenario without presses has no one to press start).
+Config SimDefaultConfig();
+
+// Runs the scenario through the modules with `config` (its devices are made "sim"; the
+// scenario's camera, vision method and speed, where it gives them, stand for the hardware).
+SimResult RunScenario(const devices::sim::Scenario& scenario,
+                      const Config& config = SimDefaultConfig(), const SimRunOptions& options = {});
 
 // The run seen from above: walls, doors, obstacles (moving ones with their track), the path
 // coloured by state, where it stopped or turned, and a scale. Lateral distances are stretched

@@ -6,15 +6,6 @@
 #include "nav_core/vanishing_point.hpp"
 
 namespace idog::app {
-namespace {
-
-std::chrono::steady_clock::duration Seconds(double s) {
-  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(s));
-}
-
-}  // namespace
-
 VisionModule::VisionModule(ModuleContext& context) : Module(context), frame_timer_(context.io) {}
 
 VisionModule::~VisionModule() { Stop(); }
@@ -48,6 +39,16 @@ void VisionModule::Stop() {
   }
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();
+}
+
+bool VisionModule::Busy() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return busy_;
+}
+
+void VisionModule::WaitIdle() {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait(lock, [this] { return !busy_ || stop_; });
 }
 
 void VisionModule::FrameTick() {
@@ -112,15 +113,18 @@ void VisionModule::Loop() {
     const auto t0 = std::chrono::steady_clock::now();
     nav::VpReport report;
     try {
-      report = estimator.Estimate(frame);
+      report = estimator.Estimate(frame, nav::ZeroClock(), keep_edges_);
     } catch (const std::exception& e) {
       // One bad frame must not end the program (and leave the base driving): it is skipped;
       // if every frame fails, no results come and the camera's deadline stops the base.
       if (errors_++ % 100 == 0)
         ctx_.Log("vision", std::string("a frame could not be processed: ") + e.what());
-      std::lock_guard<std::mutex> lock(mu_);
-      ++frames_;
-      busy_ = false;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        ++frames_;
+        busy_ = false;
+      }
+      cv_.notify_all();
       continue;
     }
     msg::Vision v;
@@ -137,9 +141,13 @@ void VisionModule::Loop() {
     v.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ctx_.bus.Publish(std::move(v));
     if (tap_) tap_(n, t_us, frame);
-    std::lock_guard<std::mutex> lock(mu_);
-    ++frames_;
-    busy_ = false;
+    if (report_tap_) report_tap_(frame, report);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++frames_;
+      busy_ = false;
+    }
+    cv_.notify_all();
   }
 }
 

@@ -36,6 +36,11 @@ Status ControlOptions::Validate() const {
   if (!(spin_speed_mps > 0 && spin_speed_mps <= 0.5)) {
     return Status::Error("control option 'spin_speed_mps' must be more than 0 and at most 0.5");
   }
+  if (!(max_resume_turn_deg > 0 && max_resume_turn_deg <= max_escape_turn_deg)) {
+    return Status::Error(
+        "control option 'max_resume_turn_deg' must be more than 0 and at most "
+        "max_escape_turn_deg");
+  }
   if (const Status s = pid.Validate(); !s.ok()) return s;
   return envelope.Validate();
 }
@@ -113,6 +118,8 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     const double turned =
         std::abs(std::remainder(*in.odometry_yaw_rad - *avoid_start_yaw_, 2 * kPi));
     events.escape_turn_exhausted = turned > options_.max_escape_turn_deg * kPi / 180.0;
+    // Clear only when turned away from the line of travel: not a way on; keep turning.
+    if (turned > options_.max_resume_turn_deg * kPi / 180.0) events.envelope_occupied = true;
   }
   events.heading_available = out.source != HeadingSource::kNone;
   out.transition = machine_.Update(now, events);

@@ -43,6 +43,10 @@ struct ControlOptions {
   double slow_turn_error_rad = 0.6;  // Speed falls with the heading error, to 30% at this.
   double spin_speed_mps = 0.12;      // Wheel speed when spinning away from an obstacle.
   double max_escape_turn_deg = 120;  // Avoiding turns at most this far, by odometry.
+  // Avoiding resumes guiding only within this turn from where it began (by odometry): a way
+  // that is clear only further round (the side wall of a blocked corridor, the way back) is
+  // not the way on. 0 < resume <= max_escape_turn_deg.
+  double max_resume_turn_deg = 60;
   PidOptions pid{5.0, 0.3, 0.2, 2.0, -2.0, 2.0};
   EnvelopeOptions envelope;
   WallCenteringOptions walls;

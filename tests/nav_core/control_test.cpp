@@ -275,6 +275,38 @@ TEST(GuideController, ObstacleOverridesVisionAndSpinsAwayFromIt) {
   EXPECT_EQ(out.speed_mps, 0.0);
 }
 
+// A way that is clear only far round from the line of travel (the side wall of a blocked
+// corridor, the way back) is not the way on: it keeps turning, and is blocked at the escape
+// limit; clear within the resume turn, it guides again.
+TEST(GuideController, ResumesOnlyWhenTheWayOnIsClearNotTheWayBack) {
+  for (const double clear_at_deg : {30.0, 80.0}) {
+    GuideController c({});
+    ControlInputs in = Clear(128);
+    in.odometry_yaw_rad = 0;
+    in.events.command = UserCommand::kStart;
+    for (int i = 0; i < 20; ++i) {
+      c.Update(At(0.1 * i), in);
+      in.events.command = UserCommand::kNone;
+    }
+    in.points_in_robot_frame = {};
+    for (int k = 0; k < 10; ++k) in.points_in_robot_frame.emplace_back(0.5, -0.05 + 0.01 * k);
+    ASSERT_EQ(c.Update(At(2.0), in).state, GuideState::kAvoiding);
+    // It turns 10 degrees a period; the obstacle leaves the envelope at `clear_at_deg`.
+    ControlOutput out;
+    std::optional<GuideReason> ended;
+    for (int i = 1; i <= 20 && !ended; ++i) {
+      const double turned = 10.0 * i;
+      in.odometry_yaw_rad = -turned * 3.14159265358979 / 180;
+      if (turned >= clear_at_deg) in.points_in_robot_frame = Walls(1.2, 0.0, 0.0);
+      out = c.Update(At(2.0 + 0.1 * i), in);
+      if (out.transition) ended = out.transition->reason;
+    }
+    ASSERT_TRUE(ended) << clear_at_deg;
+    EXPECT_EQ(*ended, clear_at_deg < 60 ? GuideReason::kPathClear : GuideReason::kBlocked)
+        << clear_at_deg;
+  }
+}
+
 TEST(GuideController, FaultStopsAtOnce) {
   GuideController c({});
   ControlInputs in = Clear(128);
