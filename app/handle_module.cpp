@@ -114,6 +114,10 @@ Status HandleModule::Start() {
   return Status::Ok();
 }
 
+void HandleModule::ButtonChange(access::Button button, bool pressed) {
+  OnGestures(gestures_.Event(button, pressed, ctx_.Elapsed()));
+}
+
 void HandleModule::ReadKeyboard() {
   stdin_.async_read_some(
       boost::asio::buffer(key_buffer_), [this](const boost::system::error_code& e, std::size_t n) {

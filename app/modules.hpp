@@ -245,6 +245,9 @@ class HandleModule : public Module {
   ~HandleModule() override;
   const char* name() const override { return "handle"; }
   Status Start() override;
+  // A raw button change from a source other than the input device: the simulator's scripted
+  // hand. It goes through the same gestures and command map as the device's.
+  void ButtonChange(access::Button button, bool pressed);
 
  private:
   void ReadKeyboard();

@@ -1,7 +1,9 @@
 #include "app/sim_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <thread>
 
@@ -37,6 +39,45 @@ struct HeldSince {
     if (t - since >= hold_s) done = since;
   }
 };
+
+struct ButtonChange {
+  double t_s;
+  access::Button button;
+  bool pressed;
+};
+
+// What a hand does for each scripted gesture, timed for the gesture recogniser's defaults
+// (accessibility/gestures.hpp: 50 ms debounce, 250 ms click window, 1 s hold and repeat).
+std::vector<ButtonChange> HandMoves(const std::vector<devices::sim::ScriptedPress>& presses) {
+  const std::map<std::string, access::Button> buttons = {{"main", access::Button::kMain},
+                                                         {"up", access::Button::kUp},
+                                                         {"down", access::Button::kDown},
+                                                         {"deadman", access::Button::kDeadman}};
+  std::vector<ButtonChange> out;
+  for (const auto& p : presses) {
+    const access::Button b = buttons.at(p.button);  // Validated with the scenario.
+    const std::string& g = p.gesture;
+    if (g == "press") {
+      out.push_back({p.t_s, b, true});
+    } else if (g == "release") {
+      out.push_back({p.t_s, b, false});
+    } else {
+      const int n = g.back() - '0';
+      if (g.rfind("click", 0) == 0) {
+        for (int i = 0; i < n; ++i) {
+          out.push_back({p.t_s + 0.2 * i, b, true});
+          out.push_back({p.t_s + 0.2 * i + 0.08, b, false});
+        }
+      } else {
+        out.push_back({p.t_s, b, true});
+        out.push_back({p.t_s + 1.0 * n + 0.05, b, false});
+      }
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const ButtonChange& a, const ButtonChange& c) { return a.t_s < c.t_s; });
+  return out;
+}
 
 }  // namespace
 
@@ -132,11 +173,17 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     if (s.kind == msg::Speech::Kind::kSay) res.speech.push_back({ctx.Now(), s.announcement.text});
   });
 
-  // The modules of `idog run`, in its order.
+  // The modules of `idog run`, in its order; the handle when the scenario has a hand on it.
   std::vector<std::unique_ptr<Module>> modules;
   VisionModule* vision = nullptr;
-  for (const char* name : {"vision", "laser", "controller", "robot"}) {
+  HandleModule* handle = nullptr;
+  std::vector<const char*> names = {"vision", "laser", "controller", "robot"};
+  if (!sc.presses.empty()) names.push_back("handle");
+  const std::vector<ButtonChange> changes = HandMoves(sc.presses);
+  std::size_t next_change = 0;
+  for (const char* name : names) {
     std::unique_ptr<Module> m = MakeModule(name, ctx);
+    if (auto* h = dynamic_cast<HandleModule*>(m.get())) handle = h;
     if (auto* v = dynamic_cast<VisionModule*>(m.get())) {
       vision = v;
       if (options.on_frame) v->SetReportTap(options.on_frame, options.keep_edges);
@@ -163,6 +210,10 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   settle();
   while (!done && ctx.Now() < sc.duration_s) {
     clock.Advance(step);
+    while (handle && next_change < changes.size() && changes[next_change].t_s <= ctx.Now()) {
+      handle->ButtonChange(changes[next_change].button, changes[next_change].pressed);
+      ++next_change;
+    }
     settle();
     if (options.realtime) {
       std::this_thread::sleep_until(wall_start + ctx.Elapsed());

@@ -120,6 +120,48 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
       }
     }
   }
+  if (const toml::node* n = root.get("presses")) {
+    const toml::array* arr = n->as_array();
+    if (!arr) {
+      errors.push_back(source + ":" + std::to_string(n->source().begin.line) +
+                       ": 'presses' must be an array of tables, [[presses]]");
+    } else if (arr->size() > 1000) {
+      errors.push_back(source + ":" + std::to_string(n->source().begin.line) +
+                       ": 'presses' has more than 1000 entries");
+    } else {
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const toml::table* t = (*arr)[i].as_table();
+        const std::string where = "presses[" + std::to_string(i) + "]";
+        if (!t) {
+          errors.push_back(source + ":" + std::to_string((*arr)[i].source().begin.line) + ": '" +
+                           where + "' must be a table");
+          continue;
+        }
+        TableReader r(*t, where, source, errors);
+        ScriptedPress p;
+        r.Number("t_s", p.t_s, 0, 100000);
+        r.String("button", p.button, {"main", "up", "down", "deadman"});
+        r.String("gesture", p.gesture, {});
+        r.Require("t_s");
+        r.RejectUnknown();
+        const std::string& g = p.gesture;
+        const bool counted = (g.rfind("click", 0) == 0 || g.rfind("hold", 0) == 0) &&
+                             g.size() == (g[0] == 'c' ? 6u : 5u) && g.back() >= '1' &&
+                             g.back() <= '9';
+        if (g != "press" && g != "release" && !counted) {
+          errors.push_back(source + ":" + std::to_string(t->source().begin.line) + ": '" + where +
+                           ".gesture' is \"" + g +
+                           "\"; allowed: \"press\", \"release\", \"clickN\" or \"holdN\" (N 1 to "
+                           "9)");
+        }
+        if (!s.presses.empty() && p.t_s < s.presses.back().t_s) {
+          errors.push_back(source + ":" + std::to_string(t->source().begin.line) + ": '" + where +
+                           ".t_s' comes before the press above it; list presses in time order");
+        }
+        s.presses.push_back(p);
+      }
+    }
+  }
   if (const toml::table* t = SubTable(root, "goal", source, errors)) {
     TableReader r(*t, "goal", source, errors);
     r.OptionalNumber("x_m", s.goal_x_m, 0, 2000);
@@ -147,13 +189,13 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   // Unknown top-level keys.
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
-    if (key == "name" || key == "duration_s" || key == "obstacles" ||
+    if (key == "name" || key == "duration_s" || key == "obstacles" || key == "presses" ||
         std::find(tables.begin(), tables.end(), key) != tables.end()) {
       continue;
     }
     errors.push_back(source + ":" + std::to_string(v.source().begin.line) + ": '" + key +
                      "' is not a known key; known: name, duration_s, world, start, obstacles, "
-                     "goal, camera, vision, control");
+                     "presses, goal, camera, vision, control");
   }
   if (s.goal_x_m && *s.goal_x_m > s.world.length_m) {
     errors.push_back(source + ": 'goal.x_m' lies beyond the world's length_m");

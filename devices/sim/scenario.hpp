@@ -22,6 +22,16 @@
 
 namespace idog::devices::sim {
 
+// The user's hand on the handle, scripted: at t_s, on `button` ("main", "up", "down",
+// "deadman"), a `gesture` as in the config: "press", "release", "clickN" or "holdN" (N 1..9).
+// The simulator turns it into the button changes a hand would make and feeds them to the real
+// handle module, whose gesture recogniser and command map decide what it means.
+struct ScriptedPress {
+  double t_s = 0;
+  std::string button = "main";
+  std::string gesture = "click1";
+};
+
 struct Scenario {
   std::string name;
   double duration_s = 60;
@@ -33,6 +43,7 @@ struct Scenario {
   std::string vision_method = "robust";
   bool outdoor = false;
   std::optional<double> set_speed_mps;
+  std::vector<ScriptedPress> presses;  // In time order.
 };
 
 struct ScenarioLoad {

@@ -2,6 +2,8 @@
 // no collision and at least 0.2 m from obstacles everywhere; in the straight corridors,
 // parallel within 3 s and, once settled, heading RMS of 1 degree or less and lateral RMS of
 // 5 cm or less.
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -98,6 +100,62 @@ TEST(SimPlot, DrawsTheRun) {
     }
   }
   EXPECT_GT(green, 50);
+}
+
+// The one program (issue 11): `idog sim` runs the modules with the config, in virtual time.
+devices::sim::Scenario Short(double seconds) {
+  auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/straight_offset.toml");
+  EXPECT_TRUE(load.scenario);
+  devices::sim::Scenario s = *load.scenario;
+  s.duration_s = seconds;
+  return s;
+}
+
+TEST(OneProgram, TheSameScenarioTwiceGivesTheSameRun) {
+  const devices::sim::Scenario s = Short(6);
+  const SimResult a = RunScenario(s), b = RunScenario(s);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t i = 0; i < a.trace.size(); ++i) {
+    ASSERT_EQ(a.trace[i].pose.x_m, b.trace[i].pose.x_m) << i;
+    ASSERT_EQ(a.trace[i].pose.yaw_rad, b.trace[i].pose.yaw_rad) << i;
+  }
+  EXPECT_EQ(a.distance_m, b.distance_m);
+  EXPECT_EQ(a.frames, b.frames);
+  EXPECT_EQ(a.speech.size(), b.speech.size());
+}
+
+TEST(OneProgram, TheCaregiversConfigChangesTheSimulatedRun) {
+  const devices::sim::Scenario s = Short(8);
+  Config slow = SimDefaultConfig();
+  slow.control.set_speed_mps = 0.2;
+  const SimResult normal = RunScenario(s), slower = RunScenario(s, slow);
+  EXPECT_GT(normal.distance_m, slower.distance_m + 0.5);
+  double top = 0;
+  for (const auto& t : slower.trace) top = std::max(top, t.speed_mps);
+  EXPECT_LE(top, 0.2 + 1e-9);
+}
+
+TEST(OneProgram, AClickOnTheMainButtonStartsItWhenAutostartIsOff) {
+  devices::sim::Scenario s = Short(8);
+  Config manual = SimDefaultConfig();
+  manual.guide.autostart = false;
+  // Nobody presses: it waits, ready, and never moves.
+  const SimResult idle = RunScenario(s, manual);
+  EXPECT_LT(idle.distance_m, 0.01);
+  EXPECT_TRUE(idle.transitions.empty());
+  // The user clicks the main button at 3 s, through the handle module's gestures.
+  s.presses = {{3.0, "main", "click1"}};
+  const SimResult r = RunScenario(s, manual);
+  ASSERT_FALSE(r.transitions.empty());
+  const double started = std::chrono::duration<double>(r.transitions[0].at).count();
+  EXPECT_EQ(r.transitions[0].to, nav::GuideState::kGuiding);
+  EXPECT_EQ(r.transitions[0].reason, nav::GuideReason::kUserStart);
+  EXPECT_GE(started, 3.0);
+  EXPECT_LE(started, 3.5);  // The click window (250 ms) and a control period.
+  bool said = false;
+  for (const auto& w : r.speech) said = said || (w.text == "Guiding." && w.t_s >= 3.0);
+  EXPECT_TRUE(said);
+  EXPECT_GT(r.distance_m, 0.5);
 }
 
 }  // namespace

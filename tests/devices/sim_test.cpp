@@ -231,5 +231,29 @@ TEST(SimSensors, ObstaclesOutOfRangeOrBehindChangeNothing) {
   EXPECT_EQ(beside.ObstaclesNear({1.0, 0.0}, 40, 0, cv::Point2d(1, 0)).size(), 1u);
 }
 
+TEST(Scenario, PressesAreReadAndCheckedWithTheirLine) {
+  const std::string head = "name = \"p\"\nduration_s = 5\n[world]\nkind = \"corridor\"\n";
+  const ScenarioLoad ok = ParseScenario(
+      head +
+          "[[presses]]\nt_s = 1\ngesture = \"click2\"\n[[presses]]\nt_s = 2\nbutton = "
+          "\"up\"\ngesture = \"hold1\"\n",
+      "ok.toml");
+  ASSERT_TRUE(ok.scenario) << (ok.errors.empty() ? "" : ok.errors[0]);
+  ASSERT_EQ(ok.scenario->presses.size(), 2u);
+  EXPECT_EQ(ok.scenario->presses[0].button, "main");
+  EXPECT_EQ(ok.scenario->presses[1].gesture, "hold1");
+  const ScenarioLoad bad = ParseScenario(
+      head +
+          "[[presses]]\nt_s = 4\ngesture = \"wiggle\"\n[[presses]]\nt_s = 2\nbutton = "
+          "\"left\"\n",
+      "bad.toml");
+  EXPECT_FALSE(bad.scenario);
+  std::string all;
+  for (const auto& e : bad.errors) all += e + "\n";
+  EXPECT_NE(all.find("bad.toml:5: 'presses[0].gesture' is \"wiggle\""), std::string::npos) << all;
+  EXPECT_NE(all.find("'presses[1].button' is \"left\""), std::string::npos) << all;
+  EXPECT_NE(all.find("comes before the press above it"), std::string::npos) << all;
+}
+
 }  // namespace
 }  // namespace idog::devices::sim
