@@ -12,6 +12,20 @@ endif()
 option(IDOG_WERROR "Treat warnings in the project's own code as errors" ON)
 option(IDOG_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IDOG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The sanitizer build (scripts/test runs the whole suite under it with clang): AddressSanitizer
+# and UndefinedBehaviorSanitizer on every target, any finding fatal.
+option(IDOG_SANITIZE "Build everything with ASan and UBSan" OFF)
+# libFuzzer targets for every decoder of untrusted bytes (clang only; tests/fuzz).
+option(IDOG_FUZZ "Build the libFuzzer targets" OFF)
+if(IDOG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+if(IDOG_FUZZ)
+  # Coverage for the fuzzer in every library it reaches, not only in the harness.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 # Real data (York Urban photographs, laser logs) lives beside the repository, never in it.
 set(IDOG_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Folder holding data/ and specs/")
 

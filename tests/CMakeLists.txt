@@ -122,3 +122,7 @@ else()
   message(WARNING "No real data at ${IDOG_SHARED_DIR}/data: the York Urban accuracy tests are "
                   "not built. Set -DIDOG_SHARED_DIR=... to the folder holding data/.")
 endif()
+
+if(IDOG_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -7,7 +7,7 @@
 
 #include "app/bus/messages.hpp"
 #include "app/lcm/convert.hpp"
-#include "app/lcm/wire.hpp"
+#include "app/lcm/receive.hpp"
 #include "idog_lcm/signed_t.hpp"
 
 namespace idog::app::lcmbus {
@@ -96,15 +96,7 @@ void LcmTransport::Carry() {
   receiver->self = this;
   receiver->channel = channel;
   receiver->deliver = [this](const std::uint8_t* data, std::size_t n) {
-    // Bounds first (wire.hpp): lcm-gen's decoder trusts the lengths it reads.
-    if (!PayloadFits(data, n, L::getHash(), LcmType<M>::kLayout)) return false;
-    L l;
-    try {
-      if (l.decode(data, 0, static_cast<int>(n)) != static_cast<int>(n)) return false;
-    } catch (const std::exception&) {
-      return false;  // Nothing received may end the module.
-    }
-    auto m = FromLcm(l);
+    auto m = DecodePayload<M>({data, n});
     if (!m) return false;
     bus_.Inject(std::move(*m));
     return true;
@@ -122,18 +114,12 @@ void LcmTransport::Carry() {
 void LcmTransport::Receive(const std::string& channel, const std::uint8_t* data, std::size_t size,
                            const std::function<bool(const std::uint8_t*, std::size_t)>& deliver) {
   // The envelope is read in place, with every length checked, and the MAC verified before
-  // anything is copied or allocated for the payload (issue 15).
-  const std::optional<EnvelopeView> e = ParseEnvelope(data, size);
-  if (!e) return Count(Verdict::kMalformed, channel);
-  if (e->sender == sender_) return Count(Verdict::kOwn, channel);
-  if (!VerifyMac(key_, channel, e->sender, e->seq, e->t_us, e->payload.data(), e->payload.size(),
-                 e->mac.data())) {
-    return Count(Verdict::kUnauthenticated, channel);
-  }
-  const Verdict v =
-      guard_.Check(std::string(e->sender), channel, e->seq, e->t_us, msg::NowMicros());
-  if (v != Verdict::kAccepted) return Count(v, channel);
-  if (!deliver(e->payload.data(), e->payload.size())) return Count(Verdict::kMalformed, channel);
+  // anything is copied or allocated for the payload (issue 15; app/lcm/receive.hpp).
+  const CheckedEnvelope c =
+      CheckEnvelope(key_, sender_, channel, guard_, data, size, msg::NowMicros());
+  if (c.verdict != Verdict::kAccepted) return Count(c.verdict, channel);
+  const EnvelopeView& e = *c.envelope;
+  if (!deliver(e.payload.data(), e.payload.size())) return Count(Verdict::kMalformed, channel);
   Count(Verdict::kAccepted, channel);
 }
 
