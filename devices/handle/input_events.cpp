@@ -7,6 +7,9 @@
 #include <cstring>
 
 namespace idog::devices::handle {
+namespace {
+constexpr long long kMaxEventSeconds = 1LL << 40;  // 35 000 years: far from int64 nanoseconds.
+}  // namespace
 
 std::vector<KeyChange> InputEventDecoder::Feed(const void* data, std::size_t size) {
   const auto* bytes = static_cast<const std::uint8_t*>(data);
@@ -22,8 +25,14 @@ std::vector<KeyChange> InputEventDecoder::Feed(const void* data, std::size_t siz
     k.code = ev.code;
     k.pressed = ev.value != 0;
     k.repeat = ev.value == 2;
-    k.at =
-        std::chrono::seconds(ev.input_event_sec) + std::chrono::microseconds(ev.input_event_usec);
+    // The kernel's time stamp, when it is one: any bytes may arrive here (a pipe, a broken
+    // device), and seconds near 2^63 overflow nanoseconds (found by fuzz_input). Out of
+    // range, the time is unknown (0); the handle module times gestures by arrival anyway.
+    const auto sec = static_cast<long long>(ev.input_event_sec);
+    const auto usec = static_cast<long long>(ev.input_event_usec);
+    if (sec >= 0 && sec < kMaxEventSeconds && usec >= 0 && usec < 1'000'000) {
+      k.at = std::chrono::seconds(sec) + std::chrono::microseconds(usec);
+    }
     out.push_back(k);
   }
   pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(pos));

@@ -66,6 +66,32 @@ TEST(HandleAdapter, ReadsInputEventsFromAPipeIntoGesturesAndCommands) {
   EXPECT_EQ(commands.OnGesture(seen[2], false), UserAction::kStart);
 }
 
+// Found by fuzz_input (UBSan: signed overflow): a time stamp of 2^61 seconds overflowed the
+// nanoseconds. Bytes that are no time stamp give an unknown time, never undefined behaviour.
+TEST(InputEvents, TimeStampsOutOfRangeAreUnknownNotOverflowed) {
+  devices::handle::InputEventDecoder decoder;
+  std::vector<input_event> events(4);
+  for (auto& e : events) {
+    e.type = EV_KEY;
+    e.code = KEY_ENTER;
+    e.value = 1;
+  }
+  events[0].input_event_sec = 12;
+  events[0].input_event_usec = 500000;
+  events[1].input_event_sec =
+      static_cast<decltype(events[1].input_event_sec)>(2191815287668473920LL);
+  events[2].input_event_sec = -5;
+  events[3].input_event_sec = 3;
+  events[3].input_event_usec = -1;
+  const auto keys = decoder.Feed(events.data(), events.size() * sizeof(input_event));
+  ASSERT_EQ(keys.size(), 4u);
+  EXPECT_EQ(keys[0].at, std::chrono::milliseconds(12500));
+  for (std::size_t i = 1; i < 4; ++i) {
+    EXPECT_EQ(keys[i].at, std::chrono::nanoseconds(0)) << i;
+    EXPECT_TRUE(keys[i].pressed);  // The key itself still counts.
+  }
+}
+
 TEST(ButtonMap, NamesFromTheConfig) {
   ButtonMap m;
   std::string error;
