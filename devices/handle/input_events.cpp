@@ -8,7 +8,7 @@
 
 namespace idog::devices::handle {
 namespace {
-constexpr long long kMaxEventSeconds = 1LL << 40;  // 35 000 years: far from int64 nanoseconds.
+constexpr long long kMaxEventSeconds = 1LL << 32;  // 136 years, and 4.3e18 ns: fits int64.
 }  // namespace
 
 std::vector<KeyChange> InputEventDecoder::Feed(const void* data, std::size_t size) {

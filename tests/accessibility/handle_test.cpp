@@ -70,7 +70,7 @@ TEST(HandleAdapter, ReadsInputEventsFromAPipeIntoGesturesAndCommands) {
 // nanoseconds. Bytes that are no time stamp give an unknown time, never undefined behaviour.
 TEST(InputEvents, TimeStampsOutOfRangeAreUnknownNotOverflowed) {
   devices::handle::InputEventDecoder decoder;
-  std::vector<input_event> events(4);
+  std::vector<input_event> events(5);
   for (auto& e : events) {
     e.type = EV_KEY;
     e.code = KEY_ENTER;
@@ -83,10 +83,11 @@ TEST(InputEvents, TimeStampsOutOfRangeAreUnknownNotOverflowed) {
   events[2].input_event_sec = -5;
   events[3].input_event_sec = 3;
   events[3].input_event_usec = -1;
+  events[4].input_event_sec = static_cast<decltype(events[4].input_event_sec)>(1LL << 40);
   const auto keys = decoder.Feed(events.data(), events.size() * sizeof(input_event));
-  ASSERT_EQ(keys.size(), 4u);
+  ASSERT_EQ(keys.size(), 5u);
   EXPECT_EQ(keys[0].at, std::chrono::milliseconds(12500));
-  for (std::size_t i = 1; i < 4; ++i) {
+  for (std::size_t i = 1; i < 5; ++i) {
     EXPECT_EQ(keys[i].at, std::chrono::nanoseconds(0)) << i;
     EXPECT_TRUE(keys[i].pressed);  // The key itself still counts.
   }
