@@ -62,12 +62,12 @@ Status ControllerModule::Start() {
   ctx_.bus.Subscribe<msg::Vision>([this, &safety](const msg::Vision& v) {
     deviation_ = v.deviation;
     facts_.camera_s = ctx_.Now();
-    Arm(camera_deadline_, safety.camera_stale_s, nav::Stream::kCamera);
+    Arm(camera_deadline_, safety.camera_stale_s);
   });
   ctx_.bus.Subscribe<msg::Obstacles>([this, &safety](const msg::Obstacles& o) {
     facts_.points_in_robot_frame = o.points;
     facts_.laser_s = ctx_.Now();
-    Arm(lidar_deadline_, safety.lidar_stale_s, nav::Stream::kLaser);
+    Arm(lidar_deadline_, safety.lidar_stale_s);
     // The brake on the very scan that fills the envelope, not at the next period (paper 3.3);
     // the next period decides where to turn, and its command passes the same gate.
     Enforce();
@@ -76,7 +76,7 @@ Status ControllerModule::Start() {
   ctx_.bus.Subscribe<msg::User>([this](const msg::User& u) { OnUser(u); });
   ctx_.bus.Subscribe<msg::Handle>([this, &safety](const msg::Handle&) {
     facts_.handle_s = ctx_.Now();
-    Arm(handle_deadline_, safety.handle_stale_s, nav::Stream::kHandle);
+    Arm(handle_deadline_, safety.handle_stale_s);
   });
   timer_.expires_after(Seconds(ctx_.config.control.period_s));
   Tick();
@@ -90,15 +90,12 @@ void ControllerModule::Stop() {
   Send(nav::DriveCommand::Stop());
 }
 
-void ControllerModule::Arm(Timer& deadline, double seconds, nav::Stream stream) {
+void ControllerModule::Arm(Timer& deadline, double seconds) {
   deadline.expires_after(Seconds(seconds + kDeadlineSlackS));
-  deadline.async_wait([this, stream](const boost::system::error_code& e) {
+  deadline.async_wait([this](const boost::system::error_code& e) {
     if (e || stopped_) return;
     Report(supervisor_.Update(ctx_.Now(), facts_));
-    if (Enforce() == nav::Veto::kStale) {
-      ctx_.Log("controller",
-               std::string("no data from the ") + nav::ToString(stream) + ": stopped the base");
-    }
+    Enforce();
   });
 }
 
@@ -120,6 +117,10 @@ void ControllerModule::Report(const nav::SupervisorReport& r) {
            "handle",
            "fault",
            {}});
+    } else if (Moving()) {
+      // Said once, by whichever comes first: the stream's deadline or the control period.
+      ctx_.Log("controller",
+               std::string("no data from the ") + nav::ToString(s) + ": stopped the base");
     }
   }
   for (const nav::Stream s : r.back) {
@@ -163,7 +164,7 @@ void ControllerModule::OnBase(const msg::Base& b) {
   facts_.cliff = b.cliff;
   facts_.wheel_drop = b.wheel_drop;
   facts_.battery_percent = b.battery_percent;
-  Arm(base_deadline_, ctx_.config.safety.base_stale_s, nav::Stream::kBase);
+  Arm(base_deadline_, ctx_.config.safety.base_stale_s);
   // A hazard stops at once, not at the next period (the robot module has already stopped the
   // wheels; this keeps the controller's own command a stop too).
   Enforce();

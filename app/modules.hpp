@@ -212,7 +212,7 @@ class ControllerModule : public Module {
   std::optional<nav::DriveCommand> ManualCommand(double now) const;
   // Re-arms a stream's deadline; when it passes, the supervisor hears of it at once and what
   // it forbids is stopped (the next control period then enters the fault and says so).
-  void Arm(Timer& deadline, double seconds, nav::Stream stream);
+  void Arm(Timer& deadline, double seconds);
   // Passes the command in force through the supervisor's gate again (new facts: a scan, a
   // hazard, a deadline) and sends the stop it asks for; says which rule, if one did.
   nav::Veto Enforce();
