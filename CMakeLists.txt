@@ -21,6 +21,8 @@ if(IDOG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+  # Tests that count frames per second of work expect less where every access is checked.
+  add_compile_definitions(IDOG_SANITIZED=1)
 endif()
 if(IDOG_FUZZ)
   # Coverage for the fuzzer in every library it reaches, not only in the harness.

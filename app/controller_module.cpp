@@ -101,9 +101,24 @@ void ControllerModule::Arm(Timer& deadline, double seconds) {
 
 nav::Veto ControllerModule::Enforce() {
   if (!Moving()) return nav::Veto::kNone;
-  const nav::GateDecision d = supervisor_.Gate(ctx_.Now(), facts_, last_sent_, last_manual_);
+  const double now = ctx_.Now();
+  const nav::GateDecision d = supervisor_.Gate(now, facts_, last_sent_, last_manual_);
+  if (d.veto == nav::Veto::kStale) {
+    for (const nav::Stream s : nav::kStreams) {
+      if (supervisor_.Stale(s, now, facts_)) LogStaleStop(s);
+    }
+  }
   if (d.veto != nav::Veto::kNone) Send(d.command, last_manual_);
   return d.veto;
+}
+
+void ControllerModule::LogStaleStop(nav::Stream s) {
+  // Said once per silence, by whichever sees it first: a scan, the deadline or the period.
+  bool& said = stale_logged_[static_cast<std::size_t>(s)];
+  if (said || s == nav::Stream::kHandle) return;
+  said = true;
+  ctx_.Log("controller",
+           std::string("no data from the ") + nav::ToString(s) + ": stopped the base");
 }
 
 void ControllerModule::Report(const nav::SupervisorReport& r) {
@@ -118,12 +133,11 @@ void ControllerModule::Report(const nav::SupervisorReport& r) {
            "fault",
            {}});
     } else if (Moving()) {
-      // Said once, by whichever comes first: the stream's deadline or the control period.
-      ctx_.Log("controller",
-               std::string("no data from the ") + nav::ToString(s) + ": stopped the base");
+      LogStaleStop(s);
     }
   }
   for (const nav::Stream s : r.back) {
+    stale_logged_[static_cast<std::size_t>(s)] = false;
     if (s != nav::Stream::kHandle) continue;  // The others are said by the state machine.
     ctx_.Log("controller", "the handle module is back");
     Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),

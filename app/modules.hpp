@@ -218,6 +218,8 @@ class ControllerModule : public Module {
   nav::Veto Enforce();
   // Logs and says what the supervisor reports (streams lost and back, the battery).
   void Report(const nav::SupervisorReport& report);
+  void LogStaleStop(nav::Stream stream);
+  std::array<bool, 4> stale_logged_{};
   bool Moving() const;
   nav::GuideController controller_;
   nav::Supervisor supervisor_;

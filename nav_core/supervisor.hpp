@@ -131,10 +131,10 @@ class Supervisor {
                       double held_until_s, bool guiding) const;
 
   const SupervisorOptions& options() const { return options_; }
-
- private:
+  // The stream has delivered and is now silent past its deadline.
   bool Stale(Stream s, double now_s, const SupervisorInputs& in) const;
 
+ private:
   SupervisorOptions options_;
   std::array<bool, 4> stale_{};
   bool ready_ = false, handle_silent_ = false, battery_low_said_ = false;

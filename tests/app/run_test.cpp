@@ -113,7 +113,11 @@ TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
   int indexed = 0;
   std::ifstream frame_index(rec + "/frames.jsonl");
   for (std::string line; std::getline(frame_index, line);) ++indexed;
+#ifdef IDOG_SANITIZED
+  EXPECT_GE(indexed, 15);  // Under ASan the renderer and vision are several times slower.
+#else
   EXPECT_GE(indexed, 45);  // 15 fps, minus start-up.
+#endif
   cv::VideoCapture video(rec + "/frames.avi");
   ASSERT_TRUE(video.isOpened());
   int frames = 0;
