@@ -123,8 +123,40 @@ Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& m,
   return f;
 }
 
+Feedback ForWayEvent(nav::WayEvent event, const MessageCatalogue& m) {
+  Feedback f;
+  auto say = [&](MessageId id, const char* earcon) {
+    f.speech = Announcement{m.Text(id), Priority::kNormal, "way", earcon, {}};
+  };
+  switch (event) {
+    case nav::WayEvent::kGoingAroundLeft:
+      say(MessageId::kGoingAroundLeft, "obstacle");
+      f.haptic = HapticCue::kTurnRight;  // Something on the left: the handle leads right.
+      break;
+    case nav::WayEvent::kGoingAroundRight:
+      say(MessageId::kGoingAroundRight, "obstacle");
+      f.haptic = HapticCue::kTurnLeft;
+      break;
+    case nav::WayEvent::kWaitingForPerson:
+      say(MessageId::kWaitingToPass, "stop");
+      f.haptic = HapticCue::kStop;
+      break;
+    case nav::WayEvent::kWaitingNoRoom:
+      say(MessageId::kNoRoomToPass, "stop");
+      f.haptic = HapticCue::kStop;
+      break;
+  }
+  return f;
+}
+
 Announcement WhyAnswer(GuideState state, std::optional<GuideReason> reason,
-                       const MessageCatalogue& m) {
+                       const MessageCatalogue& m, std::optional<nav::WayEvent> waiting) {
+  if (state == GuideState::kGuiding && waiting) {
+    const char* words = *waiting == nav::WayEvent::kWaitingForPerson
+                            ? "someone is in the way, and I am waiting for them to pass"
+                            : "something is in the way, and there is no room to go round it";
+    return {m.Format(MessageId::kWhy, {{"reason", words}}), Priority::kNormal, "why", "", {}};
+  }
   if (state == GuideState::kGuiding || state == GuideState::kAvoiding || !reason) {
     if (state == GuideState::kIdle || !reason) {
       return {m.Text(MessageId::kReady), Priority::kNormal, "why", "", {}};

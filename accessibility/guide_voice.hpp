@@ -25,9 +25,15 @@ std::string ReasonWords(nav::GuideReason reason);
 Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& messages,
                        std::optional<double> obstacle_y_m = std::nullopt);
 
-// "Why did you stop?": always an answer, from the state and the reason it was entered for.
+// The feedback for the way past (issue 12): going around something on one side (and the
+// handle's turn cue for the way the robot moves), or waiting.
+Feedback ForWayEvent(nav::WayEvent event, const MessageCatalogue& messages);
+
+// "Why did you stop?": always an answer, from the state and the reason it was entered for, or,
+// while guiding but held (no room to pass), what it is waiting for.
 Announcement WhyAnswer(nav::GuideState state, std::optional<nav::GuideReason> reason,
-                       const MessageCatalogue& messages);
+                       const MessageCatalogue& messages,
+                       std::optional<nav::WayEvent> waiting = std::nullopt);
 
 // The guiding speed the user sets with the up and down buttons, in 0.05 m/s steps.
 class SpeedSetting {

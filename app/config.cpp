@@ -156,11 +156,20 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     r.Number("base_watchdog_s", c.safety.base_watchdog_s, 0.1, 5);
     r.Number("base_stale_s", c.safety.base_stale_s, 0.05, 5);
     r.Number("handle_stale_s", c.safety.handle_stale_s, 0.3, 10);
+    r.Number("pass_clearance_m", c.control.passing.pass_clearance_m, 0.05, 1.5);
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("guide")) {
     TableReader r(*t, "guide", source, errors);
     r.Bool("autostart", c.guide.autostart);
+    std::string user_side = c.control.passing.user_side > 0 ? "left" : "right";
+    r.String("user_side", user_side, {"left", "right"});
+    c.control.passing.user_side = user_side == "left" ? 1 : -1;
+    std::string keep_side = c.control.passing.keep_side > 0 ? "left" : "right";
+    r.String("keep_side", keep_side, {"left", "right"});
+    c.control.passing.keep_side = keep_side == "left" ? 1 : -1;
+    r.Number("user_width_m", c.control.passing.user_width_m, 0, 1.5);
+    r.Number("blocked_after_s", c.control.passing.blocked_after_s, 0.5, 120);
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("sim")) {

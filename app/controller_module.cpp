@@ -66,6 +66,11 @@ Status ControllerModule::Start() {
   });
   ctx_.bus.Subscribe<msg::Obstacles>([this, &safety](const msg::Obstacles& o) {
     facts_.points_in_robot_frame = o.points;
+    ++scans_;
+    // Where the base was when this scan came: its returns are placed by that pose, not by
+    // the pose at the next control period (turning, the difference is tens of centimetres
+    // at a few metres).
+    if (facts_.base_s) scan_pose_ = nav::Pose2d{base_.x_m, base_.y_m, base_.yaw_rad};
     facts_.laser_s = ctx_.Now();
     Arm(lidar_deadline_, safety.lidar_stale_s);
     // The brake on the very scan that fills the envelope, not at the next period (paper 3.3);
@@ -160,6 +165,12 @@ void ControllerModule::Report(const nav::SupervisorReport& r) {
   }
 }
 
+std::optional<nav::WayEvent> ControllerModule::WaitingFor() const {
+  if (controller_.way() != nav::WayState::kWaiting) return std::nullopt;
+  return controller_.waiting_for_person() ? nav::WayEvent::kWaitingForPerson
+                                          : nav::WayEvent::kWaitingNoRoom;
+}
+
 bool ControllerModule::Moving() const { return !last_sent_.IsStop(); }
 
 void ControllerModule::Send(const nav::DriveCommand& c, bool manual) {
@@ -223,7 +234,7 @@ void ControllerModule::OnUser(const msg::User& u) {
       break;
     }
     case UserAction::kWhy:
-      Say(access::WhyAnswer(controller_.state(), controller_.reason(), messages_));
+      Say(access::WhyAnswer(controller_.state(), controller_.reason(), messages_, WaitingFor()));
       break;
     case UserAction::kStatus: {
       const std::string pct =
@@ -264,8 +275,13 @@ void ControllerModule::Tick() {
     nav::ControlInputs in;
     in.vision_deviation = deviation_;
     in.points_in_robot_frame = facts_.points_in_robot_frame;
+    in.scan_count = scans_;
+    in.scan_pose = scan_pose_;
     in.events = report.events;
-    in.odometry_yaw_rad = base_.yaw_rad;
+    if (facts_.base_s) {
+      in.odometry_yaw_rad = base_.yaw_rad;
+      in.odometry_xy_m = cv::Point2d(base_.x_m, base_.y_m);
+    }
     if (report.ready && !report.became_ready) {
       in.events.command = pending_;
       pending_ = nav::UserCommand::kNone;
@@ -307,6 +323,12 @@ void ControllerModule::Tick() {
       std::optional<double> y;
       if (out.envelope.centroid_in_robot_frame) y = out.envelope.centroid_in_robot_frame->y;
       const access::Feedback f = access::ForTransition(t, messages_, y);
+      if (f.speech) Say(*f.speech);
+      if (f.haptic) ctx_.bus.Publish(msg::Haptic{msg::NowMicros(), *f.haptic});
+    }
+    if (out.way_event) {
+      ctx_.Log("controller", nav::ToString(*out.way_event));
+      const access::Feedback f = access::ForWayEvent(*out.way_event, messages_);
       if (f.speech) Say(*f.speech);
       if (f.haptic) ctx_.bus.Publish(msg::Haptic{msg::NowMicros(), *f.haptic});
     }

@@ -221,6 +221,9 @@ class ControllerModule : public Module {
   void LogStaleStop(nav::Stream stream);
   std::array<bool, 4> stale_logged_{};
   bool Moving() const;
+  std::optional<nav::WayEvent> WaitingFor() const;
+  std::uint64_t scans_ = 0;               // Scans received, to tell a new one from the last.
+  std::optional<nav::Pose2d> scan_pose_;  // The base's odometry when the last scan came.
   nav::GuideController controller_;
   nav::Supervisor supervisor_;
   nav::SupervisorInputs facts_;

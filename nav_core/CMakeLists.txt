@@ -6,6 +6,8 @@ add_library(idog_nav_core
   guide_state.cpp
   image_line.cpp
   laser_scan.cpp
+  passing.cpp
+  people_tracker.cpp
   pid.cpp
   safety_envelope.cpp
   supervisor.cpp

@@ -6,6 +6,31 @@
 namespace idog::nav {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+// Passing steers for its target across the corridor over this distance ahead.
+constexpr double kPassLookaheadM = 0.6;
+constexpr double kDodgeLookaheadM = 0.4;  // Getting out of someone's way: sooner.
+// Passing begins when the way past lies this far from the line, and ends back within the
+// second of it; no room for this long is waiting (debounced, so that nothing is said twice).
+constexpr double kPassBeginM = 0.15;
+constexpr double kPassEndM = 0.08;
+constexpr double kNoGapWaitS = 0.3;
+// A way past on a new side is said when it has been the choice this long.
+constexpr double kAnnounceHoldS = 0.6;
+// Held below this speed and turned more than kAlignRad from the way to go: turn on the spot.
+constexpr double kCreepMps = 0.02;
+// Held short: slower than this, or within kHeldNearM of where it would stop.
+constexpr double kHeldMps = 0.05;
+constexpr double kHeldNearM = 0.3;
+constexpr double kAlignRad = 10.0 * kPi / 180.0;
+// A wall not fitted for a moment is remembered this long.
+constexpr double kWallMemoryS = 5.0;
+// A wall fit is the corridor's only when it runs within this of the corridor's direction.
+constexpr double kWallAgreeRad = 6.0 * kPi / 180.0;
+// Vision and the walls correct the held corridor direction only while the robot is turned
+// less than this from it.
+constexpr double kSureHeadingRad = 15.0 * kPi / 180.0;
+
+double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 }  // namespace
 
 Status ControlOptions::Validate() const {
@@ -42,6 +67,7 @@ Status ControlOptions::Validate() const {
         "max_escape_turn_deg");
   }
   if (const Status s = pid.Validate(); !s.ok()) return s;
+  if (const Status s = passing.Validate(); !s.ok()) return s;
   return envelope.Validate();
 }
 
@@ -114,6 +140,19 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
 
   GuideEvents events = in.events;
   events.envelope_occupied = out.envelope.occupied;
+  UpdateWay(now, in, dt, out, events);
+  if (way_ != WayState::kOnLine) {
+    // Passing (or holding its lane while waiting): steer for the chosen place across the corridor,
+    // at up to max_pass_deg to the corridor's direction, which stays the reference (the line of
+    // travel is kept).
+    const double max_pass =
+        (out.pass.oncoming ? options_.passing.max_dodge_deg : options_.passing.max_pass_deg) * kPi /
+        180.0;
+    lateral = std::clamp(
+        std::atan(out.pass.target_m / (out.pass.oncoming ? kDodgeLookaheadM : kPassLookaheadM)),
+        -max_pass, max_pass);
+    out.error_rad = out.pass_heading_rad + lateral;
+  }
   if (machine_.state() == GuideState::kAvoiding && avoid_start_yaw_ && in.odometry_yaw_rad) {
     const double turned =
         std::abs(std::remainder(*in.odometry_yaw_rad - *avoid_start_yaw_, 2 * kPi));
@@ -134,12 +173,25 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   switch (out.state) {
     case GuideState::kGuiding: {
       out.curvature_per_m = pid_.Update(now, out.error_rad);
+      // Slower while turning onto the corridor's line; not while passing, whose turns are
+      // chosen and bounded (max_pass_deg, max_curvature_per_m), and must be quick to get out
+      // of someone's way.
       const double slow =
-          std::clamp(1.0 - 0.7 * std::abs(out.error_rad) / options_.slow_turn_error_rad, 0.3, 1.0);
-      const double target = std::min(options_.set_speed_mps, options_.max_speed_mps) * slow;
+          way_ == WayState::kPassing
+              ? 1.0
+              : std::clamp(1.0 - 0.7 * std::abs(out.error_rad) / options_.slow_turn_error_rad, 0.3,
+                           1.0);
+      const double target = std::min(
+          std::min(options_.set_speed_mps, options_.max_speed_mps) * slow, out.speed_limit_mps);
       const double step = options_.accel_mps2 * dt;
       speed_mps_ = std::clamp(target, speed_mps_ - step, speed_mps_ + step);
       out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
+      if (speed_mps_ < kCreepMps && target < kCreepMps && std::abs(out.error_rad) > kAlignRad) {
+        // Held short by what is ahead while turned from the way it must go: turn on the
+        // spot (no forward motion) to face it, rather than stand turned forever.
+        speed_mps_ = 0;
+        out.command = Spin(options_.spin_speed_mps, out.error_rad > 0);
+      }
       break;
     }
     case GuideState::kAvoiding: {
@@ -164,7 +216,187 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
       break;
   }
   out.speed_mps = speed_mps_;
+  last_curvature_per_m_ = out.command.IsStop() ? 0 : out.curvature_per_m;
   return out;
+}
+
+void GuideController::ResetWay() {
+  way_ = WayState::kOnLine;
+  pass_side_ = PassSide::kNone;
+  pending_side_ = PassSide::kNone;
+  no_gap_since_.reset();
+  waiting_for_person_ = false;
+  said_waiting_ = false;
+  last_target_from_line_m_.reset();
+  from_line_m_ = 0;
+  corridor_yaw_.reset();
+  wall_across_m_[0].reset();
+  wall_across_m_[1].reset();
+}
+
+void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInputs& in, double dt,
+                                ControlOutput& out, GuideEvents& events) {
+  // Where the robot is: the base's odometry, or dead reckoning from what was commanded.
+  if (in.odometry_yaw_rad) {
+    pose_.yaw_rad = *in.odometry_yaw_rad;
+  } else {
+    pose_.yaw_rad += speed_mps_ * last_curvature_per_m_ * dt;
+  }
+  if (in.odometry_xy_m) {
+    pose_.x_m = in.odometry_xy_m->x;
+    pose_.y_m = in.odometry_xy_m->y;
+  } else {
+    pose_.x_m += speed_mps_ * std::cos(pose_.yaw_rad) * dt;
+    pose_.y_m += speed_mps_ * std::sin(pose_.yaw_rad) * dt;
+  }
+  // The corridor's direction in the odometry frame: followed while on the line, held (only
+  // slowly corrected) while passing, so that the way past is planned and steered by odometry,
+  // which has no lag, against a reference that turning does not disturb.
+  const bool measured = out.source != HeadingSource::kNone;
+  if (measured) {
+    const double seen = pose_.yaw_rad + out.heading_error_rad;
+    if (!corridor_yaw_) {
+      corridor_yaw_ = seen;
+    } else {
+      // Turned far from the corridor (passing), vision and the wall fits are least sure.
+      const double off = std::abs(std::remainder(*corridor_yaw_ - pose_.yaw_rad, 2 * kPi));
+      const double gain = way_ == WayState::kOnLine ? 0.2 : off < kSureHeadingRad ? 0.02 : 0.0;
+      *corridor_yaw_ += gain * std::remainder(seen - *corridor_yaw_, 2 * kPi);
+    }
+  }
+  const double heading = corridor_yaw_ ? std::remainder(*corridor_yaw_ - pose_.yaw_rad, 2 * kPi)
+                                       : out.heading_error_rad;
+  out.pass_heading_rad = heading;
+  // The walls, remembered across the corridor where a fit is missing for a moment (turned to
+  // pass, the far wall leaves the window the fit looks in).
+  const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  const double robot_across = -std::sin(cy) * pose_.x_m + std::cos(cy) * pose_.y_m;
+  CorridorEstimate walls_seen = out.corridor;
+  std::optional<WallFit>* fits[2] = {&walls_seen.left, &walls_seen.right};
+  for (int side = 0; side < 2; ++side) {
+    // A fit that does not run along the corridor is not its wall (turned to pass, the fit
+    // window holds only a short piece of it, or an obstacle's side).
+    if (*fits[side] && corridor_yaw_ &&
+        std::abs(std::remainder((*fits[side])->angle_rad - heading, 2 * kPi)) > kWallAgreeRad) {
+      fits[side]->reset();
+    }
+    if (*fits[side]) {
+      wall_across_m_[side] = robot_across + (*fits[side])->offset_m;
+      wall_seen_[side] = now;
+    } else if (wall_across_m_[side] && Seconds(now - wall_seen_[side]) < kWallMemoryS) {
+      WallFit w;
+      w.offset_m = *wall_across_m_[side] - robot_across;
+      w.angle_rad = heading;
+      *fits[side] = w;
+    }
+  }
+  // The scan's returns where they are now, from the robot as it is now.
+  std::vector<cv::Point2d> points = in.points_in_robot_frame;
+  if (in.scan_pose && in.odometry_xy_m && in.odometry_yaw_rad) {
+    for (cv::Point2d& p : points) p = pose_.ToRobot(in.scan_pose->ToWorld(p));
+  }
+  const std::vector<bool> walls = WallReturns(points, walls_seen, options_.passing.wall_band_m);
+  if (in.scan_count == 0 || in.scan_count != last_scan_ ||
+      owners_.size() != in.points_in_robot_frame.size()) {
+    owners_ = tracker_.Update(Seconds(now), pose_, points, walls);
+    last_scan_ = in.scan_count;
+  }
+  const std::vector<int>& owners = owners_;
+  std::vector<bool> moving;
+  for (const Track& t : tracker_.tracks()) moving.push_back(tracker_.Moving(t));
+
+  // The line of travel: the corridor's middle when both walls are known; else where the robot
+  // was when it left the line, by dead reckoning across the corridor's direction.
+  if (measured || corridor_yaw_) from_line_m_ += speed_mps_ * std::sin(-heading) * dt;
+  if (walls_seen.left && walls_seen.right) {
+    from_line_m_ = -0.5 * (walls_seen.left->offset_m + walls_seen.right->offset_m);
+  } else if (way_ == WayState::kOnLine) {
+    from_line_m_ = 0;
+  }
+
+  const bool guiding = machine_.state() == GuideState::kGuiding;
+  if (!guiding && machine_.state() != GuideState::kAvoiding) ResetWay();
+  PassInputs pin;
+  pin.points = &points;
+  pin.walls = &walls;
+  pin.owners = &owners;
+  pin.tracks = &tracker_.tracks();
+  pin.moving = &moving;
+  pin.pose = pose_;
+  pin.corridor = walls_seen;
+  pin.heading_rad = heading;
+  pin.line_m = -from_line_m_;
+  pin.speed_mps = speed_mps_;
+  pin.set_speed_mps = options_.set_speed_mps;
+  pin.previous_target_from_line_m = last_target_from_line_m_;
+  const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
+                         options_.envelope.front_clearance_m};
+  out.pass = ChooseWayPast(pin, shape, options_.passing);
+  out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
+  if (!guiding) {
+    out.way = way_;
+    return;
+  }
+
+  // No gap counts from when the robot is held short by what is ahead (at most a little way
+  // from where it stops), so that the way is called blocked after looking from close by.
+  const double stop_at = shape.radius_m + shape.front_clearance_m + options_.passing.stop_margin_m;
+  const bool held = speed_mps_ < kHeldMps || out.pass.free_ahead_m < stop_at + kHeldNearM;
+  if (!out.pass.gap && !held) {
+    // Not there yet: go on toward it (standing aside, if someone is coming).
+    last_target_from_line_m_.reset();
+    no_gap_since_.reset();
+    if (way_ == WayState::kOnLine && std::abs(out.pass.from_line_m) >= kPassBeginM)
+      way_ = WayState::kPassing;
+    out.way = way_;
+    return;
+  }
+  if (!out.pass.gap) {
+    last_target_from_line_m_.reset();
+    if (!no_gap_since_) no_gap_since_ = now;
+    const double waited = Seconds(now - *no_gap_since_);
+    if (way_ != WayState::kWaiting && waited >= kNoGapWaitS) {
+      way_ = WayState::kWaiting;
+      waiting_for_person_ = out.pass.blocker_moving;
+      // Said once until the way is clear again, not at every flicker of the gap.
+      if (!said_waiting_) {
+        out.way_event =
+            waiting_for_person_ ? WayEvent::kWaitingForPerson : WayEvent::kWaitingNoRoom;
+      }
+      said_waiting_ = true;
+    }
+    // Someone walking will pass; something standing, with no way round, is the way blocked.
+    events.no_way_past = waited >= options_.passing.blocked_after_s;
+    out.way = way_;
+    return;
+  }
+  no_gap_since_.reset();
+  last_target_from_line_m_ = out.pass.from_line_m;
+  if (way_ == WayState::kWaiting) way_ = WayState::kOnLine;
+  const bool off_line = std::abs(out.pass.from_line_m) >= kPassBeginM;
+  if (off_line) {
+    way_ = WayState::kPassing;
+    if (out.pass.side == pass_side_ || out.pass.side == PassSide::kNone) {
+      pending_side_ = PassSide::kNone;
+    } else if (pending_side_ != out.pass.side) {
+      pending_side_ = out.pass.side;
+      pending_since_ = now;
+    } else if (Seconds(now - pending_since_) >= kAnnounceHoldS) {
+      // A new obstacle, or the next one on the other side, once the choice has held: said
+      // once each, not at every change of mind.
+      pass_side_ = out.pass.side;
+      pending_side_ = PassSide::kNone;
+      out.way_event = pass_side_ == PassSide::kObstacleLeft ? WayEvent::kGoingAroundLeft
+                                                            : WayEvent::kGoingAroundRight;
+    }
+  } else if (way_ == WayState::kPassing && std::abs(out.pass.from_line_m) < kPassEndM &&
+             std::abs(from_line_m_) < kPassBeginM) {
+    way_ = WayState::kOnLine;  // Back on the line of travel.
+    pass_side_ = PassSide::kNone;
+    pending_side_ = PassSide::kNone;
+    said_waiting_ = false;
+  }
+  out.way = way_;
 }
 
 }  // namespace idog::nav

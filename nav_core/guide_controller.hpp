@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -19,6 +20,8 @@
 
 #include "nav_core/drive_command.hpp"
 #include "nav_core/guide_state.hpp"
+#include "nav_core/passing.hpp"
+#include "nav_core/people_tracker.hpp"
 #include "nav_core/pid.hpp"
 #include "nav_core/safety_envelope.hpp"
 #include "nav_core/status.hpp"
@@ -49,6 +52,8 @@ struct ControlOptions {
   double max_resume_turn_deg = 60;
   PidOptions pid{5.0, 0.3, 0.2, 2.0, -2.0, 2.0};
   EnvelopeOptions envelope;
+  PassingOptions passing;  // Getting past what is in the way (issue 12).
+  TrackerOptions tracker;
   WallCenteringOptions walls;
   GuideStateOptions state;
 
@@ -59,8 +64,17 @@ struct ControlInputs {
   std::optional<int> vision_deviation;             // Buffered deviation 0..255; none = no VP.
   std::vector<cv::Point2d> points_in_robot_frame;  // Filtered laser returns.
   GuideEvents events;  // User command, hazards, staleness (envelope and heading are filled in).
-  std::optional<double> odometry_yaw_rad;  // The base's heading by its encoders, if known.
+  std::optional<double> odometry_yaw_rad;    // The base's heading by its encoders, if known.
+  std::optional<cv::Point2d> odometry_xy_m;  // And its position, if known.
+  // Counts the scans: the people tracker takes each scan once, not once per period (the same
+  // returns at a later pose would look like motion). 0 = every call is a new scan.
+  std::uint64_t scan_count = 0;
+  // The odometry pose when the scan was taken: its returns are moved to the pose now.
+  std::optional<Pose2d> scan_pose;
 };
+
+// Where the guide is on its way past (kept between periods).
+enum class WayState { kOnLine, kPassing, kWaiting };
 
 enum class HeadingSource { kNone, kVision, kWalls, kFused };
 const char* ToString(HeadingSource source);
@@ -75,7 +89,12 @@ struct ControlOutput {
   double heading_error_rad = 0;  // The corridor's direction relative to the robot (+ = left).
   double error_rad = 0;          // Heading plus lateral term: what the PID sees.
   double curvature_per_m = 0;
-  double speed_mps = 0;  // Forward speed commanded.
+  double speed_mps = 0;         // Forward speed commanded.
+  PassPlan pass;                // This period's way past.
+  double pass_heading_rad = 0;  // The corridor's direction it is planned and steered by.
+  WayState way = WayState::kOnLine;
+  std::optional<WayEvent> way_event;  // Once, when the way past changes.
+  double speed_limit_mps = 1e9;       // From what is near (PlanSpeedLimit).
 };
 
 class GuideController {
@@ -85,6 +104,9 @@ class GuideController {
   ControlOutput Update(std::chrono::nanoseconds now, const ControlInputs& inputs);
 
   GuideState state() const { return machine_.state(); }
+  WayState way() const { return way_; }
+  // While waiting: whether for a person walking (else something standing, no room).
+  bool waiting_for_person() const { return waiting_for_person_; }
   std::optional<GuideReason> reason() const { return machine_.reason(); }
   const ControlOptions& options() const { return options_; }
   // The user's speed choice (the up and down buttons), clamped to (0, max_speed_mps].
@@ -100,6 +122,28 @@ class GuideController {
   std::optional<std::chrono::nanoseconds> last_;
   bool spin_left_ = true;
   std::optional<double> avoid_start_yaw_;
+
+  // The way past (issue 12).
+  void UpdateWay(std::chrono::nanoseconds now, const ControlInputs& in, double dt,
+                 ControlOutput& out, GuideEvents& events);
+  void ResetWay();
+  PeopleTracker tracker_;
+  std::uint64_t last_scan_ = 0;
+  std::vector<int> owners_;
+  double last_curvature_per_m_ = 0;
+  Pose2d pose_;             // Odometry, or dead reckoning where there is none.
+  double from_line_m_ = 0;  // The robot's offset from the line (+ = left of it).
+  std::optional<double> last_target_from_line_m_;
+  WayState way_ = WayState::kOnLine;
+  PassSide pass_side_ = PassSide::kNone;     // Said.
+  PassSide pending_side_ = PassSide::kNone;  // Chosen, not yet said.
+  std::chrono::nanoseconds pending_since_{0};
+  std::optional<std::chrono::nanoseconds> no_gap_since_;
+  bool waiting_for_person_ = false;
+  bool said_waiting_ = false;
+  std::optional<double> corridor_yaw_;      // The corridor's direction, odometry frame.
+  std::optional<double> wall_across_m_[2];  // Left, right: across the corridor, odometry frame.
+  std::chrono::nanoseconds wall_seen_[2]{};
 };
 
 }  // namespace idog::nav

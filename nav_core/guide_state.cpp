@@ -59,6 +59,20 @@ const char* ToString(GuideReason reason) {
   return "?";
 }
 
+const char* ToString(WayEvent event) {
+  switch (event) {
+    case WayEvent::kGoingAroundLeft:
+      return "going around something on the left";
+    case WayEvent::kGoingAroundRight:
+      return "going around something on the right";
+    case WayEvent::kWaitingForPerson:
+      return "waiting for someone to pass";
+    case WayEvent::kWaitingNoRoom:
+      return "no room to pass";
+  }
+  return "?";
+}
+
 std::optional<GuideTransition> GuideStateMachine::Go(std::chrono::nanoseconds now, GuideState to,
                                                      GuideReason why) {
   GuideTransition t{now, state_, to, why};
@@ -117,6 +131,7 @@ std::optional<GuideTransition> GuideStateMachine::Update(std::chrono::nanosecond
         }
         return Go(now, GuideState::kAvoiding, GuideReason::kObstacleAhead);
       }
+      if (e.no_way_past) return Go(now, GuideState::kPaused, GuideReason::kBlocked);
       if (!e.heading_available) {
         if (!heading_lost_since_) heading_lost_since_ = now;
         if (Seconds(now - *heading_lost_since_) >= options_.path_lost_s) {

@@ -7,6 +7,7 @@
 //   any --bumper, cliff, wheel drop, stale sensor--> fault --cause gone--> paused
 //   avoiding --occupied beyond escape_timeout_s, or turned as far as allowed--> paused (blocked)
 //   guiding --the max_avoid_episodes-th obstacle within avoid_window_s--> paused (blocked)
+//   guiding --no way past what is ahead for blocked_after_s (passing.hpp)--> paused (blocked)
 //   guiding --no heading for path_lost_s--> paused (path lost) --heading back--> guiding
 #pragma once
 
@@ -46,6 +47,15 @@ struct GuideTransition {
   GuideReason reason = GuideReason::kUserStop;
 };
 
+// What the way past is doing, for the user to hear and feel (issue 12).
+enum class WayEvent {
+  kGoingAroundLeft,   // Passing something on the left (the robot moves right).
+  kGoingAroundRight,  // Passing something on the right.
+  kWaitingForPerson,  // No room: someone walking is in the way; waiting for them.
+  kWaitingNoRoom,     // No room past something standing; blocked after blocked_after_s.
+};
+const char* ToString(WayEvent event);
+
 enum class UserCommand { kNone, kStart, kStop };
 
 struct GuideEvents {
@@ -55,6 +65,7 @@ struct GuideEvents {
   bool envelope_occupied = false;
   bool escape_turn_exhausted = false;  // Avoiding has turned as far as it may (odometry).
   bool heading_available = true;       // Vision or walls give the corridor's direction.
+  bool no_way_past = false;            // No gap past what is ahead for blocked_after_s (issue 12).
 };
 
 struct GuideStateOptions {

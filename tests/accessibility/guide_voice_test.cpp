@@ -54,6 +54,35 @@ TEST(GuideVoice, WhyDidYouStopAlwaysHasAnAnswer) {
   EXPECT_FALSE(WhyAnswer(GuideState::kIdle, std::nullopt, m).text.empty());
 }
 
+TEST(GuideVoice, TheWayPastIsSaidWithTheSideAndFeltAsTheTurnTheHandleWillMake) {
+  const MessageCatalogue m = MessageCatalogue::English();
+  const Feedback left = ForWayEvent(nav::WayEvent::kGoingAroundLeft, m);
+  EXPECT_EQ(left.speech->text, "Going around something on the left.");
+  EXPECT_EQ(left.haptic, HapticCue::kTurnRight);  // Something on the left: it leads right.
+  const Feedback right = ForWayEvent(nav::WayEvent::kGoingAroundRight, m);
+  EXPECT_EQ(right.speech->text, "Going around something on the right.");
+  EXPECT_EQ(right.haptic, HapticCue::kTurnLeft);
+  EXPECT_EQ(ForWayEvent(nav::WayEvent::kWaitingForPerson, m).speech->text,
+            "Waiting for someone to pass.");
+  EXPECT_EQ(ForWayEvent(nav::WayEvent::kWaitingNoRoom, m).haptic, HapticCue::kStop);
+  // "Why did you stop?" while held short, guiding: the real reason, not "I have not stopped".
+  EXPECT_EQ(
+      WhyAnswer(GuideState::kGuiding, GuideReason::kUserStart, m, nav::WayEvent::kWaitingForPerson)
+          .text,
+      "I stopped because someone is in the way, and I am waiting for them to pass.");
+  EXPECT_EQ(
+      WhyAnswer(GuideState::kGuiding, GuideReason::kUserStart, m, nav::WayEvent::kWaitingNoRoom)
+          .text,
+      "I stopped because something is in the way, and there is no room to go round it.");
+  // A caregiver can reword them like any message.
+  MessageCatalogue custom = MessageCatalogue::English();
+  EXPECT_TRUE(
+      custom.ParseOverrides("going_around_left = \"Left obstacle, stepping right.\"\n", "m.toml")
+          .empty());
+  EXPECT_EQ(ForWayEvent(nav::WayEvent::kGoingAroundLeft, custom).speech->text,
+            "Left obstacle, stepping right.");
+}
+
 TEST(SpeedSetting, StepsOfFiveCentimetresSpokenAndLimited) {
   const MessageCatalogue m = MessageCatalogue::English();
   SpeedSetting s(0.35, 0.1, 0.5);

@@ -36,6 +36,29 @@ TEST(Config, TheDefaultIsTheSimulatedWorld) {
   EXPECT_FALSE(empty.config->guide.autostart);
 }
 
+TEST(Config, TheWayPastIsTheCaregiversToSet) {
+  const ConfigLoad load = ParseConfig(
+      "[guide]\nuser_side = \"left\"\nkeep_side = \"left\"\nuser_width_m = 0.6\n"
+      "blocked_after_s = 8\n[safety]\npass_clearance_m = 0.4\n",
+      "way.toml");
+  ASSERT_TRUE(load.config) << (load.errors.empty() ? "" : load.errors[0]);
+  EXPECT_EQ(load.config->control.passing.user_side, +1);
+  EXPECT_EQ(load.config->control.passing.keep_side, +1);
+  EXPECT_DOUBLE_EQ(load.config->control.passing.user_width_m, 0.6);
+  EXPECT_DOUBLE_EQ(load.config->control.passing.blocked_after_s, 8);
+  EXPECT_DOUBLE_EQ(load.config->control.passing.pass_clearance_m, 0.4);
+  const ConfigLoad defaults = ParseConfig("", "empty.toml");
+  ASSERT_TRUE(defaults.config);
+  EXPECT_EQ(defaults.config->control.passing.user_side, -1);  // Right.
+  EXPECT_EQ(defaults.config->control.passing.keep_side, -1);
+  const ConfigLoad bad = ParseConfig(
+      "[guide]\nuser_side = \"behind\"\nblocked_after_s = 0\n[safety]\npass_clearance_m = 3\n",
+      "bad.toml");
+  EXPECT_FALSE(bad.config);
+  EXPECT_EQ(bad.errors.size(), 3u);
+  for (const auto& e : bad.errors) EXPECT_NE(e.find("bad.toml:"), std::string::npos) << e;
+}
+
 TEST(Config, EveryErrorNamesKeyLineColumnAndWhatIsAllowed) {
   const ConfigLoad load = ParseConfig(
       "[camera]\n"

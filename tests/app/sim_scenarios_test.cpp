@@ -1,5 +1,6 @@
 // The shipped scenarios (config/scenarios) run as closed-loop tests with the issue's targets:
-// no collision and at least 0.2 m from obstacles everywhere; in the straight corridors,
+// no collision and at least 0.2 m from obstacles everywhere (0.25 m where it goes around
+// them, issue 12); in the straight corridors,
 // parallel within 3 s and, once settled, heading RMS of 1 degree or less and lateral RMS of
 // 5 cm or less.
 #include <algorithm>
@@ -19,7 +20,17 @@ struct Expect {
   bool straight;  // Apply the heading and lateral targets.
   bool reach_goal;
   std::optional<nav::GuideReason> ends_paused_because;
+  // Getting past what is in the way (issue 12): at least 0.25 m from every obstacle, in at
+  // most 1.4 times the empty corridor's time at the set speed, never stopping, and each
+  // "Going around" said once per obstacle passed.
+  int going_around = -1;  // How many times "Going around ..." is said; -1: not checked.
 };
+
+int CountSaid(const SimResult& r, const std::string& start) {
+  int n = 0;
+  for (const auto& s : r.speech) n += s.text.rfind(start, 0) == 0 ? 1 : 0;
+  return n;
+}
 
 void PrintTo(const Expect& e, std::ostream* os) { *os << e.file; }
 
@@ -46,6 +57,16 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
     EXPECT_LE(r.lateral_rms_m, 0.05);
     EXPECT_GE(r.vision_found_ratio, 0.9);
   }
+  if (e.going_around >= 0) {
+    const devices::sim::Scenario& sc = *load.scenario;
+    EXPECT_GE(r.min_clearance_m, 0.25);
+    ASSERT_TRUE(sc.goal_x_m);
+    const double empty_s = (*sc.goal_x_m - sc.start.x_m) / sc.set_speed_mps.value_or(0.35);
+    EXPECT_LE(r.duration_s, 1.4 * empty_s);
+    EXPECT_EQ(r.stops, 0);
+    EXPECT_EQ(CountSaid(r, "Going around"), e.going_around);
+    EXPECT_EQ(r.transitions.size(), 1u) << "guiding from start to goal, never avoiding";
+  }
   if (e.ends_paused_because) {
     ASSERT_FALSE(r.transitions.empty());
     EXPECT_EQ(r.transitions.back().to, nav::GuideState::kPaused);
@@ -62,7 +83,12 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario,
                                            Expect{"dim_lighting.toml", true, true, {}},
                                            Expect{"long_corridor.toml", true, true, {}},
                                            Expect{"blocked_corridor.toml", false, false,
-                                                  nav::GuideReason::kBlocked}),
+                                                  nav::GuideReason::kBlocked},
+                                           Expect{"box_in_middle.toml", false, true, {}, 1},
+                                           Expect{"slalom.toml", false, true, {}, 3},
+                                           Expect{"person_standing.toml", false, true, {}, 1},
+                                           Expect{"person_oncoming.toml", false, true, {}, 1},
+                                           Expect{"cluttered_corridor.toml", false, true, {}, 5}),
                          [](const auto& param_info) {
                            std::string n = param_info.param.file;
                            n = n.substr(0, n.find('.'));
@@ -78,7 +104,7 @@ TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
   }
-  EXPECT_EQ(n, 8);  // Each has its case above.
+  EXPECT_EQ(n, 13);  // Each has its case above.
 }
 
 TEST(SimPlot, DrawsTheRun) {

@@ -1,0 +1,322 @@
+// Getting past what is in the way (issue 12): the gap choice, the people tracker, the speed
+// limit, and the controller's way past in virtual time. The laser's returns are built from
+// the geometry: walls as lines of points, boxes and people as the arcs a laser sees of them.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "nav_core/guide_controller.hpp"
+#include "nav_core/passing.hpp"
+#include "nav_core/people_tracker.hpp"
+
+namespace idog::nav {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// What a laser at `robot` (x along the corridor, y across, turned `yaw` from +x) sees of walls at
+// y = +-half_width and of discs (centre, radius): one return every 0.5 degree, the nearest.
+struct Disc {
+  cv::Point2d centre;
+  double radius;
+};
+std::vector<cv::Point2d> Scan(double half_width, const std::vector<Disc>& discs,
+                              cv::Point2d robot = {0, 0}, double yaw = 0) {
+  std::vector<cv::Point2d> points;
+  for (double a = -120; a <= 120; a += 0.5) {
+    const double ar = a * kPi / 180;
+    const cv::Point2d d(std::cos(yaw + ar), std::sin(yaw + ar));
+    double best = 5.6;
+    if (d.y > 1e-9) best = std::min(best, (half_width - robot.y) / d.y);
+    if (d.y < -1e-9) best = std::min(best, (-half_width - robot.y) / d.y);
+    for (const Disc& c : discs) {
+      const cv::Point2d o = robot - c.centre;
+      const double b = o.dot(d), cc = o.dot(o) - c.radius * c.radius;
+      const double disc = b * b - cc;
+      if (disc < 0) continue;
+      const double t = -b - std::sqrt(disc);
+      if (t > 0) best = std::min(best, t);
+    }
+    // In the robot's frame.
+    if (best < 5.6) points.push_back(cv::Point2d(std::cos(ar), std::sin(ar)) * best);
+  }
+  return points;
+}
+
+struct Plan {
+  CorridorEstimate corridor;
+  std::vector<bool> walls;
+  PassPlan plan;
+};
+
+Plan Choose(const std::vector<cv::Point2d>& points, const PassingOptions& o = {},
+            double speed = 0.35) {
+  Plan p;
+  p.corridor = EstimateCorridor(points, WallCenteringOptions{});
+  p.walls = WallReturns(points, p.corridor, o.wall_band_m);
+  PassInputs in;
+  in.points = &points;
+  in.walls = &p.walls;
+  in.corridor = p.corridor;
+  in.line_m = p.corridor.centre_offset_m.value_or(0);
+  in.speed_mps = speed;
+  p.plan = ChooseWayPast(in, RobotShape{}, o);
+  return p;
+}
+
+TEST(StoppingSpeedLimit, StopsWithinTheClearance) {
+  for (const double c : {0.05, 0.2, 0.5, 1.0, 3.0}) {
+    const double v = StoppingSpeedLimit(c, 0.2, 0.5);
+    EXPECT_NEAR(v * 0.2 + v * v / (2 * 0.5), c, 1e-9) << c;
+  }
+  EXPECT_EQ(StoppingSpeedLimit(0, 0.2, 0.5), 0);
+  EXPECT_EQ(StoppingSpeedLimit(-1, 0.2, 0.5), 0);
+  EXPECT_LT(StoppingSpeedLimit(0.3, 0.2, 0.5), StoppingSpeedLimit(0.6, 0.2, 0.5));
+}
+
+TEST(StoppingSpeedLimit, APlanSlowsForWhatIsAheadInItsLaneAndStopsShortOfIt) {
+  PassPlan plan;
+  const RobotShape robot;
+  const PassingOptions o;
+  plan.free_ahead_m = 1e9;
+  EXPECT_GT(PlanSpeedLimit(plan, robot, o, 0.5), 1.0);
+  plan.free_ahead_m = 1.0;
+  const double near = PlanSpeedLimit(plan, robot, o, 0.5);
+  EXPECT_GT(near, 0);
+  EXPECT_LT(near, 0.5);
+  plan.free_ahead_m = 0.8;
+  EXPECT_LT(PlanSpeedLimit(plan, robot, o, 0.5), 0.35);
+  // Where it stops: the envelope's standstill length and the margin short of it.
+  plan.free_ahead_m = robot.radius_m + robot.front_clearance_m + o.stop_margin_m;
+  EXPECT_EQ(PlanSpeedLimit(plan, robot, o, 0.5), 0);
+  plan.free_ahead_m = 1e9;
+  plan.nearest_person_m = 0.1;  // Someone walking right beside it.
+  EXPECT_EQ(PlanSpeedLimit(plan, robot, o, 0.5), 0);
+}
+
+TEST(WayPast, AnEmptyCorridorKeepsTheLine) {
+  const Plan p = Choose(Scan(1.3, {}));
+  EXPECT_TRUE(p.plan.gap);
+  EXPECT_NEAR(p.plan.from_line_m, 0, 0.03);
+  EXPECT_EQ(p.plan.side, PassSide::kNone);
+  EXPECT_EQ(p.plan.obstacle_points, 0);  // Every return is a wall's.
+}
+
+TEST(WayPast, ABoxInTheMiddleIsPassedWithTheUserKeptClear) {
+  // A 0.5 m box (a disc here) 3 m ahead in a 2.6 m corridor: passing on the right would put
+  // the user (on the right) against the wall, so it goes left, the user between it and the
+  // box, with the pass clearance and the user's room.
+  const Plan p = Choose(Scan(1.3, {{{3.0, 0.0}, 0.25}}));
+  ASSERT_TRUE(p.plan.gap);
+  EXPECT_GT(p.plan.target_m, 0.25 + 0.5 + 0.17 - 0.03);
+  EXPECT_LE(p.plan.target_m, 1.3 - 0.17 - 0.12 + 1e-9);
+  EXPECT_EQ(p.plan.side, PassSide::kObstacleRight);
+  EXPECT_GT(p.plan.obstacle_points, 0);
+
+  // With the user on the left, the same box is passed on the other side.
+  PassingOptions left_user;
+  left_user.user_side = +1;
+  const Plan q = Choose(Scan(1.3, {{{3.0, 0.0}, 0.25}}), left_user);
+  ASSERT_TRUE(q.plan.gap);
+  EXPECT_LT(q.plan.target_m, -(0.25 + 0.5 + 0.17 - 0.03));
+  EXPECT_EQ(q.plan.side, PassSide::kObstacleLeft);
+}
+
+TEST(WayPast, ABoxOffCentreIsPassedOnTheWideSideWithThePassClearance) {
+  const Plan p = Choose(Scan(1.4, {{{3.0, 0.45}, 0.25}}));
+  ASSERT_TRUE(p.plan.gap);
+  EXPECT_LT(p.plan.target_m, 0);
+  // The robot's edge at least pass_clearance_m from the box's.
+  EXPECT_GE(0.45 - 0.25 - (p.plan.target_m + 0.17), 0.3 - 0.02);
+  EXPECT_EQ(p.plan.side, PassSide::kObstacleLeft);
+}
+
+TEST(WayPast, WallToWallThereIsNoGap) {
+  std::vector<Disc> trolley;
+  for (double y = -0.95; y <= 0.95; y += 0.1) trolley.push_back({{3.0, y}, 0.06});
+  const Plan p = Choose(Scan(1.0, trolley));
+  EXPECT_FALSE(p.plan.gap);
+  EXPECT_NEAR(p.plan.target_m, 0, 1e-9);  // It holds its lane; the speed limit stops it.
+  EXPECT_LT(p.plan.free_ahead_m, 3.0);
+  EXPECT_FALSE(p.plan.blocker_moving);
+}
+
+TEST(WayPast, SomethingTooCloseToGetAroundInTimeLeavesNoGap) {
+  // 0.6 m ahead, in the middle: the lanes beside it cannot be reached before it.
+  const Plan p = Choose(Scan(1.4, {{{0.75, 0.0}, 0.2}}));
+  EXPECT_FALSE(p.plan.gap);
+}
+
+TEST(WayPast, SomeoneComingIsPassedOnTheKeepSide) {
+  // A person in the middle 5 m ahead walking toward the robot at 1 m/s, tracked.
+  const std::vector<cv::Point2d> points = Scan(1.4, {{{5.0, 0.0}, 0.25}});
+  const CorridorEstimate corridor = EstimateCorridor(points, WallCenteringOptions{});
+  const std::vector<bool> walls = WallReturns(points, corridor, 0.08);
+  std::vector<int> owners(points.size(), -1);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!walls[i]) owners[i] = 0;
+  }
+  Track person;
+  person.position_m = {5.0, 0.0};
+  person.velocity_mps = {-1.0, 0.0};
+  person.hits = 10;
+  const std::vector<Track> tracks = {person};
+  const std::vector<bool> moving = {true};
+  for (const int keep : {-1, +1}) {
+    PassingOptions o;
+    o.keep_side = keep;
+    PassInputs in;
+    in.points = &points;
+    in.walls = &walls;
+    in.owners = &owners;
+    in.tracks = &tracks;
+    in.moving = &moving;
+    in.corridor = corridor;
+    in.line_m = corridor.centre_offset_m.value_or(0);
+    in.speed_mps = 0.35;
+    const PassPlan plan = ChooseWayPast(in, RobotShape{}, o);
+    ASSERT_TRUE(plan.gap) << keep;
+    EXPECT_TRUE(plan.oncoming);
+    EXPECT_GT(plan.target_m * keep, 0.25 + 0.3 + 0.17 - 0.03) << keep;
+    EXPECT_LT(plan.nearest_person_m, 5.0);
+  }
+}
+
+TEST(PeopleTracker, TellsSomeoneWalkingFromABoxWalkedPast) {
+  PeopleTracker tracker;
+  std::vector<int> owners;
+  // The robot walks along +x at 0.35 m/s; a box stands at x = 4, a person walks from x = 8
+  // toward it at 1 m/s, 0.8 m to its left.
+  for (int k = 0; k <= 30; ++k) {
+    const double t = 0.1 * k;
+    const Pose2d robot{0.35 * t, 0, 0};
+    const cv::Point2d person(7.0 - 1.0 * t, 0.8);
+    std::vector<cv::Point2d> points =
+        Scan(1.4, {{cv::Point2d(4.0, -0.3) - cv::Point2d(robot.x_m, 0), 0.25},
+                   {person - cv::Point2d(robot.x_m, 0), 0.25}});
+    const CorridorEstimate corridor = EstimateCorridor(points, WallCenteringOptions{});
+    owners = tracker.Update(t, robot, points, WallReturns(points, corridor, 0.08));
+  }
+  int box = -1, walker = -1;
+  for (std::size_t i = 0; i < tracker.tracks().size(); ++i) {
+    const Track& tr = tracker.tracks()[i];
+    if (cv::norm(tr.position_m - cv::Point2d(4.0, -0.3)) < 0.4) box = static_cast<int>(i);
+    if (cv::norm(tr.position_m - cv::Point2d(4.0, 0.8)) < 0.4) walker = static_cast<int>(i);
+  }
+  ASSERT_GE(box, 0);
+  ASSERT_GE(walker, 0);
+  const Track& b = tracker.tracks()[static_cast<std::size_t>(box)];
+  const Track& w = tracker.tracks()[static_cast<std::size_t>(walker)];
+  EXPECT_FALSE(tracker.Moving(b));
+  EXPECT_LT(cv::norm(b.velocity_mps), 0.2);
+  EXPECT_TRUE(tracker.Moving(w));
+  EXPECT_NEAR(w.velocity_mps.x, -1.0, 0.15);
+  EXPECT_NEAR(w.velocity_mps.y, 0.0, 0.15);
+  EXPECT_NE(b.id, w.id);
+  // Each return of the walker belongs to its track.
+  int owned = 0;
+  for (int o : owners) owned += o == walker ? 1 : 0;
+  EXPECT_GT(owned, 5);
+}
+
+TEST(PeopleTracker, ForgetsWhatIsGoneAndDoesNotTrackWalls) {
+  PeopleTracker tracker;
+  const std::vector<cv::Point2d> person = Scan(1.4, {{{2.0, 0.0}, 0.25}});
+  const CorridorEstimate corridor = EstimateCorridor(person, WallCenteringOptions{});
+  tracker.Update(0.0, {}, person, WallReturns(person, corridor, 0.08));
+  ASSERT_EQ(tracker.tracks().size(), 1u);  // The walls are skipped.
+  const std::vector<cv::Point2d> empty;
+  tracker.Update(0.5, {}, empty, {});
+  EXPECT_EQ(tracker.tracks().size(), 1u);
+  tracker.Update(1.6, {}, empty, {});
+  EXPECT_TRUE(tracker.tracks().empty());
+  // A long run of returns (a wall not fitted) is a structure, not a person.
+  std::vector<cv::Point2d> wall;
+  for (double x = 0.5; x < 3.0; x += 0.05) wall.push_back({x, 0.6});
+  tracker.Update(2.0, {}, wall, std::vector<bool>(wall.size(), false));
+  EXPECT_TRUE(tracker.tracks().empty());
+}
+
+// The controller, in virtual time: the laser's view of a corridor is rebuilt each period from
+// where the robot is (integrated from its own commands), as a simulator would.
+struct Walk {
+  ControlOptions options;
+  std::vector<Disc> obstacles;
+  double half_width = 1.3;
+  std::vector<ControlOutput> outputs;
+  cv::Point2d xy{0, 0};
+  double yaw = 0;
+
+  void Run(double seconds) {
+    GuideController c(options);
+    const double dt = options.period_s;
+    for (int k = 0; k * dt < seconds; ++k) {
+      ControlInputs in;
+      in.points_in_robot_frame = Scan(half_width, obstacles, xy, yaw);
+      // The camera sees the corridor's vanishing point where the robot's yaw puts it.
+      const double t30 = std::tan(kPi / 6);
+      if (std::abs(yaw) < kPi / 6) {
+        in.vision_deviation = static_cast<int>(
+            std::lround(std::clamp(127.5 + 127.5 * std::tan(yaw) / t30, 0.0, 255.0)));
+      }
+      in.odometry_yaw_rad = yaw;
+      in.odometry_xy_m = xy;
+      in.scan_pose = Pose2d{xy.x, xy.y, yaw};
+      if (k == 0) in.events.command = UserCommand::kStart;
+      const ControlOutput out = c.Update(std::chrono::milliseconds(100 * k), in);
+      outputs.push_back(out);
+      const BodyVelocity b = ToBodyVelocity(out.command);
+      yaw += b.yaw_rate_rps * dt;
+      xy += cv::Point2d(std::cos(yaw), std::sin(yaw)) * b.forward_mps * dt;
+    }
+  }
+  int Said(WayEvent e) const {
+    int n = 0;
+    for (const ControlOutput& o : outputs) n += o.way_event == e ? 1 : 0;
+    return n;
+  }
+};
+
+TEST(GuideControllerWayPast, GoesAroundABoxOnceAndComesBackToTheMiddle) {
+  Walk w;
+  w.obstacles = {{{5.0, 0.0}, 0.25}};
+  w.Run(30);
+  EXPECT_GT(w.xy.x, 8.0);                             // Past it, and on.
+  EXPECT_NEAR(w.xy.y, 0.0, 0.15);                     // Back to the middle.
+  EXPECT_EQ(w.Said(WayEvent::kGoingAroundRight), 1);  // The user (right) passes it inside.
+  EXPECT_EQ(w.Said(WayEvent::kGoingAroundLeft), 0);
+  for (const ControlOutput& o : w.outputs) EXPECT_NE(o.state, GuideState::kAvoiding);
+}
+
+TEST(GuideControllerWayPast, WallToWallItStopsShortWaitsAndCallsTheWayBlocked) {
+  Walk w;
+  w.half_width = 1.0;
+  for (double y = -0.95; y <= 0.95; y += 0.1) w.obstacles.push_back({{3.0, y}, 0.06});
+  w.Run(20);
+  EXPECT_EQ(w.Said(WayEvent::kWaitingNoRoom), 1);
+  ASSERT_EQ(w.outputs.back().state, GuideState::kPaused);
+  // Stopped short of it, never touched.
+  EXPECT_LT(w.xy.x, 3.0 - 0.06 - 0.17 - 0.3);
+  // It is held short (brakes smoothly to a stop and waits), the way is called blocked about
+  // blocked_after_s later, and from the moment it stood still no command moves it forward.
+  std::optional<std::size_t> held, stood, blocked;
+  for (std::size_t i = 0; i < w.outputs.size(); ++i) {
+    if (!held && w.outputs[i].way == WayState::kWaiting) held = i;
+    if (held && !stood && ToBodyVelocity(w.outputs[i].command).forward_mps <= 0) stood = i;
+    if (!blocked && w.outputs[i].transition &&
+        w.outputs[i].transition->reason == GuideReason::kBlocked)
+      blocked = i;
+  }
+  ASSERT_TRUE(held && stood && blocked);
+  EXPECT_NEAR(static_cast<double>(*blocked - *held) * 0.1, 5.0, 0.6);
+  EXPECT_LT(static_cast<double>(*stood - *held) * 0.1, 2.5);
+  for (std::size_t i = *stood; i < w.outputs.size(); ++i) {
+    EXPECT_LE(ToBodyVelocity(w.outputs[i].command).forward_mps, 0) << i;
+  }
+}
+
+}  // namespace
+}  // namespace idog::nav
