@@ -13,6 +13,7 @@ constexpr double kOncomingLookaheadM = 8.0;
 // Steering does not turn at once: what it takes to start moving across, as distance.
 constexpr double kSteerLagM = 0.3;
 constexpr double kSteerLagS = 0.5;
+constexpr double kClosingHorizonS = 1.0;
 // The user walks beside the robot and up to this far behind its centre.
 constexpr double kUserBehindM = 0.3;
 
@@ -40,6 +41,7 @@ struct Obstacle {
   cv::Point2d q;       // Corridor frame at the robot.
   double reach_x = 0;  // How far ahead it is for getting across in front of it.
   double meet_s = 0;   // Oncoming: how long until it meets the robot.
+  double closing_mps = 0;  // Oncoming: how fast it comes toward the robot along the corridor.
   bool moving = false;
   bool oncoming = false;
   double track_y = 0;  // Oncoming: its track's position across.
@@ -138,6 +140,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       const double closing = -t.velocity_mps.dot(along);
       if (closing > 0.3) {
         ob.oncoming = true;
+        ob.closing_mps = closing;
         // When the two meet, for getting across in front of it.
         ob.meet_s = std::max(0.0, ob.q.x - r) / (in.speed_mps + closing);
         const cv::Point2d rel = t.position_m - cv::Point2d(in.pose.x_m, in.pose.y_m);
@@ -223,10 +226,13 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   }
   // The free distance ahead, along the corridor, in its lane now and in the lane it goes to
   // (the walls run alongside and are the envelope's to watch).
+  // Someone coming down that lane counts nearer by how far they come in kClosingHorizonS, so
+  // that the robot slows as they come near, not only once they are there.
   auto free_ahead = [&](double lane) {
     double free = 1e9;
     for (const Obstacle& ob : obstacles) {
-      if (ob.q.x > 0 && std::abs(ob.q.y - lane) < lane_half) free = std::min(free, ob.q.x);
+      if (ob.q.x > 0 && std::abs(ob.q.y - lane) < lane_half)
+        free = std::min(free, ob.q.x - ob.closing_mps * kClosingHorizonS);
     }
     return free;
   };

@@ -185,6 +185,39 @@ TEST(WayPast, SomeoneComingIsPassedOnTheKeepSide) {
   }
 }
 
+TEST(WayPast, SomeoneComingWithNoRoomToPassIsWaitedForStandingAside) {
+  // A 1.6 m corridor: no way past someone walking down its middle with 0.3 m to spare.
+  const std::vector<cv::Point2d> points = Scan(0.8, {{{2.0, 0.0}, 0.25}});
+  const CorridorEstimate corridor = EstimateCorridor(points, WallCenteringOptions{});
+  const std::vector<bool> walls = WallReturns(points, corridor, 0.08);
+  std::vector<int> owners(points.size(), -1);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!walls[i]) owners[i] = 0;
+  }
+  Track person;
+  person.position_m = {2.0, 0.0};
+  person.velocity_mps = {-1.0, 0.0};
+  person.hits = 10;
+  const std::vector<Track> tracks = {person};
+  const std::vector<bool> moving = {true};
+  PassInputs in;
+  in.points = &points;
+  in.walls = &walls;
+  in.owners = &owners;
+  in.tracks = &tracks;
+  in.moving = &moving;
+  in.corridor = corridor;
+  in.line_m = corridor.centre_offset_m.value_or(0);
+  in.speed_mps = 0.35;
+  const PassPlan plan = ChooseWayPast(in, RobotShape{}, PassingOptions{});
+  EXPECT_FALSE(plan.gap);
+  EXPECT_TRUE(plan.blocker_moving);  // Said as "Waiting for someone to pass".
+  EXPECT_LT(plan.target_m, -0.1);    // Standing aside to the keep side (right) meanwhile.
+  // Slowing as they come: 2 m off at 1 m/s counts as 1 m.
+  EXPECT_NEAR(plan.free_ahead_m, 2.0 - 0.25 - 1.0, 0.05);
+  EXPECT_LT(PlanSpeedLimit(plan, RobotShape{}, PassingOptions{}, 0.5), 0.35);
+}
+
 TEST(PeopleTracker, TellsSomeoneWalkingFromABoxWalkedPast) {
   PeopleTracker tracker;
   std::vector<int> owners;
