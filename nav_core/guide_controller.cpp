@@ -327,7 +327,6 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   pin.heading_rad = heading;
   pin.line_m = -from_line_m_;
   pin.speed_mps = speed_mps_;
-  pin.set_speed_mps = options_.set_speed_mps;
   pin.previous_target_from_line_m = last_target_from_line_m_;
   const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
                          options_.envelope.front_clearance_m};

@@ -38,9 +38,8 @@ double Beyond(const Wall& w, cv::Point2d p, int side) {
 }
 
 struct Obstacle {
-  cv::Point2d q;       // Corridor frame at the robot.
-  double reach_x = 0;  // How far ahead it is for getting across in front of it.
-  double meet_s = 0;   // Oncoming: how long until it meets the robot.
+  cv::Point2d q;           // Corridor frame at the robot.
+  double meet_s = 0;       // Oncoming: how long until it meets the robot.
   double closing_mps = 0;  // Oncoming: how fast it comes toward the robot along the corridor.
   bool moving = false;
   bool oncoming = false;
@@ -134,7 +133,6 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     Obstacle ob;
     ob.q = {ch * p.x + sh * p.y, -sh * p.x + ch * p.y};
     ob.moving = moving;
-    ob.reach_x = ob.q.x;
     if (moving) {
       const Track& t = (*in.tracks)[static_cast<std::size_t>(owner)];
       const double closing = -t.velocity_mps.dot(along);
@@ -207,7 +205,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
         const bool late =
             ob.oncoming
                 ? lateral_mps * std::max(0.0, ob.meet_s - (under_way ? 0.0 : kSteerLagS)) < across_m
-                : ob.reach_x < r + (under_way ? 0.0 : kSteerLagM) + across_m / tan_pass;
+                : ob.q.x < r + (under_way ? 0.0 : kSteerLagM) + across_m / tan_pass;
         if (across_m > 0 && late) {
           possible = false;
           break;

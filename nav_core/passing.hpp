@@ -74,7 +74,6 @@ struct PassInputs {
   double heading_rad = 0;  // The corridor's direction relative to the robot (+ = left).
   double line_m = 0;       // Where the line of travel is, across the corridor (+ = left).
   double speed_mps = 0;    // The robot's forward speed now.
-  double set_speed_mps = 0.35;
   std::optional<double> previous_target_from_line_m;  // The last choice, from the line.
 };
 

@@ -150,24 +150,27 @@ TEST(WayPast, SomethingTooCloseToGetAroundInTimeLeavesNoGap) {
   EXPECT_FALSE(p.plan.gap);
 }
 
-TEST(WayPast, SomeoneComingIsPassedOnTheKeepSide) {
-  // A person in the middle 5 m ahead walking toward the robot at 1 m/s, tracked.
-  const std::vector<cv::Point2d> points = Scan(1.4, {{{5.0, 0.0}, 0.25}});
-  const CorridorEstimate corridor = EstimateCorridor(points, WallCenteringOptions{});
-  const std::vector<bool> walls = WallReturns(points, corridor, 0.08);
-  std::vector<int> owners(points.size(), -1);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!walls[i]) owners[i] = 0;
+// Someone in the middle x_m ahead walking toward the robot at 1 m/s, already tracked, in a
+// corridor half_width either side: the inputs the controller would give the gap choice.
+struct Oncoming {
+  std::vector<cv::Point2d> points;
+  CorridorEstimate corridor;
+  std::vector<bool> walls;
+  std::vector<int> owners;
+  std::vector<Track> tracks;
+  std::vector<bool> moving = {true};
+
+  Oncoming(double half_width, double x_m) : points(Scan(half_width, {{{x_m, 0.0}, 0.25}})) {
+    corridor = EstimateCorridor(points, WallCenteringOptions{});
+    walls = WallReturns(points, corridor, 0.08);
+    for (const bool wall : walls) owners.push_back(wall ? -1 : 0);
+    Track person;
+    person.position_m = {x_m, 0.0};
+    person.velocity_mps = {-1.0, 0.0};
+    person.hits = 10;
+    tracks = {person};
   }
-  Track person;
-  person.position_m = {5.0, 0.0};
-  person.velocity_mps = {-1.0, 0.0};
-  person.hits = 10;
-  const std::vector<Track> tracks = {person};
-  const std::vector<bool> moving = {true};
-  for (const int keep : {-1, +1}) {
-    PassingOptions o;
-    o.keep_side = keep;
+  PassPlan Choose(const PassingOptions& o = {}) const {
     PassInputs in;
     in.points = &points;
     in.walls = &walls;
@@ -177,7 +180,16 @@ TEST(WayPast, SomeoneComingIsPassedOnTheKeepSide) {
     in.corridor = corridor;
     in.line_m = corridor.centre_offset_m.value_or(0);
     in.speed_mps = 0.35;
-    const PassPlan plan = ChooseWayPast(in, RobotShape{}, o);
+    return ChooseWayPast(in, RobotShape{}, o);
+  }
+};
+
+TEST(WayPast, SomeoneComingIsPassedOnTheKeepSide) {
+  const Oncoming person(1.4, 5.0);
+  for (const int keep : {-1, +1}) {
+    PassingOptions o;
+    o.keep_side = keep;
+    const PassPlan plan = person.Choose(o);
     ASSERT_TRUE(plan.gap) << keep;
     EXPECT_TRUE(plan.oncoming);
     EXPECT_GT(plan.target_m * keep, 0.25 + 0.3 + 0.17 - 0.03) << keep;
@@ -187,29 +199,7 @@ TEST(WayPast, SomeoneComingIsPassedOnTheKeepSide) {
 
 TEST(WayPast, SomeoneComingWithNoRoomToPassIsWaitedForStandingAside) {
   // A 1.6 m corridor: no way past someone walking down its middle with 0.3 m to spare.
-  const std::vector<cv::Point2d> points = Scan(0.8, {{{2.0, 0.0}, 0.25}});
-  const CorridorEstimate corridor = EstimateCorridor(points, WallCenteringOptions{});
-  const std::vector<bool> walls = WallReturns(points, corridor, 0.08);
-  std::vector<int> owners(points.size(), -1);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!walls[i]) owners[i] = 0;
-  }
-  Track person;
-  person.position_m = {2.0, 0.0};
-  person.velocity_mps = {-1.0, 0.0};
-  person.hits = 10;
-  const std::vector<Track> tracks = {person};
-  const std::vector<bool> moving = {true};
-  PassInputs in;
-  in.points = &points;
-  in.walls = &walls;
-  in.owners = &owners;
-  in.tracks = &tracks;
-  in.moving = &moving;
-  in.corridor = corridor;
-  in.line_m = corridor.centre_offset_m.value_or(0);
-  in.speed_mps = 0.35;
-  const PassPlan plan = ChooseWayPast(in, RobotShape{}, PassingOptions{});
+  const PassPlan plan = Oncoming(0.8, 2.0).Choose();
   EXPECT_FALSE(plan.gap);
   EXPECT_TRUE(plan.blocker_moving);  // Said as "Waiting for someone to pass".
   EXPECT_LT(plan.target_m, -0.1);    // Standing aside to the keep side (right) meanwhile.
