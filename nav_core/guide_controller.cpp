@@ -8,6 +8,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 // Passing steers for its target across the corridor over this distance ahead.
 constexpr double kPassLookaheadM = 0.6;
+// Kept between the envelope's corner and a wall when turning toward it while passing.
+constexpr double kWallAngleMarginM = 0.10;
 constexpr double kDodgeLookaheadM = 0.4;  // Getting out of someone's way: sooner.
 // Passing begins when the way past lies this far from the line, and ends back within the
 // second of it; no room for this long is waiting (debounced, so that nothing is said twice).
@@ -146,11 +148,23 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     // at up to max_pass_deg to the corridor's direction, which stays the reference (the line of
     // travel is kept).
     const double max_pass =
-        (out.pass.oncoming ? options_.passing.max_dodge_deg : options_.passing.max_pass_deg) * kPi /
+        (out.pass.steep ? options_.passing.max_dodge_deg : options_.passing.max_pass_deg) * kPi /
         180.0;
+    // Never pointing the envelope into a wall: toward a wall d away, at most the angle at
+    // which the envelope's far corner (its length L at this speed, its half width w) stays
+    // inside it, L sin(a) + w <= d - margin; parallel when there is no room at all (a random
+    // world had it turn into a narrow gap so steeply that the envelope met the wall and it
+    // spun there, issue 15).
+    const double reach = options_.envelope.LengthM(speed_mps_);
+    const double half = options_.envelope.HalfWidthM();
+    auto toward_wall = [&](const std::optional<double>& wall) {
+      if (!wall) return max_pass;
+      const double room = (std::abs(*wall) - half - kWallAngleMarginM) / reach;
+      return std::clamp(std::asin(std::clamp(room, 0.0, 1.0)), 0.0, max_pass);
+    };
     lateral = std::clamp(
         std::atan(out.pass.target_m / (out.pass.oncoming ? kDodgeLookaheadM : kPassLookaheadM)),
-        -max_pass, max_pass);
+        -toward_wall(out.pass.right_wall_m), toward_wall(out.pass.left_wall_m));
     out.error_rad = out.pass_heading_rad + lateral;
   }
   if (machine_.state() == GuideState::kAvoiding && avoid_start_yaw_ && in.odometry_yaw_rad) {

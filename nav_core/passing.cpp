@@ -13,6 +13,10 @@ constexpr double kOncomingLookaheadM = 8.0;
 // Steering does not turn at once: what it takes to start moving across, as distance.
 constexpr double kSteerLagM = 0.3;
 constexpr double kSteerLagS = 0.5;
+// Slower than this, it is standing (held short).
+constexpr double kStandingMps = 0.05;
+// Standing aside for someone coming keeps clear of what lies this near ahead (or beside).
+constexpr double kStandAsideNearM = 2.0;
 constexpr double kClosingHorizonS = 1.0;
 // The user walks beside the robot and up to this far behind its centre.
 constexpr double kUserBehindM = 0.3;
@@ -44,6 +48,7 @@ struct Obstacle {
   bool moving = false;
   bool oncoming = false;
   double track_y = 0;  // Oncoming: its track's position across.
+  double near_x = 0;   // Along the corridor to the nearest return of its object.
 };
 
 }  // namespace
@@ -81,6 +86,8 @@ Status PassingOptions::Validate() const {
     return Status::Error("passing option 'max_offset_m' must be 0 to 5 m");
   if (!(resolution_m >= 0.005 && resolution_m <= 0.2))
     return Status::Error("passing option 'resolution_m' must be 0.005 to 0.2 m");
+  if (!(wall_standoff_m >= 0 && wall_standoff_m <= 0.5))
+    return Status::Error("passing option 'wall_standoff_m' must be 0 to 0.5 m");
   return Status::Ok();
 }
 
@@ -106,6 +113,8 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   const double ch = std::cos(in.heading_rad), sh = std::sin(in.heading_rad);
   const std::optional<Wall> left = WallLine(in.corridor.left);
   const std::optional<Wall> right = WallLine(in.corridor.right);
+  if (left) plan.left_wall_m = left->offset_m;
+  if (right) plan.right_wall_m = right->offset_m;
   // The corridor's direction in the odometry frame, for the people's velocities along it.
   const double corridor_yaw = in.pose.yaw_rad + in.heading_rad;
   const cv::Point2d along(std::cos(corridor_yaw), std::sin(corridor_yaw));
@@ -151,14 +160,19 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
                                ? track_near_x[static_cast<std::size_t>(owner)]
                                : ob.q.x;
     if (ob.q.x < -(r + o.pass_clearance_m + kUserBehindM) || qx_near > far) continue;
+    ob.near_x = qx_near;
     obstacles.push_back(ob);
   }
   plan.obstacle_points = static_cast<int>(obstacles.size());
   for (const Obstacle& ob : obstacles) plan.oncoming = plan.oncoming || ob.oncoming;
 
-  // The candidates: between the walls with the side margin, or near the line where unbounded.
-  const double lo = right ? right->offset_m + r + robot.side_margin_m : in.line_m - o.max_offset_m;
-  const double hi = left ? left->offset_m - r - robot.side_margin_m : in.line_m + o.max_offset_m;
+  // The candidates: between the walls with the side margin and the standoff (the line itself
+  // always, where it lies nearer a wall), or near the line where unbounded.
+  const double wall_keep = r + robot.side_margin_m + o.wall_standoff_m;
+  const double lo =
+      right ? std::min(right->offset_m + wall_keep, in.line_m) : in.line_m - o.max_offset_m;
+  const double hi =
+      left ? std::max(left->offset_m - wall_keep, in.line_m) : in.line_m + o.max_offset_m;
   const int s = o.user_side;
   const double user_reach = r + o.user_width_m;
   auto wall_squeeze = [&](double y) {
@@ -167,7 +181,11 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     return std::max(0.0, user_reach - (w->offset_m - y) * s);
   };
   const double line_squeeze = wall_squeeze(in.line_m);
-  const double tan_pass = std::tan(o.max_pass_deg * kPi / 180.0);
+  // Held standing, it turns on the spot before it goes, and may leave at the dodge angle (a
+  // random world had it stand short of a box forever, late for a place it could turn to).
+  plan.steep = plan.oncoming || in.speed_mps < kStandingMps;
+  const double tan_pass =
+      std::tan((in.speed_mps < kStandingMps ? o.max_dodge_deg : o.max_pass_deg) * kPi / 180.0);
   // Getting out of the way of a return: the robot's edge past it, with a little to spare
   // (the clearance is the target's to keep).
   const double reach_half = r + 0.05;
@@ -176,50 +194,66 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   // Its own speed across the corridor now (+ = to the left).
   const double lateral_now_mps = in.speed_mps * std::sin(-in.heading_rad);
 
-  double best_cost = std::numeric_limits<double>::infinity();
-  std::optional<double> best;
-  const int steps = hi >= lo ? static_cast<int>((hi - lo) / o.resolution_m) : -1;
-  for (int k = 0; k <= steps && steps < 10000; ++k) {
-    const double y = lo + k * o.resolution_m;
-    bool possible = true;
-    // The side chosen last time, when it was a real choice: someone coming is passed on the
-    // side first chosen (turning back and forth is worse than either).
-    const bool committed = in.previous_target_from_line_m &&
-                           std::abs(*in.previous_target_from_line_m) >= 0.15 &&
-                           *in.previous_target_from_line_m * (y - in.line_m) > 0;
-    double squeeze = std::max(0.0, wall_squeeze(y) - line_squeeze);
-    double oncoming_penalty = 0;
-    for (const Obstacle& ob : obstacles) {
-      const double dy = ob.q.y - y;
-      if (std::abs(dy) < r + o.pass_clearance_m) {
-        possible = false;
-        break;
-      }
-      if (dy * s > 0) squeeze = std::max(squeeze, user_reach - dy * s);
-      // Getting there: crossing the lanes between here and y before this return.
-      const double from = std::min(0.0, y) - reach_half, to = std::max(0.0, y) + reach_half;
-      if (ob.q.y > from && ob.q.y < to && !(ob.oncoming && committed)) {
-        const double across_m = y >= 0 ? ob.q.y + reach_half : reach_half - ob.q.y;
-        // Already on its way to that side: no time lost turning.
-        const bool under_way = committed || lateral_now_mps * (y >= 0 ? 1 : -1) > 0.05;
-        const bool late =
-            ob.oncoming
-                ? lateral_mps * std::max(0.0, ob.meet_s - (under_way ? 0.0 : kSteerLagS)) < across_m
-                : ob.q.x < r + (under_way ? 0.0 : kSteerLagM) + across_m / tan_pass;
-        if (across_m > 0 && late) {
+  // The best place considering someone coming wherever they are, and what stands still as far
+  // as `still_window_m` ahead.
+  auto search = [&](double still_window_m) -> std::optional<double> {
+    double best_cost = std::numeric_limits<double>::infinity();
+    std::optional<double> best;
+    const int steps = hi >= lo ? static_cast<int>((hi - lo) / o.resolution_m) : -1;
+    for (int k = 0; k <= steps && steps < 10000; ++k) {
+      const double y = lo + k * o.resolution_m;
+      bool possible = true;
+      // The side chosen last time, when it was a real choice: someone coming is passed on the
+      // side first chosen (turning back and forth is worse than either).
+      const bool committed = in.previous_target_from_line_m &&
+                             std::abs(*in.previous_target_from_line_m) >= 0.15 &&
+                             *in.previous_target_from_line_m * (y - in.line_m) > 0;
+      double squeeze = std::max(0.0, wall_squeeze(y) - line_squeeze);
+      double oncoming_penalty = 0;
+      for (const Obstacle& ob : obstacles) {
+        if (!ob.oncoming && ob.near_x > still_window_m) continue;
+        const double dy = ob.q.y - y;
+        if (std::abs(dy) < r + o.pass_clearance_m) {
           possible = false;
           break;
         }
+        if (dy * s > 0) squeeze = std::max(squeeze, user_reach - dy * s);
+        // Getting there: crossing the lanes between here and y before this return.
+        const double from = std::min(0.0, y) - reach_half, to = std::max(0.0, y) + reach_half;
+        if (ob.q.y > from && ob.q.y < to && !(ob.oncoming && committed)) {
+          const double across_m = y >= 0 ? ob.q.y + reach_half : reach_half - ob.q.y;
+          // Already on its way to that side: no time lost turning.
+          const bool under_way = committed || lateral_now_mps * (y >= 0 ? 1 : -1) > 0.05;
+          const bool late =
+              ob.oncoming
+                  ? lateral_mps * std::max(0.0, ob.meet_s - (under_way ? 0.0 : kSteerLagS)) <
+                        across_m
+                  : ob.q.x < r + (under_way ? 0.0 : kSteerLagM) + across_m / tan_pass;
+          if (across_m > 0 && late) {
+            possible = false;
+            break;
+          }
+        }
+        if (ob.oncoming && (ob.track_y - y) * o.keep_side > 0) oncoming_penalty = 0.5;
       }
-      if (ob.oncoming && (ob.track_y - y) * o.keep_side > 0) oncoming_penalty = 0.5;
+      if (!possible) continue;
+      double cost = std::abs(y - in.line_m) + 10.0 * squeeze + oncoming_penalty;
+      if (in.previous_target_from_line_m)
+        cost += 1.0 * std::abs((y - in.line_m) - *in.previous_target_from_line_m);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = y;
+      }
     }
-    if (!possible) continue;
-    double cost = std::abs(y - in.line_m) + 10.0 * squeeze + oncoming_penalty;
-    if (in.previous_target_from_line_m)
-      cost += 1.0 * std::abs((y - in.line_m) - *in.previous_target_from_line_m);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = y;
+    return best;
+  };
+  // Everything in the stretch at once; else, when someone is coming, what is near first (the
+  // rest is planned for as it comes): passing a person with a box beyond them is one thing at
+  // a time (a random world found it standing aside into the person's lane, issue 15).
+  std::optional<double> best = search(o.lookahead_m);
+  if (!best && plan.oncoming) {
+    for (const double window : {2.0, 1.0}) {
+      if (!best) best = search(window);
     }
   }
   // The free distance ahead, along the corridor, in its lane now and in the lane it goes to
@@ -234,7 +268,15 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     }
     return free;
   };
-  plan.free_ahead_m = free_ahead(0.0);
+  // Its own lane is the way it faces (turned to pass, it moves off the corridor's lane: a
+  // random world held it forever with a box's corner in the corridor's lane beside it, issue
+  // 15); the lane it goes to is along the corridor.
+  plan.free_ahead_m = 1e9;
+  for (const Obstacle& ob : obstacles) {
+    const double px = ch * ob.q.x - sh * ob.q.y, py = sh * ob.q.x + ch * ob.q.y;
+    if (px > 0 && std::abs(py) < lane_half)
+      plan.free_ahead_m = std::min(plan.free_ahead_m, px - ob.closing_mps * kClosingHorizonS);
+  }
   if (best) plan.free_ahead_m = std::min(plan.free_ahead_m, free_ahead(*best));
   if (!best) {
     plan.gap = false;
@@ -254,6 +296,17 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       if (w && o.user_side == o.keep_side) {
         aside = o.keep_side > 0 ? std::min(hi, w->offset_m - user_reach)
                                 : std::max(lo, w->offset_m + user_reach);
+      }
+      // Never across what it is beside or about to pass: stand aside only as far as the
+      // things near it allow (a random world had it cut back across a box's corner, issue 15).
+      for (const Obstacle& ob : obstacles) {
+        if (ob.oncoming || ob.q.x > kStandAsideNearM) continue;
+        if (o.keep_side < 0 && ob.q.y < reach_half && ob.q.y > aside - r - o.pass_clearance_m) {
+          aside = std::max(aside, std::min(0.0, ob.q.y + r + o.pass_clearance_m));
+        }
+        if (o.keep_side > 0 && ob.q.y > -reach_half && ob.q.y < aside + r + o.pass_clearance_m) {
+          aside = std::min(aside, std::max(0.0, ob.q.y - r - o.pass_clearance_m));
+        }
       }
       plan.target_m = aside;
     }

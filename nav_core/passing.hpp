@@ -49,9 +49,13 @@ struct PassingOptions {
   double max_offset_m = 0.8;      // Farthest from the line where no wall bounds the way.
   double resolution_m = 0.02;     // Between candidate lateral positions.
   double wall_band_m = 0.08;      // Returns this close to a fitted wall are the wall.
-  double reaction_s = 0.2;        // The speed limit's reaction time.
-  double stop_margin_m = 0.15;    // Where it stops short of what it cannot pass, beyond the
-                                  // envelope's standstill length.
+  // A place to pass from is this much farther from a wall than the side margin: arriving
+  // there a little turned (13 degrees), the envelope ahead must stay clear of the wall, or
+  // it stops the robot and spins it in the gap (a random world found it, issue 15).
+  double wall_standoff_m = 0.15;
+  double reaction_s = 0.2;      // The speed limit's reaction time.
+  double stop_margin_m = 0.15;  // Where it stops short of what it cannot pass, beyond the
+                                // envelope's standstill length.
   Status Validate() const;
 };
 
@@ -89,6 +93,11 @@ struct PassPlan {
   double nearest_person_m = 1e9;    // From its surface to the nearest moving return ahead.
   int obstacle_points = 0;          // Returns in the stretch planned over that are not walls.
   bool oncoming = false;            // Someone is coming toward the robot: dodge angles apply.
+  // Dodge angles apply: someone is coming, or it starts from standing (it turns on the spot
+  // first, so it can leave at a steeper angle).
+  bool steep = false;
+  // The fitted walls, from the robot's centre across the corridor (+ = left), where seen.
+  std::optional<double> left_wall_m, right_wall_m;
 };
 
 // Which returns are the corridor's walls: within band_m of a fitted wall, or beyond it (an open

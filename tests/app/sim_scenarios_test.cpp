@@ -88,7 +88,9 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario,
                                            Expect{"slalom.toml", false, true, {}, 3},
                                            Expect{"person_standing.toml", false, true, {}, 1},
                                            Expect{"person_oncoming.toml", false, true, {}, 1},
-                                           Expect{"cluttered_corridor.toml", false, true, {}, 5}),
+                                           // The bin and the box against the walls leave
+                                           // the line clear: three things are gone round.
+                                           Expect{"cluttered_corridor.toml", false, true, {}, 3}),
                          [](const auto& param_info) {
                            std::string n = param_info.param.file;
                            n = n.substr(0, n.find('.'));

@@ -108,11 +108,14 @@ TEST(WayPast, AnEmptyCorridorKeepsTheLine) {
 TEST(WayPast, ABoxInTheMiddleIsPassedWithTheUserKeptClear) {
   // A 0.5 m box (a disc here) 3 m ahead in a 2.6 m corridor: passing on the right would put
   // the user (on the right) against the wall, so it goes left, the user between it and the
-  // box, with the pass clearance and the user's room.
+  // box, with the pass clearance and (nearly) the user's room.
   const Plan p = Choose(Scan(1.3, {{{3.0, 0.0}, 0.25}}));
   ASSERT_TRUE(p.plan.gap);
-  EXPECT_GT(p.plan.target_m, 0.25 + 0.5 + 0.17 - 0.03);
-  EXPECT_LE(p.plan.target_m, 1.3 - 0.17 - 0.12 + 1e-9);
+  // As far left as the wall allows (its side margin and standoff): the user gets nearly all
+  // of their 0.5 m.
+  const double wall_limit = 1.3 - 0.17 - 0.12 - PassingOptions{}.wall_standoff_m;
+  EXPECT_NEAR(p.plan.target_m, wall_limit, 0.03);
+  EXPECT_GT(p.plan.target_m - 0.25 - 0.17, 0.4);
   EXPECT_EQ(p.plan.side, PassSide::kObstacleRight);
   EXPECT_GT(p.plan.obstacle_points, 0);
 
@@ -121,7 +124,7 @@ TEST(WayPast, ABoxInTheMiddleIsPassedWithTheUserKeptClear) {
   left_user.user_side = +1;
   const Plan q = Choose(Scan(1.3, {{{3.0, 0.0}, 0.25}}), left_user);
   ASSERT_TRUE(q.plan.gap);
-  EXPECT_LT(q.plan.target_m, -(0.25 + 0.5 + 0.17 - 0.03));
+  EXPECT_NEAR(q.plan.target_m, -wall_limit, 0.03);
   EXPECT_EQ(q.plan.side, PassSide::kObstacleLeft);
 }
 
@@ -160,10 +163,17 @@ struct Oncoming {
   std::vector<Track> tracks;
   std::vector<bool> moving = {true};
 
-  Oncoming(double half_width, double x_m) : points(Scan(half_width, {{{x_m, 0.0}, 0.25}})) {
+  // `also`: things standing still (not tracked).
+  Oncoming(double half_width, double x_m, const std::vector<Disc>& also = {}) {
+    std::vector<Disc> discs = {{{x_m, 0.0}, 0.25}};
+    discs.insert(discs.end(), also.begin(), also.end());
+    points = Scan(half_width, discs);
     corridor = EstimateCorridor(points, WallCenteringOptions{});
     walls = WallReturns(points, corridor, 0.08);
-    for (const bool wall : walls) owners.push_back(wall ? -1 : 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const bool person = std::hypot(points[i].x - x_m, points[i].y) < 0.4;
+      owners.push_back(walls[i] || !person ? -1 : 0);
+    }
     Track person;
     person.position_m = {x_m, 0.0};
     person.velocity_mps = {-1.0, 0.0};
@@ -206,6 +216,65 @@ TEST(WayPast, SomeoneComingWithNoRoomToPassIsWaitedForStandingAside) {
   // Slowing as they come: 2 m off at 1 m/s counts as 1 m.
   EXPECT_NEAR(plan.free_ahead_m, 2.0 - 0.25 - 1.0, 0.05);
   EXPECT_LT(PlanSpeedLimit(plan, RobotShape{}, PassingOptions{}, 0.5), 0.35);
+}
+
+TEST(WayPast, StandingAsideForSomeoneComingNeverCutsAcrossWhatIsBeside) {
+  // No room to pass someone coming down a 1.6 m corridor, and a bin just ahead on the right:
+  // standing aside to the right would cross in front of it (a random world found that).
+  const PassPlan free_side = Oncoming(0.8, 2.5).Choose();
+  ASSERT_FALSE(free_side.gap);
+  EXPECT_LT(free_side.target_m, -0.1);
+  const PassPlan plan = Oncoming(0.8, 2.5, {{{0.5, -0.55}, 0.15}}).Choose();
+  ASSERT_FALSE(plan.gap);
+  EXPECT_GE(plan.target_m, 0.0);  // It holds its lane.
+}
+
+TEST(WayPast, WithSomeoneComingWhatIsNearIsPlannedFirst) {
+  // Someone coming down the middle of a 2.8 m corridor, and beyond where they are now two
+  // bins against the walls: past both bins and the person at once there is no place, but the
+  // person comes first; the keep side (right) is taken for them.
+  const Oncoming person(1.4, 3.2, {{{3.7, 1.15}, 0.2}, {{3.7, -1.15}, 0.2}});
+  const PassPlan plan = person.Choose();
+  ASSERT_TRUE(plan.gap);
+  EXPECT_LT(plan.target_m, -(0.25 + 0.3 + 0.17 - 0.03));
+  // With nobody coming, the same bins leave the middle alone.
+  const Plan bins = Choose(Scan(1.4, {{{3.7, 1.15}, 0.2}, {{3.7, -1.15}, 0.2}}));
+  EXPECT_TRUE(bins.plan.gap);
+  EXPECT_NEAR(bins.plan.from_line_m, 0.0, 0.05);
+}
+
+TEST(WayPast, HeldStandingItMayLeaveSteeper) {
+  // A bin just ahead and a little right: moving at the guiding speed it is too late to get
+  // round it at 30 degrees; standing, it turns on the spot first and leaves at 50.
+  const std::vector<cv::Point2d> points = Scan(1.4, {{{0.9, -0.2}, 0.2}});
+  const Plan moving = Choose(points, {}, 0.35);
+  EXPECT_FALSE(moving.plan.gap);
+  EXPECT_FALSE(moving.plan.steep);
+  const Plan standing = Choose(points, {}, 0.0);
+  ASSERT_TRUE(standing.plan.gap);
+  EXPECT_TRUE(standing.plan.steep);
+  EXPECT_GT(standing.plan.target_m, 0.0 + 0.17 + 0.3 - 0.03);
+}
+
+TEST(WayPast, ItsOwnLaneIsTheWayItFaces) {
+  // Turned 30 degrees right to pass, with a box's corner ahead in the corridor's lane but
+  // off the way it is going: nothing holds it back (a random world held it there forever).
+  const double yaw = -30 * kPi / 180;
+  const std::vector<cv::Point2d> points = Scan(1.4, {{{0.75, 0.3}, 0.15}}, {0, 0}, yaw);
+  const CorridorEstimate corridor = EstimateCorridor(points, WallCenteringOptions{});
+  const std::vector<bool> walls = WallReturns(points, corridor, 0.08);
+  PassInputs in;
+  in.points = &points;
+  in.walls = &walls;
+  in.corridor = corridor;
+  in.heading_rad = -yaw;
+  in.speed_mps = 0.2;
+  const PassPlan turned = ChooseWayPast(in, RobotShape{}, PassingOptions{});
+  EXPECT_GT(turned.free_ahead_m, 2.0);
+  // Facing along the corridor, the same box is in its way.
+  const std::vector<cv::Point2d> ahead = Scan(1.4, {{{0.75, 0.15}, 0.15}});
+  const Plan straight = Choose(ahead);
+  EXPECT_LT(straight.plan.free_ahead_m, 0.8);
 }
 
 TEST(PeopleTracker, TellsSomeoneWalkingFromABoxWalkedPast) {
@@ -312,6 +381,22 @@ TEST(GuideControllerWayPast, GoesAroundABoxOnceAndComesBackToTheMiddle) {
   EXPECT_EQ(w.Said(WayEvent::kGoingAroundRight), 1);  // The user (right) passes it inside.
   EXPECT_EQ(w.Said(WayEvent::kGoingAroundLeft), 0);
   for (const ControlOutput& o : w.outputs) EXPECT_NE(o.state, GuideState::kAvoiding);
+}
+
+TEST(GuideControllerWayPast, TurnsIntoANarrowPlaceGentlyEnoughThatTheEnvelopeMissesTheWall) {
+  // A 2.0 m corridor with a bin near the middle: the way past is 0.26 m (its body) from the
+  // right wall. Turning in at the passing angle would put the envelope into the wall, and the
+  // robot would stop and spin there.
+  Walk w;
+  w.half_width = 1.0;
+  w.options.passing.wall_standoff_m = 0;  // The turn alone keeps it clear here.
+  w.obstacles = {{{3.5, 0.05}, 0.15}};
+  w.Run(30);
+  EXPECT_GT(w.xy.x, 6.0);
+  for (const ControlOutput& o : w.outputs) {
+    EXPECT_NE(o.state, GuideState::kAvoiding);
+    EXPECT_FALSE(o.envelope.occupied);
+  }
 }
 
 TEST(GuideControllerWayPast, WallToWallItStopsShortWaitsAndCallsTheWayBlocked) {
