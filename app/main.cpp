@@ -41,7 +41,16 @@ int main(int argc, char** argv) {
   idog::app::SimCommandArgs sim;
   CLI::App* sim_cmd = app.add_subcommand(
       "sim", "Run a scenario in the simulated world: the whole guide loop, closed");
-  sim_cmd->add_option("--scenario", sim.scenario_path, "Scenario file (TOML)")->required();
+  sim_cmd->add_option("--scenario", sim.scenario_paths,
+                      "Scenario file (TOML); several: one journey through their worlds in order");
+  sim_cmd->add_option("--random", sim.random_seed,
+                      "A random world from this seed (after any --scenario)");
+  sim_cmd->add_option("--trace", sim.trace_path,
+                      "Write the run, one row per control period (t, pose, state, speed), as CSV");
+  sim_cmd->add_option("--save-scenario", sim.save_scenario_path,
+                      "Write the scenario run (e.g. a random one) to this file");
+  sim_cmd->add_option("--loop-hours", sim.loop_hours,
+                      "Go round the scenarios' worlds for this many simulated hours (a soak)");
   sim_cmd->add_option("--config", sim.config_path,
                       "The caregiver's config to run with (default: every default, autostart on)");
   sim_cmd->add_flag("--json", sim.json, "Print the run's figures as one JSON object");

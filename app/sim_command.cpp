@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <ostream>
 
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "app/sim_runner.hpp"
+#include "devices/sim/random_world.hpp"
 #include "nav_core/vp_overlay.hpp"
 
 namespace idog::app {
@@ -49,19 +51,67 @@ nlohmann::json ResultJson(const SimResult& r) {
   nlohmann::json said = nlohmann::json::array();
   for (const auto& s : r.speech) said.push_back({{"t_s", Round(s.t_s, 0.01)}, {"text", s.text}});
   j["speech"] = said;
+  j["said"] = r.said;
+  j["worlds_completed"] = r.worlds_completed;
+  j["stuck"] = r.stuck;
+  j["faults"] = r.faults;
+  j["stale_stops"] = r.stale_stops;
+  j["log_lines"] = r.log_lines;
+  j["quick_repeats"] = r.quick_repeats;
+  if (!r.memory.empty()) {
+    nlohmann::json memory = nlohmann::json::array();
+    for (const auto& m : r.memory) {
+      memory.push_back({{"t_s", Round(m.t_s, 0.1)}, {"rss_mb", Round(m.rss_mb, 0.01)}});
+    }
+    j["memory"] = memory;
+  }
   return j;
 }
 
 }  // namespace
 
 int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& err) {
-  const devices::sim::ScenarioLoad load = devices::sim::LoadScenario(args.scenario_path);
-  if (!load.scenario) {
-    err << "idog sim: the scenario cannot be used:\n";
-    for (const auto& e : load.errors) err << "  " << e << "\n";
+  std::vector<devices::sim::Scenario> worlds;
+  for (const std::string& path : args.scenario_paths) {
+    devices::sim::ScenarioLoad load = devices::sim::LoadScenario(path);
+    if (!load.scenario) {
+      err << "idog sim: the scenario " << path << " cannot be used:\n";
+      for (const auto& e : load.errors) err << "  " << e << "\n";
+      return 2;
+    }
+    worlds.push_back(std::move(*load.scenario));
+  }
+  if (args.random_seed) worlds.push_back(devices::sim::RandomScenario(*args.random_seed));
+  if (worlds.empty()) {
+    err << "idog sim: give a scenario (--scenario FILE) or a seed (--random SEED)\n";
     return 2;
   }
-  const devices::sim::Scenario& sc = *load.scenario;
+  if (args.save_scenario_path) {
+    if (worlds.size() != 1) {
+      err << "idog sim: --save-scenario writes one scenario, not a journey\n";
+      return 2;
+    }
+    std::ofstream file(*args.save_scenario_path);
+    file << devices::sim::ScenarioToml(
+        worlds.front(),
+        args.random_seed ? "Made by `idog sim --random " + std::to_string(*args.random_seed) + "`."
+                         : std::string());
+    if (!file.flush()) {
+      err << "idog sim: cannot write the scenario " << *args.save_scenario_path << "\n";
+      return 2;
+    }
+  }
+  const bool journey = worlds.size() > 1 || args.loop_hours;
+  if (journey && (args.plot_path || args.video_path || args.realtime || args.trace_path)) {
+    err << "idog sim: --plot, --video, --trace and --realtime are for one scenario, not a "
+           "journey\n";
+    return 2;
+  }
+  if (args.loop_hours && !(*args.loop_hours > 0 && *args.loop_hours <= 1000)) {
+    err << "idog sim: --loop-hours must be above 0 and at most 1000\n";
+    return 2;
+  }
+  const devices::sim::Scenario& sc = worlds.front();
   Config config = SimDefaultConfig();
   if (args.config_path) {
     const ConfigLoad c = LoadConfig(*args.config_path);
@@ -74,6 +124,20 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
   }
   SimRunOptions options;
   options.realtime = args.realtime;
+  options.then.assign(worlds.begin() + 1, worlds.end());
+  if (args.loop_hours) options.loop_s = *args.loop_hours * 3600;
+  options.keep_trace = !args.loop_hours;
+  if (args.loop_hours) {
+    options.on_progress = [&err](const SimResult& r) {
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "idog sim: %.2f h simulated, %d world(s), %d collision(s), %d late "
+                    "stream(s), resident %.1f MB\n",
+                    r.memory.back().t_s / 3600, r.worlds_completed, r.collisions, r.stale_stops,
+                    r.memory.back().rss_mb);
+      err << line << std::flush;
+    };
+  }
   cv::VideoWriter video;
   if (args.video_path) {
     video.open(*args.video_path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), sc.camera_fps,
@@ -88,6 +152,21 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     };
   }
   const SimResult result = RunScenario(sc, config, options);
+  if (args.trace_path) {
+    std::ofstream csv(*args.trace_path);
+    csv << "t_s,x_m,y_m,heading_deg,state,speed_mps\n";
+    for (const auto& t : result.trace) {
+      char row[160];
+      std::snprintf(row, sizeof row, "%.2f,%.3f,%.3f,%.1f,%s,%.3f\n", t.t_s, t.pose.x_m, t.pose.y_m,
+                    t.pose.yaw_rad * 180 / 3.14159265358979323846, nav::ToString(t.state),
+                    t.speed_mps);
+      csv << row;
+    }
+    if (!csv.flush()) {
+      err << "idog sim: cannot write the trace " << *args.trace_path << "\n";
+      return 2;
+    }
+  }
   if (args.plot_path) {
     bool ok = false;
     try {
@@ -128,7 +207,19 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
           << nav::ToString(t.reason) << ")\n";
     }
   }
-  return result.collisions > 0 ? 1 : 0;
+  if (journey && !args.json) {
+    out << "  " << result.worlds_completed << " world(s) completed"
+        << (result.stuck ? ", stuck" : "") << ", " << result.faults << " fault(s), "
+        << result.stale_stops << " late stream(s), " << result.log_lines << " log line(s), "
+        << result.quick_repeats.size() << " line(s) repeated within 2 s\n";
+    if (!result.memory.empty()) {
+      out << "  resident memory " << result.memory.front().rss_mb << " MB at the start, "
+          << result.memory.back().rss_mb << " MB at the end\n";
+    }
+  }
+  const bool failed =
+      result.collisions > 0 || (journey && (result.stuck || result.stale_stops > 0));
+  return failed ? 1 : 0;
 }
 
 }  // namespace idog::app

@@ -2,14 +2,22 @@
 // optional top-down plot (PNG) and camera video with the vision overlay (AVI).
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace idog::app {
 
 struct SimCommandArgs {
-  std::string scenario_path;
+  // One scenario, or several: one journey through their worlds in order (SimRunOptions::then).
+  std::vector<std::string> scenario_paths;
+  std::optional<double> loop_hours;
+  std::optional<std::uint64_t> random_seed;       // A generated world instead of a file.
+  std::optional<std::string> save_scenario_path;  // Write the scenario run as a file.
+  std::optional<std::string> trace_path;  // Write the run's trace (one row a period) as CSV.  // Go
+                                          // round the worlds this long in simulated time (soak).
   std::optional<std::string> config_path;  // None: SimDefaultConfig().
   bool json = false;
   std::optional<std::string> plot_path;
@@ -17,8 +25,9 @@ struct SimCommandArgs {
   bool realtime = false;
 };
 
-// 0 on a run without collision, 1 when the robot touched something, 2 for a bad scenario file
-// or an output that cannot be written.
+// 0 on a run without collision (and, for a journey or a soak, without getting stuck or a
+// stream going late), 1 otherwise, 2 for a bad scenario file or an output that cannot be
+// written.
 int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& err);
 
 }  // namespace idog::app

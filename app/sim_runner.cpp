@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <thread>
+
+#include <unistd.h>
 
 #include <opencv2/imgproc.hpp>
 
@@ -79,6 +82,15 @@ std::vector<ButtonChange> HandMoves(const std::vector<devices::sim::ScriptedPres
   return out;
 }
 
+// This process's resident memory, from /proc/self/statm (0 where it cannot be read).
+double ResidentMegabytes() {
+  std::ifstream statm("/proc/self/statm");
+  long pages_total = 0, pages_resident = 0;
+  if (!(statm >> pages_total >> pages_resident)) return 0;
+  return static_cast<double>(pages_resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) /
+         (1024.0 * 1024.0);
+}
+
 }  // namespace
 
 Config SimDefaultConfig() {
@@ -113,9 +125,17 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   VirtualTime clock;  // Before the io_context, its timers and the modules' start time.
   asio::io_context io;
   Bus bus(io.get_executor());
-  ModuleContext ctx{io, bus, config, &sc};
-  const devices::sim::World& world = sc.world;
+  // The world the devices see; a journey lays the next one down in its place (below).
+  Scenario current = sc;
+  ModuleContext ctx{io, bus, config, &current};
+  const devices::sim::World& world = current.world;
   const double robot_radius_m = devices::sim::BaseModel{}.radius_m;
+  const bool journey = !options.then.empty() || options.loop_s > 0;
+  std::optional<double> goal_x = sc.goal_x_m;
+  if (journey && !goal_x) goal_x = sc.world.length_m - 3.0;
+  std::size_t world_index = 0;  // Into {sc, then...}.
+  double world_since_s = 0;     // When the current world was laid down.
+  bool next_world_due = false;
 
   bool done = false, touching = false, have_pose = false;
   devices::sim::RobotPose pose = sc.start, last = sc.start;
@@ -139,22 +159,39 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     if (b.bump && !touching) ++res.collisions;
     touching = b.bump;
     res.duration_s = t;
-    if (sc.goal_x_m && pose.x_m >= *sc.goal_x_m) {
-      res.reached_goal = true;
-      done = true;
+    if (goal_x && pose.x_m >= *goal_x && !next_world_due) {
+      if (!journey) {
+        res.reached_goal = true;
+        done = true;
+        return;
+      }
+      ++res.worlds_completed;
+      const bool more = world_index + 1 < 1 + options.then.size() || options.loop_s > 0;
+      if (more && (options.loop_s <= 0 || t < options.loop_s)) {
+        next_world_due = true;
+      } else {
+        res.reached_goal = true;
+        done = true;
+      }
     }
   });
   bus.Subscribe<msg::Status>([&](const msg::Status& s) {
     const double t = ctx.Now();
     if (s.transition) {
-      res.transitions.push_back(*s.transition);
+      if (options.keep_trace) res.transitions.push_back(*s.transition);
       const nav::GuideState to = s.transition->to;
       if (to == nav::GuideState::kAvoiding || to == nav::GuideState::kPaused ||
           to == nav::GuideState::kFault) {
         ++res.stops;
       }
+      if (to == nav::GuideState::kFault) ++res.faults;
+      const nav::GuideReason why = s.transition->reason;
+      if (why == nav::GuideReason::kCameraStale || why == nav::GuideReason::kLidarStale ||
+          why == nav::GuideReason::kBaseStale) {
+        ++res.stale_stops;
+      }
     }
-    res.trace.push_back({t, pose, s.state, s.speed_mps});
+    if (options.keep_trace) res.trace.push_back({t, pose, s.state, s.speed_mps});
     const double heading_deg = pose.yaw_rad * 180 / kPi;
     if (!parallel_s && std::abs(heading_deg) < 2.0) parallel_s = t;
     settled.Update(t, std::abs(heading_deg) < 2.0 && std::abs(pose.y_m) < 0.10, 1.0);
@@ -170,7 +207,20 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     found += v.found ? 1 : 0;
   });
   bus.Subscribe<msg::Speech>([&](const msg::Speech& s) {
-    if (s.kind == msg::Speech::Kind::kSay) res.speech.push_back({ctx.Now(), s.announcement.text});
+    if (s.kind != msg::Speech::Kind::kSay) return;
+    ++res.said;
+    if (options.keep_trace) res.speech.push_back({ctx.Now(), s.announcement.text});
+  });
+  std::map<std::string, double> last_logged;  // Line -> when, for flapping lines.
+  bus.Subscribe<msg::Event>([&](const msg::Event& e) {
+    ++res.log_lines;
+    const std::string line = e.module + ": " + e.text;
+    const double t = ctx.Now();
+    const auto [it, fresh] = last_logged.try_emplace(line, t);
+    if (!fresh) {
+      if (t - it->second < 2.0) ++res.quick_repeats[line];
+      it->second = t;
+    }
   });
 
   // The modules of `idog run`, in its order; the handle when the scenario has a hand on it.
@@ -199,6 +249,38 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     modules.push_back(std::move(m));
   }
 
+  // The next world of a journey, laid down with its start at the robot's x (see SimRunOptions).
+  auto next_world = [&]() -> const Scenario& {
+    const std::size_t n = 1 + options.then.size();
+    const std::size_t k = (world_index + 1) % n;
+    return k == 0 ? sc : options.then[k - 1];
+  };
+  auto fits = [&](const Scenario& next) {
+    const double dx = pose.x_m - next.start.x_m;
+    if (std::abs(pose.y_m) + robot_radius_m + 0.25 > next.world.width_m / 2) return false;
+    for (const auto& o : next.world.obstacles) {
+      const cv::Point2d c = o.centre_m + cv::Point2d(dx, 0);
+      if (std::hypot(c.x - pose.x_m, c.y - pose.y_m) - o.BoundingRadius() < 2.0) return false;
+    }
+    return true;
+  };
+  auto lay_down = [&](const Scenario& next) {
+    const double dx = pose.x_m - next.start.x_m, t0 = res.duration_s;
+    devices::sim::World w = next.world;  // Built: its doors are placed from its seed.
+    w.length_m += dx;
+    for (auto& o : w.obstacles) o.centre_m += cv::Point2d(dx, 0) - o.velocity_mps * t0;
+    for (auto& d : w.doors) d.x_m += dx;
+    if (vision) vision->WaitIdle();  // No frame is being rendered from the old world.
+    current.world = std::move(w);
+    current.name = next.name;
+    current.duration_s = next.duration_s;
+    goal_x = (next.goal_x_m ? *next.goal_x_m : next.world.length_m - 3.0) + dx;
+    world_index = (world_index + 1) % (1 + options.then.size());
+    world_since_s = ctx.Now();
+    next_world_due = false;
+  };
+  auto sample_memory = [&] { res.memory.push_back({ctx.Now(), ResidentMegabytes()}); };
+
   // Virtual time: everything due now runs (a frame in hand is finished first), then the clock
   // moves on by a millisecond.
   const auto step = std::chrono::milliseconds(1);
@@ -208,7 +290,21 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     io.poll();
   };
   settle();
-  while (!done && ctx.Now() < sc.duration_s) {
+  const double end_s = options.loop_s > 0 ? options.loop_s : 1e18;
+  double next_memory_s = 0;
+  while (!done && ctx.Now() < end_s) {
+    if (ctx.Now() - world_since_s >= current.duration_s) {
+      res.stuck = journey;  // No headway for a world's whole duration.
+      break;
+    }
+    if (journey && ctx.Now() >= next_memory_s) {
+      sample_memory();
+      if (options.on_progress) options.on_progress(res);
+      next_memory_s += options.memory_every_s;
+    }
+    if (next_world_due && fits(next_world())) lay_down(next_world());
+    if (vision) vision->WaitIdle();  // The world's walkers change only while no frame renders.
+    current.world.Yield({pose.x_m, pose.y_m}, robot_radius_m, ctx.Now(), 0.001);
     clock.Advance(step);
     while (handle && next_change < changes.size() && changes[next_change].t_s <= ctx.Now()) {
       handle->ButtonChange(changes[next_change].button, changes[next_change].pressed);
@@ -218,6 +314,10 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     if (options.realtime) {
       std::this_thread::sleep_until(wall_start + ctx.Elapsed());
     }
+  }
+  if (journey) {
+    sample_memory();
+    if (options.loop_s > 0 && !res.stuck && res.collisions == 0) res.reached_goal = true;
   }
   for (auto it = modules.rbegin(); it != modules.rend(); ++it) (*it)->Stop();
   io.poll();
@@ -263,11 +363,11 @@ cv::Mat PlotRun(const Scenario& sc, const SimResult& res) {
   // Obstacles at the start, with the track of moving ones over the run.
   for (const auto& o : w.obstacles) {
     const double t_end = res.duration_s;
-    if (o.velocity_mps.x != 0 || o.velocity_mps.y != 0) {
-      const cv::Point2d a = o.CentreAt(0), b = o.CentreAt(t_end);
+    if (o.Moves()) {
+      const cv::Point2d a = o.centre_m, b = o.CentreAt(t_end);
       cv::line(img, P(a.x, a.y), P(b.x, b.y), cv::Scalar(180, 180, 255), 1);
     }
-    const cv::Point2d c = o.CentreAt(0);
+    const cv::Point2d c = o.centre_m;
     if (o.shape == devices::sim::Obstacle::Shape::kCylinder) {
       cv::ellipse(img, P(c.x, c.y),
                   cv::Size(std::max(2, int(o.radius_m * sx)), std::max(2, int(o.radius_m * sy))), 0,

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +55,24 @@ struct SimResult {
     std::string text;
   };
   std::vector<Said> speech;  // Everything asked to be said, in order.
+
+  // A journey through several worlds (SimRunOptions::then, loop_s).
+  int worlds_completed = 0;  // Goals reached (each world's, in turn).
+  // The robot made no headway for a world's whole duration_s: the journey ends there.
+  bool stuck = false;
+  int faults = 0;       // Changes to the fault state.
+  int stale_stops = 0;  // Of which a stream was late: a missed deadline.
+  int said = 0;         // Announcements asked for (all of them, kept or not).
+  // The program's resident memory (this process), every SimRunOptions::memory_every_s.
+  struct Memory {
+    double t_s;
+    double rss_mb;
+  };
+  std::vector<Memory> memory;
+  // The log: lines logged, and each line that came again within 2 s of itself (a flapping
+  // message), with how often.
+  int log_lines = 0;
+  std::map<std::string, int> quick_repeats;
 };
 
 struct SimRunOptions {
@@ -61,6 +80,20 @@ struct SimRunOptions {
   // Called with each camera frame and its vision report (for --video); may be empty.
   std::function<void(const cv::Mat&, const nav::VpReport&)> on_frame;
   bool keep_edges = false;  // Ask the estimator for edges (for overlays).
+  // More worlds after the scenario's, in order. At each world's goal the next is laid down
+  // ahead of the robot, with its start where the robot is (its x; the robot keeps its lateral
+  // place and heading, and the swap waits until that place is well inside the new world):
+  // the corridor changes around it, and time, odometry and every module go on. Only the
+  // worlds are taken from these; camera, vision and speed stay the first scenario's.
+  std::vector<devices::sim::Scenario> then;
+  // Above zero: go round the worlds (the scenario's, then `then`) until this much simulated
+  // time has passed, instead of ending at the first goal (the soak).
+  double loop_s = 0;
+  // Keep the trace, transitions and speech (a long run keeps only their counts).
+  bool keep_trace = true;
+  double memory_every_s = 600;
+  // Called after each memory sample of a journey, with the figures so far (progress).
+  std::function<void(const SimResult&)> on_progress;
 };
 
 // The config `idog sim` uses without --config: every default, and autostart on, as in the

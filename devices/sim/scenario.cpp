@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -27,7 +28,72 @@ const toml::table* SubTable(const toml::table& root, const std::string& key,
   return n->as_table();
 }
 
+std::string Quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;  // No control characters in a name.
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  std::string s = buf;
+  while (s.size() > 1 && s.back() == '0') s.pop_back();
+  if (s.back() == '.') s += '0';
+  return s == "-0.0" ? "0.0" : s;
+}
+
 }  // namespace
+
+std::string ScenarioToml(const Scenario& s, const std::string& comment) {
+  std::ostringstream o;
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) o << "# " << line << "\n";
+  o << "name = " << Quoted(s.name) << "\nduration_s = " << Num(s.duration_s) << "\n";
+  const World& w = s.world;
+  o << "\n[world]\nkind = \"" << (w.kind == WorldKind::kSidewalk ? "sidewalk" : "corridor")
+    << "\"\nwidth_m = " << Num(w.width_m) << "\nlength_m = " << Num(w.length_m)
+    << "\nwall_height_m = " << Num(w.wall_height_m) << "\nsetback_m = " << Num(w.setback_m)
+    << "\nlighting = " << Num(w.lighting) << "\ntexture_seed = " << w.texture_seed << "\n";
+  o << "\n[start]\nx_m = " << Num(s.start.x_m) << "\ny_m = " << Num(s.start.y_m)
+    << "\nheading_deg = " << Num(s.start.yaw_rad * 180 / kPi) << "\n";
+  for (const Obstacle& ob : w.obstacles) {
+    o << "\n[[obstacles]]\nx_m = " << Num(ob.centre_m.x) << "\ny_m = " << Num(ob.centre_m.y)
+      << "\n";
+    if (ob.shape == Obstacle::Shape::kCylinder) {
+      o << "radius_m = " << Num(ob.radius_m) << "\n";
+    } else {
+      o << "size_m = [" << Num(ob.size_m.x) << ", " << Num(ob.size_m.y) << "]\n";
+    }
+    o << "height_m = " << Num(ob.height_m) << "\nshade = " << ob.shade << "\n";
+    if (ob.velocity_mps.x != 0) o << "vx_mps = " << Num(ob.velocity_mps.x) << "\n";
+    if (ob.velocity_mps.y != 0) o << "vy_mps = " << Num(ob.velocity_mps.y) << "\n";
+    if (ob.walks_after_s != 0) o << "walks_after_s = " << Num(ob.walks_after_s) << "\n";
+    if (ob.yields) o << "yields = true\n";
+  }
+  for (const ScriptedPress& p : s.presses) {
+    o << "\n[[presses]]\nt_s = " << Num(p.t_s) << "\nbutton = " << Quoted(p.button)
+      << "\ngesture = " << Quoted(p.gesture) << "\n";
+  }
+  if (s.goal_x_m) o << "\n[goal]\nx_m = " << Num(*s.goal_x_m) << "\n";
+  const Scenario defaults;
+  const CameraModel& c = s.camera;
+  if (s.camera_fps != defaults.camera_fps || c.hfov_deg != defaults.camera.hfov_deg ||
+      c.height_m != defaults.camera.height_m || c.tilt_deg != defaults.camera.tilt_deg) {
+    o << "\n[camera]\nfps = " << Num(s.camera_fps) << "\nhfov_deg = " << Num(c.hfov_deg)
+      << "\nheight_m = " << Num(c.height_m) << "\ntilt_deg = " << Num(c.tilt_deg) << "\n";
+  }
+  if (s.vision_method != defaults.vision_method || s.outdoor) {
+    o << "\n[vision]\nmethod = " << Quoted(s.vision_method)
+      << "\noutdoor = " << (s.outdoor ? "true" : "false") << "\n";
+  }
+  if (s.set_speed_mps) o << "\n[control]\nset_speed_mps = " << Num(*s.set_speed_mps) << "\n";
+  return o.str();
+}
 
 ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   ScenarioLoad load;
@@ -100,6 +166,8 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
         r.Number("vx_mps", o.velocity_mps.x, -5, 5);
         r.Number("vy_mps", o.velocity_mps.y, -5, 5);
         r.Number("shade", shade, 0, 255);
+        r.Number("walks_after_s", o.walks_after_s, 0, 100000);
+        r.Bool("yields", o.yields);
         r.Require("x_m");
         r.Require("y_m");
         r.RejectUnknown();

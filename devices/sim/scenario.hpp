@@ -11,6 +11,8 @@
 //   [goal]   x_m
 //   [camera] fps, hfov_deg, height_m, tilt_deg      [vision] method = "robust"|"paper", outdoor
 //   [control] set_speed_mps
+//   Obstacles may also have walks_after_s (stands until then) and yields = true (a walker
+//   who stops while the robot is in their way).
 #pragma once
 
 #include <optional>
@@ -52,6 +54,11 @@ struct ScenarioLoad {
 };
 
 ScenarioLoad LoadScenario(const std::string& path);
+// The scenario as a file ParseScenario reads back to the same scenario (numbers to the
+// millimetre and the millisecond), with `comment` as its opening lines (a generated world
+// saved to become a test). The camera, vision and control tables are written when they
+// differ from the defaults.
+std::string ScenarioToml(const Scenario& scenario, const std::string& comment = {});
 ScenarioLoad ParseScenario(const std::string& toml_text, const std::string& source_name);
 
 }  // namespace idog::devices::sim

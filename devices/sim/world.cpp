@@ -73,6 +73,33 @@ void World::Build() {
   }
 }
 
+void World::Yield(cv::Point2d p, double radius_m, double t_s, double dt_s, double gap_m) {
+  for (Obstacle& o : obstacles) {
+    if (!o.yields || !o.Moves() || t_s < o.walks_after_s) continue;
+    const cv::Point2d c = o.CentreAt(t_s);
+    const double reach = radius_m + o.BoundingRadius() + gap_m;
+    const double now = std::hypot(c.x - p.x, c.y - p.y);
+    bool held = false;
+    for (double s = 0.1; s <= 1.0 + 1e-9 && !held; s += 0.1) {
+      const cv::Point2d q = c + o.velocity_mps * s;
+      const double d = std::hypot(q.x - p.x, q.y - p.y);
+      held = d < reach && d < now;
+    }
+    if (!held) {
+      o.waiting_s = 0;
+      continue;
+    }
+    o.held_s += dt_s;
+    o.waiting_s += dt_s;
+    if (o.waiting_s > 2.0) {
+      const double room = SideWallY() - o.BoundingRadius() - 0.05;
+      const double away = c.y >= p.y ? 1.0 : -1.0;
+      const double y = std::clamp(c.y + away * 0.4 * dt_s, -room, room);
+      o.aside_m += y - c.y;
+    }
+  }
+}
+
 double World::Clearance(cv::Point2d p, double radius_m, double t_s, bool obstacles_only) const {
   double best = 1e9;
   if (!obstacles_only) {

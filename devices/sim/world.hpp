@@ -3,6 +3,7 @@
 // Everything that varies (door positions, textures) follows from texture_seed.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -23,8 +24,22 @@ struct Obstacle {
   double height_m = 1.7;
   cv::Point2d velocity_mps{0, 0};
   int shade = 70;  // Grey level 0..255.
+  // A walker stands still until then, and then walks (someone stepping out of a door).
+  double walks_after_s = 0;
+  // A walker who stops while the robot is in their way, as people do (World::Yield); without,
+  // they walk on regardless (issue 12's "does not step aside").
+  bool yields = false;
+  double held_s = 0;     // How long a yielding walker has stood so far (state of the run).
+  double waiting_s = 0;  // How long they have been held this time.
+  double aside_m = 0;    // How far they have stepped aside (across the corridor, + = left).
 
-  cv::Point2d CentreAt(double t_s) const { return centre_m + velocity_mps * t_s; }
+  // Where it is at time t. With a walker who has yielded, valid from the last World::Yield on
+  // (the simulation's present), which is when every sensor asks.
+  cv::Point2d CentreAt(double t_s) const {
+    return centre_m + velocity_mps * std::max(0.0, t_s - walks_after_s - held_s) +
+           cv::Point2d(0, aside_m);
+  }
+  bool Moves() const { return velocity_mps.x != 0 || velocity_mps.y != 0; }
   // The radius of a circle round the centre that holds the whole obstacle.
   double BoundingRadius() const;
   // Distance from point p to the obstacle's surface at time t (negative inside), metres.
@@ -71,6 +86,12 @@ struct World {
   // list, so that a sensor's rays each test a few obstacles, not all of them.
   std::vector<VisibleObstacle> ObstaclesNear(cv::Point2d p, double range_m, double t_s,
                                              std::optional<cv::Point2d> facing = {}) const;
+  // Walkers who yield and would come within gap_m of the robot's disc (centre p, radius r)
+  // in their next second of walking, nearer than they are now, stand still for this step of
+  // dt_s at time t_s; held for more than 2 s, they step aside, away from the robot, at
+  // 0.4 m/s as far as the walls let them, as people do when someone is waiting for them too.
+  // Call once per step, before the sensors look.
+  void Yield(cv::Point2d p, double radius_m, double t_s, double dt_s, double gap_m = 0.4);
   // Half the distance between the surfaces the laser sees at the sides: walls for a corridor,
   // facades for a sidewalk.
   double SideWallY() const {

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "app/sim_runner.hpp"
+#include "devices/sim/random_world.hpp"
 #include "devices/sim/scenario.hpp"
 
 namespace idog::app {
@@ -184,6 +185,72 @@ TEST(OneProgram, AClickOnTheMainButtonStartsItWhenAutostartIsOff) {
   for (const auto& w : r.speech) said = said || (w.text == "Guiding." && w.t_s >= 3.0);
   EXPECT_TRUE(said);
   EXPECT_GT(r.distance_m, 0.5);
+}
+
+devices::sim::Scenario Shipped(const std::string& file) {
+  auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + file);
+  EXPECT_TRUE(load.scenario) << file;
+  return load.scenario ? *load.scenario : devices::sim::Scenario{};
+}
+
+// A journey (issue 15): one program through world after world, each laid down ahead of the
+// robot at the last one's goal.
+TEST(Journey, OneProgramGuidesThroughWorldsOneAfterAnother) {
+  SimRunOptions o;
+  o.then = {Shipped("box_in_middle.toml"), Shipped("person_standing.toml")};
+  o.memory_every_s = 20;
+  const SimResult r = RunScenario(Shipped("straight_offset.toml"), SimDefaultConfig(), o);
+  EXPECT_TRUE(r.reached_goal);
+  EXPECT_FALSE(r.stuck);
+  EXPECT_EQ(r.worlds_completed, 3);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.min_clearance_m, 0.2);
+  EXPECT_GT(r.distance_m, 17 + 18 + 18 - 1.0);  // Each world's start to its goal.
+  EXPECT_EQ(r.transitions.size(), 1u);          // Started once, guided all the way.
+  EXPECT_EQ(CountSaid(r, "Going around"), 2);   // The box, then the person.
+  EXPECT_GE(r.memory.size(), 3u);
+}
+
+// The soak's short version (issue 15; scripts/soak runs it for 8 simulated hours): round and
+// round worlds with people, with nothing late, nothing flapping in the log, and memory flat.
+TEST(Soak, WorldsWithPeopleGoRoundWithNothingLateAndMemoryFlat) {
+#ifdef IDOG_SANITIZED
+  const double minutes = 2;  // Every access is checked: several times slower.
+#else
+  const double minutes = 4;
+#endif
+  SimRunOptions o;
+  o.then = {Shipped("person_standing.toml"), Shipped("slalom.toml")};
+  o.loop_s = minutes * 60;
+  o.keep_trace = false;
+  o.memory_every_s = 30;
+  const SimResult r = RunScenario(Shipped("person_oncoming.toml"), SimDefaultConfig(), o);
+  EXPECT_FALSE(r.stuck);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.faults, 0);
+  EXPECT_EQ(r.stale_stops, 0);
+  EXPECT_TRUE(r.quick_repeats.empty()) << r.quick_repeats.begin()->first;
+  EXPECT_GE(r.worlds_completed, static_cast<int>(minutes));  // One a minute or faster.
+  EXPECT_TRUE(r.trace.empty());  // A long run keeps counts, not its whole history.
+  EXPECT_GT(r.said, r.worlds_completed);
+  ASSERT_GE(r.memory.size(), 4u);
+  // Flat after the first minute (start-up: the allocator's arenas, the first frames).
+  const double growth_mb = r.memory.back().rss_mb - r.memory[2].rss_mb;
+  EXPECT_LT(growth_mb, 1.0) << r.memory[2].rss_mb << " MB -> " << r.memory.back().rss_mb;
+}
+
+// Random worlds (issue 15; scripts/random-worlds runs a hundred): a few seeds every run.
+TEST(RandomWorlds, AFewSeedsRunWithoutTouchingAnything) {
+#ifdef IDOG_SANITIZED
+  const std::vector<std::uint64_t> seeds = {1};
+#else
+  const std::vector<std::uint64_t> seeds = {1, 12};
+#endif
+  for (const std::uint64_t seed : seeds) {
+    const SimResult r = RunScenario(devices::sim::RandomScenario(seed));
+    EXPECT_EQ(r.collisions, 0) << seed;
+    EXPECT_TRUE(r.reached_goal) << seed;
+  }
 }
 
 }  // namespace

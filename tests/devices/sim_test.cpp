@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "devices/sim/random_world.hpp"
 #include "devices/sim/scenario.hpp"
 #include "devices/sim/sim_base.hpp"
 #include "devices/sim/sim_camera.hpp"
@@ -253,6 +254,104 @@ TEST(Scenario, PressesAreReadAndCheckedWithTheirLine) {
   EXPECT_NE(all.find("bad.toml:5: 'presses[0].gesture' is \"wiggle\""), std::string::npos) << all;
   EXPECT_NE(all.find("'presses[1].button' is \"left\""), std::string::npos) << all;
   EXPECT_NE(all.find("comes before the press above it"), std::string::npos) << all;
+}
+
+TEST(SimWorld, AWalkerWhoYieldsStopsForTheRobotInTheirWayAndWalksOnAfter) {
+  World w = Corridor();
+  Obstacle person;
+  person.centre_m = {6.0, 0.0};
+  person.velocity_mps = {-1.0, 0.0};
+  person.yields = true;
+  w.obstacles = {person, person};
+  w.obstacles[1].yields = false;  // The other walks on regardless.
+  w.obstacles[1].centre_m.y = 0.0;
+  const cv::Point2d robot(3.0, 0.0);
+  const double r = 0.17;
+  for (double t = 0; t < 5.0; t += 0.01) w.Yield(robot, r, t, 0.01);
+  // The one who yields stopped a second's walk and 0.4 m short of the robot and stands there.
+  const double gap = std::hypot(w.obstacles[0].CentreAt(5.0).x - robot.x, 0) - r - 0.25;
+  EXPECT_NEAR(gap, 1.0 + 0.4, 0.1);
+  EXPECT_NEAR(w.obstacles[0].held_s, 5.0 - (6.0 - 3.0 - r - 0.25 - 0.4 - 1.0), 0.2);
+  EXPECT_LT(w.obstacles[1].CentreAt(5.0).x, 1.5);  // Walked through where the robot is.
+  // The robot steps aside: the walker goes on.
+  const double x_held = w.obstacles[0].CentreAt(5.0).x;
+  for (double t = 5.0; t < 7.0; t += 0.01) w.Yield({3.0, 1.0}, r, t, 0.01);
+  EXPECT_LT(w.obstacles[0].CentreAt(7.0).x, x_held - 1.5);
+  // Behind them, the robot holds nobody up.
+  Obstacle ahead = person;
+  ahead.velocity_mps = {0.5, 0.0};
+  World v = Corridor();
+  v.obstacles = {ahead};
+  for (double t = 0; t < 2.0; t += 0.01) v.Yield({5.6, 0.0}, r, t, 0.01);
+  EXPECT_EQ(v.obstacles[0].held_s, 0.0);
+}
+
+TEST(SimWorld, AWalkerCanWaitBeforeSteppingOut) {
+  Obstacle o;
+  o.centre_m = {10.0, -1.0};
+  o.velocity_mps = {0.0, 0.8};
+  o.walks_after_s = 4.0;
+  EXPECT_EQ(o.CentreAt(0.0), o.CentreAt(4.0));
+  EXPECT_NEAR(o.CentreAt(5.0).y, -0.2, 1e-9);
+}
+
+TEST(RandomWorld, TheSameSeedGivesTheSameWorldAndItReadsBackFromItsFile) {
+  const Scenario a = RandomScenario(7), b = RandomScenario(7), c = RandomScenario(8);
+  EXPECT_EQ(ScenarioToml(a), ScenarioToml(b));
+  EXPECT_NE(ScenarioToml(a), ScenarioToml(c));
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    const Scenario s = RandomScenario(seed);
+    const std::string text = ScenarioToml(s, "seed " + std::to_string(seed));
+    const ScenarioLoad back = ParseScenario(text, "random.toml");
+    ASSERT_TRUE(back.scenario) << (back.errors.empty() ? "" : back.errors[0]) << "\n" << text;
+    // Written to the millimetre: the file's own round trip is exact.
+    EXPECT_EQ(ScenarioToml(*back.scenario, "seed " + std::to_string(seed)), text);
+    ASSERT_EQ(back.scenario->world.obstacles.size(), s.world.obstacles.size());
+    for (std::size_t i = 0; i < s.world.obstacles.size(); ++i) {
+      const Obstacle &x = s.world.obstacles[i], &y = back.scenario->world.obstacles[i];
+      EXPECT_NEAR(x.centre_m.x, y.centre_m.x, 0.0006);
+      EXPECT_NEAR(x.centre_m.y, y.centre_m.y, 0.0006);
+      EXPECT_EQ(x.yields, y.yields);
+      EXPECT_NEAR(x.walks_after_s, y.walks_after_s, 0.0006);
+      EXPECT_EQ(x.shape, y.shape);
+    }
+    EXPECT_EQ(back.scenario->world.doors.size(), s.world.doors.size());
+  }
+}
+
+TEST(RandomWorld, EveryWorldIsAFairTest) {
+  int boxes = 0, people_standing = 0, oncoming = 0, ahead = 0, crossing = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    const Scenario s = RandomScenario(seed);
+    const double half = s.world.width_m / 2;
+    ASSERT_TRUE(s.goal_x_m);
+    for (const Obstacle& o : s.world.obstacles) {
+      const double across = o.shape == Obstacle::Shape::kBox ? o.size_m.y / 2 : o.radius_m;
+      if (!o.Moves()) {
+        // A way past it, and nothing at the start.
+        EXPECT_GE(std::max(half - (o.centre_m.y + across), (o.centre_m.y - across) + half),
+                  kWayPastM - 1e-9)
+            << seed;
+        EXPECT_GT(o.centre_m.x - o.BoundingRadius() - s.start.x_m, 3.5) << seed;
+        (o.shape == Obstacle::Shape::kBox ? boxes : people_standing) += 1;
+        continue;
+      }
+      EXPECT_TRUE(o.yields) << seed;
+      if (o.velocity_mps.x < 0) ++oncoming;
+      if (o.velocity_mps.x > 0) ++ahead;
+      if (o.velocity_mps.y != 0) {
+        ++crossing;
+        // Steps out while the robot, at its top speed, is still 3 m short of the crossing.
+        EXPECT_LE(s.start.x_m + 0.5 * o.walks_after_s, o.centre_m.x - 3.0 + 1e-9) << seed;
+      }
+    }
+  }
+  // Every kind is drawn, often.
+  EXPECT_GT(boxes, 100);
+  EXPECT_GT(people_standing, 100);
+  EXPECT_GT(oncoming, 50);
+  EXPECT_GT(ahead, 20);
+  EXPECT_GT(crossing, 50);
 }
 
 }  // namespace
