@@ -234,9 +234,11 @@ TEST(Soak, WorldsWithPeopleGoRoundWithNothingLateAndMemoryFlat) {
   EXPECT_TRUE(r.trace.empty());  // A long run keeps counts, not its whole history.
   EXPECT_GT(r.said, r.worlds_completed);
   ASSERT_GE(r.memory.size(), 4u);
+#ifndef IDOG_SANITIZED  // AddressSanitizer keeps freed memory in quarantine: not flat there.
   // Flat after the first minute (start-up: the allocator's arenas, the first frames).
   const double growth_mb = r.memory.back().rss_mb - r.memory[2].rss_mb;
   EXPECT_LT(growth_mb, 1.0) << r.memory[2].rss_mb << " MB -> " << r.memory.back().rss_mb;
+#endif
 }
 
 // Random worlds (issue 15; scripts/random-worlds runs a hundred): a few seeds every run.
