@@ -166,8 +166,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
         return;
       }
       ++res.worlds_completed;
-      const bool more = world_index + 1 < 1 + options.then.size() || options.loop_s > 0;
-      if (more && (options.loop_s <= 0 || t < options.loop_s)) {
+      const bool more = options.loop_s > 0 ? t < options.loop_s : world_index < options.then.size();
+      if (more) {
         next_world_due = true;
       } else {
         res.reached_goal = true;
@@ -268,7 +268,10 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     const double dx = pose.x_m - next.start.x_m, t0 = res.duration_s;
     devices::sim::World w = next.world;  // Built: its doors are placed from its seed.
     w.length_m += dx;
-    for (auto& o : w.obstacles) o.centre_m += cv::Point2d(dx, 0) - o.velocity_mps * t0;
+    for (auto& o : w.obstacles) {  // Where they are at the world's time 0, and walk from then.
+      o.centre_m.x += dx;
+      o.walks_after_s += t0;
+    }
     for (auto& d : w.doors) d.x_m += dx;
     if (vision) vision->WaitIdle();  // No frame is being rendered from the old world.
     current.world = std::move(w);
