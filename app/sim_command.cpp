@@ -28,6 +28,12 @@ nlohmann::json ResultJson(const SimResult& r) {
   j["min_clearance_m"] = r.min_clearance_m > 1e8 ? nlohmann::json(nullptr)
                                                  : nlohmann::json(Round(r.min_clearance_m, 0.001));
   j["min_wall_clearance_m"] = Round(r.min_wall_clearance_m, 0.001);
+  j["path_m"] = Round(r.distance_m, 0.001);
+  auto maybe = [](const std::optional<double>& v, double unit) {
+    return v ? nlohmann::json(Round(*v, unit)) : nlohmann::json(nullptr);
+  };
+  j["goal_distance_m"] = maybe(r.goal_distance_m, 0.001);
+  j["shortest_path_m"] = maybe(r.shortest_path_m, 0.001);
   j["heading_rms_deg"] = Round(r.heading_rms_deg, 0.001);
   j["lateral_rms_m"] = Round(r.lateral_rms_m, 0.0001);
   j["time_to_parallel_s"] = r.time_to_parallel_s
@@ -102,6 +108,14 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     }
   }
   const bool journey = worlds.size() > 1 || args.loop_hours;
+  for (const auto& w : worlds) {
+    if (journey && w.world.kind == devices::sim::WorldKind::kMap) {
+      err << "idog sim: " << w.name
+          << " is a floor plan; a journey (several scenarios, --loop-hours) goes through "
+             "corridor and sidewalk worlds, laid end to end\n";
+      return 2;
+    }
+  }
   if (journey && (args.plot_path || args.video_path || args.realtime || args.trace_path)) {
     err << "idog sim: --plot, --video, --trace and --realtime are for one scenario, not a "
            "journey\n";

@@ -15,6 +15,7 @@
 #include "app/bus/bus.hpp"
 #include "app/clock.hpp"
 #include "app/modules.hpp"
+#include "devices/sim/route.hpp"
 #include "devices/sim/sim_base.hpp"
 
 namespace idog::app {
@@ -133,6 +134,12 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   const bool journey = !options.then.empty() || options.loop_s > 0;
   std::optional<double> goal_x = sc.goal_x_m;
   if (journey && !goal_x) goal_x = sc.world.length_m - 3.0;
+  const bool on_map = sc.world.kind == devices::sim::WorldKind::kMap;
+  const std::optional<cv::Point2d> goal_xy = sc.goal_xy_m;
+  if (on_map && world.map && goal_xy) {
+    res.shortest_path_m = devices::sim::ShortestPath(*world.map, {sc.start.x_m, sc.start.y_m},
+                                                     *goal_xy, robot_radius_m + 0.1);
+  }
   std::size_t world_index = 0;  // Into {sc, then...}.
   double world_since_s = 0;     // When the current world was laid down.
   bool next_world_due = false;
@@ -154,11 +161,19 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     last = pose;
     res.min_clearance_m = std::min(res.min_clearance_m,
                                    world.Clearance({pose.x_m, pose.y_m}, robot_radius_m, t, true));
-    res.min_wall_clearance_m =
-        std::min(res.min_wall_clearance_m, world.SideWallY() - std::abs(pose.y_m) - robot_radius_m);
+    res.min_wall_clearance_m = std::min(res.min_wall_clearance_m,
+                                        world.WallClearance({pose.x_m, pose.y_m}, robot_radius_m));
     if (b.bump && !touching) ++res.collisions;
     touching = b.bump;
     res.duration_s = t;
+    if (goal_xy) {
+      res.goal_distance_m = std::hypot(pose.x_m - goal_xy->x, pose.y_m - goal_xy->y);
+      if (*res.goal_distance_m <= sc.goal_radius_m) {
+        res.reached_goal = true;
+        done = true;
+      }
+      return;
+    }
     if (goal_x && pose.x_m >= *goal_x && !next_world_due) {
       if (!journey) {
         res.reached_goal = true;
@@ -192,6 +207,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
       }
     }
     if (options.keep_trace) res.trace.push_back({t, pose, s.state, s.speed_mps});
+    if (on_map) return;  // Heading and lateral place are a straight corridor's measures.
     const double heading_deg = pose.yaw_rad * 180 / kPi;
     if (!parallel_s && std::abs(heading_deg) < 2.0) parallel_s = t;
     settled.Update(t, std::abs(heading_deg) < 2.0 && std::abs(pose.y_m) < 0.10, 1.0);
@@ -335,7 +351,106 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   return res;
 }
 
+namespace {
+
+cv::Scalar StateColour(nav::GuideState s) {
+  if (s == nav::GuideState::kAvoiding) return {0, 140, 255};
+  if (s == nav::GuideState::kPaused || s == nav::GuideState::kFault) return {0, 0, 255};
+  return {0, 160, 0};
+}
+
+// A floor-plan world: the map around the start, the goal and the path, north up, to scale.
+cv::Mat PlotMapRun(const Scenario& sc, const SimResult& res) {
+  const devices::sim::OccupancyGrid& map = *sc.world.map;
+  cv::Point2d lo(sc.start.x_m, sc.start.y_m), hi = lo;
+  auto take = [&](cv::Point2d p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+  };
+  if (sc.goal_xy_m) take(*sc.goal_xy_m);
+  for (const auto& t : res.trace) take({t.pose.x_m, t.pose.y_m});
+  const double pad = 4.0;
+  lo -= cv::Point2d(pad, pad);
+  hi += cv::Point2d(pad, pad);
+  lo = {std::max(lo.x, map.origin_m().x), std::max(lo.y, map.origin_m().y)};
+  hi = {std::min(hi.x, map.max_m().x), std::min(hi.y, map.max_m().y)};
+  const double scale = std::min(1300.0 / (hi.x - lo.x), 900.0 / (hi.y - lo.y));  // Pixels a metre.
+  const int width = static_cast<int>((hi.x - lo.x) * scale),
+            height = static_cast<int>((hi.y - lo.y) * scale);
+  const int footer = 60, canvas = std::max(width, 820);  // Room for the caption.
+  auto P = [&](double x, double y) {
+    return cv::Point(static_cast<int>((x - lo.x) * scale), static_cast<int>((hi.y - y) * scale));
+  };
+  // The map's cells in view, resampled to the plot.
+  const cv::Mat picture = map.Picture();
+  const double res_m = map.resolution_m();
+  const int c0 = static_cast<int>((lo.x - map.origin_m().x) / res_m);
+  const int c1 = static_cast<int>((hi.x - map.origin_m().x) / res_m);
+  const int r0 = map.rows() - static_cast<int>((hi.y - map.origin_m().y) / res_m);
+  const int r1 = map.rows() - static_cast<int>((lo.y - map.origin_m().y) / res_m);
+  const cv::Rect view = cv::Rect(c0, r0, c1 - c0, r1 - r0) & cv::Rect(0, 0, map.cols(), map.rows());
+  cv::Mat gray, img(height + footer, canvas, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::resize(picture(view), gray, cv::Size(width, height), 0, 0, cv::INTER_NEAREST);
+  cv::cvtColor(gray, img(cv::Rect(0, 0, width, height)), cv::COLOR_GRAY2BGR);
+  for (const auto& o : sc.world.obstacles) {
+    if (o.Moves()) {
+      const cv::Point2d a = o.centre_m, b = o.CentreAt(res.duration_s);
+      cv::line(img, P(a.x, a.y), P(b.x, b.y), cv::Scalar(180, 180, 255), 1);
+    }
+    const cv::Point2d c = o.centre_m;
+    if (o.shape == devices::sim::Obstacle::Shape::kCylinder) {
+      cv::circle(img, P(c.x, c.y), std::max(2, static_cast<int>(o.radius_m * scale)),
+                 cv::Scalar(0, 0, 200), cv::FILLED);
+    } else {
+      cv::rectangle(img, P(c.x - o.size_m.x / 2, c.y + o.size_m.y / 2),
+                    P(c.x + o.size_m.x / 2, c.y - o.size_m.y / 2), cv::Scalar(0, 0, 200),
+                    cv::FILLED);
+    }
+  }
+  if (sc.goal_xy_m) {
+    const cv::Point g = P(sc.goal_xy_m->x, sc.goal_xy_m->y);
+    cv::circle(img, g, std::max(4, static_cast<int>(sc.goal_radius_m * scale)),
+               cv::Scalar(200, 0, 0), 2, cv::LINE_AA);
+    cv::putText(img, "goal", g + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(200, 0, 0), 1, cv::LINE_AA);
+  }
+  const cv::Point s = P(sc.start.x_m, sc.start.y_m);
+  cv::drawMarker(img, s, cv::Scalar(0, 0, 0), cv::MARKER_TRIANGLE_UP, 14, 2);
+  cv::putText(img, "start", s + cv::Point(8, 16), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (std::size_t i = 1; i < res.trace.size(); ++i) {
+    const auto& a = res.trace[i - 1];
+    const auto& b = res.trace[i];
+    cv::line(img, P(a.pose.x_m, a.pose.y_m), P(b.pose.x_m, b.pose.y_m), StateColour(b.state), 2,
+             cv::LINE_AA);
+  }
+  // A 5 m scale bar.
+  const cv::Point bar(10, height - 12);
+  cv::line(img, bar, bar + cv::Point(static_cast<int>(5 * scale), 0), cv::Scalar(0, 0, 0), 3);
+  cv::putText(img, "5 m", bar + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  char text[300];
+  char shortest[64] = "no free path";
+  if (res.shortest_path_m) {
+    std::snprintf(shortest, sizeof shortest, "shortest free path %.1f m", *res.shortest_path_m);
+  }
+  std::snprintf(text, sizeof text, "%s: %s after %.1f s, %.1f m driven (%s), collisions %d",
+                res.scenario.c_str(), res.reached_goal ? "reached the goal" : "ended",
+                res.duration_s, res.distance_m, shortest, res.collisions);
+  cv::putText(img, text, cv::Point(10, height + 22), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img,
+              "north up; grey = walls and unknown; green guiding, orange avoiding, red stopped; "
+              "blue circle = goal",
+              cv::Point(10, height + 44), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1,
+              cv::LINE_AA);
+  return img;
+}
+
+}  // namespace
+
 cv::Mat PlotRun(const Scenario& sc, const SimResult& res) {
+  if (sc.world.kind == devices::sim::WorldKind::kMap && sc.world.map) return PlotMapRun(sc, res);
   const devices::sim::World& w = sc.world;
   const int width = 1400, margin = 50;
   const double side = w.SideWallY();

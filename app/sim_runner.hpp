@@ -33,11 +33,16 @@ struct SimTraceSample {
 struct SimResult {
   std::string scenario;
   bool reached_goal = false;
-  double duration_s = 0;                     // Simulated time run.
-  double distance_m = 0;                     // Path length driven.
-  int collisions = 0;                        // Contacts begun (bumper closing).
-  double min_clearance_m = 1e9;              // Robot body to the nearest obstacle surface.
-  double min_wall_clearance_m = 1e9;         // Robot body to the walls (corridor) or facades.
+  double duration_s = 0;              // Simulated time run.
+  double distance_m = 0;              // Path length driven.
+  int collisions = 0;                 // Contacts begun (bumper closing).
+  double min_clearance_m = 1e9;       // Robot body to the nearest obstacle surface.
+  double min_wall_clearance_m = 1e9;  // Robot body to the walls (corridor) or facades.
+  // Map worlds: the robot's centre to the goal's at the end, and the shortest path there from
+  // the start on the floor plan for the robot's disc with 0.1 m to spare (8-connected cells,
+  // so up to 8% longer than the true shortest path); nullopt where there is none.
+  std::optional<double> goal_distance_m;
+  std::optional<double> shortest_path_m;
   std::optional<double> time_to_parallel_s;  // First heading error under 2 degrees.
   // First time both the heading error is under 2 degrees and the lateral offset under 10 cm,
   // for at least 1 s: the start-up transient is over.

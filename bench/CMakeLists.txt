@@ -11,3 +11,7 @@ target_compile_definitions(device_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_D
 
 add_executable(lcm_bench lcm_bench.cpp)
 target_link_libraries(lcm_bench PRIVATE idog_lcm idog_app_commands benchmark::benchmark idog_warnings)
+
+add_executable(sim_bench sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE idog_sim benchmark::benchmark idog_warnings)
+target_compile_definitions(sim_bench PRIVATE IDOG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

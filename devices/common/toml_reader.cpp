@@ -91,6 +91,7 @@ void TableReader::NonEmptyString(const std::string& key, std::string& out,
   const std::size_t before = errors_.size();
   std::string v = out;
   String(key, v, {});
+  if (!table_.get(key)) return;  // Absent: the default stands (Require says if it may not).
   if (errors_.size() != before) return;
   if (v.empty()) return Error(*table_.get(key), key, "is empty; allowed: " + what);
   out = v;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -55,10 +56,16 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
   for (std::string line; std::getline(lines, line);) o << "# " << line << "\n";
   o << "name = " << Quoted(s.name) << "\nduration_s = " << Num(s.duration_s) << "\n";
   const World& w = s.world;
-  o << "\n[world]\nkind = \"" << (w.kind == WorldKind::kSidewalk ? "sidewalk" : "corridor")
-    << "\"\nwidth_m = " << Num(w.width_m) << "\nlength_m = " << Num(w.length_m)
-    << "\nwall_height_m = " << Num(w.wall_height_m) << "\nsetback_m = " << Num(w.setback_m)
-    << "\nlighting = " << Num(w.lighting) << "\ntexture_seed = " << w.texture_seed << "\n";
+  if (w.kind == WorldKind::kMap) {
+    o << "\n[world]\nkind = \"map\"\nmap = " << Quoted(w.map_file)
+      << "\nwall_height_m = " << Num(w.wall_height_m) << "\nlighting = " << Num(w.lighting)
+      << "\ntexture_seed = " << w.texture_seed << "\n";
+  } else {
+    o << "\n[world]\nkind = \"" << (w.kind == WorldKind::kSidewalk ? "sidewalk" : "corridor")
+      << "\"\nwidth_m = " << Num(w.width_m) << "\nlength_m = " << Num(w.length_m)
+      << "\nwall_height_m = " << Num(w.wall_height_m) << "\nsetback_m = " << Num(w.setback_m)
+      << "\nlighting = " << Num(w.lighting) << "\ntexture_seed = " << w.texture_seed << "\n";
+  }
   o << "\n[start]\nx_m = " << Num(s.start.x_m) << "\ny_m = " << Num(s.start.y_m)
     << "\nheading_deg = " << Num(s.start.yaw_rad * 180 / kPi) << "\n";
   for (const Obstacle& ob : w.obstacles) {
@@ -79,7 +86,12 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
     o << "\n[[presses]]\nt_s = " << Num(p.t_s) << "\nbutton = " << Quoted(p.button)
       << "\ngesture = " << Quoted(p.gesture) << "\n";
   }
-  if (s.goal_x_m) o << "\n[goal]\nx_m = " << Num(*s.goal_x_m) << "\n";
+  if (s.goal_xy_m) {
+    o << "\n[goal]\nx_m = " << Num(s.goal_xy_m->x) << "\ny_m = " << Num(s.goal_xy_m->y)
+      << "\nradius_m = " << Num(s.goal_radius_m) << "\n";
+  } else if (s.goal_x_m) {
+    o << "\n[goal]\nx_m = " << Num(*s.goal_x_m) << "\n";
+  }
   const Scenario defaults;
   const CameraModel& c = s.camera;
   if (s.camera_fps != defaults.camera_fps || c.hfov_deg != defaults.camera.hfov_deg ||
@@ -112,23 +124,43 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   if (const toml::table* w = SubTable(root, "world", source, errors)) {
     TableReader r(*w, "world", source, errors);
     std::string kind = "corridor";
-    r.String("kind", kind, {"corridor", "sidewalk"});
-    s.world.kind = kind == "sidewalk" ? WorldKind::kSidewalk : WorldKind::kCorridor;
-    r.Number("width_m", s.world.width_m, 0.8, 20);
-    r.Number("length_m", s.world.length_m, 3, 2000);
+    r.String("kind", kind, {"corridor", "sidewalk", "map"});
+    s.world.kind = kind == "sidewalk" ? WorldKind::kSidewalk
+                   : kind == "map"    ? WorldKind::kMap
+                                      : WorldKind::kCorridor;
+    if (s.world.kind == WorldKind::kMap) {
+      s.world.wall_height_m = 2.5;
+      r.NonEmptyString("map", s.world.map_file, "an occupancy map's YAML file (ROS map_server)");
+      r.Require("map");
+    } else {
+      r.Number("width_m", s.world.width_m, 0.8, 20);
+      r.Number("length_m", s.world.length_m, 3, 2000);
+      r.Number("setback_m", s.world.setback_m, 0.5, 50);
+    }
     r.Number("wall_height_m", s.world.wall_height_m, 1.8, 10);
-    r.Number("setback_m", s.world.setback_m, 0.5, 50);
     r.Number("lighting", s.world.lighting, 0.05, 2);
     r.Unsigned("texture_seed", s.world.texture_seed);
     r.RejectUnknown();
+    if (s.world.kind == WorldKind::kMap && !s.world.map_file.empty()) {
+      namespace fs = std::filesystem;
+      fs::path file(s.world.map_file);
+      if (file.is_relative()) file = fs::path(source).parent_path() / file;
+      MapLoad m = LoadOccupancyMap(file.lexically_normal().string());
+      for (std::string& e : m.errors) {
+        errors.push_back(source + ":" + std::to_string(w->get("map")->source().begin.line) +
+                         ": world.map: " + e);
+      }
+      s.world.map = m.map;
+    }
   } else {
     errors.push_back(source + ":1: a scenario needs a [world] table");
   }
   if (const toml::table* t = SubTable(root, "start", source, errors)) {
     TableReader r(*t, "start", source, errors);
     double heading_deg = 0;
-    r.Number("x_m", s.start.x_m, -1, 2000);
-    r.Number("y_m", s.start.y_m, -10, 10);
+    const bool on_map = s.world.kind == WorldKind::kMap;
+    r.Number("x_m", s.start.x_m, on_map ? -1e4 : -1, on_map ? 1e4 : 2000);
+    r.Number("y_m", s.start.y_m, on_map ? -1e4 : -10, on_map ? 1e4 : 10);
     r.Number("heading_deg", heading_deg, -180, 180);
     s.start.yaw_rad = heading_deg * kPi / 180;
     r.RejectUnknown();
@@ -156,8 +188,9 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
         TableReader r(*t, where, source, errors);
         Obstacle o;
         double shade = o.shade;
-        r.Number("x_m", o.centre_m.x, -10, 2000);
-        r.Number("y_m", o.centre_m.y, -20, 20);
+        const bool on_map = s.world.kind == WorldKind::kMap;
+        r.Number("x_m", o.centre_m.x, on_map ? -1e4 : -10, on_map ? 1e4 : 2000);
+        r.Number("y_m", o.centre_m.y, on_map ? -1e4 : -20, on_map ? 1e4 : 20);
         std::optional<double> radius;
         std::optional<cv::Point2d> size;
         r.OptionalNumber("radius_m", radius, 0.02, 5);
@@ -232,7 +265,17 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = SubTable(root, "goal", source, errors)) {
     TableReader r(*t, "goal", source, errors);
-    r.OptionalNumber("x_m", s.goal_x_m, 0, 2000);
+    if (s.world.kind == WorldKind::kMap) {
+      cv::Point2d g;
+      r.Number("x_m", g.x, -1e4, 1e4);
+      r.Number("y_m", g.y, -1e4, 1e4);
+      r.Number("radius_m", s.goal_radius_m, 0.1, 10);
+      r.Require("x_m");
+      r.Require("y_m");
+      s.goal_xy_m = g;
+    } else {
+      r.OptionalNumber("x_m", s.goal_x_m, 0, 2000);
+    }
     r.RejectUnknown();
   }
   if (const toml::table* t = SubTable(root, "camera", source, errors)) {
@@ -268,7 +311,17 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   if (s.goal_x_m && *s.goal_x_m > s.world.length_m) {
     errors.push_back(source + ": 'goal.x_m' lies beyond the world's length_m");
   }
-  if (std::abs(s.start.y_m) >= s.world.SideWallY() - 0.17) {
+  if (s.world.kind == WorldKind::kMap) {
+    if (s.world.map) {
+      // The robot's disc (0.17 m) must stand on open floor; the goal must be on the floor.
+      if (s.world.WallClearance({s.start.x_m, s.start.y_m}, 0.17) < 0) {
+        errors.push_back(source + ": '[start]' x_m, y_m puts the robot into a wall of the map");
+      }
+      if (s.goal_xy_m && s.world.map->SolidAt(*s.goal_xy_m)) {
+        errors.push_back(source + ": '[goal]' x_m, y_m lies in a wall of the map");
+      }
+    }
+  } else if (std::abs(s.start.y_m) >= s.world.SideWallY() - 0.17) {
     errors.push_back(source + ": 'start.y_m' puts the robot into a wall");
   }
   if (!errors.empty()) return load;

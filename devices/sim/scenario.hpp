@@ -5,10 +5,14 @@
 //   name = "..."            duration_s = 60
 //   [world]  kind = "corridor" | "sidewalk", width_m, length_m, wall_height_m, texture_seed,
 //            lighting (0.05..2), setback_m (sidewalk: distance to the facades)
+//   [world]  kind = "map", map = "FILE.yaml" (a ROS map_server occupancy map, relative to the
+//            scenario file), wall_height_m, texture_seed, lighting: a floor plan, in its frame
+//            (x east, y north, metres; heading counter-clockwise from +x, as ROS REP 103)
 //   [start]  x_m, y_m (lateral offset, + left), heading_deg (+ = turned left)
 //   [[obstacles]] x_m, y_m, and radius_m (a cylinder, e.g. a person) or size_m = [dx, dy]
 //            (a box); optional height_m, vx_mps, vy_mps, shade (0..255)
-//   [goal]   x_m
+//   [goal]   x_m (corridor, sidewalk: reached on passing it); map: x_m, y_m, radius_m
+//            (reached when the robot's centre is within radius_m, default 0.5)
 //   [camera] fps, hfov_deg, height_m, tilt_deg      [vision] method = "robust"|"paper", outdoor
 //   [control] set_speed_mps
 //   Obstacles may also have walks_after_s (stands until then) and yields = true (a walker
@@ -40,6 +44,8 @@ struct Scenario {
   World world;
   RobotPose start;
   std::optional<double> goal_x_m;
+  std::optional<cv::Point2d> goal_xy_m;  // Map worlds: the goal's place and radius.
+  double goal_radius_m = 0.5;
   CameraModel camera;
   double camera_fps = 10;
   std::string vision_method = "robust";
@@ -53,6 +59,8 @@ struct ScenarioLoad {
   std::vector<std::string> errors;  // "FILE:LINE: message", one per problem.
 };
 
+// A map world's `map` is read relative to the folder of `path` (ParseScenario: of
+// `source_name`).
 ScenarioLoad LoadScenario(const std::string& path);
 // The scenario as a file ParseScenario reads back to the same scenario (numbers to the
 // millimetre and the millisecond), with `comment` as its opening lines (a generated world

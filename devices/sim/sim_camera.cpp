@@ -1,6 +1,9 @@
 #include "devices/sim/sim_camera.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -9,6 +12,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kCameraRangeM = 40.0;  // Metres; a 0.5 m box there is 8 pixels wide.
+constexpr double kFacadeHeightM = 9.0;
+constexpr int kNoiseImages = 8;
+constexpr int kNoiseMargin = 64;  // Pixels of noise image beyond the frame, for the offsets.
+constexpr int kMaxInColumn = 16;  // Obstacles one column can show (nearest first).
 
 // A repeatable hash of integers to [0, 1), for textures that stay put as the camera moves.
 double Hash(std::int64_t a, std::int64_t b, std::uint64_t seed) {
@@ -21,169 +28,336 @@ double Hash(std::int64_t a, std::int64_t b, std::uint64_t seed) {
   return static_cast<double>(h & 0xFFFFFF) / static_cast<double>(0x1000000);
 }
 
-// Distance of v from the nearest multiple of `period`.
-double FromGrid(double v, double period) {
-  const double m = v - period * std::floor(v / period);
-  return std::min(m, period - m);
+// floor(v) for |v| < 2^62, inline (without SSE4.1 std::floor is a library call, and the floor
+// texture takes a few per pixel).
+inline double Floor(double v) {
+  const auto i = static_cast<std::int64_t>(v);
+  return static_cast<double>(v < static_cast<double>(i) ? i - 1 : i);
 }
 
-struct Hit {
-  double t = 1e9;
-  int shade = 0;
+// Distance of v from the nearest multiple of `period` (1 / period given too: no division).
+inline double FromGrid(double v, double period, double per) {
+  const double m = v - period * Floor(v * per);
+  return std::min(m, period - m);
+}
+inline double FromGrid(double v, double period) { return FromGrid(v, period, 1.0 / period); }
+
+// What a column's ray meets before the wall: an obstacle's side, from t on, `top` high.
+struct Slice {
+  double t;
+  double top;
+  int shade;       // Its face.
+  int edge_shade;  // Its top edge (boxes), or the face's shade.
+  double light;    // The light there.
 };
+
+// What closes a column: the wall it meets (corridor side or end wall, facade, floor-plan wall).
+// Its shade varies with height only by the baseboard, a door's head and a facade's windows.
+enum class Backdrop { kNone, kCorridorWall, kDoor, kDoorFrame, kEndWall, kFacade, kMapWall };
 
 }  // namespace
 
 double CameraModel::FocalPx() const { return width / 2.0 / std::tan(hfov_deg * kPi / 360.0); }
 
 SimCamera::SimCamera(const CameraModel& model) : model_(model) {
-  rays_.create(model.height, model.width, CV_32FC3);
   const double f = model.FocalPx(), cx = model.width / 2.0, cy = model.height / 2.0;
   const double th = model.tilt_deg * kPi / 180.0, c = std::cos(th), s = std::sin(th);
-  for (int v = 0; v < model.height; ++v) {
-    for (int u = 0; u < model.width; ++u) {
-      // Camera frame: x right, y down, z forward -> robot frame (forward, left, up), then the
-      // pitch: a forward ray of a camera tilted down points down.
-      const double fwd = 1.0, left = -(u + 0.5 - cx) / f, up = -(v + 0.5 - cy) / f;
-      rays_.at<cv::Vec3f>(v, u) =
-          cv::Vec3f(static_cast<float>(fwd * c + up * s), static_cast<float>(left),
-                    static_cast<float>(-fwd * s + up * c));
+  // A pixel (u, v) of the tilted camera looks along (forward, left, up) = R(tilt) (1, l, up)
+  // with l = -(u + 0.5 - cx) / f, up = -(v + 0.5 - cy) / f: forward c + up s, up -s + up c,
+  // both of v alone. So each row of the tilted image is one row of a level camera, looking up
+  // by (-s + up c) / (c + up s), scaled about the centre by 1 / (c + up s): the level image is
+  // rendered at exactly those rows, and each row resampled across.
+  const auto rows = static_cast<std::size_t>(model.height);
+  row_up_.resize(rows);
+  row_x0_.resize(rows);
+  row_dx_.resize(rows);
+  double lo_u = 1e9, hi_u = -1e9;
+  std::vector<double> scale(rows);
+  for (std::size_t v = 0; v < rows; ++v) {
+    const double up = -(static_cast<double>(v) + 0.5 - cy) / f;
+    const double fwd2 = c + up * s;
+    row_up_[v] = (-s + up * c) / fwd2;
+    scale[v] = 1.0 / fwd2;
+    // Level column of tilted column u: cx - 0.5 + (u + 0.5 - cx) scale.
+    for (const double u : {0.0, model.width - 1.0}) {
+      const double lu = cx - 0.5 + (u + 0.5 - cx) * scale[v];
+      lo_u = std::min(lo_u, lu);
+      hi_u = std::max(hi_u, lu);
+    }
+  }
+  const double off_u = th == 0 ? 0 : std::floor(lo_u) - 1;
+  level_cols_ = th == 0 ? model.width : static_cast<int>(std::ceil(hi_u) - off_u) + 2;
+  level_rows_ = model.height;
+  for (std::size_t v = 0; v < rows; ++v) {
+    // In 16.16 fixed point: the level column of tilted column 0, and the step per column.
+    const double x0 = cx - 0.5 + (0.5 - cx) * scale[v] - off_u;
+    row_x0_[v] = static_cast<std::int64_t>(std::llround(x0 * 65536.0));
+    row_dx_[v] = static_cast<std::int64_t>(std::llround(scale[v] * 65536.0));
+  }
+  col_left_.resize(static_cast<std::size_t>(level_cols_));
+  for (int u = 0; u < level_cols_; ++u) {
+    col_left_[static_cast<std::size_t>(u)] = -(u + off_u + 0.5 - cx) / f;
+  }
+  if (model.noise_sigma > 0) {
+    cv::RNG rng(0x1D06);
+    for (int i = 0; i < kNoiseImages; ++i) {
+      cv::Mat n(model.height + kNoiseMargin, model.width + kNoiseMargin, CV_16SC1), up, down;
+      rng.fill(n, cv::RNG::NORMAL, 0, model.noise_sigma);
+      n.convertTo(up, CV_8U);              // The positive part (negatives saturate to 0).
+      cv::Mat(-n).convertTo(down, CV_8U);  // The negative part.
+      noise_up_.push_back(up);
+      noise_down_.push_back(down);
+    }
+  }
+}
+
+void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, cv::Mat& out) const {
+  out.create(level_rows_, level_cols_, CV_8UC1);
+  const double cyaw = std::cos(pose.yaw_rad), syaw = std::sin(pose.yaw_rad);
+  const double ox = pose.x_m + model_.forward_m * cyaw, oy = pose.y_m + model_.forward_m * syaw;
+  const double oz = model_.height_m;
+  const bool map = w.kind == WorldKind::kMap && w.map;
+  const bool indoor = w.kind != WorldKind::kSidewalk;
+  const bool corridor = w.kind == WorldKind::kCorridor;
+  const double half = w.width_m / 2, side = w.SideWallY();
+  const double top = indoor ? w.wall_height_m : kFacadeHeightM;
+  const std::uint64_t seed = w.texture_seed;
+  const double lighting = w.lighting;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Light falls off with distance indoors; the lighting factor scales everything.
+  auto falloff = [&](double t) {
+    return indoor ? lighting / (1.0 + 0.015 * std::min(t, 60.0)) : lighting;
+  };
+  auto lit = [](double shade, double factor) {
+    return cv::saturate_cast<std::uint8_t>(shade * factor);
+  };
+
+  // 1. Floor and ceiling (or ground and sky), row by row: along a row the floor is at one
+  // distance, and its point moves linearly with the column.
+  for (int v = 0; v < level_rows_; ++v) {
+    const double up = row_up_[static_cast<std::size_t>(v)];
+    std::uint8_t* row = out.ptr<std::uint8_t>(v);
+    const bool floor = up < 0, ceiling = indoor && up > 0;
+    if (!floor && !ceiling) {
+      // Nothing: darkness indoors, sky outdoors.
+      std::fill(row, row + level_cols_, lit(indoor ? 30 : 205, falloff(1e9)));
+      continue;
+    }
+    const double t = floor ? -oz / up : (w.wall_height_m - oz) / up;
+    const double light = falloff(t);
+    // The point for column u: o + t * (dx(u), dy(u)), with d(u) = R(yaw) (1, left(u)).
+    const double l0 = col_left_[0];
+    const double dl = level_cols_ > 1 ? col_left_[1] - col_left_[0] : 0;
+    const double x0 = ox + t * (cyaw - syaw * l0), y0 = oy + t * (syaw + cyaw * l0);
+    const double step_x = -t * syaw * dl, step_y = t * cyaw * dl;
+    for (int u = 0; u < level_cols_; ++u) {
+      const double x = x0 + step_x * u, y = y0 + step_y * u;
+      double shade;
+      if (ceiling) {
+        // Light panels: across a corridor's middle every 3 m, or on a 3 m grid in a building.
+        const bool panel = FromGrid(x - 1.5, 3.0, 1 / 3.0) < 0.3 &&
+                           (map ? FromGrid(y - 1.5, 3.0, 1 / 3.0) < 0.3 : std::abs(y) < 0.3);
+        shade = panel ? 250 : 200;
+      } else if (indoor || std::abs(y) <= half) {
+        // Tiles (0.6 m) or slabs (1.5 m) with seams, each a slightly different shade.
+        const double period = indoor ? 0.6 : 1.5, per = indoor ? 1 / 0.6 : 1 / 1.5;
+        const double fx = Floor(x * per), fy = Floor(y * per);
+        shade =
+            (indoor ? 120 : 165) +
+            18 * (Hash(static_cast<std::int64_t>(fx), static_cast<std::int64_t>(fy), seed) - 0.5);
+        const double mx = x - period * fx, my = y - period * fy;
+        if (std::min(mx, period - mx) < 0.012 || std::min(my, period - my) < 0.012) shade -= 35;
+        if (!indoor && std::abs(std::abs(y) - half) < 0.06) shade = 215;  // Curb.
+      } else {
+        // Grass beside the sidewalk: dark, mottled.
+        shade = 75 + 30 * (Hash(static_cast<std::int64_t>(Floor(x * 6)),
+                                static_cast<std::int64_t>(Floor(y * 6)), seed + 7) -
+                           0.5);
+      }
+      row[u] = lit(shade, light);
+    }
+  }
+
+  // 2. Column by column, what stands on the floor: the wall, then the obstacles in front of
+  // it from the farthest to the nearest, each over the rows its height covers at its distance.
+  // Beyond kCameraRange an obstacle covers less than a few pixels: left out, as are those
+  // wholly behind the camera.
+  const std::vector<VisibleObstacle> near =
+      w.ObstaclesNear({ox, oy}, kCameraRangeM, t_s, cv::Point2d(cyaw, syaw));
+  // The rows whose rays meet heights 0..h at distance t (rows look less up going down).
+  auto rows_of = [&](double t, double h, int& first, int& last) {
+    const auto below = [](double a, double b) { return a > b; };
+    first = static_cast<int>(std::lower_bound(row_up_.begin(), row_up_.end(), (h - oz) / t, below) -
+                             row_up_.begin());
+    last = static_cast<int>(std::upper_bound(row_up_.begin(), row_up_.end(), -oz / t, below) -
+                            row_up_.begin()) -
+           1;
+  };
+  std::array<Slice, kMaxInColumn> slices;
+  const std::size_t stride = out.step[0];
+  for (int u = 0; u < level_cols_; ++u) {
+    const double l = col_left_[static_cast<std::size_t>(u)];
+    const double dx = cyaw - syaw * l, dy = syaw + cyaw * l;  // Per unit forward distance.
+    std::uint8_t* column = out.ptr<std::uint8_t>(0) + u;
+    // The wall this column meets, and what it looks like there.
+    double wall_t = kInf;
+    Backdrop wall = Backdrop::kNone;
+    int wall_shade = 0;
+    double hit_x = 0;
+    if (map) {
+      if (const auto hit = w.map->Cast({ox, oy}, {dx, dy}, kCameraRangeM)) {
+        wall_t = hit->t;
+        wall = Backdrop::kMapWall;
+        wall_shade = w.map->WallShade(hit->cell);
+      }
+    } else {
+      if (std::abs(dy) > 1e-9) {
+        const double t = ((dy > 0 ? side : -side) - oy) / dy;
+        if (t > 0) {
+          wall_t = t;
+          hit_x = ox + dx * t;
+          wall = corridor ? Backdrop::kCorridorWall : Backdrop::kFacade;
+        }
+      }
+      if (corridor && std::abs(dx) > 1e-9) {
+        const double t = ((dx > 0 ? w.length_m : -2.0) - ox) / dx;
+        if (t > 0 && t < wall_t) {
+          wall_t = t;
+          wall = Backdrop::kEndWall;
+        }
+      }
+      if (wall == Backdrop::kCorridorWall) {
+        wall_shade = 165;
+        for (const Door& d : w.doors) {
+          if (d.left != (dy > 0) || hit_x < d.x_m - 0.06 || hit_x > d.x_m + d.width_m + 0.06)
+            continue;
+          wall =
+              hit_x < d.x_m || hit_x > d.x_m + d.width_m ? Backdrop::kDoorFrame : Backdrop::kDoor;
+        }
+      } else if (wall == Backdrop::kFacade) {
+        wall_shade =
+            FromGrid(hit_x, 3.0) > 0.6
+                ? -1  // A column of windows: the height decides.
+                : static_cast<int>(
+                      150 + 10 * (Hash(static_cast<std::int64_t>(hit_x / 3), 0, seed) - 0.5));
+      } else if (wall == Backdrop::kEndWall) {
+        wall_shade = 135;
+      }
+    }
+    if (wall != Backdrop::kNone) {
+      int first, last;
+      rows_of(wall_t, top, first, last);
+      const double light = falloff(wall_t);
+      for (int v = first; v <= last; ++v) {
+        const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
+        int shade = wall_shade;
+        switch (wall) {
+          case Backdrop::kCorridorWall:
+          case Backdrop::kMapWall:
+            if (z < 0.12) shade = 70;  // Baseboard.
+            break;
+          case Backdrop::kDoor:
+            shade = z > 2.06 ? 165 : z > 2.0 ? 60 : 105;  // Wall above, frame, door.
+            break;
+          case Backdrop::kDoorFrame:
+            shade = z > 2.06 ? 165 : 60;
+            break;
+          case Backdrop::kFacade:
+            if (shade < 0) {
+              shade =
+                  FromGrid(z - 0.5, 2.5) > 0.5
+                      ? 70
+                      : static_cast<int>(
+                            150 + 10 * (Hash(static_cast<std::int64_t>(hit_x / 3), 0, seed) - 0.5));
+            }
+            break;
+          default:
+            break;
+        }
+        column[static_cast<std::size_t>(v) * stride] = lit(shade, light);
+      }
+    }
+    // The obstacles this column passes before the wall, the nearest kMaxInColumn of them.
+    int n = 0;
+    for (const VisibleObstacle& vis : near) {
+      const Obstacle& o = *vis.obstacle;
+      const std::optional<double> entry = o.RayEntry(vis.centre_m, {ox, oy}, {dx, dy});
+      if (!entry || *entry <= 0 || *entry >= wall_t) continue;
+      const double t = *entry;
+      int shade = o.shade, edge = o.shade;
+      if (o.shape == Obstacle::Shape::kBox) {
+        // Box edges (vertical corners and the top) are drawn darker, as edges catch the eye.
+        const cv::Point2d c = vis.centre_m;
+        const double px = ox + dx * t, py = oy + dy * t;
+        const double lx = c.x - o.size_m.x / 2, ly = c.y - o.size_m.y / 2;
+        const double hx = c.x + o.size_m.x / 2, hy = c.y + o.size_m.y / 2;
+        const bool corner = std::min(std::abs(px - lx) + std::abs(py - ly),
+                                     std::abs(px - hx) + std::abs(py - hy)) < 0.03;
+        edge = o.shade - 30;
+        if (corner) shade = edge;
+      }
+      const Slice s{t, o.height_m, shade, edge, falloff(t)};
+      if (n < kMaxInColumn) {
+        slices[static_cast<std::size_t>(n++)] = s;
+      } else if (t < slices[kMaxInColumn - 1].t) {
+        slices[kMaxInColumn - 1] = s;
+      } else {
+        continue;
+      }
+      for (int i = n - 1; i > 0 && slices[static_cast<std::size_t>(i)].t <
+                                       slices[static_cast<std::size_t>(i - 1)].t;
+           --i) {
+        std::swap(slices[static_cast<std::size_t>(i)], slices[static_cast<std::size_t>(i - 1)]);
+      }
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      const Slice& s = slices[static_cast<std::size_t>(i)];
+      // Indoors nothing shows above the ceiling.
+      const double h = indoor ? std::min(s.top, w.wall_height_m) : s.top;
+      int first, last;
+      rows_of(s.t, h, first, last);
+      const std::uint8_t face = lit(s.shade, s.light), edge = lit(s.edge_shade, s.light);
+      for (int v = first; v <= last; ++v) {
+        const double z = oz + row_up_[static_cast<std::size_t>(v)] * s.t;
+        column[static_cast<std::size_t>(v) * stride] = std::abs(z - s.top) < 0.02 ? edge : face;
+      }
     }
   }
 }
 
 cv::Mat SimCamera::Render(const World& w, const RobotPose& pose, double t_s,
                           std::uint64_t frame_index) const {
-  const int rows = model_.height, cols = model_.width;
-  cv::Mat gray(rows, cols, CV_8UC1);
-  const double cy = std::cos(pose.yaw_rad), sy = std::sin(pose.yaw_rad);
-  const double ox = pose.x_m + model_.forward_m * cy, oy = pose.y_m + model_.forward_m * sy;
-  const double oz = model_.height_m;
-  const bool corridor = w.kind == WorldKind::kCorridor;
-  const double half = w.width_m / 2, side = w.SideWallY();
-  const double facade_h = 9.0;
-  // Beyond kCameraRange an obstacle covers less than a few pixels: left out, as are those
-  // wholly behind the camera.
-  const std::vector<VisibleObstacle> near =
-      w.ObstaclesNear({ox, oy}, kCameraRangeM, t_s, cv::Point2d(cy, sy));
-  const std::uint64_t seed = w.texture_seed;
-
-  for (int v = 0; v < rows; ++v) {
-    const cv::Vec3f* ray = rays_.ptr<cv::Vec3f>(v);
-    std::uint8_t* out = gray.ptr<std::uint8_t>(v);
-    for (int u = 0; u < cols; ++u) {
-      const double dx = ray[u][0] * cy - ray[u][1] * sy;
-      const double dy = ray[u][0] * sy + ray[u][1] * cy;
-      const double dz = ray[u][2];
-      Hit hit;
-      hit.shade = corridor ? 30 : 205;  // Beyond everything: darkness indoors, sky outdoors.
-      auto at = [&](double t) { return cv::Point3d(ox + dx * t, oy + dy * t, oz + dz * t); };
-      // Floor / ground.
-      if (dz < 0) {
-        const double t = -oz / dz;
-        if (t < hit.t) {
-          const cv::Point3d p = at(t);
-          double s;
-          if (corridor || std::abs(p.y) <= half) {
-            // Tiles (0.6 m) or slabs (1.5 m) with seams, each a slightly different shade.
-            const double period = corridor ? 0.6 : 1.5;
-            const auto ix = static_cast<std::int64_t>(std::floor(p.x / period));
-            const auto iy = static_cast<std::int64_t>(std::floor(p.y / period));
-            s = (corridor ? 120 : 165) + 18 * (Hash(ix, iy, seed) - 0.5);
-            if (FromGrid(p.x, period) < 0.012 || FromGrid(p.y, period) < 0.012) s -= 35;
-            if (!corridor && std::abs(std::abs(p.y) - half) < 0.06) s = 215;  // Curb.
-          } else {
-            // Grass beside the sidewalk: dark, mottled.
-            s = 75 + 30 * (Hash(static_cast<std::int64_t>(std::floor(p.x * 6)),
-                                static_cast<std::int64_t>(std::floor(p.y * 6)), seed + 7) -
-                           0.5);
-          }
-          hit = {t, static_cast<int>(s)};
-        }
+  if (level_cols_ == model_.width) {
+    RenderLevel(w, pose, t_s, gray_);  // Level: nothing to resample.
+  } else {
+    RenderLevel(w, pose, t_s, level_);
+    gray_.create(model_.height, model_.width, CV_8UC1);
+    for (int v = 0; v < model_.height; ++v) {
+      const std::uint8_t* in = level_.ptr<std::uint8_t>(v);
+      std::uint8_t* out = gray_.ptr<std::uint8_t>(v);
+      std::int64_t x = row_x0_[static_cast<std::size_t>(v)];
+      const std::int64_t dx = row_dx_[static_cast<std::size_t>(v)];
+      for (int u = 0; u < model_.width; ++u, x += dx) {
+        const auto i = static_cast<std::size_t>(x >> 16);
+        const auto wt = static_cast<std::uint32_t>(x & 0xFFFF);
+        out[u] = static_cast<std::uint8_t>((in[i] * (65536u - wt) + in[i + 1] * wt + 32768u) >> 16);
       }
-      // Ceiling with light panels.
-      if (corridor && dz > 0) {
-        const double t = (w.wall_height_m - oz) / dz;
-        if (t < hit.t) {
-          const cv::Point3d p = at(t);
-          const bool panel = FromGrid(p.x - 1.5, 3.0) < 0.3 && std::abs(p.y) < 0.3;
-          hit = {t, panel ? 250 : 200};
-        }
-      }
-      // Side walls (corridor) or facades (sidewalk).
-      if (std::abs(dy) > 1e-9) {
-        const double wall_y = dy > 0 ? side : -side;
-        const double t = (wall_y - oy) / dy;
-        if (t > 0 && t < hit.t) {
-          const cv::Point3d p = at(t);
-          const double top = corridor ? w.wall_height_m : facade_h;
-          if (p.z >= 0 && p.z <= top) {
-            double s = corridor ? 165 : 140;
-            if (corridor) {
-              if (p.z < 0.12) s = 70;  // Baseboard.
-              for (const Door& d : w.doors) {
-                if (d.left != (dy > 0) || p.x < d.x_m - 0.06 || p.x > d.x_m + d.width_m + 0.06 ||
-                    p.z > 2.06)
-                  continue;
-                const bool frame = p.x < d.x_m || p.x > d.x_m + d.width_m || p.z > 2.0;
-                s = frame ? 60 : 105;
-              }
-            } else {
-              // Windows in rows and columns.
-              const bool window = FromGrid(p.z - 0.5, 2.5) > 0.5 && FromGrid(p.x, 3.0) > 0.6;
-              s = window ? 70
-                         : 150 + 10 * (Hash(static_cast<std::int64_t>(p.x / 3), 0, seed) - 0.5);
-            }
-            hit = {t, static_cast<int>(s)};
-          }
-        }
-      }
-      // End walls (corridor).
-      if (corridor && std::abs(dx) > 1e-9) {
-        const double t = ((dx > 0 ? w.length_m : -2.0) - ox) / dx;
-        if (t > 0 && t < hit.t) {
-          const cv::Point3d p = at(t);
-          if (p.z >= 0 && p.z <= w.wall_height_m) hit = {t, 135};
-        }
-      }
-      // Obstacles.
-      for (const VisibleObstacle& vis : near) {
-        const Obstacle& o = *vis.obstacle;
-        const cv::Point2d c = vis.centre_m;
-        const std::optional<double> entry = o.RayEntry(c, {ox, oy}, {dx, dy});
-        const double t = entry.value_or(-1);
-        bool edge = false;
-        if (entry && o.shape == Obstacle::Shape::kBox) {
-          // Box edges (vertical corners and the top) are drawn darker, as edges catch the eye.
-          const cv::Point3d p = at(t);
-          const double lx = c.x - o.size_m.x / 2, ly = c.y - o.size_m.y / 2;
-          const double hx = c.x + o.size_m.x / 2, hy = c.y + o.size_m.y / 2;
-          edge = std::min(std::abs(p.x - lx) + std::abs(p.y - ly),
-                          std::abs(p.x - hx) + std::abs(p.y - hy)) < 0.03 ||
-                 std::abs(p.z - o.height_m) < 0.02;
-        }
-        if (t > 0 && t < hit.t) {
-          const double z = oz + dz * t;
-          if (z >= 0 && z <= o.height_m) hit = {t, edge ? o.shade - 30 : o.shade};
-        }
-      }
-      // Light falls off with distance indoors; the lighting factor scales everything.
-      double s = hit.shade * w.lighting;
-      if (corridor) s *= 1.0 / (1.0 + 0.015 * std::min(hit.t, 60.0));
-      out[u] = cv::saturate_cast<std::uint8_t>(s);
     }
   }
-  if (model_.blur_sigma > 0) cv::GaussianBlur(gray, gray, cv::Size(0, 0), model_.blur_sigma);
-  if (model_.noise_sigma > 0) {
-    cv::Mat noise(gray.size(), CV_16SC1), wide;
-    cv::RNG rng(0x1D06 + frame_index * 7919 + seed);
-    rng.fill(noise, cv::RNG::NORMAL, 0, model_.noise_sigma);
-    gray.convertTo(wide, CV_16SC1);
-    wide += noise;
-    wide.convertTo(gray, CV_8UC1);
+  if (model_.blur_sigma > 0) cv::GaussianBlur(gray_, gray_, cv::Size(0, 0), model_.blur_sigma);
+  if (!noise_up_.empty()) {
+    // A window of one of the noise images, at an offset from the frame and the world's seed.
+    std::uint64_t h =
+        (frame_index + 1) * 0x9E3779B97F4A7C15ull ^ w.texture_seed * 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 29;
+    const std::size_t k = h % kNoiseImages;
+    const cv::Rect window(static_cast<int>((h >> 8) % kNoiseMargin),
+                          static_cast<int>((h >> 16) % kNoiseMargin), model_.width, model_.height);
+    cv::add(gray_, noise_up_[k](window), gray_);
+    cv::subtract(gray_, noise_down_[k](window), gray_);
   }
   cv::Mat bgr;
-  cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
+  cv::cvtColor(gray_, bgr, cv::COLOR_GRAY2BGR);
   return bgr;
 }
 

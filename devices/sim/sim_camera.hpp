@@ -1,10 +1,19 @@
-// A simulated webcam: renders what a pinhole camera on the robot sees of the World, by casting
-// one ray per pixel against the floor, ceiling, walls, door frames, facades and obstacles, with
+// A simulated webcam: renders what a pinhole camera on the robot sees of the World, with
 // textures, lighting, blur and sensor noise, so that the vision pipeline meets the same kinds of
 // edges and clutter it meets in real corridors.
+//
+// It renders by columns, as walls are vertical: a level camera (no tilt) sees every vertical
+// edge of the world as an image column, so one ray per column in the ground plane finds the
+// wall (the corridor's, the facades', or the first solid cell of a floor plan) and the
+// obstacles it passes, and each of those covers the span of rows its height fills at its
+// distance, painted over the floor and ceiling (drawn row by row: along a row the floor is at
+// one distance) from the farthest to the nearest. The camera's tilt is a rotation about its
+// centre (a pitch): each row of the tilted image is a row of a level camera, scaled across, so
+// the level image is rendered at those rows and each row resampled.
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -33,16 +42,28 @@ class SimCamera {
  public:
   explicit SimCamera(const CameraModel& model);
 
-  // An 8-bit BGR frame of the world at time t from the robot's pose. `frame_index` seeds the
-  // noise, so a run is reproducible.
+  // An 8-bit BGR frame of the world at time t from the robot's pose. `frame_index` picks the
+  // noise, so a run is reproducible. Safe to call from one thread at a time per camera.
   cv::Mat Render(const World& world, const RobotPose& pose, double t_s,
                  std::uint64_t frame_index) const;
 
   const CameraModel& model() const { return model_; }
 
  private:
+  void RenderLevel(const World& w, const RobotPose& pose, double t_s, cv::Mat& out) const;
+
   CameraModel model_;
-  cv::Mat rays_;  // Per pixel (forward, left, up) direction in the robot frame, tilt applied.
+  // The level camera's image: its size, and per column the ray's leftward slope (forward = 1),
+  // per row its upward slope (decreasing down the image).
+  int level_cols_ = 0, level_rows_ = 0;
+  std::vector<double> col_left_, row_up_;
+  // Per row, where the tilted image's columns fall in the level row: column 0's place and the
+  // step per column, 16.16 fixed point.
+  std::vector<std::int64_t> row_x0_, row_dx_;
+  // Noise, made once: each frame adds the positive and takes away the negative part of a window
+  // of one of these, at an offset the frame index picks, so frames differ and a run repeats.
+  std::vector<cv::Mat> noise_up_, noise_down_;
+  mutable cv::Mat level_, gray_;  // Working images, kept between frames.
 };
 
 }  // namespace idog::devices::sim

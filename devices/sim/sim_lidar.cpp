@@ -24,7 +24,11 @@ nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s)
     const double a = pose.yaw_rad + model_.mount.yaw_rad + model_.geometry.BeamAngleRad(i);
     const double dx = std::cos(a), dy = std::sin(a);
     double best = 1e9;
-    if (std::abs(dy) > 1e-9) {
+    if (w.kind == WorldKind::kMap) {
+      if (w.map) {
+        if (const auto hit = w.map->Cast({ox, oy}, {dx, dy}, max_m)) best = hit->t;
+      }
+    } else if (std::abs(dy) > 1e-9) {
       const double t = ((dy > 0 ? side : -side) - oy) / dy;
       if (t > 0) best = std::min(best, t);
     }

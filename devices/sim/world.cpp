@@ -92,20 +92,29 @@ void World::Yield(cv::Point2d p, double radius_m, double t_s, double dt_s, doubl
     o.held_s += dt_s;
     o.waiting_s += dt_s;
     if (o.waiting_s > 2.0) {
-      const double room = SideWallY() - o.BoundingRadius() - 0.05;
       const double away = c.y >= p.y ? 1.0 : -1.0;
+      if (kind == WorldKind::kMap) {
+        // Across their way, as far as the floor plan lets them.
+        const cv::Point2d q(c.x, c.y + away * 0.4 * dt_s);
+        if (map && map->WallDistance(q) > o.BoundingRadius() + 0.05) o.aside_m += q.y - c.y;
+        continue;
+      }
+      const double room = SideWallY() - o.BoundingRadius() - 0.05;
       const double y = std::clamp(c.y + away * 0.4 * dt_s, -room, room);
       o.aside_m += y - c.y;
     }
   }
 }
 
+double World::WallClearance(cv::Point2d p, double radius_m) const {
+  if (kind == WorldKind::kMap) return (map ? map->WallDistance(p) : 1e9) - radius_m;
+  const double side = SideWallY();
+  return std::min(side - p.y, side + p.y) - radius_m;
+}
+
 double World::Clearance(cv::Point2d p, double radius_m, double t_s, bool obstacles_only) const {
   double best = 1e9;
-  if (!obstacles_only) {
-    const double side = SideWallY();
-    best = std::min(side - p.y, side + p.y) - radius_m;
-  }
+  if (!obstacles_only) best = WallClearance(p, radius_m);
   for (const Obstacle& o : obstacles) best = std::min(best, o.SurfaceDistance(p, t_s) - radius_m);
   return best;
 }

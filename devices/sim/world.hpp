@@ -1,19 +1,23 @@
 // The simulated world: a straight corridor or sidewalk running along +x from x = 0 to
-// length_m, centred on y = 0 (y to the left, z up, metres), with static and moving obstacles.
-// Everything that varies (door positions, textures) follows from texture_seed.
+// length_m, centred on y = 0 (y to the left, z up, metres), or a floor plan (an occupancy map,
+// in its own frame: x east, y north), with static and moving obstacles. Everything that varies
+// (door positions, textures) follows from texture_seed.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core/types.hpp>
 
+#include "devices/sim/occupancy_map.hpp"
+
 namespace idog::devices::sim {
 
-enum class WorldKind { kCorridor, kSidewalk };
+enum class WorldKind { kCorridor, kSidewalk, kMap };
 
 struct Obstacle {
   enum class Shape { kCylinder, kBox };
@@ -75,6 +79,10 @@ struct World {
   std::uint64_t texture_seed = 1;
   std::vector<Obstacle> obstacles;
   std::vector<Door> doors;  // Filled by Build().
+  // kMap: the floor plan (free cells are floor, the rest walls wall_height_m high), and the
+  // file it came from as the scenario names it.
+  std::shared_ptr<const OccupancyGrid> map;
+  std::string map_file;
 
   // Places doors along the walls from the seed. Call after setting the fields.
   void Build();
@@ -92,8 +100,10 @@ struct World {
   // 0.4 m/s as far as the walls let them, as people do when someone is waiting for them too.
   // Call once per step, before the sensors look.
   void Yield(cv::Point2d p, double radius_m, double t_s, double dt_s, double gap_m = 0.4);
+  // Distance from a robot disc (centre p, radius r) to the walls or facades; negative = overlap.
+  double WallClearance(cv::Point2d p, double radius_m) const;
   // Half the distance between the surfaces the laser sees at the sides: walls for a corridor,
-  // facades for a sidewalk.
+  // facades for a sidewalk (not used for a map).
   double SideWallY() const {
     return kind == WorldKind::kCorridor ? width_m / 2 : width_m / 2 + setback_m;
   }

@@ -68,6 +68,12 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
     EXPECT_EQ(CountSaid(r, "Going around"), e.going_around);
     EXPECT_EQ(r.transitions.size(), 1u) << "guiding from start to goal, never avoiding";
   }
+  if (r.shortest_path_m) {
+    // A floor plan (issue 13): there in at most 1.5 times the shortest free path's time at
+    // the set speed.
+    const double speed = load.scenario->set_speed_mps.value_or(0.35);
+    EXPECT_LE(r.duration_s, 1.5 * *r.shortest_path_m / speed);
+  }
   if (e.ends_paused_because) {
     ASSERT_FALSE(r.transitions.empty());
     EXPECT_EQ(r.transitions.back().to, nav::GuideState::kPaused);
@@ -91,7 +97,11 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario,
                                            Expect{"person_oncoming.toml", false, true, {}, 1},
                                            // The bin and the box against the walls leave
                                            // the line clear: three things are gone round.
-                                           Expect{"cluttered_corridor.toml", false, true, {}, 3}),
+                                           Expect{"cluttered_corridor.toml", false, true, {}, 3},
+                                           // Floor plans from real laser maps (issue 13).
+                                           Expect{"freiburg_corridor.toml", false, true, {}},
+                                           Expect{"intel_corridor.toml", false, true, {}},
+                                           Expect{"csail_corridor.toml", false, true, {}}),
                          [](const auto& param_info) {
                            std::string n = param_info.param.file;
                            n = n.substr(0, n.find('.'));
@@ -107,7 +117,32 @@ TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
   }
-  EXPECT_EQ(n, 13);  // Each has its case above.
+  EXPECT_EQ(n, 16);  // Each has its case above.
+}
+
+TEST(SimPlot, DrawsAFloorPlanRun) {
+  const auto load =
+      devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/csail_corridor.toml");
+  ASSERT_TRUE(load.scenario) << (load.errors.empty() ? "" : load.errors[0]);
+  devices::sim::Scenario s = *load.scenario;
+  s.duration_s = 8;
+  const SimResult r = RunScenario(s);
+  ASSERT_TRUE(r.shortest_path_m);
+  EXPECT_GT(*r.shortest_path_m, 12.0);
+  ASSERT_TRUE(r.goal_distance_m);
+  EXPECT_LT(*r.goal_distance_m, 13.0);  // On the way.
+  const cv::Mat plot = PlotRun(s, r);
+  EXPECT_GE(plot.cols, 820);
+  int green = 0, wall = 0;
+  for (int y = 0; y < plot.rows; ++y) {
+    for (int x = 0; x < plot.cols; ++x) {
+      const cv::Vec3b p = plot.at<cv::Vec3b>(y, x);
+      green += p[1] > 120 && p[0] < 60 && p[2] < 60;
+      wall += p[0] == 90 && p[1] == 90 && p[2] == 90;
+    }
+  }
+  EXPECT_GT(green, 50);
+  EXPECT_GT(wall, 1000);  // The map is drawn.
 }
 
 TEST(SimPlot, DrawsTheRun) {

@@ -1,0 +1,274 @@
+// Floor-plan worlds (issue 13): the map_server loader's errors, the grid's ray cast and
+// distances, the laser and camera in a map, and the shortest free path; on small maps written
+// here and on the real floor plans in ../shared/data/maps.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "devices/sim/occupancy_map.hpp"
+#include "devices/sim/route.hpp"
+#include "devices/sim/scenario.hpp"
+#include "devices/sim/sim_camera.hpp"
+#include "devices/sim/sim_lidar.hpp"
+#include "nav_core/vanishing_point.hpp"
+
+namespace idog::devices::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class MapFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("idog_map_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  // A straight corridor along +x: `width_m` wide, 30 m long, walls 0.2 m thick, at 0.05 m a
+  // cell, with the map's origin at (-1, -2): free 254, walls 0, unknown 205 outside.
+  std::string CorridorMap(double width_m = 2.4, const std::string& image = "corridor.png") {
+    const double res = 0.05;
+    const int cols = static_cast<int>(32 / res);
+    // 2 m of unknown either side of the corridor: y from -2 - width/2 (the bottom row) up.
+    cv::Mat img(static_cast<int>(std::lround((width_m + 4) / res)), cols, CV_8UC1, cv::Scalar(205));
+    for (int r = 0; r < img.rows; ++r) {
+      const double y = -2 - width_m / 2 + (img.rows - 1 - r + 0.5) * res;
+      for (int c = 0; c < cols; ++c) {
+        const double x = -1 + (c + 0.5) * res;
+        const bool in_x = x > -0.5 && x < 30;
+        if (in_x && std::abs(y) < width_m / 2) {
+          img.at<std::uint8_t>(r, c) = 254;
+        } else if (x > -0.7 && x < 30.2 && std::abs(y) < width_m / 2 + 0.2) {
+          img.at<std::uint8_t>(r, c) = 0;
+        }
+      }
+    }
+    cv::imwrite((dir_ / image).string(), img);
+    char origin[64];
+    std::snprintf(origin, sizeof origin, "[-1.0, %.3f, 0.0]", -2 - width_m / 2);
+    return Write("corridor.yaml", "image: " + image + "\nresolution: 0.05\norigin: " + origin +
+                                      "\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  }
+  fs::path dir_;
+};
+
+TEST_F(MapFiles, AWellFormedMapLoadsWithItsFrame) {
+  const MapLoad m = LoadOccupancyMap(CorridorMap());
+  ASSERT_TRUE(m.map) << (m.errors.empty() ? "" : m.errors[0]);
+  EXPECT_EQ(m.map->cols(), 640);
+  EXPECT_DOUBLE_EQ(m.map->resolution_m(), 0.05);
+  EXPECT_NEAR(m.map->origin_m().y, -3.2, 1e-9);
+  EXPECT_FALSE(m.map->SolidAt({5.0, 0.0}));
+  EXPECT_FALSE(m.map->SolidAt({5.0, 1.15}));
+  EXPECT_TRUE(m.map->SolidAt({5.0, 1.25}));   // Wall.
+  EXPECT_TRUE(m.map->SolidAt({5.0, -1.5}));   // Unknown counts as solid.
+  EXPECT_TRUE(m.map->SolidAt({-50.0, 0.0}));  // Outside the map too.
+}
+
+TEST_F(MapFiles, BadFilesAreRefusedWithTheLine) {
+  auto first_error = [](const std::string& path) {
+    const MapLoad m = LoadOccupancyMap(path);
+    EXPECT_FALSE(m.map) << path;
+    return m.errors.empty() ? std::string() : m.errors.front();
+  };
+  CorridorMap();  // The image, for the files below.
+  const std::string base = "image: corridor.png\norigin: [0, 0, 0]\n";
+  // yaml-cpp finds an unclosed list at the end of the file.
+  EXPECT_NE(
+      first_error(Write("a.yaml", base + "resolution: [0.05\n")).find("a.yaml:4: not valid YAML"),
+      std::string::npos);
+  EXPECT_NE(first_error(Write("a2.yaml", "image: corridor.png\n  origin: [0, 0, 0]\n"))
+                .find("a2.yaml:2: not valid YAML"),
+            std::string::npos);
+  EXPECT_NE(first_error(Write("b.yaml", base + "resolution: 0\n")).find("b.yaml:3: 'resolution'"),
+            std::string::npos);
+  EXPECT_NE(first_error(Write("c.yaml", base + "resolution: fine\n")).find("must be a number"),
+            std::string::npos);
+  EXPECT_NE(
+      first_error(Write("d.yaml", "image: nowhere.pgm\norigin: [0, 0, 0]\nresolution: 0.05\n"))
+          .find("d.yaml:1: the map image"),
+      std::string::npos);
+  EXPECT_NE(first_error(Write("e.yaml", base)).find("'resolution' is required"), std::string::npos);
+  EXPECT_NE(first_error(Write("f.yaml", base + "resolution: 0.05\ncolour: 3\n"))
+                .find("f.yaml:4: unknown key 'colour'"),
+            std::string::npos);
+  EXPECT_NE(first_error(Write("g.yaml",
+                              "image: corridor.png\norigin: [0, 0, 0.5]\nresolution: "
+                              "0.05\n"))
+                .find("g.yaml:2: 'origin' yaw must be 0"),
+            std::string::npos);
+  Write("notimage.png", "this is not a picture");
+  EXPECT_NE(first_error(Write("h.yaml",
+                              "image: notimage.png\norigin: [0, 0, 0]\nresolution: "
+                              "0.05\n"))
+                .find("cannot read"),
+            std::string::npos);
+  cv::imwrite((dir_ / "solid.png").string(), cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)));
+  EXPECT_NE(first_error(Write("i.yaml", "image: solid.png\norigin: [0, 0, 0]\nresolution: 0.05\n"))
+                .find("no free cell"),
+            std::string::npos);
+  EXPECT_NE(first_error(Write("j.yaml", base + "resolution: 0.05\nfree_thresh: 0.7\n"))
+                .find("free_thresh must be below occupied_thresh"),
+            std::string::npos);
+  EXPECT_NE(first_error((dir_ / "missing.yaml").string()).find("cannot read the map file"),
+            std::string::npos);
+  EXPECT_NE(first_error(dir_.string()).find("not a file"), std::string::npos);
+  EXPECT_NE(first_error(Write("big.yaml", std::string(70000, '#'))).find("at most 65536"),
+            std::string::npos);
+  // Negated, an image of the same corridor reads the other way round: its walls become floor.
+  Write("neg.yaml", "image: corridor.png\norigin: [-1, -3.2, 0]\nresolution: 0.05\nnegate: 1\n");
+  const MapLoad neg = LoadOccupancyMap((dir_ / "neg.yaml").string());
+  ASSERT_TRUE(neg.map);
+  EXPECT_TRUE(neg.map->SolidAt({5.0, 0.0}));
+  EXPECT_FALSE(neg.map->SolidAt({5.0, 1.25}));
+}
+
+TEST_F(MapFiles, TheGridCastAndDistancesAreExact) {
+  const MapLoad m = LoadOccupancyMap(CorridorMap());
+  ASSERT_TRUE(m.map);
+  const OccupancyGrid& g = *m.map;
+  // The corridor's free cells end at |y| = 1.2 (cell edges), x = 30.
+  const auto left = g.Cast({5.0, 0.01}, {0, 1}, 10);
+  ASSERT_TRUE(left);
+  EXPECT_NEAR(left->t, 1.2 - 0.01, 1e-6);
+  EXPECT_FALSE(left->x_face);
+  const auto ahead = g.Cast({5.0, 0.0}, {2.0, 0.0}, 100);  // Direction of length 2: t halves.
+  ASSERT_TRUE(ahead);
+  EXPECT_NEAR(ahead->t, 12.5, 1e-6);
+  EXPECT_TRUE(ahead->x_face);
+  EXPECT_FALSE(g.Cast({5.0, 0.0}, {1.0, 0.0}, 20));  // Out of range.
+  // A slanted ray: 45 degrees to the left wall from y = 0.
+  const auto slant = g.Cast({5.0, 0.0}, {std::sqrt(0.5), std::sqrt(0.5)}, 10);
+  ASSERT_TRUE(slant);
+  EXPECT_NEAR(slant->t, 1.2 * std::sqrt(2.0), 1e-6);
+  // Distances to the walls' surfaces, against the geometry.
+  EXPECT_NEAR(g.WallDistance({5.0, 0.0}), 1.2, 1e-9);
+  EXPECT_NEAR(g.WallDistance({5.0, 0.9}), 0.3, 1e-9);
+  EXPECT_NEAR(g.WallDistance({29.8, 1.0}), 0.2, 1e-9);  // The end wall.
+  EXPECT_NEAR(g.WallDistance({29.9, 1.1}), 0.1, 1e-9);  // In the corner.
+  EXPECT_EQ(g.WallDistance({5.0, 1.3}), 0.0);
+  EXPECT_GE(g.WallDistance({5.0, 0.0}, 0.5), 0.5);  // Capped: a lower bound past the cap.
+}
+
+TEST_F(MapFiles, TheLaserInAMapCorridorMatchesTheCorridorWorld) {
+  CorridorMap();
+  const ScenarioLoad map_sc = ParseScenario(
+      "name = \"m\"\nduration_s = 10\n[world]\nkind = \"map\"\nmap = \"corridor.yaml\"\n"
+      "[start]\nx_m = 1.0\ny_m = 0.0\nheading_deg = 0\n[goal]\nx_m = 25\ny_m = 0\n",
+      (dir_ / "m.toml").string());
+  ASSERT_TRUE(map_sc.scenario) << (map_sc.errors.empty() ? "" : map_sc.errors[0]);
+  World corridor;
+  corridor.width_m = 2.4;
+  corridor.length_m = 30;
+  corridor.Build();
+  LidarModel model;
+  model.noise_mm = 0;
+  SimLidar a(model), b(model);
+  const RobotPose pose{26.0, 0.3, 0.2};
+  const nav::LaserScan in_map = a.Scan(map_sc.scenario->world, pose, 0);
+  const nav::LaserScan in_corridor = b.Scan(corridor, pose, 0);
+  int compared = 0;
+  for (std::size_t i = 0; i < in_map.ranges_mm.size(); ++i) {
+    if (!in_corridor.Valid(static_cast<int>(i))) continue;
+    EXPECT_NEAR(in_map.ranges_mm[i], in_corridor.ranges_mm[i], 1.0) << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, 600);
+  EXPECT_NEAR(map_sc.scenario->world.WallClearance({5, 0.5}, 0.17), 1.2 - 0.5 - 0.17, 1e-9);
+}
+
+TEST_F(MapFiles, TheCameraInAMapCorridorShowsItsVanishingPoint) {
+  CorridorMap();
+  const ScenarioLoad l = ParseScenario(
+      "name = \"m\"\nduration_s = 10\n[world]\nkind = \"map\"\nmap = \"corridor.yaml\"\n"
+      "[start]\nx_m = 1.0\ny_m = 0.0\n[goal]\nx_m = 25\ny_m = 0\nradius_m = 1\n",
+      (dir_ / "m.toml").string());
+  ASSERT_TRUE(l.scenario);
+  const CameraModel m;
+  SimCamera cam(m);
+  nav::VanishingPointEstimator est(nav::VpOptions::Default());
+  const double f = m.FocalPx();
+  for (double yaw_deg : {0.0, 10.0}) {
+    const double yaw = yaw_deg * M_PI / 180;
+    const nav::VpReport r = est.Estimate(cam.Render(l.scenario->world, {2.0, 0.0, yaw}, 0, 1));
+    est.Reset();
+    ASSERT_TRUE(r.found) << yaw_deg;
+    const double expected_x = m.width / 2.0 + f * std::tan(yaw) / std::cos(m.tilt_deg * M_PI / 180);
+    EXPECT_NEAR(r.vp_least_squares->x, expected_x, 8.0) << yaw_deg;
+  }
+}
+
+TEST_F(MapFiles, AMapScenarioIsCheckedAndWrittenBack) {
+  CorridorMap();
+  const std::string head = "name = \"m\"\nduration_s = 10\n[world]\nkind = \"map\"\n";
+  const ScenarioLoad no_map =
+      ParseScenario(head + "[start]\nx_m = 1\n", (dir_ / "a.toml").string());
+  ASSERT_FALSE(no_map.errors.empty());
+  EXPECT_NE(no_map.errors[0].find("[world] needs 'map'"), std::string::npos) << no_map.errors[0];
+  const ScenarioLoad wall = ParseScenario(
+      head + "map = \"corridor.yaml\"\n[start]\nx_m = 1\ny_m = 1.1\n[goal]\nx_m = 5\ny_m = 3\n",
+      (dir_ / "b.toml").string());
+  ASSERT_EQ(wall.errors.size(), 2u);
+  EXPECT_NE(wall.errors[0].find("puts the robot into a wall"), std::string::npos);
+  EXPECT_NE(wall.errors[1].find("lies in a wall"), std::string::npos);
+  const ScenarioLoad bad_map = ParseScenario(head + "map = \"nothere.yaml\"\n[start]\nx_m = 1\n",
+                                             (dir_ / "c.toml").string());
+  ASSERT_FALSE(bad_map.errors.empty());
+  EXPECT_NE(bad_map.errors[0].find("c.toml:5: world.map: "), std::string::npos)
+      << bad_map.errors[0];
+  const ScenarioLoad ok = ParseScenario(
+      head +
+          "map = \"corridor.yaml\"\n[start]\nx_m = 1\ny_m = 0.2\nheading_deg = 90\n[goal]\nx_m "
+          "= 20\ny_m = -0.5\nradius_m = 0.8\n[[obstacles]]\nx_m = 8\ny_m = 0.5\nradius_m = "
+          "0.25\n",
+      (dir_ / "d.toml").string());
+  ASSERT_TRUE(ok.scenario) << (ok.errors.empty() ? "" : ok.errors[0]);
+  const std::string text = ScenarioToml(*ok.scenario);
+  const ScenarioLoad back = ParseScenario(text, (dir_ / "e.toml").string());
+  ASSERT_TRUE(back.scenario) << text;
+  EXPECT_EQ(ScenarioToml(*back.scenario), text);
+  EXPECT_NEAR(back.scenario->goal_xy_m->y, -0.5, 1e-9);
+  EXPECT_NEAR(back.scenario->goal_radius_m, 0.8, 1e-9);
+  EXPECT_NEAR(back.scenario->start.yaw_rad, M_PI / 2, 1e-9);
+}
+
+TEST_F(MapFiles, TheShortestFreePathKeepsItsClearance) {
+  const MapLoad m = LoadOccupancyMap(CorridorMap());
+  ASSERT_TRUE(m.map);
+  const auto p = ShortestFreePath(*m.map, {1.0, 0.0}, {21.0, 0.0}, 0.27);
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->length_m, 20.0, 0.06);
+  for (const cv::Point2d& q : p->points) EXPECT_GE(m.map->WallDistance(q), 0.27 - 1e-9);
+  // Into a corridor narrower than the disc: no way.
+  EXPECT_FALSE(ShortestFreePath(*m.map, {1.0, 0.0}, {21.0, 0.0}, 1.3));
+}
+
+#ifdef IDOG_MAPS_DIR
+TEST(RealMaps, TheSharedFloorPlansLoadAndHaveCorridors) {
+  for (const char* name : {"intel", "freiburg-079", "csail"}) {
+    const MapLoad m = LoadOccupancyMap(std::string(IDOG_MAPS_DIR) + "/" + name + ".yaml");
+    ASSERT_TRUE(m.map) << name << ": " << (m.errors.empty() ? "" : m.errors[0]);
+    EXPECT_DOUBLE_EQ(m.map->resolution_m(), 0.05);
+    // Some free floor 0.9 m or more from any wall: a corridor a guide can walk.
+    int wide = 0;
+    for (int r = 0; r < m.map->rows(); r += 4) {
+      for (int c = 0; c < m.map->cols(); c += 4) wide += m.map->CentreDistance({c, r}) > 0.9;
+    }
+    EXPECT_GT(wide, 100) << name;
+  }
+}
+#endif
+
+}  // namespace
+}  // namespace idog::devices::sim
