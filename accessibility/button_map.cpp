@@ -11,7 +11,12 @@ ButtonMap ButtonMap::Default() {
                                                    {"KEY_UP", Button::kUp},
                                                    {"BTN_NORTH", Button::kUp},
                                                    {"KEY_DOWN", Button::kDown},
-                                                   {"BTN_EAST", Button::kDown}}) {
+                                                   {"BTN_EAST", Button::kDown},
+                                                   {"KEY_LEFT", Button::kLeft},
+                                                   {"BTN_WEST", Button::kLeft},
+                                                   {"BTN_TL", Button::kLeft},
+                                                   {"KEY_RIGHT", Button::kRight},
+                                                   {"BTN_TR", Button::kRight}}) {
     m.Add(name, button, &ignored);
   }
   return m;

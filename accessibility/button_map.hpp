@@ -15,7 +15,8 @@ namespace idog::access {
 
 class ButtonMap {
  public:
-  // main = KEY_ENTER or BTN_SOUTH, up = KEY_UP or BTN_NORTH, down = KEY_DOWN or BTN_EAST.
+  // main = KEY_ENTER or BTN_SOUTH, up = KEY_UP or BTN_NORTH, down = KEY_DOWN or BTN_EAST,
+  // left = KEY_LEFT, BTN_WEST or BTN_TL, right = KEY_RIGHT or BTN_TR.
   static ButtonMap Default();
   // False with *error naming the key when it is not a key name.
   bool Add(const std::string& key_name, Button button, std::string* error);

@@ -20,14 +20,18 @@ const char* ToString(UserAction a) {
       return "status";
     case UserAction::kRelease:
       return "release";
+    case UserAction::kTurnLeft:
+      return "turn_left";
+    case UserAction::kTurnRight:
+      return "turn_right";
+    case UserAction::kTurnAround:
+      return "turn_around";
   }
   return "?";
 }
 
 std::optional<UserAction> ParseUserAction(const std::string& name) {
-  for (UserAction a :
-       {UserAction::kStart, UserAction::kStop, UserAction::kFaster, UserAction::kSlower,
-        UserAction::kMute, UserAction::kWhy, UserAction::kStatus, UserAction::kRelease}) {
+  for (const UserAction a : kUserActions) {
     if (name == ToString(a)) return a;
   }
   return std::nullopt;
@@ -42,16 +46,11 @@ std::optional<Binding> ParseBinding(const std::string& text, std::string* error)
   if (dot == std::string::npos) return fail("write button.gesture, like main.press or up.click2");
   const std::string b = text.substr(0, dot), g = text.substr(dot + 1);
   Binding out{Button::kMain, GestureKind::kPress, 1};
-  if (b == "main")
-    out.button = Button::kMain;
-  else if (b == "up")
-    out.button = Button::kUp;
-  else if (b == "down")
-    out.button = Button::kDown;
-  else if (b == "deadman")
-    out.button = Button::kDeadman;
-  else
-    return fail("the buttons are main, up, down and deadman");
+  if (const std::optional<Button> button = ParseButton(b)) {
+    out.button = *button;
+  } else {
+    return fail("the buttons are main, up, down, left, right and deadman");
+  }
   std::string kind = g;
   std::size_t digits = g.find_first_of("0123456789");
   if (digits != std::string::npos) {
@@ -95,6 +94,9 @@ CommandMap CommandMap::Default() {
   m.Bind({Button::kDown, GestureKind::kClick, 1}, UserAction::kSlower);
   m.Bind({Button::kUp, GestureKind::kHold, 1}, UserAction::kStatus);
   m.Bind({Button::kDown, GestureKind::kHold, 1}, UserAction::kMute);
+  m.Bind({Button::kLeft, GestureKind::kClick, 1}, UserAction::kTurnLeft);
+  m.Bind({Button::kRight, GestureKind::kClick, 1}, UserAction::kTurnRight);
+  m.Bind({Button::kLeft, GestureKind::kHold, 1}, UserAction::kTurnAround);
   return m;
 }
 

@@ -25,7 +25,25 @@
 
 namespace idog::access {
 
-enum class UserAction { kStart, kStop, kFaster, kSlower, kMute, kWhy, kStatus, kRelease };
+// kTurnLeft, kTurnRight: take the next opening on that side (again: cancel); kTurnAround:
+// turn on the spot, all the way round (issue 13).
+enum class UserAction {
+  kStart,
+  kStop,
+  kFaster,
+  kSlower,
+  kMute,
+  kWhy,
+  kStatus,
+  kRelease,
+  kTurnLeft,
+  kTurnRight,
+  kTurnAround
+};
+inline constexpr UserAction kUserActions[] = {
+    UserAction::kStart,    UserAction::kStop,      UserAction::kFaster,    UserAction::kSlower,
+    UserAction::kMute,     UserAction::kWhy,       UserAction::kStatus,    UserAction::kRelease,
+    UserAction::kTurnLeft, UserAction::kTurnRight, UserAction::kTurnAround};
 const char* ToString(UserAction action);
 std::optional<UserAction> ParseUserAction(const std::string& name);
 

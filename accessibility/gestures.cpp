@@ -10,10 +10,21 @@ const char* ToString(Button b) {
       return "up";
     case Button::kDown:
       return "down";
+    case Button::kLeft:
+      return "left";
+    case Button::kRight:
+      return "right";
     case Button::kDeadman:
       return "deadman";
   }
   return "?";
+}
+
+std::optional<Button> ParseButton(const std::string& name) {
+  for (const Button b : kButtons) {
+    if (name == ToString(b)) return b;
+  }
+  return std::nullopt;
 }
 
 const char* ToString(GestureKind k) {

@@ -11,8 +11,14 @@
 
 namespace idog::access {
 
-enum class Button { kMain, kUp, kDown, kDeadman };
+// The handle's buttons: main, up and down (the paper's), left and right (issue 13: asking for
+// the next turn, as CaBot's handle does), and the optional dead-man switch.
+enum class Button { kMain, kUp, kDown, kLeft, kRight, kDeadman };
 const char* ToString(Button button);
+// "main", "up", "down", "left", "right", "deadman"; nullopt for anything else.
+std::optional<Button> ParseButton(const std::string& name);
+inline constexpr Button kButtons[] = {Button::kMain, Button::kUp,    Button::kDown,
+                                      Button::kLeft, Button::kRight, Button::kDeadman};
 
 enum class GestureKind {
   kPress,    // The button went down (debounced). Always first.

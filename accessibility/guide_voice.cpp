@@ -41,6 +41,8 @@ std::string ReasonWords(GuideReason r) {
       return "the wheels stopped answering";
     case GuideReason::kRecovered:
       return "a problem was fixed, and I am waiting for you";
+    case GuideReason::kCorridorEnds:
+      return "the corridor ends here, and I am waiting to be told left or right";
   }
   return "of a problem";
 }
@@ -119,6 +121,10 @@ Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& m,
     case GuideReason::kRecovered:
       say(MessageId::kStoppedBecause, Priority::kNormal, "", reason);
       break;
+    case GuideReason::kCorridorEnds:
+      say(MessageId::kCorridorEnds, Priority::kNormal, "stop");
+      f.haptic = HapticCue::kStop;
+      break;
   }
   return f;
 }
@@ -144,6 +150,48 @@ Feedback ForWayEvent(nav::WayEvent event, const MessageCatalogue& m) {
     case nav::WayEvent::kWaitingNoRoom:
       say(MessageId::kNoRoomToPass, "stop");
       f.haptic = HapticCue::kStop;
+      break;
+  }
+  return f;
+}
+
+Feedback ForTurnEvent(nav::TurnEvent event, const MessageCatalogue& m) {
+  Feedback f;
+  auto say = [&](MessageId id, Priority p, const char* earcon) {
+    f.speech = Announcement{m.Text(id), p, "turn", earcon, {}};
+  };
+  switch (event) {
+    case nav::TurnEvent::kOpeningLeft:
+      say(MessageId::kOpeningLeft, Priority::kChatty, "");
+      break;
+    case nav::TurnEvent::kOpeningRight:
+      say(MessageId::kOpeningRight, Priority::kChatty, "");
+      break;
+    case nav::TurnEvent::kNextLeft:
+      say(MessageId::kNextLeft, Priority::kNormal, "");
+      f.haptic = HapticCue::kAck;
+      break;
+    case nav::TurnEvent::kNextRight:
+      say(MessageId::kNextRight, Priority::kNormal, "");
+      f.haptic = HapticCue::kAck;
+      break;
+    case nav::TurnEvent::kCancelled:
+      say(MessageId::kTurnCancelled, Priority::kNormal, "");
+      f.haptic = HapticCue::kAck;
+      break;
+    case nav::TurnEvent::kTurningLeft:
+      say(MessageId::kTurningLeft, Priority::kNormal, "");
+      f.haptic = HapticCue::kTurnLeft;  // The handle leads the way it goes.
+      break;
+    case nav::TurnEvent::kTurningRight:
+      say(MessageId::kTurningRight, Priority::kNormal, "");
+      f.haptic = HapticCue::kTurnRight;
+      break;
+    case nav::TurnEvent::kTurningAround:
+      say(MessageId::kTurningAround, Priority::kNormal, "");
+      f.haptic = HapticCue::kTurnLeft;
+      break;
+    case nav::TurnEvent::kTurned:
       break;
   }
   return f;

@@ -9,6 +9,7 @@
 #include "accessibility/announcer.hpp"
 #include "accessibility/haptics.hpp"
 #include "accessibility/messages.hpp"
+#include "nav_core/guide_controller.hpp"
 #include "nav_core/guide_state.hpp"
 
 namespace idog::access {
@@ -28,6 +29,8 @@ Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& me
 // The feedback for the way past (issue 12): going around something on one side (and the
 // handle's turn cue for the way the robot moves), or waiting.
 Feedback ForWayEvent(nav::WayEvent event, const MessageCatalogue& messages);
+// Junctions and turns (issue 13): what is said and felt for each (nothing for kTurned).
+Feedback ForTurnEvent(nav::TurnEvent event, const MessageCatalogue& messages);
 
 // "Why did you stop?": always an answer, from the state and the reason it was entered for, or,
 // while guiding but held (no room to pass), what it is waiting for.

@@ -59,6 +59,14 @@ std::vector<KeyboardCommand> KeyboardDecoder::Feed(const std::string& bytes) {
       case '_':
         out.push_back({K::Kind::kButton, {}, Button::kDown});
         break;
+      case '<':
+      case ',':
+        out.push_back({K::Kind::kButton, {}, Button::kLeft});
+        break;
+      case '>':
+      case '.':
+        out.push_back({K::Kind::kButton, {}, Button::kRight});
+        break;
       case 'w':
         out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kWhy});
         break;

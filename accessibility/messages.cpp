@@ -55,6 +55,16 @@ const Entry kEntries[] = {
     {MessageId::kCliff, "cliff", "Step or drop ahead. Stopped."},
     {MessageId::kWheelDrop, "wheel_drop", "I have been lifted. Stopped."},
     {MessageId::kFault, "fault", "Something is wrong: {reason}. Stopped."},
+    {MessageId::kOpeningLeft, "opening_left", "Opening on the left."},
+    {MessageId::kOpeningRight, "opening_right", "Opening on the right."},
+    {MessageId::kNextLeft, "next_left", "Next left."},
+    {MessageId::kNextRight, "next_right", "Next right."},
+    {MessageId::kTurnCancelled, "turn_cancelled", "Straight on."},
+    {MessageId::kTurningLeft, "turning_left", "Turning left."},
+    {MessageId::kTurningRight, "turning_right", "Turning right."},
+    {MessageId::kTurningAround, "turning_around", "Turning around."},
+    {MessageId::kCorridorEnds, "corridor_ends", "The corridor ends. Left or right?"},
+
 };
 
 }  // namespace

@@ -49,6 +49,16 @@ enum class MessageId {
   kCliff,
   kWheelDrop,
   kFault,
+  // Junctions and turns (issue 13).
+  kOpeningLeft,
+  kOpeningRight,
+  kNextLeft,
+  kNextRight,
+  kTurnCancelled,
+  kTurningLeft,
+  kTurningRight,
+  kTurningAround,
+  kCorridorEnds,
 };
 
 const char* Name(MessageId id);

@@ -65,7 +65,7 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     r.Bool("deadman", c.handle.deadman);
     if (const toml::table* keys = r.Table("keys")) {
       TableReader k(*keys, "handle.keys", source, errors);
-      for (const char* b : {"main", "up", "down", "deadman"}) {
+      for (const char* b : {"main", "up", "down", "left", "right", "deadman"}) {
         std::string name;
         k.String(b, name, {});
         if (name.empty()) continue;
@@ -170,6 +170,10 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     c.control.passing.keep_side = keep_side == "left" ? 1 : -1;
     r.Number("user_width_m", c.control.passing.user_width_m, 0, 1.5);
     r.Number("blocked_after_s", c.control.passing.blocked_after_s, 0.5, 120);
+    // Junctions (issue 13): how wide an opening asked for must be, and whether openings are
+    // said as iDog passes them.
+    r.Number("min_turn_width_m", c.control.junctions.min_turn_width_m, 0.6, 5);
+    r.Bool("announce_openings", c.control.junctions.announce_openings);
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("sim")) {

@@ -250,6 +250,28 @@ void ControllerModule::OnUser(const msg::User& u) {
     }
     case UserAction::kMute:  // The speech module's.
       break;
+    case UserAction::kTurnLeft:
+    case UserAction::kTurnRight:
+    case UserAction::kTurnAround: {
+      // Issue 13. Stopped at the corridor's end, waiting to be told the way on, the answer is
+      // also the start (unless only the dead-man switch may start it).
+      const bool at_end = !moving && controller_.reason() == nav::GuideReason::kCorridorEnds;
+      nav::TurnEvent e = nav::TurnEvent::kTurningAround;
+      if (u.action == UserAction::kTurnAround) {
+        controller_.RequestTurnAround();
+      } else {
+        e = controller_.RequestTurn(u.action == UserAction::kTurnLeft ? nav::Side::kLeft
+                                                                      : nav::Side::kRight);
+      }
+      ctx_.Log("controller", nav::ToString(e));
+      const access::Feedback f = access::ForTurnEvent(e, messages_);
+      if (f.speech) Say(*f.speech);
+      if (f.haptic) ctx_.bus.Publish(msg::Haptic{msg::NowMicros(), *f.haptic});
+      if (at_end && e != nav::TurnEvent::kCancelled && !ctx_.config.handle.deadman) {
+        pending_ = nav::UserCommand::kStart;
+      }
+      break;
+    }
   }
   if (u.action == UserAction::kRelease) {
     Say({messages_.Text(access::MessageId::kMotorsReleased),
@@ -323,6 +345,13 @@ void ControllerModule::Tick() {
       std::optional<double> y;
       if (out.envelope.centroid_in_robot_frame) y = out.envelope.centroid_in_robot_frame->y;
       const access::Feedback f = access::ForTransition(t, messages_, y);
+      if (f.speech) Say(*f.speech);
+      if (f.haptic) ctx_.bus.Publish(msg::Haptic{msg::NowMicros(), *f.haptic});
+    }
+    if (out.turn_event) {
+      // Logged by name: the simulator's report counts the turns from these lines.
+      ctx_.Log("controller", nav::ToString(*out.turn_event));
+      const access::Feedback f = access::ForTurnEvent(*out.turn_event, messages_);
       if (f.speech) Say(*f.speech);
       if (f.haptic) ctx_.bus.Publish(msg::Haptic{msg::NowMicros(), *f.haptic});
     }

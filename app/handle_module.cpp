@@ -35,13 +35,9 @@ Status HandleModule::Start() {
   commands_ = std::make_unique<access::HandleCommands>(map, config.deadman);
   if (!config.keys.empty()) {
     buttons_ = access::ButtonMap();
-    const std::map<std::string, access::Button> names = {{"main", access::Button::kMain},
-                                                         {"up", access::Button::kUp},
-                                                         {"down", access::Button::kDown},
-                                                         {"deadman", access::Button::kDeadman}};
     for (const auto& [b, key] : config.keys) {
       std::string ignored;
-      buttons_.Add(key, names.at(b), &ignored);  // Validated with the config.
+      buttons_.Add(key, *access::ParseButton(b), &ignored);  // Validated with the config.
     }
   }
   ctx_.bus.Subscribe<msg::Status>([this](const msg::Status& s) {

@@ -34,6 +34,14 @@ nlohmann::json ResultJson(const SimResult& r) {
   };
   j["goal_distance_m"] = maybe(r.goal_distance_m, 0.001);
   j["shortest_path_m"] = maybe(r.shortest_path_m, 0.001);
+  nlohmann::json turns = nlohmann::json::array();
+  for (const auto& t : r.turns) {
+    turns.push_back({{"t_s", Round(t.t_s, 0.01)},
+                     {"side", t.side},
+                     {"x_m", Round(t.x_m, 0.001)},
+                     {"y_m", Round(t.y_m, 0.001)}});
+  }
+  j["turns"] = turns;
   j["heading_rms_deg"] = Round(r.heading_rms_deg, 0.001);
   j["lateral_rms_m"] = Round(r.lateral_rms_m, 0.0001);
   j["time_to_parallel_s"] = r.time_to_parallel_s

@@ -52,34 +52,37 @@ struct ButtonChange {
 
 // What a hand does for each scripted gesture, timed for the gesture recogniser's defaults
 // (accessibility/gestures.hpp: 50 ms debounce, 250 ms click window, 1 s hold and repeat).
-std::vector<ButtonChange> HandMoves(const std::vector<devices::sim::ScriptedPress>& presses) {
-  const std::map<std::string, access::Button> buttons = {{"main", access::Button::kMain},
-                                                         {"up", access::Button::kUp},
-                                                         {"down", access::Button::kDown},
-                                                         {"deadman", access::Button::kDeadman}};
-  std::vector<ButtonChange> out;
-  for (const auto& p : presses) {
-    const access::Button b = buttons.at(p.button);  // Validated with the scenario.
-    const std::string& g = p.gesture;
-    if (g == "press") {
-      out.push_back({p.t_s, b, true});
-    } else if (g == "release") {
-      out.push_back({p.t_s, b, false});
-    } else {
-      const int n = g.back() - '0';
-      if (g.rfind("click", 0) == 0) {
-        for (int i = 0; i < n; ++i) {
-          out.push_back({p.t_s + 0.2 * i, b, true});
-          out.push_back({p.t_s + 0.2 * i + 0.08, b, false});
-        }
-      } else {
-        out.push_back({p.t_s, b, true});
-        out.push_back({p.t_s + 1.0 * n + 0.05, b, false});
+// A press's button changes from t0 on, kept in time order from `from` on.
+void AddHandMoves(const devices::sim::ScriptedPress& p, double t0, std::vector<ButtonChange>& out,
+                  std::size_t from = 0) {
+  const access::Button b = *access::ParseButton(p.button);  // Validated with the scenario.
+  const std::string& g = p.gesture;
+  if (g == "press") {
+    out.push_back({t0, b, true});
+  } else if (g == "release") {
+    out.push_back({t0, b, false});
+  } else {
+    const int n = g.back() - '0';
+    if (g.rfind("click", 0) == 0) {
+      for (int i = 0; i < n; ++i) {
+        out.push_back({t0 + 0.2 * i, b, true});
+        out.push_back({t0 + 0.2 * i + 0.08, b, false});
       }
+    } else {
+      out.push_back({t0, b, true});
+      out.push_back({t0 + 1.0 * n + 0.05, b, false});
     }
   }
-  std::stable_sort(out.begin(), out.end(),
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(from), out.end(),
                    [](const ButtonChange& a, const ButtonChange& c) { return a.t_s < c.t_s; });
+}
+
+// The timed presses' changes; presses at a place are added when the robot gets there.
+std::vector<ButtonChange> HandMoves(const std::vector<devices::sim::ScriptedPress>& presses) {
+  std::vector<ButtonChange> out;
+  for (const auto& p : presses) {
+    if (!p.at_m) AddHandMoves(p, p.t_s, out);
+  }
   return out;
 }
 
@@ -230,6 +233,17 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   std::map<std::string, double> last_logged;  // Line -> when, for flapping lines.
   bus.Subscribe<msg::Event>([&](const msg::Event& e) {
     ++res.log_lines;
+    // The turns iDog makes (issue 13), as the controller logs them.
+    if (e.module == "controller") {
+      for (const nav::TurnEvent t : {nav::TurnEvent::kTurningLeft, nav::TurnEvent::kTurningRight,
+                                     nav::TurnEvent::kTurningAround}) {
+        if (e.text != nav::ToString(t)) continue;
+        const char* side = t == nav::TurnEvent::kTurningLeft    ? "left"
+                           : t == nav::TurnEvent::kTurningRight ? "right"
+                                                                : "around";
+        res.turns.push_back({ctx.Now(), side, pose.x_m, pose.y_m});
+      }
+    }
     const std::string line = e.module + ": " + e.text;
     const double t = ctx.Now();
     const auto [it, fresh] = last_logged.try_emplace(line, t);
@@ -245,8 +259,9 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   HandleModule* handle = nullptr;
   std::vector<const char*> names = {"vision", "laser", "controller", "robot"};
   if (!sc.presses.empty()) names.push_back("handle");
-  const std::vector<ButtonChange> changes = HandMoves(sc.presses);
+  std::vector<ButtonChange> changes = HandMoves(sc.presses);
   std::size_t next_change = 0;
+  std::vector<bool> pressed_at(sc.presses.size(), false);  // Presses at a place, once each.
   for (const char* name : names) {
     std::unique_ptr<Module> m = MakeModule(name, ctx);
     if (auto* h = dynamic_cast<HandleModule*>(m.get())) handle = h;
@@ -325,6 +340,14 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     if (vision) vision->WaitIdle();  // The world's walkers change only while no frame renders.
     current.world.Yield({pose.x_m, pose.y_m}, robot_radius_m, ctx.Now(), 0.001);
     clock.Advance(step);
+    for (std::size_t i = 0; handle && i < sc.presses.size(); ++i) {
+      const auto& p = sc.presses[i];
+      if (!p.at_m || pressed_at[i]) continue;
+      if (std::hypot(pose.x_m - p.at_m->x, pose.y_m - p.at_m->y) <= p.within_m) {
+        pressed_at[i] = true;
+        AddHandMoves(p, ctx.Now(), changes, next_change);
+      }
+    }
     while (handle && next_change < changes.size() && changes[next_change].t_s <= ctx.Now()) {
       handle->ButtonChange(changes[next_change].button, changes[next_change].pressed);
       ++next_change;
@@ -424,6 +447,14 @@ cv::Mat PlotMapRun(const Scenario& sc, const SimResult& res) {
     cv::line(img, P(a.pose.x_m, a.pose.y_m), P(b.pose.x_m, b.pose.y_m), StateColour(b.state), 2,
              cv::LINE_AA);
   }
+  // The turns iDog made, each marked where it began: L, R, or U for all the way round.
+  for (const auto& t : res.turns) {
+    const cv::Point p = P(t.x_m, t.y_m);
+    cv::circle(img, p, 9, cv::Scalar(160, 0, 160), 2, cv::LINE_AA);
+    const std::string letter = t.side == "left" ? "L" : t.side == "right" ? "R" : "U";
+    cv::putText(img, letter, p + cv::Point(-5, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(160, 0, 160), 1, cv::LINE_AA);
+  }
   // A 5 m scale bar.
   const cv::Point bar(10, height - 12);
   cv::line(img, bar, bar + cv::Point(static_cast<int>(5 * scale), 0), cv::Scalar(0, 0, 0), 3);
@@ -440,8 +471,8 @@ cv::Mat PlotMapRun(const Scenario& sc, const SimResult& res) {
   cv::putText(img, text, cv::Point(10, height + 22), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img,
-              "north up; grey = walls and unknown; green guiding, orange avoiding, red stopped; "
-              "blue circle = goal",
+              "north up; grey walls and unknown; green guiding, orange avoiding, red stopped; "
+              "blue goal; purple L, R, U turns",
               cv::Point(10, height + 44), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1,
               cv::LINE_AA);
   return img;

@@ -42,6 +42,13 @@ struct SimResult {
   // the start on the floor plan for the robot's disc with 0.1 m to spare (8-connected cells,
   // so up to 8% longer than the true shortest path); nullopt where there is none.
   std::optional<double> goal_distance_m;
+  // The turns iDog made (issue 13): when, which way ("left", "right", "around"), from where.
+  struct Turn {
+    double t_s;
+    std::string side;
+    double x_m, y_m;
+  };
+  std::vector<Turn> turns;
   std::optional<double> shortest_path_m;
   std::optional<double> time_to_parallel_s;  // First heading error under 2 degrees.
   // First time both the heading error is under 2 degrees and the lateral offset under 10 cm,

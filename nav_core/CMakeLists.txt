@@ -6,6 +6,7 @@ add_library(idog_nav_core
   guide_state.cpp
   image_line.cpp
   laser_scan.cpp
+  openings.cpp
   passing.cpp
   people_tracker.cpp
   pid.cpp

@@ -68,9 +68,45 @@ Status ControlOptions::Validate() const {
         "control option 'max_resume_turn_deg' must be more than 0 and at most "
         "max_escape_turn_deg");
   }
+  const JunctionOptions& j = junctions;
+  if (!(j.min_turn_width_m >= 0.6 && j.min_turn_width_m <= 5)) {
+    return Status::Error("guide option 'min_turn_width_m' must be 0.6 to 5 m");
+  }
+  if (!(j.announce_every_s >= 0 && j.announce_every_s <= 60)) {
+    return Status::Error("guide option 'announce_every_s' must be 0 to 60 s");
+  }
+  if (!(j.turn_lead_m >= -1 && j.turn_lead_m <= 2) || !(j.end_stop_m >= 0.6 && j.end_stop_m <= 4) ||
+      !(j.turned_deg > 1 && j.turned_deg <= 45)) {
+    return Status::Error(
+        "guide options: turn_lead_m must be -1 to 2 m, end_stop_m 0.6 to 4 m, turned_deg 1 to 45");
+  }
   if (const Status s = pid.Validate(); !s.ok()) return s;
   if (const Status s = passing.Validate(); !s.ok()) return s;
   return envelope.Validate();
+}
+
+const char* ToString(TurnEvent event) {
+  switch (event) {
+    case TurnEvent::kOpeningLeft:
+      return "opening on the left";
+    case TurnEvent::kOpeningRight:
+      return "opening on the right";
+    case TurnEvent::kNextLeft:
+      return "next left";
+    case TurnEvent::kNextRight:
+      return "next right";
+    case TurnEvent::kCancelled:
+      return "turn cancelled";
+    case TurnEvent::kTurningLeft:
+      return "turning left";
+    case TurnEvent::kTurningRight:
+      return "turning right";
+    case TurnEvent::kTurningAround:
+      return "turning around";
+    case TurnEvent::kTurned:
+      return "turned";
+  }
+  return "?";
 }
 
 const char* ToString(HeadingSource source) {
@@ -143,6 +179,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   GuideEvents events = in.events;
   events.envelope_occupied = out.envelope.occupied;
   UpdateWay(now, in, dt, out, events);
+  UpdateJunctions(now, out, events);
   if (way_ != WayState::kOnLine) {
     // Passing (or holding its lane while waiting): steer for the chosen place across the corridor,
     // at up to max_pass_deg to the corridor's direction, which stays the reference (the line of
@@ -167,6 +204,10 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
         -toward_wall(out.pass.right_wall_m), toward_wall(out.pass.left_wall_m));
     out.error_rad = out.pass_heading_rad + lateral;
   }
+  if (turn_target_yaw_) {
+    // Turning (issue 13): toward the new corridor's direction by odometry, nothing else.
+    out.error_rad = std::remainder(*turn_target_yaw_ - pose_.yaw_rad, 2 * kPi);
+  }
   if (machine_.state() == GuideState::kAvoiding && avoid_start_yaw_ && in.odometry_yaw_rad) {
     const double turned =
         std::abs(std::remainder(*in.odometry_yaw_rad - *avoid_start_yaw_, 2 * kPi));
@@ -174,7 +215,9 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     // Clear only when turned away from the line of travel: not a way on; keep turning.
     if (turned > options_.max_resume_turn_deg * kPi / 180.0) events.envelope_occupied = true;
   }
-  events.heading_available = out.source != HeadingSource::kNone;
+  // Turning, the heading is odometry's toward the new corridor: the old one's vision and walls
+  // are gone from view, the new one's not yet in it (issue 13).
+  events.heading_available = out.source != HeadingSource::kNone || turn_target_yaw_.has_value();
   out.transition = machine_.Update(now, events);
   out.state = machine_.state();
   if (out.transition && out.state == GuideState::kAvoiding &&
@@ -200,7 +243,12 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
       const double step = options_.accel_mps2 * dt;
       speed_mps_ = std::clamp(target, speed_mps_ - step, speed_mps_ + step);
       out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
-      if (speed_mps_ < kCreepMps && target < kCreepMps && std::abs(out.error_rad) > kAlignRad) {
+      if (turning_around_) {
+        // All the way round on the spot (no forward motion), the user beside the handle.
+        speed_mps_ = 0;
+        out.command = Spin(options_.spin_speed_mps, out.error_rad > 0);
+      } else if (speed_mps_ < kCreepMps && target < kCreepMps &&
+                 std::abs(out.error_rad) > kAlignRad) {
         // Held short by what is ahead while turned from the way it must go: turn on the
         // spot (no forward motion) to face it, rather than stand turned forever.
         speed_mps_ = 0;
@@ -267,7 +315,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   // slowly corrected) while passing, so that the way past is planned and steered by odometry,
   // which has no lag, against a reference that turning does not disturb.
   const bool measured = out.source != HeadingSource::kNone;
-  if (measured) {
+  if (measured && !turn_target_yaw_) {
     const double seen = pose_.yaw_rad + out.heading_error_rad;
     if (!corridor_yaw_) {
       corridor_yaw_ = seen;
@@ -346,6 +394,18 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
                          options_.envelope.front_clearance_m};
   out.pass = ChooseWayPast(pin, shape, options_.passing);
   out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
+  // What is beside and ahead, in the corridor's frame (issue 13).
+  out.openings = FindOpenings(
+      points, heading,
+      walls_seen.left ? std::optional<double>(walls_seen.left->offset_m) : std::nullopt,
+      walls_seen.right ? std::optional<double>(walls_seen.right->offset_m) : std::nullopt,
+      options_.junctions.openings);
+  if (turn_target_yaw_) {
+    // Turning: the corner is no obstacle to pass; the envelope and the speed limit still hold.
+    way_ = WayState::kOnLine;
+    out.way = way_;
+    return;
+  }
   if (!guiding) {
     out.way = way_;
     return;
@@ -410,6 +470,119 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
     said_waiting_ = false;
   }
   out.way = way_;
+}
+
+double GuideController::Along() const {
+  const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  return std::cos(cy) * pose_.x_m + std::sin(cy) * pose_.y_m;
+}
+
+TurnEvent GuideController::RequestTurn(Side side) {
+  // Asked again: straight on. A turn under way is finished either way; what is asked during
+  // it is the next one.
+  turn_at_along_m_.reset();
+  if (pending_turn_ == side) {
+    pending_turn_.reset();
+    turn_now_ = false;
+    return TurnEvent::kCancelled;
+  }
+  pending_turn_ = side;
+  // Stopped at the corridor's end, the way on is here: the turn begins as soon as it moves.
+  const std::optional<GuideReason> why = machine_.reason();
+  turn_now_ = machine_.state() == GuideState::kPaused && why == GuideReason::kCorridorEnds;
+  return side == Side::kLeft ? TurnEvent::kNextLeft : TurnEvent::kNextRight;
+}
+
+void GuideController::RequestTurnAround() {
+  const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  pending_turn_.reset();
+  turn_at_along_m_.reset();
+  turn_target_yaw_ = std::remainder(cy + kPi, 2 * kPi);
+  turning_around_ = true;
+}
+
+void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutput& out,
+                                      GuideEvents& events) {
+  const JunctionOptions& o = options_.junctions;
+  const GuideState state = machine_.state();
+  if (state != GuideState::kGuiding && state != GuideState::kAvoiding) {
+    // Stopped: a turn under way is given up (it is asked again from where it stands); what
+    // was asked next stays asked. A turn around asked while stopped is kept: it is the way on.
+    if (!turning_around_) turn_target_yaw_.reset();
+    out.turning = turning();
+    return;
+  }
+  if (turn_target_yaw_) {
+    const double err = std::remainder(*turn_target_yaw_ - pose_.yaw_rad, 2 * kPi);
+    if (std::abs(err) < o.turned_deg * kPi / 180.0) {
+      // Facing the new corridor: its walls and its vanishing point take over.
+      corridor_yaw_ = *turn_target_yaw_;
+      turn_target_yaw_.reset();
+      turning_around_ = false;
+      wall_across_m_[0].reset();
+      wall_across_m_[1].reset();
+      announced_[0].clear();
+      announced_[1].clear();
+      out.turn_event = TurnEvent::kTurned;
+    }
+    out.turning = turning();
+    return;
+  }
+  if (state != GuideState::kGuiding) return;
+  const double along = Along();
+  const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  if (pending_turn_) {
+    // The nearest opening on that side wide enough to turn into, not yet passed; its middle
+    // is re-measured as it comes nearer.
+    for (const Opening& op : out.openings.openings) {
+      if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m || op.end_m < 0.3)
+        continue;
+      const double at = along + op.centre_m();
+      if (!turn_at_along_m_ || std::abs(at - *turn_at_along_m_) < 1.0) {
+        turn_at_along_m_ = at;
+        break;
+      }
+    }
+    // At the corridor's end (a T, or an end with the way on to that side) the turn is now:
+    // there is no going further to reach the opening's middle.
+    const bool at_end = out.openings.end_m && *out.openings.end_m < o.end_stop_m;
+    if (turn_now_ || (turn_at_along_m_ && (along >= *turn_at_along_m_ - o.turn_lead_m || at_end))) {
+      turn_now_ = false;
+      const bool left = *pending_turn_ == Side::kLeft;
+      turn_target_yaw_ = std::remainder(cy + (left ? 1 : -1) * kPi / 2, 2 * kPi);
+      pending_turn_.reset();
+      turn_at_along_m_.reset();
+      wall_across_m_[0].reset();
+      wall_across_m_[1].reset();
+      out.turn_event = left ? TurnEvent::kTurningLeft : TurnEvent::kTurningRight;
+      out.turning = true;
+      return;
+    }
+  }
+  // Openings said as iDog passes them, each once, at most one every announce_every_s.
+  if (o.announce_openings &&
+      (!last_announced_ || Seconds(now - *last_announced_) >= o.announce_every_s)) {
+    for (const Opening& op : out.openings.openings) {
+      if (op.centre_m() > 3.0 || op.end_m < 0) continue;
+      const int k = op.side == Side::kLeft ? 0 : 1;
+      const double at = along + op.centre_m();
+      const bool said = std::any_of(announced_[k].begin(), announced_[k].end(),
+                                    [&](double a) { return std::abs(a - at) < 1.0; });
+      if (said || (pending_turn_ == op.side && op.width_m() >= o.min_turn_width_m)) continue;
+      announced_[k].push_back(at);
+      last_announced_ = now;
+      out.turn_event = op.side == Side::kLeft ? TurnEvent::kOpeningLeft : TurnEvent::kOpeningRight;
+      break;
+    }
+  }
+  // The corridor's end just ahead, with a way on to a side and nothing asked: stop and ask.
+  // A wall across with no way on is, to a laser, the same as things standing across the
+  // corridor wall to wall: the way past (passing.hpp) waits for it and then calls the way
+  // blocked.
+  if (!pending_turn_ && out.openings.end_m && *out.openings.end_m < o.end_stop_m &&
+      out.openings.ahead != AheadKind::kEnds) {
+    events.corridor_ends = true;
+  }
 }
 
 }  // namespace idog::nav

@@ -20,6 +20,7 @@
 
 #include "nav_core/drive_command.hpp"
 #include "nav_core/guide_state.hpp"
+#include "nav_core/openings.hpp"
 #include "nav_core/passing.hpp"
 #include "nav_core/people_tracker.hpp"
 #include "nav_core/pid.hpp"
@@ -28,6 +29,35 @@
 #include "nav_core/wall_centering.hpp"
 
 namespace idog::nav {
+
+// Junctions and the turns the user asks for (issue 13): the laser's openings (openings.hpp)
+// as iDog passes them, the next one on a side taken when asked, and the corridor's end.
+struct JunctionOptions {
+  double min_turn_width_m = 1.2;  // An opening asked for is at least this wide.
+  bool announce_openings = true;  // "Opening on the left" as iDog passes one.
+  double announce_every_s = 3.0;  // At most one such announcement in this time.
+  // A turn begins when the middle of the opening is this far ahead (the arc's radius is
+  // 1 / max_curvature_per_m: 0.5 m, so the robot comes out near the new corridor's middle).
+  double turn_lead_m = 0.2;
+  double end_stop_m = 1.3;  // Stops this far from the corridor's end with nothing asked.
+  // A turn is done when the robot faces within this of the new corridor's direction.
+  double turned_deg = 12.0;
+  OpeningOptions openings;
+};
+
+// What a junction or a turn tells the user (issue 13).
+enum class TurnEvent {
+  kOpeningLeft,
+  kOpeningRight,
+  kNextLeft,  // A turn asked for: the next opening on that side.
+  kNextRight,
+  kCancelled,    // Asked again: straight on.
+  kTurningLeft,  // The turn begins.
+  kTurningRight,
+  kTurningAround,
+  kTurned,  // Facing the new corridor: guiding by it again.
+};
+const char* ToString(TurnEvent event);
 
 struct ControlOptions {
   double period_s = 0.1;          // Control period, seconds (paper: configurable).
@@ -56,6 +86,7 @@ struct ControlOptions {
   TrackerOptions tracker;
   WallCenteringOptions walls;
   GuideStateOptions state;
+  JunctionOptions junctions;
 
   Status Validate() const;
 };
@@ -94,7 +125,10 @@ struct ControlOutput {
   double pass_heading_rad = 0;  // The corridor's direction it is planned and steered by.
   WayState way = WayState::kOnLine;
   std::optional<WayEvent> way_event;  // Once, when the way past changes.
-  double speed_limit_mps = 1e9;       // From what is near (PlanSpeedLimit).
+  OpeningsReport openings;            // What the laser sees beside and ahead (issue 13).
+  std::optional<TurnEvent> turn_event;
+  bool turning = false;          // Turning into an opening, or on the spot.
+  double speed_limit_mps = 1e9;  // From what is near (PlanSpeedLimit).
 };
 
 class GuideController {
@@ -109,6 +143,14 @@ class GuideController {
   bool waiting_for_person() const { return waiting_for_person_; }
   std::optional<GuideReason> reason() const { return machine_.reason(); }
   const ControlOptions& options() const { return options_; }
+  // The user asks for the next opening on a side (issue 13): kNextLeft or kNextRight, or
+  // kCancelled when that side was asked already (or a turn is under way). Asked while stopped
+  // at the corridor's end, it takes the way on at once when guiding resumes.
+  TurnEvent RequestTurn(Side side);
+  // Turn on the spot, all the way round, then guide by the corridor behind.
+  void RequestTurnAround();
+  std::optional<Side> pending_turn() const { return pending_turn_; }
+  bool turning() const { return turn_target_yaw_.has_value(); }
   // The user's speed choice (the up and down buttons), clamped to (0, max_speed_mps].
   void set_speed_mps(double v) {
     options_.set_speed_mps = std::clamp(v, 0.05, options_.max_speed_mps);
@@ -144,6 +186,17 @@ class GuideController {
   std::optional<double> corridor_yaw_;      // The corridor's direction, odometry frame.
   std::optional<double> wall_across_m_[2];  // Left, right: across the corridor, odometry frame.
   std::chrono::nanoseconds wall_seen_[2]{};
+
+  // Junctions and turns (issue 13).
+  void UpdateJunctions(std::chrono::nanoseconds now, ControlOutput& out, GuideEvents& events);
+  double Along() const;  // The robot's place along the corridor's direction, odometry frame.
+  std::optional<Side> pending_turn_;
+  std::optional<double> turn_at_along_m_;  // Where the asked-for opening's middle is.
+  std::optional<double> turn_target_yaw_;  // Turning: toward this heading, odometry frame.
+  bool turning_around_ = false;
+  bool turn_now_ = false;             // Asked while stopped at the corridor's end.
+  std::vector<double> announced_[2];  // Openings said, by their middle's place along.
+  std::optional<std::chrono::nanoseconds> last_announced_;
 };
 
 }  // namespace idog::nav

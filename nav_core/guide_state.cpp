@@ -55,6 +55,8 @@ const char* ToString(GuideReason reason) {
       return "base stale";
     case GuideReason::kRecovered:
       return "recovered";
+    case GuideReason::kCorridorEnds:
+      return "corridor ends";
   }
   return "?";
 }
@@ -132,6 +134,7 @@ std::optional<GuideTransition> GuideStateMachine::Update(std::chrono::nanosecond
         return Go(now, GuideState::kAvoiding, GuideReason::kObstacleAhead);
       }
       if (e.no_way_past) return Go(now, GuideState::kPaused, GuideReason::kBlocked);
+      if (e.corridor_ends) return Go(now, GuideState::kPaused, GuideReason::kCorridorEnds);
       if (!e.heading_available) {
         if (!heading_lost_since_) heading_lost_since_ = now;
         if (Seconds(now - *heading_lost_since_) >= options_.path_lost_s) {

@@ -9,6 +9,8 @@
 //   guiding --the max_avoid_episodes-th obstacle within avoid_window_s--> paused (blocked)
 //   guiding --no way past what is ahead for blocked_after_s (passing.hpp)--> paused (blocked)
 //   guiding --no heading for path_lost_s--> paused (path lost) --heading back--> guiding
+//   guiding --the corridor ends just ahead, a way on to a side, nothing asked--> paused
+//     (corridor ends)
 #pragma once
 
 #include <chrono>
@@ -36,6 +38,8 @@ enum class GuideReason {
   kLidarStale,
   kBaseStale,
   kRecovered,  // The fault's cause is gone; waiting for the user to start.
+  // The corridor ends ahead, with a way on to a side: waiting to be told which (issue 13).
+  kCorridorEnds,
 };
 const char* ToString(GuideState state);
 const char* ToString(GuideReason reason);
@@ -66,6 +70,8 @@ struct GuideEvents {
   bool escape_turn_exhausted = false;  // Avoiding has turned as far as it may (odometry).
   bool heading_available = true;       // Vision or walls give the corridor's direction.
   bool no_way_past = false;            // No gap past what is ahead for blocked_after_s (issue 12).
+  // The corridor's end is just ahead, a way on to a side, and nothing asked (issue 13).
+  bool corridor_ends = false;
 };
 
 struct GuideStateOptions {

@@ -18,6 +18,7 @@ add_executable(nav_core_tests
   nav_core/control_test.cpp
   nav_core/edge_segments_test.cpp
   nav_core/laser_test.cpp
+  nav_core/openings_test.cpp
   nav_core/passing_test.cpp
   nav_core/supervisor_test.cpp
   nav_core/image_line_test.cpp
@@ -26,6 +27,9 @@ add_executable(nav_core_tests
 )
 target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_sim idog_test_support GTest::gtest_main
                                              idog_warnings)
+if(EXISTS "${IDOG_SHARED_DIR}/data/lidar/freiburg-079/freiburg-079-corrected.log")
+  target_compile_definitions(nav_core_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar")
+endif()
 gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
 
 # Gestures, commands, messages, announcements, haptics.

@@ -83,8 +83,13 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
     if (ob.yields) o << "yields = true\n";
   }
   for (const ScriptedPress& p : s.presses) {
-    o << "\n[[presses]]\nt_s = " << Num(p.t_s) << "\nbutton = " << Quoted(p.button)
-      << "\ngesture = " << Quoted(p.gesture) << "\n";
+    if (p.at_m) {
+      o << "\n[[presses]]\nat_x_m = " << Num(p.at_m->x) << "\nat_y_m = " << Num(p.at_m->y)
+        << "\nwithin_m = " << Num(p.within_m);
+    } else {
+      o << "\n[[presses]]\nt_s = " << Num(p.t_s);
+    }
+    o << "\nbutton = " << Quoted(p.button) << "\ngesture = " << Quoted(p.gesture) << "\n";
   }
   if (s.goal_xy_m) {
     o << "\n[goal]\nx_m = " << Num(s.goal_xy_m->x) << "\ny_m = " << Num(s.goal_xy_m->y)
@@ -241,9 +246,19 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
         TableReader r(*t, where, source, errors);
         ScriptedPress p;
         r.Number("t_s", p.t_s, 0, 100000);
-        r.String("button", p.button, {"main", "up", "down", "deadman"});
+        std::optional<double> at_x, at_y;
+        r.OptionalNumber("at_x_m", at_x, -1e4, 1e4);
+        r.OptionalNumber("at_y_m", at_y, -1e4, 1e4);
+        r.Number("within_m", p.within_m, 0.1, 20);
+        if (at_x.has_value() != at_y.has_value()) {
+          errors.push_back(source + ":" + std::to_string(t->source().begin.line) + ": '" + where +
+                           "' needs both at_x_m and at_y_m (a place), or neither (t_s: a time)");
+        } else if (at_x) {
+          p.at_m = cv::Point2d(*at_x, *at_y);
+        }
+        r.String("button", p.button, {"main", "up", "down", "left", "right", "deadman"});
         r.String("gesture", p.gesture, {});
-        r.Require("t_s");
+        if (!p.at_m) r.Require("t_s");
         r.RejectUnknown();
         const std::string& g = p.gesture;
         const bool counted = (g.rfind("click", 0) == 0 || g.rfind("hold", 0) == 0) &&
@@ -255,7 +270,8 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
                            "\"; allowed: \"press\", \"release\", \"clickN\" or \"holdN\" (N 1 to "
                            "9)");
         }
-        if (!s.presses.empty() && p.t_s < s.presses.back().t_s) {
+        if (!p.at_m && !s.presses.empty() && !s.presses.back().at_m &&
+            p.t_s < s.presses.back().t_s) {
           errors.push_back(source + ":" + std::to_string(t->source().begin.line) + ": '" + where +
                            ".t_s' comes before the press above it; list presses in time order");
         }

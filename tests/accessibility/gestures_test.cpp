@@ -111,8 +111,12 @@ TEST(CommandMap, BindingsParseFromConfigText) {
   EXPECT_EQ(b->kind, GestureKind::kClick);
   EXPECT_EQ(b->count, 2);
   EXPECT_EQ(ToString(*b), "up.click2");
-  EXPECT_FALSE(ParseBinding("left.press", &error));
-  EXPECT_NE(error.find("main, up, down"), std::string::npos);
+  EXPECT_FALSE(ParseBinding("sideways.press", &error));
+  EXPECT_NE(error.find("main, up, down, left, right"), std::string::npos);
+  const auto l = ParseBinding("left.hold1", &error);
+  ASSERT_TRUE(l) << error;
+  EXPECT_EQ(l->button, Button::kLeft);
+  EXPECT_EQ(ParseUserAction("turn_around"), UserAction::kTurnAround);
   EXPECT_FALSE(ParseBinding("main.wiggle", &error));
   EXPECT_FALSE(ParseBinding("main.press2", &error));
   EXPECT_EQ(ParseUserAction("faster"), UserAction::kFaster);

@@ -6,11 +6,17 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <gtest/gtest.h>
 
 #include "app/sim_runner.hpp"
 #include "devices/sim/random_world.hpp"
+#include "devices/sim/route.hpp"
 #include "devices/sim/scenario.hpp"
 
 namespace idog::app {
@@ -25,7 +31,24 @@ struct Expect {
   // most 1.4 times the empty corridor's time at the set speed, never stopping, and each
   // "Going around" said once per obstacle passed.
   int going_around = -1;  // How many times "Going around ..." is said; -1: not checked.
+  // The turns asked for and made, in order: "L", "R", "U" each (issue 13); null: not checked.
+  const char* turns = nullptr;
 };
+
+// The shortest free way from the start through where each turn began to the goal, on the map:
+// a route's length, which a route the user chose round a loop is measured against (issue 13).
+double RouteLength(const devices::sim::Scenario& sc, const SimResult& r) {
+  std::vector<cv::Point2d> way = {{sc.start.x_m, sc.start.y_m}};
+  for (const auto& t : r.turns) way.push_back({t.x_m, t.y_m});
+  way.push_back(*sc.goal_xy_m);
+  double total = 0;
+  for (std::size_t i = 1; i < way.size(); ++i) {
+    const auto leg = devices::sim::ShortestPath(*sc.world.map, way[i - 1], way[i], 0.27);
+    EXPECT_TRUE(leg) << "no free way to turn " << i;
+    total += leg.value_or(0);
+  }
+  return total;
+}
 
 int CountSaid(const SimResult& r, const std::string& start) {
   int n = 0;
@@ -70,9 +93,14 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   }
   if (r.shortest_path_m) {
     // A floor plan (issue 13): there in at most 1.5 times the shortest free path's time at
-    // the set speed.
+    // the set speed, by the way the user asked for.
     const double speed = load.scenario->set_speed_mps.value_or(0.35);
-    EXPECT_LE(r.duration_s, 1.5 * *r.shortest_path_m / speed);
+    EXPECT_LE(r.duration_s, 1.5 * RouteLength(*load.scenario, r) / speed);
+  }
+  if (e.turns) {
+    std::string made;
+    for (const auto& t : r.turns) made += t.side == "left" ? "L" : t.side == "right" ? "R" : "U";
+    EXPECT_EQ(made, e.turns);
   }
   if (e.ends_paused_because) {
     ASSERT_FALSE(r.transitions.empty());
@@ -81,33 +109,34 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario,
-                         ::testing::Values(Expect{"straight_offset.toml", true, true, {}},
-                                           Expect{"obstacles_both_sides.toml", false, true, {}},
-                                           Expect{"person_walking.toml", false, true, {}},
-                                           Expect{"narrow_corridor.toml", true, true, {}},
-                                           Expect{"sidewalk.toml", true, true, {}},
-                                           Expect{"dim_lighting.toml", true, true, {}},
-                                           Expect{"long_corridor.toml", true, true, {}},
-                                           Expect{"blocked_corridor.toml", false, false,
-                                                  nav::GuideReason::kBlocked},
-                                           Expect{"box_in_middle.toml", false, true, {}, 1},
-                                           Expect{"slalom.toml", false, true, {}, 3},
-                                           Expect{"person_standing.toml", false, true, {}, 1},
-                                           Expect{"person_oncoming.toml", false, true, {}, 1},
-                                           // The bin and the box against the walls leave
-                                           // the line clear: three things are gone round.
-                                           Expect{"cluttered_corridor.toml", false, true, {}, 3},
-                                           // Floor plans from real laser maps (issue 13).
-                                           Expect{"freiburg_corridor.toml", false, true, {}},
-                                           Expect{"intel_corridor.toml", false, true, {}},
-                                           Expect{"csail_corridor.toml", false, true, {}}),
-                         [](const auto& param_info) {
-                           std::string n = param_info.param.file;
-                           n = n.substr(0, n.find('.'));
-                           for (char& c : n) c = c == '_' ? 'X' : c;
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Scenarios, ShippedScenario,
+    ::testing::Values(
+        Expect{"straight_offset.toml", true, true, {}},
+        Expect{"obstacles_both_sides.toml", false, true, {}},
+        Expect{"person_walking.toml", false, true, {}},
+        Expect{"narrow_corridor.toml", true, true, {}}, Expect{"sidewalk.toml", true, true, {}},
+        Expect{"dim_lighting.toml", true, true, {}}, Expect{"long_corridor.toml", true, true, {}},
+        Expect{"blocked_corridor.toml", false, false, nav::GuideReason::kBlocked},
+        Expect{"box_in_middle.toml", false, true, {}, 1}, Expect{"slalom.toml", false, true, {}, 3},
+        Expect{"person_standing.toml", false, true, {}, 1},
+        Expect{"person_oncoming.toml", false, true, {}, 1},
+        // The bin and the box against the walls leave
+        // the line clear: three things are gone round.
+        Expect{"cluttered_corridor.toml", false, true, {}, 3},
+        // Floor plans from real laser maps (issue 13).
+        Expect{"freiburg_corridor.toml", false, true, {}},
+        Expect{"intel_corridor.toml", false, true, {}},
+        Expect{"csail_corridor.toml", false, true, {}},
+        // Turns the user asks for at junctions.
+        Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
+        Expect{"csail_junctions.toml", false, true, {}, -1, "LR"}),
+    [](const auto& param_info) {
+      std::string n = param_info.param.file;
+      n = n.substr(0, n.find('.'));
+      for (char& c : n) c = c == '_' ? 'X' : c;
+      return n;
+    });
 
 TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
   int n = 0;
@@ -117,7 +146,7 @@ TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
   }
-  EXPECT_EQ(n, 16);  // Each has its case above.
+  EXPECT_EQ(n, 18);  // Each has its case above.
 }
 
 TEST(SimPlot, DrawsAFloorPlanRun) {
@@ -208,7 +237,7 @@ TEST(OneProgram, AClickOnTheMainButtonStartsItWhenAutostartIsOff) {
   EXPECT_LT(idle.distance_m, 0.01);
   EXPECT_TRUE(idle.transitions.empty());
   // The user clicks the main button at 3 s, through the handle module's gestures.
-  s.presses = {{3.0, "main", "click1"}};
+  s.presses = {{3.0, "main", "click1", std::nullopt, 1.0}};
   const SimResult r = RunScenario(s, manual);
   ASSERT_FALSE(r.transitions.empty());
   const double started = std::chrono::duration<double>(r.transitions[0].at).count();
@@ -288,6 +317,133 @@ TEST(RandomWorlds, AFewSeedsRunWithoutTouchingAnything) {
     EXPECT_EQ(r.collisions, 0) << seed;
     EXPECT_TRUE(r.reached_goal) << seed;
   }
+}
+
+// Junctions and turns (issue 13), in virtual time through the shipped modules, on drawn floor
+// plans: a crossing of a corridor (2.4 m wide, along x from -1 to 30) and a side corridor
+// (1.8 m, x from 10 to 11.8, y from -15 to 15); and a T, the corridor ending at x = 20 in one
+// across it (x from 20 to 21.8).
+class Junctions : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("idog_junctions_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    Draw("plus", [](double x, double y) {
+      return (x > -1 && x < 30 && std::abs(y) < 1.2) || (x > 10 && x < 11.8 && std::abs(y) < 15);
+    });
+    Draw("tee", [](double x, double y) {
+      return (x > -1 && x < 20 && std::abs(y) < 1.2) || (x > 20 && x < 21.8 && std::abs(y) < 15);
+    });
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  template <typename Free>
+  void Draw(const std::string& name, Free free) {
+    const double res = 0.05;
+    cv::Mat img(680, 720, CV_8UC1);  // x from -3, y from -17, 36 x 34 m.
+    for (int r = 0; r < img.rows; ++r) {
+      for (int c = 0; c < img.cols; ++c) {
+        const double x = -3 + (c + 0.5) * res, y = -17 + (img.rows - 1 - r + 0.5) * res;
+        img.at<std::uint8_t>(r, c) = free(x, y) ? 254 : 0;
+      }
+    }
+    cv::imwrite((dir_ / (name + ".png")).string(), img);
+    std::ofstream((dir_ / (name + ".yaml")).string())
+        << "image: " << name << ".png\nresolution: 0.05\norigin: [-3.0, -17.0, 0.0]\n";
+  }
+  devices::sim::Scenario Load(const std::string& map, const std::string& rest) {
+    const auto l = devices::sim::ParseScenario(
+        "name = \"j\"\nduration_s = 120\n[world]\nkind = \"map\"\nmap = \"" + map + ".yaml\"\n" +
+            rest,
+        (dir_ / "j.toml").string());
+    EXPECT_TRUE(l.scenario) << (l.errors.empty() ? "" : l.errors[0]);
+    return l.scenario.value_or(devices::sim::Scenario{});
+  }
+  static std::vector<std::string> Said(const SimResult& r) {
+    std::vector<std::string> out;
+    for (const auto& s : r.speech) out.push_back(s.text);
+    return out;
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(Junctions, AClickOnRightTakesTheNextRightNotTheLeftBeforeIt) {
+  const SimResult r = RunScenario(Load("plus",
+                                       "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = -10\n"
+                                       "[[presses]]\nt_s = 2\nbutton = \"right\"\n"));
+  EXPECT_TRUE(r.reached_goal);
+  EXPECT_EQ(r.collisions, 0);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "right");
+  // Begun 0.2 m before the side corridor's middle (x = 10.9), from the corridor's middle.
+  EXPECT_NEAR(r.turns[0].x_m, 10.7, 0.1);
+  EXPECT_NEAR(r.turns[0].y_m, 0.0, 0.1);
+  const auto said = Said(r);
+  EXPECT_NE(std::find(said.begin(), said.end(), "Next right."), said.end());
+  EXPECT_NE(std::find(said.begin(), said.end(), "Turning right."), said.end());
+  EXPECT_GE(r.min_wall_clearance_m, 0.2);
+}
+
+TEST_F(Junctions, ClickingAgainCancelsAndItGoesStraightOnToTheEnd) {
+  const SimResult r = RunScenario(
+      Load("plus",
+           "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = 12\n"  // Up the left: not the way.
+           "[[presses]]\nt_s = 2\nbutton = \"left\"\n[[presses]]\nt_s = 4\nbutton = \"left\"\n"));
+  EXPECT_TRUE(r.turns.empty());
+  ASSERT_FALSE(r.transitions.empty());
+  EXPECT_EQ(r.transitions.back().to, nav::GuideState::kPaused);
+  // A wall across with no way on: to the laser, things across wall to wall, and to the
+  // camera no corridor: it stops, blocked or with the corridor lost, whichever comes first.
+  const nav::GuideReason why = r.transitions.back().reason;
+  EXPECT_TRUE(why == nav::GuideReason::kBlocked || why == nav::GuideReason::kPathLost)
+      << nav::ToString(why);
+  const auto said = Said(r);
+  EXPECT_NE(std::find(said.begin(), said.end(), "Straight on."), said.end());
+  EXPECT_NE(std::find(said.begin(), said.end(), "Opening on the left."), said.end());
+  EXPECT_EQ(r.collisions, 0);
+  // Stopped short of the end wall (x = 30), not against it.
+  ASSERT_FALSE(r.trace.empty());
+  EXPECT_LT(r.trace.back().pose.x_m, 30 - 1.0);
+  EXPECT_GT(r.trace.back().pose.x_m, 30 - 2.0);
+  // And nothing moved it after the stop: no forward motion while paused.
+  for (const auto& t : r.trace) {
+    if (t.t_s > std::chrono::duration<double>(r.transitions.back().at).count() + 0.5) {
+      EXPECT_EQ(t.speed_mps, 0.0);
+    }
+  }
+}
+
+TEST_F(Junctions, AtADeadEndHoldingLeftTurnsItRoundAndBack) {
+  const SimResult r = RunScenario(Load("plus",
+                                       "[start]\nx_m = 20\n[goal]\nx_m = 14\ny_m = 0\n"
+                                       "[[presses]]\nt_s = 30\nbutton = \"left\"\n"
+                                       "gesture = \"hold1\"\n"));
+  EXPECT_TRUE(r.reached_goal);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "around");
+  const auto said = Said(r);
+  EXPECT_NE(std::find(said.begin(), said.end(), "Turning around."), said.end());
+  EXPECT_EQ(r.collisions, 0);
+}
+
+TEST_F(Junctions, WhereTheCorridorEndsItAsksAndALeftClickIsTheAnswer) {
+  // Nothing asked: at the T it stops and asks (at 56 s); a click on left at 60 s is the
+  // answer and the start, and takes it north.
+  const SimResult r = RunScenario(Load("tee",
+                                       "[start]\nx_m = 1\n[goal]\nx_m = 20.9\ny_m = 10\n"
+                                       "[[presses]]\nt_s = 60\nbutton = \"left\"\n"));
+  EXPECT_TRUE(r.reached_goal);
+  const auto said = Said(r);
+  const auto asked = std::find(said.begin(), said.end(), "The corridor ends. Left or right?");
+  EXPECT_NE(asked, said.end());
+  EXPECT_NE(std::find(asked, said.end(), "Turning left."), said.end());
+  ASSERT_GE(r.transitions.size(), 3u);
+  EXPECT_EQ(r.transitions[1].reason, nav::GuideReason::kCorridorEnds);
+  EXPECT_EQ(r.transitions[2].to, nav::GuideState::kGuiding);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "left");
+  EXPECT_EQ(r.collisions, 0);
 }
 
 }  // namespace

@@ -246,13 +246,13 @@ TEST(Scenario, PressesAreReadAndCheckedWithTheirLine) {
   const ScenarioLoad bad = ParseScenario(
       head +
           "[[presses]]\nt_s = 4\ngesture = \"wiggle\"\n[[presses]]\nt_s = 2\nbutton = "
-          "\"left\"\n",
+          "\"sideways\"\n",
       "bad.toml");
   EXPECT_FALSE(bad.scenario);
   std::string all;
   for (const auto& e : bad.errors) all += e + "\n";
   EXPECT_NE(all.find("bad.toml:5: 'presses[0].gesture' is \"wiggle\""), std::string::npos) << all;
-  EXPECT_NE(all.find("'presses[1].button' is \"left\""), std::string::npos) << all;
+  EXPECT_NE(all.find("'presses[1].button' is \"sideways\""), std::string::npos) << all;
   EXPECT_NE(all.find("comes before the press above it"), std::string::npos) << all;
 }
 
