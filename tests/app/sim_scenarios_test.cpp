@@ -62,6 +62,13 @@ class ShippedScenario : public ::testing::TestWithParam<Expect> {};
 
 TEST_P(ShippedScenario, MeetsItsTargets) {
   const Expect e = GetParam();
+#ifdef IDOG_SANITIZED
+  // The long floor-plan routes (1 to 3 simulated minutes each) are the release build's: under
+  // the sanitizers the same modules run the shorter CSAIL routes and the junction tests.
+  for (const char* longest : {"freiburg_corridor.toml", "intel_corridor.toml", "intel_loop.toml"}) {
+    if (std::string(e.file) == longest) GTEST_SKIP() << "a long route; run in the release build";
+  }
+#endif
   const auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + e.file);
   ASSERT_TRUE(load.scenario) << (load.errors.empty() ? "" : load.errors[0]);
   const SimResult r = RunScenario(*load.scenario);
