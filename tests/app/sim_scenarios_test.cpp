@@ -22,6 +22,12 @@
 namespace idog::app {
 namespace {
 
+#ifdef IDOG_SANITIZED
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 struct Expect {
   const char* file;
   bool straight;  // Apply the heading and lateral targets.
@@ -62,13 +68,14 @@ class ShippedScenario : public ::testing::TestWithParam<Expect> {};
 
 TEST_P(ShippedScenario, MeetsItsTargets) {
   const Expect e = GetParam();
-#ifdef IDOG_SANITIZED
   // The long floor-plan routes (1 to 3 simulated minutes each) are the release build's: under
-  // the sanitizers the same modules run the shorter CSAIL routes and the junction tests.
-  for (const char* longest : {"freiburg_corridor.toml", "intel_corridor.toml", "intel_loop.toml"}) {
-    if (std::string(e.file) == longest) GTEST_SKIP() << "a long route; run in the release build";
+  // the sanitizers the same modules run the CSAIL corridor and the junction at a T.
+  for (const char* longest : {"freiburg_corridor.toml", "intel_corridor.toml", "intel_loop.toml",
+                              "csail_junctions.toml"}) {
+    if (kSanitized && std::string(e.file) == longest) {
+      GTEST_SKIP() << "a long route; run in the release build";
+    }
   }
-#endif
   const auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + e.file);
   ASSERT_TRUE(load.scenario) << (load.errors.empty() ? "" : load.errors[0]);
   const SimResult r = RunScenario(*load.scenario);
@@ -376,6 +383,7 @@ class Junctions : public ::testing::Test {
 };
 
 TEST_F(Junctions, AClickOnRightTakesTheNextRightNotTheLeftBeforeIt) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
   const SimResult r = RunScenario(Load("plus",
                                        "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = -10\n"
                                        "[[presses]]\nt_s = 2\nbutton = \"right\"\n"));
@@ -393,6 +401,7 @@ TEST_F(Junctions, AClickOnRightTakesTheNextRightNotTheLeftBeforeIt) {
 }
 
 TEST_F(Junctions, ClickingAgainCancelsAndItGoesStraightOnToTheEnd) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
   const SimResult r = RunScenario(
       Load("plus",
            "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = 12\n"  // Up the left: not the way.
@@ -422,6 +431,7 @@ TEST_F(Junctions, ClickingAgainCancelsAndItGoesStraightOnToTheEnd) {
 }
 
 TEST_F(Junctions, AtADeadEndHoldingLeftTurnsItRoundAndBack) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
   const SimResult r = RunScenario(Load("plus",
                                        "[start]\nx_m = 20\n[goal]\nx_m = 14\ny_m = 0\n"
                                        "[[presses]]\nt_s = 30\nbutton = \"left\"\n"
