@@ -60,6 +60,14 @@ class MapFiles : public ::testing::Test {
     return Write("corridor.yaml", "image: " + image + "\nresolution: 0.05\norigin: " + origin +
                                       "\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
   }
+  // The corridor map as a scenario's world, the robot at its west end facing along it.
+  ScenarioLoad CorridorScenario() {
+    CorridorMap();
+    return ParseScenario(
+        "name = \"m\"\nduration_s = 10\n[world]\nkind = \"map\"\nmap = \"corridor.yaml\"\n"
+        "[start]\nx_m = 1.0\ny_m = 0.0\nheading_deg = 0\n[goal]\nx_m = 25\ny_m = 0\n",
+        (dir_ / "m.toml").string());
+  }
   fs::path dir_;
 };
 
@@ -162,11 +170,7 @@ TEST_F(MapFiles, TheGridCastAndDistancesAreExact) {
 }
 
 TEST_F(MapFiles, TheLaserInAMapCorridorMatchesTheCorridorWorld) {
-  CorridorMap();
-  const ScenarioLoad map_sc = ParseScenario(
-      "name = \"m\"\nduration_s = 10\n[world]\nkind = \"map\"\nmap = \"corridor.yaml\"\n"
-      "[start]\nx_m = 1.0\ny_m = 0.0\nheading_deg = 0\n[goal]\nx_m = 25\ny_m = 0\n",
-      (dir_ / "m.toml").string());
+  const ScenarioLoad map_sc = CorridorScenario();
   ASSERT_TRUE(map_sc.scenario) << (map_sc.errors.empty() ? "" : map_sc.errors[0]);
   World corridor;
   corridor.width_m = 2.4;
@@ -189,11 +193,7 @@ TEST_F(MapFiles, TheLaserInAMapCorridorMatchesTheCorridorWorld) {
 }
 
 TEST_F(MapFiles, TheCameraInAMapCorridorShowsItsVanishingPoint) {
-  CorridorMap();
-  const ScenarioLoad l = ParseScenario(
-      "name = \"m\"\nduration_s = 10\n[world]\nkind = \"map\"\nmap = \"corridor.yaml\"\n"
-      "[start]\nx_m = 1.0\ny_m = 0.0\n[goal]\nx_m = 25\ny_m = 0\nradius_m = 1\n",
-      (dir_ / "m.toml").string());
+  const ScenarioLoad l = CorridorScenario();
   ASSERT_TRUE(l.scenario);
   const CameraModel m;
   SimCamera cam(m);
