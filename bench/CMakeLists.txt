@@ -15,3 +15,8 @@ target_link_libraries(lcm_bench PRIVATE idog_lcm idog_app_commands benchmark::be
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE idog_sim benchmark::benchmark idog_warnings)
 target_compile_definitions(sim_bench PRIVATE IDOG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(vp_york vp_york.cpp)
+target_link_libraries(vp_york PRIVATE idog_app_commands idog_nav_core idog_test_support idog_opencv_io
+                                      idog_warnings)
+target_compile_definitions(vp_york PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")

@@ -71,12 +71,14 @@ int main(int argc, char** argv) {
         {"segment_max_width_px", &o.segment_max_width_px},
         {"min_segment_length_px", &o.min_segment_length_px},
         {"inlier_angle_deg", &o.inlier_angle_deg}};
-    const std::map<std::string, int*> ints = {{"median_kernel_px", &o.median_kernel_px},
-                                              {"hough_min_votes", &o.hough_min_votes},
-                                              {"max_lines", &o.max_lines},
-                                              {"hypothesis_segments", &o.hypothesis_segments},
-                                              {"refine_iterations", &o.refine_iterations},
-                                              {"min_inliers", &o.min_inliers}};
+    const std::map<std::string, int*> ints = {
+        {"median_kernel_px", &o.median_kernel_px},
+        {"hough_min_votes", &o.hough_min_votes},
+        {"max_lines", &o.max_lines},
+        {"hypothesis_segments", &o.hypothesis_segments},
+        {"refine_iterations", &o.refine_iterations},
+        {"min_inliers", &o.min_inliers},
+        {"max_processing_width_px", &o.max_processing_width_px}};
     for (const auto& [name, value] : sets) {
       if (doubles.count(name)) {
         *doubles.at(name) = value;
