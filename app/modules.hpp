@@ -120,7 +120,10 @@ class VisionModule : public Module {
   // A frame is being rendered or processed (virtual time waits for it: the simulator is
   // deterministic only if each frame is done before the clock moves on).
   bool Busy();
-  // Waits until no frame is in hand.
+  // Waits until no frame is in hand. In virtual time a frame is rendered and processed only
+  // here, while the io_context's thread waits: its result is then posted at the same point of
+  // every run, never in the middle of a poll (where it would land before or after other
+  // handlers as the machine's load decides, and the same scenario would not run the same).
   void WaitIdle();
 
  private:
@@ -137,6 +140,7 @@ class VisionModule : public Module {
   std::condition_variable cv_;
   std::function<cv::Mat()> job_;
   bool stop_ = false, busy_ = false;
+  bool released_ = false;  // Virtual time: the job may run (WaitIdle is waiting for it).
   std::int64_t frames_ = 0;
   long errors_ = 0;
   FrameTap tap_;

@@ -48,7 +48,10 @@ bool VisionModule::Busy() {
 
 void VisionModule::WaitIdle() {
   std::unique_lock<std::mutex> lock(mu_);
+  released_ = true;
+  cv_.notify_all();
   cv_.wait(lock, [this] { return !busy_ || stop_; });
+  released_ = false;
 }
 
 void VisionModule::FrameTick() {
@@ -88,7 +91,11 @@ void VisionModule::Loop() {
       std::function<cv::Mat()> job;
       {
         std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [this] { return stop_ || job_; });
+        // In real time a frame goes as soon as it is rendered; in virtual time only while
+        // the simulator waits for it (WaitIdle).
+        const bool wait_release = AppClock::is_virtual();
+        cv_.wait(lock,
+                 [this, wait_release] { return stop_ || (job_ && (released_ || !wait_release)); });
         if (stop_) return;
         job = std::move(job_);
         job_ = nullptr;

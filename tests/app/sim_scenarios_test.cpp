@@ -4,9 +4,12 @@
 // parallel within 3 s and, once settled, heading RMS of 1 degree or less and lateral RMS of
 // 5 cm or less.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -210,8 +213,8 @@ TEST(SimPlot, DrawsTheRun) {
 }
 
 // The one program (issue 11): `idog sim` runs the modules with the config, in virtual time.
-devices::sim::Scenario Short(double seconds) {
-  auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/straight_offset.toml");
+devices::sim::Scenario Short(double seconds, const std::string& file = "straight_offset.toml") {
+  auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + file);
   EXPECT_TRUE(load.scenario);
   devices::sim::Scenario s = *load.scenario;
   s.duration_s = seconds;
@@ -229,6 +232,44 @@ TEST(OneProgram, TheSameScenarioTwiceGivesTheSameRun) {
   EXPECT_EQ(a.distance_m, b.distance_m);
   EXPECT_EQ(a.frames, b.frames);
   EXPECT_EQ(a.speech.size(), b.speech.size());
+}
+
+// Virtual time owes nothing to the machine: the same run with both cores busy with other
+// work. (Frames that finished in the middle of an io_context poll landed before or after
+// other handlers as the load decided, and a floor-plan route could end differently.)
+TEST(OneProgram, TheSameRunWhateverElseTheMachineIsDoing) {
+  // A real floor plan: turns, walls close by, the laser and the camera both steering.
+  const devices::sim::Scenario s = Short(20, "csail_junctions.toml");
+  const SimResult quiet = RunScenario(s);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> hogs;
+  for (int i = 0; i < 3; ++i) {
+    hogs.emplace_back([&stop] {
+      std::vector<double> v(1 << 16, 1.0);
+      while (!stop.load(std::memory_order_relaxed)) {
+        for (double& x : v) x = x * 1.0000001 + 1e-9;
+        std::this_thread::yield();
+      }
+    });
+  }
+  const SimResult busy = RunScenario(s);
+  stop = true;
+  for (auto& h : hogs) h.join();
+  ASSERT_EQ(quiet.trace.size(), busy.trace.size());
+  for (std::size_t i = 0; i < quiet.trace.size(); ++i) {
+    ASSERT_EQ(quiet.trace[i].pose.x_m, busy.trace[i].pose.x_m) << "sample " << i;
+    ASSERT_EQ(quiet.trace[i].pose.y_m, busy.trace[i].pose.y_m) << "sample " << i;
+    ASSERT_EQ(quiet.trace[i].pose.yaw_rad, busy.trace[i].pose.yaw_rad) << "sample " << i;
+    ASSERT_EQ(quiet.trace[i].speed_mps, busy.trace[i].speed_mps) << "sample " << i;
+  }
+  ASSERT_EQ(quiet.speech.size(), busy.speech.size());
+  for (std::size_t i = 0; i < quiet.speech.size(); ++i) {
+    EXPECT_EQ(quiet.speech[i].t_s, busy.speech[i].t_s);
+    EXPECT_EQ(quiet.speech[i].text, busy.speech[i].text);
+  }
+  EXPECT_EQ(quiet.frames, busy.frames);
+  EXPECT_EQ(quiet.vision_found_ratio, busy.vision_found_ratio);
+  EXPECT_EQ(quiet.transitions.size(), busy.transitions.size());
 }
 
 TEST(OneProgram, TheCaregiversConfigChangesTheSimulatedRun) {
