@@ -21,3 +21,7 @@ add_library(idog_nav_core
 )
 target_include_directories(idog_nav_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_core PUBLIC idog_opencv Eigen3::Eigen PRIVATE idog_warnings)
+# The edge detector's per-pixel passes are written to be vectorised (issue 14); g++ -O2 only
+# vectorises loops it is sure pay, so let it weigh them.
+set_source_files_properties(edge_segments.cpp PROPERTIES COMPILE_OPTIONS
+  "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")

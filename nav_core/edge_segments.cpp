@@ -2,13 +2,40 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <utility>
 
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+
+// The per-pixel passes are written without branches so that the compiler vectorises them
+// (this file is built with -ftree-vectorize); under g++ on x86-64 each is built twice, for
+// AVX2 and for any x86-64, and the loader picks one for the CPU it runs on.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define IDOG_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define IDOG_VECTOR_CLONES
+#endif
 
 namespace idog::nav {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
+// tan(22.5 deg) in 17.15 fixed point, rounded: the sector boundaries of Canny's non-maximum
+// suppression as OpenCV draws them (imgproc/src/canny.cpp), so that its edges are ours.
+constexpr std::int32_t kTan22Fixed = 13573;
+constexpr int kFixedShift = 15;
+
+// Pixel classes after the first pass, then after the flood fill.
+constexpr std::uint8_t kWeak = 1;    // A local maximum above the low threshold.
+constexpr std::uint8_t kStrong = 2;  // ... and above the high one.
+constexpr std::uint8_t kEdge = 3;    // Connected to a strong pixel: on the edge map.
+
+// While growing regions the same buffer holds: 1 an edge pixel no region holds, 3 one a
+// region is looking at; 0 anything else, the image's outermost ring included.
+constexpr std::uint8_t kFree = 1;
+constexpr std::uint8_t kTaken = 3;
 
 // Running sums of a region's pixel coordinates, for an O(1) line fit while it grows.
 struct Moments {
@@ -21,55 +48,227 @@ struct Moments {
     xy += double(p.x) * p.y;
   }
 };
+
+IDOG_VECTOR_CLONES void SquaredMagnitudeRow(const std::int16_t* __restrict dx,
+                                            const std::int16_t* __restrict dy, int cols,
+                                            std::int32_t* __restrict out) {
+  for (int j = 0; j < cols; ++j) {
+    out[j] = std::int32_t{dx[j]} * dx[j] + std::int32_t{dy[j]} * dy[j];
+  }
+}
+
+// Non-maximum suppression and both thresholds for one row. `a` is the row's squared
+// magnitudes, `p` and `n` the rows above and below; each is readable at -1 and `cols`.
+// The gradient's direction picks the neighbours to compare with: left and right when it is
+// within 22.5 degrees of horizontal, up and down within 22.5 of vertical, else the diagonal
+// it points along; ties go as in OpenCV (strict on one side, not on the other).
+IDOG_VECTOR_CLONES void SuppressRow(const std::int16_t* __restrict dx,
+                                    const std::int16_t* __restrict dy,
+                                    const std::int32_t* __restrict p,
+                                    const std::int32_t* __restrict a,
+                                    const std::int32_t* __restrict n, int cols, std::int32_t low,
+                                    std::int32_t high, std::uint8_t* __restrict out) {
+  for (int j = 0; j < cols; ++j) {
+    // Every neighbour is loaded and every test made; the answer is picked with masks, so
+    // that the loop has no branch for the vectoriser to give up on.
+    const std::int32_t m = a[j];
+    const std::int32_t xs = dx[j], ys = dy[j];
+    const std::int32_t ax = std::abs(xs);
+    const std::int32_t ay = std::abs(ys) * (1 << kFixedShift);
+    const std::int32_t tg22x = ax * kTan22Fixed;
+    const std::int32_t tg67x = tg22x + ax * (1 << (kFixedShift + 1));
+    const std::int32_t horizontal = -std::int32_t(ay < tg22x);  // All ones or zero.
+    const std::int32_t vertical = -std::int32_t(ay > tg67x) & ~horizontal;
+    const std::int32_t diagonal = ~(horizontal | vertical);
+    const std::int32_t same_sign = -std::int32_t((xs ^ ys) >= 0);
+    const std::int32_t pd = (p[j - 1] & same_sign) | (p[j + 1] & ~same_sign);
+    const std::int32_t nd = (n[j + 1] & same_sign) | (n[j - 1] & ~same_sign);
+    const std::int32_t max_h = -std::int32_t((m > a[j - 1]) & (m >= a[j + 1]));
+    const std::int32_t max_v = -std::int32_t((m > p[j]) & (m >= n[j]));
+    const std::int32_t max_d = -std::int32_t((m > pd) & (m > nd));
+    const std::int32_t peak = (horizontal & max_h) | (vertical & max_v) | (diagonal & max_d);
+    const std::int32_t cls = (peak & std::int32_t(m > low)) * (1 + std::int32_t(m > high));
+    out[j] = static_cast<std::uint8_t>(cls);
+  }
+}
+
+// Canny's thresholds on the squared magnitude, as OpenCV turns them into integers.
+std::pair<std::int32_t, std::int32_t> SquaredThresholds(double low, double high) {
+  if (low > high) std::swap(low, high);
+  low = std::min(32767.0, low);
+  high = std::min(32767.0, high);
+  if (low > 0) low *= low;
+  if (high > 0) high *= high;
+  return {cvFloor(low), cvFloor(high)};
+}
+
+// The classes of every pixel into `state` (bordered by one pixel of 0, stride cols + 2),
+// then kEdge on every weak or strong pixel 8-connected to a strong one.
+void CannyClasses(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, double high_threshold,
+                  std::vector<std::int32_t>& mag, std::vector<std::uint8_t>& state,
+                  std::vector<std::int32_t>& flood) {
+  CV_Assert(dx.type() == CV_16SC1 && dy.type() == CV_16SC1 && dx.size() == dy.size());
+  const int rows = dx.rows, cols = dx.cols;
+  const std::size_t stride = static_cast<std::size_t>(cols) + 2;
+  const auto [low, high] = SquaredThresholds(low_threshold, high_threshold);
+  mag.assign(4 * stride, 0);
+  state.assign(stride * (static_cast<std::size_t>(rows) + 2), 0);
+  // Rows of magnitudes, each with a 0 on both sides; `zero` stands for the rows outside.
+  std::int32_t* zero = mag.data() + 1;
+  std::int32_t* prev = zero + stride;
+  std::int32_t* cur = prev + stride;
+  std::int32_t* next = cur + stride;
+  if (rows > 0) SquaredMagnitudeRow(dx.ptr<std::int16_t>(0), dy.ptr<std::int16_t>(0), cols, cur);
+  for (int y = 0; y < rows; ++y) {
+    const bool last = y + 1 == rows;
+    if (!last) {
+      SquaredMagnitudeRow(dx.ptr<std::int16_t>(y + 1), dy.ptr<std::int16_t>(y + 1), cols, next);
+    }
+    SuppressRow(dx.ptr<std::int16_t>(y), dy.ptr<std::int16_t>(y), y == 0 ? zero : prev, cur,
+                last ? zero : next, cols, low, high,
+                state.data() + (static_cast<std::size_t>(y) + 1) * stride + 1);
+    std::swap(prev, cur);
+    std::swap(cur, next);
+  }
+  // Hysteresis: a flood fill from each strong pixel through weak and strong ones.
+  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(stride);
+  const std::ptrdiff_t around[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
+  std::uint8_t* s = state.data();
+  const std::ptrdiff_t end = static_cast<std::ptrdiff_t>(state.size()) - w;
+  for (std::ptrdiff_t i = w; i < end; ++i) {
+    // Strong pixels are few: let memchr skip to the next.
+    const void* found = std::memchr(s + i, kStrong, static_cast<std::size_t>(end - i));
+    if (!found) break;
+    i = static_cast<const std::uint8_t*>(found) - s;
+    s[i] = kEdge;
+    flood.clear();
+    flood.push_back(static_cast<std::int32_t>(i));
+    while (!flood.empty()) {
+      const std::ptrdiff_t q = flood.back();
+      flood.pop_back();
+      for (const std::ptrdiff_t o : around) {
+        std::uint8_t& c = s[q + o];
+        if (c == kWeak || c == kStrong) {
+          c = kEdge;
+          flood.push_back(static_cast<std::int32_t>(q + o));
+        }
+      }
+    }
+  }
+}
+
+// The edge map (0 or 255) from the classes; with `ForGrowing`, the classes become the
+// growing's kFree on edge pixels, 0 elsewhere.
+template <bool ForGrowing>
+IDOG_VECTOR_CLONES void EdgeRow(std::uint8_t* __restrict cls, int cols,
+                                std::uint8_t* __restrict edges) {
+  for (int x = 0; x < cols; ++x) {
+    const std::uint8_t edge = static_cast<std::uint8_t>(cls[x] == kEdge);
+    edges[x] = static_cast<std::uint8_t>(edge * 255);
+    if constexpr (ForGrowing) cls[x] = static_cast<std::uint8_t>(edge * kFree);
+  }
+}
+
+void WriteEdges(std::vector<std::uint8_t>& state, int rows, int cols, cv::Mat& edges,
+                bool for_growing) {
+  edges.create(rows, cols, CV_8UC1);
+  const std::size_t stride = static_cast<std::size_t>(cols) + 2;
+  for (int y = 0; y < rows; ++y) {
+    std::uint8_t* cls = state.data() + (static_cast<std::size_t>(y) + 1) * stride + 1;
+    if (for_growing) {
+      EdgeRow<true>(cls, cols, edges.ptr<std::uint8_t>(y));
+    } else {
+      EdgeRow<false>(cls, cols, edges.ptr<std::uint8_t>(y));
+    }
+    if (for_growing && cols > 0) cls[0] = cls[cols - 1] = 0;
+  }
+  if (for_growing && rows > 0) {
+    std::fill_n(state.data() + stride + 1, cols, std::uint8_t{0});
+    std::fill_n(state.data() + static_cast<std::size_t>(rows) * stride + 1, cols, std::uint8_t{0});
+  }
+}
+
 }  // namespace
 
-EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptions& options) {
-  EdgeSegmentResult result;
-  cv::Mat dx, dy;
-  cv::Sobel(gray, dx, CV_16S, 1, 0, 3);
-  cv::Sobel(gray, dy, CV_16S, 0, 1, 3);
-  cv::Canny(dx, dy, result.edges, options.canny_low, options.canny_high, true);
+void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low, double high,
+                          cv::Mat& edges) {
+  std::vector<std::int32_t> mag, flood;
+  std::vector<std::uint8_t> state;
+  CannyClasses(dx, dy, low, high, mag, state, flood);
+  WriteEdges(state, dx.rows, dx.cols, edges, false);
+}
 
-  const int rows = gray.rows, cols = gray.cols;
+const cv::Mat& EdgeSegmentDetector::Edges(const cv::Mat& gray, double low, double high) {
+  cv::Sobel(gray, dx_, CV_16S, 1, 0, 3);
+  cv::Sobel(gray, dy_, CV_16S, 0, 1, 3);
+  CannyClasses(dx_, dy_, low, high, mag_, state_, flood_);
+  WriteEdges(state_, gray.rows, gray.cols, edges_, true);
+  return edges_;
+}
+
+std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& options) {
+  std::vector<ImageLine> pieces;
+  const int rows = edges_.rows, cols = edges_.cols;
+  if (rows < 3 || cols < 3) return pieces;
+  const std::size_t stride = static_cast<std::size_t>(cols) + 2;
+  std::uint8_t* const s = state_.data();
+  auto at = [&](cv::Point p) -> std::uint8_t& {
+    return s[(static_cast<std::size_t>(p.y) + 1) * stride + static_cast<std::size_t>(p.x) + 1];
+  };
+  const std::int16_t* const gxs = dx_.ptr<std::int16_t>(0);
+  const std::int16_t* const gys = dy_.ptr<std::int16_t>(0);
+  const std::size_t gstride = dx_.step1();
   // Orientation doubled (so that theta and theta + pi agree) as a unit vector per edge pixel.
-  cv::Mat visited(rows, cols, CV_8U, cv::Scalar(0));
   const double cos_tol = std::cos(2.0 * options.angle_tolerance_deg * kPi / 180.0);
   const double cos_tol2 = cos_tol * cos_tol;
   const double max_offset = 1.5 * std::max(1.0, options.max_width_px);
 
-  std::vector<cv::Point> stack, region;
-  stack.reserve(1024);
-  region.reserve(1024);
-  for (int y0 = 1; y0 < rows - 1; ++y0) {
-    const std::uint8_t* erow = result.edges.ptr<std::uint8_t>(y0);
-    for (int x0 = 1; x0 < cols - 1; ++x0) {
-      if (!erow[x0] || visited.at<std::uint8_t>(y0, x0)) continue;
-      // Grow a region from this seed.
-      region.clear();
-      stack.clear();
-      stack.emplace_back(x0, y0);
-      visited.at<std::uint8_t>(y0, x0) = 1;
+  stack_.clear();
+  region_.clear();
+  // The 8 neighbours in the order they are pushed (rows above, beside, below).
+  static constexpr int kOx[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
+  static constexpr int kOy[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(stride);
+  const std::ptrdiff_t around[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
+  // Seeds in raster order over the image's rows 1 .. rows - 2 (bordered rows 2 .. rows - 1);
+  // the image's ring and the border are never kFree, so memchr can run across row ends.
+  const std::size_t last = static_cast<std::size_t>(rows) * stride;
+  for (std::size_t i = 2 * stride; i < last; ++i) {
+    {
+      const void* found = std::memchr(s + i, kFree, last - i);
+      if (!found) break;
+      i = static_cast<std::size_t>(static_cast<const std::uint8_t*>(found) - s);
+    }
+    {
+      const int y0 = static_cast<int>(i / stride) - 1, x0 = static_cast<int>(i % stride) - 1;
+      // Grow a region from this seed. Every neighbour looked at is inside the image.
+      region_.clear();
+      stack_.clear();
+      stack_.emplace_back(x0, y0);
+      at({x0, y0}) = kTaken;
       double sum_c = 0.0, sum_s = 0.0;  // Sum of the doubled-angle unit vectors.
       Moments m;
-      while (!stack.empty()) {
-        const cv::Point p = stack.back();
-        stack.pop_back();
-        const double gx = dx.at<std::int16_t>(p), gy = dy.at<std::int16_t>(p);
+      while (!stack_.empty()) {
+        const cv::Point p = stack_.back();
+        stack_.pop_back();
+        const std::size_t g =
+            static_cast<std::size_t>(p.y) * gstride + static_cast<std::size_t>(p.x);
+        const double gx = gxs[g], gy = gys[g];
         const double g2 = gx * gx + gy * gy;
         if (g2 <= 0.0) continue;
         // cos(2a), sin(2a) of the gradient angle a.
         const double c2 = (gx * gx - gy * gy) / g2, s2 = 2.0 * gx * gy / g2;
         bool fits = true;
-        if (!region.empty()) {
+        if (!region_.empty()) {
           // Within the tolerance of the region's mean orientation: in doubled angles,
           // dot >= cos_tol * |sum| (cos_tol > 0), compared squared to avoid a root.
           const double dot = c2 * sum_c + s2 * sum_s;
           fits = dot >= 0.0 && dot * dot >= cos_tol2 * (sum_c * sum_c + sum_s * sum_s);
         }
-        if (fits && region.size() >= 6) {
+        if (fits && region_.size() >= 6) {
           // Grow only along a straight line: the pixel must lie near the line fitted so far,
           // or a region leaks through corners into neighbouring parallel edges.
-          const double n = static_cast<double>(region.size());
+          const double n = static_cast<double>(region_.size());
           const double mx = m.x / n, my = m.y / n;
           const double sxx = m.xx / n - mx * mx, syy = m.yy / n - my * my, sxy = m.xy / n - mx * my;
           // The major eigenvector of the covariance is the line's direction (ux, uy).
@@ -88,37 +287,35 @@ EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptio
         }
         if (!fits) {
           // Leave it for another region.
-          visited.at<std::uint8_t>(p) = 0;
+          at(p) = kFree;
           continue;
         }
-        region.push_back(p);
+        region_.push_back(p);
         m.Add(p);
         sum_c += c2;
         sum_s += s2;
-        for (int oy = -1; oy <= 1; ++oy) {
-          for (int ox = -1; ox <= 1; ++ox) {
-            const int x = p.x + ox, y = p.y + oy;
-            if ((ox || oy) && x > 0 && y > 0 && x < cols - 1 && y < rows - 1 &&
-                result.edges.at<std::uint8_t>(y, x) && !visited.at<std::uint8_t>(y, x)) {
-              visited.at<std::uint8_t>(y, x) = 1;
-              stack.emplace_back(x, y);
-            }
+        std::uint8_t* const here = &at(p);
+        for (int k = 0; k < 8; ++k) {
+          std::uint8_t& c = here[around[k]];
+          if (c == kFree) {
+            c = kTaken;
+            stack_.emplace_back(p.x + kOx[k], p.y + kOy[k]);
           }
         }
       }
-      if (static_cast<double>(region.size()) < options.min_piece_px * 0.7) continue;
+      if (static_cast<double>(region_.size()) < options.min_piece_px * 0.7) continue;
 
       // Principal axis of the region's pixels.
       double mx = 0, my = 0;
-      for (const cv::Point& p : region) {
+      for (const cv::Point& p : region_) {
         mx += p.x;
         my += p.y;
       }
-      const double n = static_cast<double>(region.size());
+      const double n = static_cast<double>(region_.size());
       mx /= n;
       my /= n;
       double sxx = 0, syy = 0, sxy = 0;
-      for (const cv::Point& p : region) {
+      for (const cv::Point& p : region_) {
         const double ex = p.x - mx, ey = p.y - my;
         sxx += ex * ex;
         syy += ey * ey;
@@ -134,21 +331,30 @@ EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptio
       const double axis = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
       const double ux = std::cos(axis), uy = std::sin(axis);
       double tmin = 0, tmax = 0;
-      for (const cv::Point& p : region) {
+      for (const cv::Point& p : region_) {
         const double t = (p.x - mx) * ux + (p.y - my) * uy;
         tmin = std::min(tmin, t);
         tmax = std::max(tmax, t);
       }
       if (tmax - tmin < options.min_piece_px) continue;
-      result.segments.push_back(ImageLine::FromSegment({mx + tmin * ux, my + tmin * uy},
-                                                       {mx + tmax * ux, my + tmax * uy}));
+      pieces.push_back(ImageLine::FromSegment({mx + tmin * ux, my + tmin * uy},
+                                              {mx + tmax * ux, my + tmax * uy}));
     }
   }
-  std::vector<ImageLine> merged = MergeCollinear(std::move(result.segments), options);
-  result.segments.clear();
+  std::vector<ImageLine> merged = MergeCollinear(std::move(pieces), options);
+  std::vector<ImageLine> segments;
+  segments.reserve(merged.size());
   for (ImageLine& l : merged) {
-    if (l.LengthPx() >= options.min_length_px) result.segments.push_back(l);
+    if (l.LengthPx() >= options.min_length_px) segments.push_back(l);
   }
+  return segments;
+}
+
+EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptions& options) {
+  EdgeSegmentDetector detector;
+  EdgeSegmentResult result;
+  result.edges = detector.Edges(gray, options.canny_low, options.canny_high);
+  result.segments = detector.Segments(options);
   return result;
 }
 
@@ -196,6 +402,11 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
   // too. Longer pieces absorb shorter ones first. Joining changes a piece's direction a
   // little, so repeat until nothing joins.
   const double window = options.merge_angle_deg;
+  const double reach = options.merge_gap_px + options.merge_offset_px + 1e-6;
+  auto Box = [](const ImageLine& l) {
+    return cv::Rect2d(std::min(l.p0.x, l.p1.x), std::min(l.p0.y, l.p1.y), std::abs(l.p1.x - l.p0.x),
+                      std::abs(l.p1.y - l.p0.y));
+  };
   bool changed = true;
   while (changed && pieces.size() > 1) {
     changed = false;
@@ -212,6 +423,16 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     std::stable_sort(by_len.begin(), by_len.end(),
                      [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
     for (std::size_t k = 0; k < n; ++k) pos[by_dir[k]] = k;
+    // A cheap necessary test first: b can only join a when their bounding boxes, grown by
+    // the gap and the offset allowed, overlap (b then has a point within gap + offset of a).
+    std::vector<cv::Rect2d> box(n);
+    for (std::size_t i = 0; i < n; ++i) box[i] = Box(pieces[i]);
+    auto near = [&](std::size_t i, std::size_t j) {
+      const cv::Rect2d& a = box[i];
+      const cv::Rect2d& b = box[j];
+      return a.x - reach <= b.x + b.width && b.x - reach <= a.x + a.width &&
+             a.y - reach <= b.y + b.height && b.y - reach <= a.y + a.height;
+    };
     std::vector<bool> gone(n, false);
     for (const std::size_t i : by_len) {
       if (gone[i]) continue;
@@ -222,8 +443,9 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
           double d = std::abs(dir[j] - dir[i]);
           d = std::min(d, 180.0 - d);
           if (d > window) break;
-          if (j == i || gone[j] || !joinable(pieces[i], pieces[j])) continue;
+          if (j == i || gone[j] || !near(i, j) || !joinable(pieces[i], pieces[j])) continue;
           pieces[i] = join(pieces[i], pieces[j]);
+          box[i] = Box(pieces[i]);
           gone[j] = true;
           changed = true;
         }

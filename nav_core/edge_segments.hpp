@@ -7,8 +7,15 @@
 // LSD's region growing, without its a-contrario validation). A region becomes a segment when
 // its pixels lie close to their principal axis; its end points are the extreme projections.
 // Pieces of one edge broken at junctions are then joined (MergeCollinear).
+//
+// Speed (issue 14): the edge map is Canny's (the same pixels as OpenCV's cv::Canny on the
+// same derivatives, L2 magnitude; tested on every York photograph), computed here without
+// OpenCV's deque-based hysteresis: non-maximum suppression and both thresholds in one
+// branch-free pass per row, then one flood fill from the strong pixels. A detector keeps its
+// buffers from frame to frame, so a camera stream allocates nothing per frame once warm.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -41,7 +48,33 @@ struct EdgeSegmentResult {
   cv::Mat edges;                    // The Canny edge map (CV_8U, 0 or 255).
 };
 
-// `gray` is 8-bit single channel, already smoothed as the caller wants.
+// Canny's edge map from 16-bit derivatives with the L2 magnitude and thresholds `low` and
+// `high` on it: the pixels cv::Canny(dx, dy, edges, low, high, true) marks. `edges` is
+// reallocated only when its size or type differ.
+void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low, double high,
+                          cv::Mat& edges);
+
+// Finds segments frame after frame with the same buffers. Not thread-safe.
+class EdgeSegmentDetector {
+ public:
+  // Stage 1: 3x3 Sobel derivatives of `gray` (8-bit, one channel, smoothed as the caller
+  // wants) and Canny's edge map from them. The map stays valid until the next call.
+  const cv::Mat& Edges(const cv::Mat& gray, double low, double high);
+  // Stage 2: the segments of the last Edges() (its thresholds in `options` are not used).
+  std::vector<ImageLine> Segments(const EdgeSegmentOptions& options);
+
+ private:
+  void Hysteresis(double low, double high);
+
+  cv::Mat dx_, dy_, edges_;
+  std::vector<std::int32_t> mag_;    // Three rolling rows of squared magnitudes, bordered.
+  std::vector<std::uint8_t> state_;  // Per pixel, bordered by one: classes, then growing.
+  std::vector<std::int32_t> flood_;  // The flood fill's stack of bordered indices.
+  std::vector<cv::Point> stack_, region_;
+};
+
+// `gray` is 8-bit single channel, already smoothed as the caller wants. One call, one frame:
+// a stream keeps an EdgeSegmentDetector instead.
 EdgeSegmentResult DetectEdgeSegments(const cv::Mat& gray, const EdgeSegmentOptions& options);
 
 }  // namespace idog::nav

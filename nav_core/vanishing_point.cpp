@@ -163,10 +163,9 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
     so.max_width_px = options_.segment_max_width_px;
     so.min_length_px =
         std::max(3.0, options_.min_segment_length_px * std::min(1.0, gray.cols / 640.0));
-    EdgeSegmentResult seg = DetectEdgeSegments(pre, so);
-    edges = seg.edges;
-    lines = std::move(seg.segments);
+    edges = segments_.Edges(pre, thresholds.low, thresholds.high);
     t_edges = clock();
+    lines = segments_.Segments(so);
   }
   const auto t_lines = clock();
   report.times.edges_ms = Ms(t_edges - t_pre);
@@ -176,7 +175,8 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
   report.lines_kept = RejectByAngle(lines, options_);
   const auto t_filter = clock();
   report.times.filter_ms = Ms(t_filter - t_lines);
-  if (keep_edges) report.edges = edges;
+  // The robust method's map is the detector's buffer, rewritten by the next frame.
+  if (keep_edges) report.edges = options_.method == VpMethod::kPaper ? edges : edges.clone();
 
   if (report.lines_kept < 2) {
     for (ImageLine& line : lines) ToInputFrame(line, 0.0, scale);

@@ -13,6 +13,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "nav_core/edge_segments.hpp"
 #include "nav_core/image_line.hpp"
 #include "nav_core/stage_clock.hpp"
 #include "nav_core/vanishing_point_options.hpp"
@@ -93,6 +94,7 @@ class VanishingPointEstimator {
 
   VpOptions options_;
   TemporalMedian buffer_;
+  EdgeSegmentDetector segments_;  // The robust method's buffers, kept from frame to frame.
 };
 
 }  // namespace idog::nav

@@ -50,6 +50,82 @@ TEST(EdgeSegments, KeepsParallelNeighboursApart) {
   EXPECT_EQ(MergeCollinear(pieces, o).size(), 3u);
 }
 
+// The edge map is Canny's, pixel for pixel: OpenCV's cv::Canny on the same derivatives with
+// the L2 magnitude is the reference (issue 14 replaced its hysteresis, not its answer).
+int CannyMismatches(const cv::Mat& gray, double low, double high) {
+  cv::Mat dx, dy, ours, theirs;
+  cv::Sobel(gray, dx, CV_16S, 1, 0, 3);
+  cv::Sobel(gray, dy, CV_16S, 0, 1, 3);
+  CannyFromDerivatives(dx, dy, low, high, ours);
+  cv::Canny(dx, dy, theirs, low, high, true);
+  EXPECT_EQ(ours.size(), theirs.size());
+  EXPECT_EQ(ours.type(), theirs.type());
+  if (ours.size() != theirs.size() || ours.type() != theirs.type()) return -1;
+  return cv::countNonZero(ours != theirs);
+}
+
+TEST(EdgeSegments, CannyIsOpenCvsPixelForPixel) {
+  cv::RNG rng(14);
+  // Shapes at every angle (ties between neighbours in every sector), noise, and sizes that
+  // do not fill a vector register; thresholds ordinary, swapped, zero and beyond 32767.
+  for (int trial = 0; trial < 24; ++trial) {
+    const int rows = 3 + rng.uniform(0, 200), cols = 3 + rng.uniform(0, 300);
+    cv::Mat img(rows, cols, CV_8UC1, cv::Scalar(rng.uniform(0, 256)));
+    for (int k = 0; k < 6; ++k) {
+      const cv::Point c(rng.uniform(0, cols), rng.uniform(0, rows));
+      cv::ellipse(img, c, cv::Size(rng.uniform(1, 80), rng.uniform(1, 80)), rng.uniform(0, 180), 0,
+                  360, cv::Scalar(rng.uniform(0, 256)), -1, k % 2 ? cv::LINE_AA : cv::LINE_8);
+    }
+    cv::Mat noise(rows, cols, CV_8UC1);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 1 + trial * 4);
+    img += noise;
+    if (trial % 3 == 0) cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+    const double thresholds[][2] = {{40, 100}, {100, 40}, {0, 0}, {5, 9}, {300, 900}, {1e5, 2e5}};
+    for (const auto& t : thresholds) {
+      EXPECT_EQ(CannyMismatches(img, t[0], t[1]), 0)
+          << "trial " << trial << ", " << rows << "x" << cols << ", thresholds " << t[0] << " "
+          << t[1];
+    }
+  }
+}
+
+TEST(EdgeSegments, ADetectorReusedAcrossSizesAnswersAsAFreshOne) {
+  cv::Mat big(300, 400, CV_8UC1, cv::Scalar(50)), small(120, 90, CV_8UC1, cv::Scalar(50));
+  cv::fillConvexPoly(big, std::vector<cv::Point>{{40, 40}, {360, 260}, {380, 30}}, 200,
+                     cv::LINE_AA);
+  cv::fillConvexPoly(small, std::vector<cv::Point>{{10, 10}, {80, 100}, {85, 5}}, 220, cv::LINE_AA);
+  const EdgeSegmentOptions o;
+  EdgeSegmentDetector reused;
+  for (const cv::Mat* img : {&big, &small, &big}) {
+    const cv::Mat edges = reused.Edges(*img, o.canny_low, o.canny_high).clone();
+    const std::vector<ImageLine> segments = reused.Segments(o);
+    const EdgeSegmentResult fresh = DetectEdgeSegments(*img, o);
+    EXPECT_EQ(cv::countNonZero(edges != fresh.edges), 0);
+    ASSERT_EQ(segments.size(), fresh.segments.size());
+    ASSERT_FALSE(segments.empty());
+    for (std::size_t i = 0; i < segments.size(); ++i) {
+      EXPECT_EQ(segments[i].p0, fresh.segments[i].p0);
+      EXPECT_EQ(segments[i].p1, fresh.segments[i].p1);
+    }
+  }
+}
+
+TEST(EdgeSegments, JoinsAtTheLimitsOfGapAndOffsetAtAnAngle) {
+  // The bounding-box test that skips far pieces must not skip these: a diagonal edge, the
+  // second piece just inside the gap and offset limits.
+  EdgeSegmentOptions o;
+  const cv::Point2d u(std::cos(0.6), std::sin(0.6)), n(-u.y, u.x);
+  const cv::Point2d a0(20, 20), a1 = a0 + 100 * u;
+  const cv::Point2d b0 = a1 + (o.merge_gap_px - 0.05) * u + 1.4 * n, b1 = b0 + 80 * u;
+  const auto merged =
+      MergeCollinear({ImageLine::FromSegment(a0, a1), ImageLine::FromSegment(b0, b1)}, o);
+  EXPECT_EQ(merged.size(), 1u);
+  const cv::Point2d c0 = a1 + (o.merge_gap_px + 0.05) * u, c1 = c0 + 80 * u;
+  EXPECT_EQ(
+      MergeCollinear({ImageLine::FromSegment(a0, a1), ImageLine::FromSegment(c0, c1)}, o).size(),
+      2u);
+}
+
 TEST(EdgeSegments, NoiseGivesAlmostNothing) {
   cv::Mat img(240, 320, CV_8UC1);
   cv::RNG rng(5);

@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "nav_core/edge_segments.hpp"
 #include "nav_core/vanishing_point.hpp"
+#include "nav_core/vp_stages.hpp"
 #include "tests/support/york_urban.hpp"
 
 namespace idog::nav {
@@ -42,6 +45,28 @@ Accuracy Measure(const VpOptions& preset) {
   const std::size_t n = errors.size();
   a.median_deg = n % 2 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
   return a;
+}
+
+// The robust method's own Canny (issue 14) marks what OpenCV's marks on every photograph, as
+// the estimator prepares it, with one detector reused from photograph to photograph.
+TEST(YorkUrban, EdgeMapIsOpenCvsCannyOnEveryPhotograph) {
+  std::string error;
+  const auto images = idog::testing::LoadYorkUrban(IDOG_YORK_URBAN_DIR, &error);
+  ASSERT_FALSE(images.empty()) << error;
+  const VpOptions o;
+  EdgeSegmentDetector detector;
+  for (const auto& im : images) {
+    const cv::Mat pre = Preprocess(ToGray8(cv::imread(im.path), nullptr), o);
+    ASSERT_FALSE(pre.empty()) << im.path;
+    const CannyThresholds t = AdaptiveCannyThresholds(pre, o);
+    const cv::Mat& ours = detector.Edges(pre, t.low, t.high);
+    cv::Mat dx, dy, theirs;
+    cv::Sobel(pre, dx, CV_16S, 1, 0, 3);
+    cv::Sobel(pre, dy, CV_16S, 0, 1, 3);
+    cv::Canny(dx, dy, theirs, t.low, t.high, true);
+    EXPECT_EQ(cv::countNonZero(ours != theirs), 0) << im.name;
+    EXPECT_GT(cv::countNonZero(ours), 1000) << im.name;
+  }
 }
 
 TEST(YorkUrban, RobustDefaultFindsNinetyPercentWithinFiveDegrees) {
