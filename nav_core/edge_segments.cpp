@@ -248,6 +248,10 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
       at({x0, y0}) = kTaken;
       double sum_c = 0.0, sum_s = 0.0;  // Sum of the doubled-angle unit vectors.
       Moments m;
+      struct {
+        std::size_t size = 0;  // Of the region it was fitted to (0: none yet).
+        double mx = 0, my = 0, ux = 0, uy = 0, len2 = 0;
+      } fit;
       while (!stack_.empty()) {
         const cv::Point p = stack_.back();
         stack_.pop_back();
@@ -267,22 +271,29 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         }
         if (fits && region_.size() >= 6) {
           // Grow only along a straight line: the pixel must lie near the line fitted so far,
-          // or a region leaks through corners into neighbouring parallel edges.
-          const double n = static_cast<double>(region_.size());
-          const double mx = m.x / n, my = m.y / n;
-          const double sxx = m.xx / n - mx * mx, syy = m.yy / n - my * my, sxy = m.xy / n - mx * my;
-          // The major eigenvector of the covariance is the line's direction (ux, uy).
-          const double half = 0.5 * (sxx - syy);
-          const double root = std::sqrt(half * half + sxy * sxy);
-          double ux = half + root, uy = sxy;
-          if (half < 0) {
-            ux = sxy;
-            uy = root - half;
+          // or a region leaks through corners into neighbouring parallel edges. The fit
+          // changes only when a pixel joins, so the pixels refused in between share it.
+          if (fit.size != region_.size()) {
+            fit.size = region_.size();
+            const double n = static_cast<double>(region_.size());
+            fit.mx = m.x / n;
+            fit.my = m.y / n;
+            const double sxx = m.xx / n - fit.mx * fit.mx, syy = m.yy / n - fit.my * fit.my,
+                         sxy = m.xy / n - fit.mx * fit.my;
+            // The major eigenvector of the covariance is the line's direction (ux, uy).
+            const double half = 0.5 * (sxx - syy);
+            const double root = std::sqrt(half * half + sxy * sxy);
+            fit.ux = half + root;
+            fit.uy = sxy;
+            if (half < 0) {
+              fit.ux = sxy;
+              fit.uy = root - half;
+            }
+            fit.len2 = fit.ux * fit.ux + fit.uy * fit.uy;
           }
-          const double len2 = ux * ux + uy * uy;
-          if (len2 > 1e-12) {
-            const double cross = (p.x - mx) * uy - (p.y - my) * ux;
-            fits = cross * cross <= max_offset * max_offset * len2;
+          if (fit.len2 > 1e-12) {
+            const double cross = (p.x - fit.mx) * fit.uy - (p.y - fit.my) * fit.ux;
+            fits = cross * cross <= max_offset * max_offset * fit.len2;
           }
         }
         if (!fits) {
@@ -423,6 +434,7 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     std::stable_sort(by_len.begin(), by_len.end(),
                      [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
     for (std::size_t k = 0; k < n; ++k) pos[by_dir[k]] = k;
+    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
     // A cheap necessary test first: b can only join a when their bounding boxes, grown by
     // the gap and the offset allowed, overlap (b then has a point within gap + offset of a).
     std::vector<cv::Rect2d> box(n);
@@ -433,20 +445,26 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
       return a.x - reach <= b.x + b.width && b.x - reach <= a.x + a.width &&
              a.y - reach <= b.y + b.height && b.y - reach <= a.y + a.height;
     };
-    std::vector<bool> gone(n, false);
+    std::vector<char> gone(n, 0);
     for (const std::size_t i : by_len) {
       if (gone[i]) continue;
       for (int side : {+1, -1}) {
         for (std::size_t step = 1; step < n; ++step) {
-          const std::size_t k = (pos[i] + n + side * static_cast<std::ptrdiff_t>(step)) % n;
-          const std::size_t j = by_dir[k];
+          std::ptrdiff_t k = static_cast<std::ptrdiff_t>(pos[i]) +
+                             side * static_cast<std::ptrdiff_t>(step);  // Round the seam.
+          if (k < 0) {
+            k += count;
+          } else if (k >= count) {
+            k -= count;
+          }
+          const std::size_t j = by_dir[static_cast<std::size_t>(k)];
           double d = std::abs(dir[j] - dir[i]);
           d = std::min(d, 180.0 - d);
           if (d > window) break;
           if (j == i || gone[j] || !near(i, j) || !joinable(pieces[i], pieces[j])) continue;
           pieces[i] = join(pieces[i], pieces[j]);
           box[i] = Box(pieces[i]);
-          gone[j] = true;
+          gone[j] = 1;
           changed = true;
         }
       }
