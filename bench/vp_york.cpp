@@ -26,14 +26,8 @@ namespace {
 using idog::nav::VpOptions;
 using idog::nav::VpStageTimes;
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(pos);
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
+using idog::testing::PercentWithin;
+using idog::testing::Quantile;
 
 struct Stage {
   const char* name;
@@ -84,14 +78,6 @@ MethodResult Measure(const char* name, const VpOptions& preset,
     }
   }
   return result;
-}
-
-double Share(const std::vector<double>& errors, double deg) {
-  if (errors.empty()) return 0.0;
-  return 100.0 *
-         static_cast<double>(
-             std::count_if(errors.begin(), errors.end(), [&](double e) { return e <= deg; })) /
-         static_cast<double>(errors.size());
 }
 
 }  // namespace
@@ -165,7 +151,8 @@ int main(int argc, char** argv) {
     }
     if (!csv) {
       std::printf("  accuracy   within 2 deg %.1f%%, within 5 deg %.1f%%, median %.2f deg\n",
-                  Share(m.errors, 2.0), Share(m.errors, 5.0), Quantile(m.errors, 0.5));
+                  PercentWithin(m.errors, 2.0), PercentWithin(m.errors, 5.0),
+                  Quantile(m.errors, 0.5));
     }
   }
   const double paper = Quantile(results[0].per_image[kStageCount - 1], 0.5);

@@ -118,16 +118,9 @@ int main(int argc, char** argv) {
                   report.lines_kept);
     }
   }
-  auto share = [&](double deg) {
-    return 100.0 *
-           static_cast<double>(
-               std::count_if(errors.begin(), errors.end(), [&](double e) { return e <= deg; })) /
-           static_cast<double>(errors.size());
-  };
-  std::vector<double> sorted = errors;
-  std::sort(sorted.begin(), sorted.end());
-  const std::size_t n = sorted.size();
-  const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  const auto share = [&](double deg) { return idog::testing::PercentWithin(errors, deg); };
+  const std::size_t n = errors.size();
+  const double median = idog::testing::Quantile(errors, 0.5);
   std::printf(
       "method %s, %zu images: within 2 deg %.1f%%, within 5 deg %.1f%%, within 10 deg %.1f%%, "
       "median %.2f deg; estimator %.2f ms an image on average\n",

@@ -38,13 +38,21 @@ Accuracy Measure(const VpOptions& preset) {
   Accuracy a;
   a.images = static_cast<int>(errors.size());
   if (errors.empty()) return a;
-  a.within5 = static_cast<double>(
-                  std::count_if(errors.begin(), errors.end(), [](double e) { return e <= 5.0; })) /
-              static_cast<double>(errors.size());
-  std::sort(errors.begin(), errors.end());
-  const std::size_t n = errors.size();
-  a.median_deg = n % 2 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
+  a.within5 = idog::testing::PercentWithin(errors, 5.0) / 100.0;
+  a.median_deg = idog::testing::Quantile(errors, 0.5);
   return a;
+}
+
+TEST(YorkUrban, TheSummariesAreTheUsualOnes) {
+  using idog::testing::PercentWithin;
+  using idog::testing::Quantile;
+  EXPECT_DOUBLE_EQ(Quantile({3, 1, 2}, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(Quantile({4, 1, 3, 2}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(Quantile({4, 1, 3, 2}, 1.0), 4.0);
+  EXPECT_DOUBLE_EQ(Quantile({10, 0}, 0.9), 9.0);
+  EXPECT_DOUBLE_EQ(Quantile({}, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(PercentWithin({1, 5, 6, 90}, 5.0), 50.0);
+  EXPECT_DOUBLE_EQ(PercentWithin({}, 5.0), 0.0);
 }
 
 // The robust method's own Canny (issue 14) marks what OpenCV's marks on every photograph, as

@@ -70,4 +70,20 @@ double ForwardErrorDeg(const YorkUrbanImage& image, const std::optional<cv::Poin
   return std::acos(std::min(1.0, c)) * 180.0 / 3.14159265358979323846;
 }
 
+double PercentWithin(const std::vector<double>& errors_deg, double deg) {
+  if (errors_deg.empty()) return 0.0;
+  const auto n =
+      std::count_if(errors_deg.begin(), errors_deg.end(), [deg](double e) { return e <= deg; });
+  return 100.0 * static_cast<double>(n) / static_cast<double>(errors_deg.size());
+}
+
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double pos = std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  const auto lo = static_cast<std::size_t>(pos);
+  const std::size_t hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (pos - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
+
 }  // namespace idog::testing

@@ -29,4 +29,11 @@ std::vector<YorkUrbanImage> LoadYorkUrban(const std::string& dir, std::string* e
 // equal); 90 for a miss (nullopt).
 double ForwardErrorDeg(const YorkUrbanImage& image, const std::optional<cv::Point2d>& vp);
 
+// The summaries the accuracy tests, tools/vp_accuracy and bench/vp_york report, computed once:
+// the percentage (0..100) of `errors_deg` at most `deg` (0 for none), and the q-quantile
+// (q in 0..1) interpolated between order statistics, so that q = 0.5 is the median (the mean
+// of the middle two for an even count; 0 for none).
+double PercentWithin(const std::vector<double>& errors_deg, double deg);
+double Quantile(std::vector<double> values, double q);
+
 }  // namespace idog::testing
