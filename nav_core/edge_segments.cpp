@@ -192,6 +192,13 @@ void WriteEdges(std::vector<std::uint8_t>& state, int rows, int cols, cv::Mat& e
 
 void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low, double high,
                           cv::Mat& edges) {
+  // Any derivatives may come here, not only a Sobel of 8-bit pixels: keep the arithmetic in
+  // range (the header says why 23170).
+  for (const cv::Mat* d : {&dx, &dy}) {
+    double lo = 0, hi = 0;
+    if (!d->empty()) cv::minMaxIdx(*d, &lo, &hi);
+    CV_Assert(lo >= -23170 && hi <= 23170);
+  }
   std::vector<std::int32_t> mag, flood;
   std::vector<std::uint8_t> state;
   CannyClasses(dx, dy, low, high, mag, state, flood);

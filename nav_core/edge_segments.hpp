@@ -50,7 +50,9 @@ struct EdgeSegmentResult {
 
 // Canny's edge map from 16-bit derivatives with the L2 magnitude and thresholds `low` and
 // `high` on it: the pixels cv::Canny(dx, dy, edges, low, high, true) marks. `edges` is
-// reallocated only when its size or type differ.
+// reallocated only when its size or type differ. The derivatives must lie within +-23170 (so
+// that the squared magnitude fits an int, as in OpenCV): any Sobel or Scharr derivative of an
+// 8-bit image does.
 void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low, double high,
                           cv::Mat& edges);
 

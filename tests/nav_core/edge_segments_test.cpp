@@ -89,6 +89,15 @@ TEST(EdgeSegments, CannyIsOpenCvsPixelForPixel) {
   }
 }
 
+TEST(EdgeSegments, DerivativesOutOfRangeAreRefusedNotOverflowed) {
+  cv::Mat dx(8, 8, CV_16SC1, cv::Scalar(0)), dy = dx.clone(), edges;
+  dx.at<std::int16_t>(3, 3) = -32768;
+  EXPECT_THROW(CannyFromDerivatives(dx, dy, 10, 20, edges), cv::Exception);
+  dx.at<std::int16_t>(3, 3) = 23170;
+  EXPECT_NO_THROW(CannyFromDerivatives(dx, dy, 10, 20, edges));
+  EXPECT_EQ(edges.size(), dx.size());
+}
+
 TEST(EdgeSegments, ADetectorReusedAcrossSizesAnswersAsAFreshOne) {
   cv::Mat big(300, 400, CV_8UC1, cv::Scalar(50)), small(120, 90, CV_8UC1, cv::Scalar(50));
   cv::fillConvexPoly(big, std::vector<cv::Point>{{40, 40}, {360, 260}, {380, 30}}, 200,
