@@ -1,6 +1,7 @@
 #include "nav_core/edge_segments.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -92,6 +93,13 @@ IDOG_VECTOR_CLONES void SuppressRow(const std::int16_t* __restrict dx,
   }
 }
 
+// The 8 neighbours' offsets in a buffer of row stride `stride`, in the order they are visited:
+// the row above, left and right, the row below (the growing pushes them in this order).
+std::array<std::ptrdiff_t, 8> Around(std::size_t stride) {
+  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(stride);
+  return {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
+}
+
 // Canny's thresholds on the squared magnitude, as OpenCV turns them into integers.
 std::pair<std::int32_t, std::int32_t> SquaredThresholds(double low, double high) {
   if (low > high) std::swap(low, high);
@@ -131,10 +139,10 @@ void CannyClasses(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, do
     std::swap(cur, next);
   }
   // Hysteresis: a flood fill from each strong pixel through weak and strong ones.
-  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(stride);
-  const std::ptrdiff_t around[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
+  const std::array<std::ptrdiff_t, 8> around = Around(stride);
   std::uint8_t* s = state.data();
-  const std::ptrdiff_t end = static_cast<std::ptrdiff_t>(state.size()) - w;
+  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(stride);
+  const std::ptrdiff_t end = static_cast<std::ptrdiff_t>(state.size()) - w;  // Not the border.
   for (std::ptrdiff_t i = w; i < end; ++i) {
     // Strong pixels are few: let memchr skip to the next.
     const void* found = std::memchr(s + i, kStrong, static_cast<std::size_t>(end - i));
@@ -235,8 +243,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   // The 8 neighbours in the order they are pushed (rows above, beside, below).
   static constexpr int kOx[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
   static constexpr int kOy[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
-  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(stride);
-  const std::ptrdiff_t around[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
+  const std::array<std::ptrdiff_t, 8> around = Around(stride);
   // Seeds in raster order over the image's rows 1 .. rows - 2 (bordered rows 2 .. rows - 1);
   // the image's ring and the border are never kFree, so memchr can run across row ends.
   const std::size_t last = static_cast<std::size_t>(rows) * stride;

@@ -157,8 +157,6 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
     lines = HoughLinesStrongestFirst(edges, options_, options_.max_lines);
   } else {
     EdgeSegmentOptions so;
-    so.canny_low = thresholds.low;
-    so.canny_high = thresholds.high;
     so.angle_tolerance_deg = options_.segment_angle_tolerance_deg;
     so.max_width_px = options_.segment_max_width_px;
     so.min_length_px =
