@@ -64,6 +64,11 @@ const Entry kEntries[] = {
     {MessageId::kTurningRight, "turning_right", "Turning right."},
     {MessageId::kTurningAround, "turning_around", "Turning around."},
     {MessageId::kCorridorEnds, "corridor_ends", "The corridor ends. Left or right?"},
+    {MessageId::kWebStopped, "web_stopped", "Stopped from the web page."},
+    {MessageId::kWebStarted, "web_started", "Starting, from the web page."},
+    {MessageId::kWebPaused, "web_paused", "Paused from the web page."},
+    {MessageId::kWebSpeed, "web_speed", "Speed changed from the web page."},
+    {MessageId::kWebTuned, "web_tuned", "Settings changed from the web page."},
 
 };
 

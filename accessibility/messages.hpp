@@ -59,6 +59,12 @@ enum class MessageId {
   kTurningRight,
   kTurningAround,
   kCorridorEnds,
+  // Commands from the live view (issue 16): said, so that the user knows who acted.
+  kWebStopped,
+  kWebStarted,
+  kWebPaused,
+  kWebSpeed,
+  kWebTuned,
 };
 
 const char* Name(MessageId id);

@@ -6,7 +6,20 @@ add_library(idog_app_commands allocator_tuning.cpp clock.cpp config.cpp config_c
                               vp_command.cpp
                               bus/json.cpp bus/messages.cpp modules.cpp recorder.cpp
                               controller_module.cpp handle_module.cpp laser_module.cpp
-                              robot_module.cpp speech_module.cpp vision_module.cpp)
+                              robot_module.cpp speech_module.cpp vision_module.cpp
+                              tunables.cpp view/view_module.cpp view/view_server.cpp
+                              ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp)
+
+# The live view's page, built into the binary (app/view/page).
+set(IDOG_PAGE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/view/page/index.html
+                    ${CMAKE_CURRENT_SOURCE_DIR}/view/page/app.js
+                    ${CMAKE_CURRENT_SOURCE_DIR}/view/page/style.css)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
+                   COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
+                           -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/view/page
+                           -P ${CMAKE_CURRENT_SOURCE_DIR}/view/embed_page.cmake
+                   DEPENDS ${IDOG_PAGE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/view/embed_page.cmake
+                   COMMENT "Building the live view's page into the binary")
 target_include_directories(idog_app_commands PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_app_commands PUBLIC idog_nav_core idog_sim idog_hokuyo idog_create idog_camera idog_access idog_audio idog_opencv_io ${IDOG_OPENCV_videoio}
                                          PRIVATE nlohmann_json::nlohmann_json idog_lcm idog_access idog_handle idog_toml_reader idog_warnings)

@@ -3,9 +3,13 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+
+#include <boost/asio/ip/address.hpp>
 
 #include "accessibility/button_map.hpp"
 #include "accessibility/command_map.hpp"
+#include "app/tunables.hpp"
 #include "devices/common/toml_reader.hpp"
 
 namespace idog::app {
@@ -21,7 +25,42 @@ void ReadCamera(TableReader& r, CameraConfig& c) {
   r.Number("fps", c.fps, 1, 120);
 }
 
+// The keys of `section` that can also be tuned live, with their one range (app/tunables.hpp).
+void ReadTunables(TableReader& r, const std::string& section, nav::ControlOptions& c) {
+  for (const Tunable& t : Tunables()) {
+    if (t.section != section) continue;
+    if (t.integer) {
+      int v = static_cast<int>(t.get(c));
+      r.Integer(t.key, v, static_cast<int>(t.min), static_cast<int>(t.max));
+      t.set(c, v);
+    } else {
+      double v = t.get(c);
+      r.Number(t.key, v, t.min, t.max);
+      t.set(c, v);
+    }
+  }
+}
+
+// "HOST:PORT" for the live view; true when it is one.
+bool ParseListen(const std::string& text, std::string& host, int& port) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0) return false;
+  host = text.substr(0, colon);
+  const std::string p = text.substr(colon + 1);
+  if (p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string::npos)
+    return false;
+  port = std::stoi(p);
+  if (port > 65535) return false;
+  boost::system::error_code ec;
+  boost::asio::ip::make_address(host, ec);
+  return !ec;
+}
+
 }  // namespace
+
+bool ViewConfig::Parse(std::string& host, int& port) const {
+  return ParseListen(listen, host, port);
+}
 
 ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   ConfigLoad load;
@@ -137,19 +176,14 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     r.Number("period_s", c.control.period_s, 0.01, 1);
     r.Number("set_speed_mps", c.control.set_speed_mps, 0.05, 0.5);
     r.Number("accel_mps2", c.control.accel_mps2, 0.05, 2);
-    r.Number("kp", c.control.pid.kp, 0, 100);
-    r.Number("ki", c.control.pid.ki, 0, 100);
-    r.Number("kd", c.control.pid.kd, 0, 100);
+    ReadTunables(r, "control", c.control);
     r.Number("window_s", c.control.pid.window_s, 0.1, 60);
-    r.Number("centering_gain", c.control.centering_gain, 0, 10);
     r.Number("camera_hfov_deg", c.control.camera_hfov_deg, 20, 150);
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("safety")) {
     TableReader r(*t, "safety", source, errors);
-    r.Number("side_margin_m", c.control.envelope.side_margin_m, 0, 1);
-    r.Number("front_clearance_m", c.control.envelope.front_clearance_m, 0.1, 3);
-    r.Integer("threshold_points", c.control.envelope.threshold_points, 0, 600);
+    ReadTunables(r, "safety", c.control);
     r.Number("decel_mps2", c.control.envelope.decel_mps2, 0.1, 5);
     r.Number("camera_stale_s", c.safety.camera_stale_s, 0.1, 5);
     r.Number("lidar_stale_s", c.safety.lidar_stale_s, 0.1, 5);
@@ -191,6 +225,21 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
       errors.push_back(source + ": 'lcm.url' is \"" + c.lcm.url +
                        "\"; allowed: \"udpm://GROUP:PORT?ttl=N\" (or \"memq://\" for one "
                        "process)");
+    }
+  }
+  if (const toml::table* t = top.Table("view")) {
+    TableReader r(*t, "view", source, errors);
+    r.String("listen", c.view.listen, {});
+    r.String("token_file", c.view.token_file, {});
+    r.Integer("max_viewers", c.view.max_viewers, 1, 64);
+    r.Number("frames_per_s", c.view.frames_per_s, 0.5, 15);
+    r.RejectUnknown();
+    std::string host;
+    int port = 0;
+    if (!c.view.listen.empty() && !c.view.Parse(host, port)) {
+      errors.push_back(source + ": 'view.listen' is \"" + c.view.listen +
+                       "\"; allowed: \"ADDRESS:PORT\" with a numeric address (\"127.0.0.1:8080\"; "
+                       "port 0 picks a free one), or \"\" for no live view");
     }
   }
   top.RejectUnknown();

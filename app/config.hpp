@@ -76,6 +76,16 @@ struct LcmConfig {
   double max_age_s = 0.5;  // Older messages are dropped.
 };
 
+// The live view (app/view): a local web page for the caregiver and the engineer.
+struct ViewConfig {
+  std::string listen;      // "ADDRESS:PORT" ("127.0.0.1:8080"; port 0 = any free one); "" = off.
+  std::string token_file;  // Start, pause, speed and tuning need this token; "" = only Stop.
+  int max_viewers = 8;
+  double frames_per_s = 4;  // Camera pictures a second, only while someone watches them.
+  // The address and port of `listen`; false when it is not "ADDRESS:PORT".
+  bool Parse(std::string& host, int& port) const;
+};
+
 struct Config {
   CameraConfig camera;
   LidarConfig lidar;
@@ -88,6 +98,7 @@ struct Config {
   GuideConfig guide;
   SimConfig sim;
   LcmConfig lcm;
+  ViewConfig view;
 };
 
 struct ConfigLoad {

@@ -19,7 +19,11 @@ int RunConfigCheck(const std::string& path, std::ostream& out, std::ostream& err
   out << path << ": valid. camera " << c.camera.source << ", lidar " << c.lidar.port << ", robot "
       << c.robot.port << ", handle " << c.handle.device << ", audio " << c.audio.sink
       << ", guiding at " << c.control.set_speed_mps << " m/s"
-      << (c.guide.autostart ? ", starts by itself" : "") << "\n";
+      << (c.guide.autostart ? ", starts by itself" : "")
+      << (c.view.listen.empty() ? ", no live view"
+                                : ", live view on " + c.view.listen +
+                                      (c.view.token_file.empty() ? " (Stop only)" : ""))
+      << "\n";
   return 0;
 }
 

@@ -7,6 +7,7 @@
 // gathers the facts, arms the timers and says what the supervisor reports.
 #include "app/bus/json.hpp"
 #include "app/modules.hpp"
+#include "app/tunables.hpp"
 #include "nav_core/safety_envelope.hpp"
 
 namespace idog::app {
@@ -79,6 +80,7 @@ Status ControllerModule::Start() {
   });
   ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) { OnBase(b); });
   ctx_.bus.Subscribe<msg::User>([this](const msg::User& u) { OnUser(u); });
+  ctx_.bus.Subscribe<msg::Tune>([this](const msg::Tune& t) { OnTune(t); });
   ctx_.bus.Subscribe<msg::Handle>([this, &safety](const msg::Handle&) {
     facts_.handle_s = ctx_.Now();
     Arm(handle_deadline_, safety.handle_stale_s);
@@ -193,6 +195,30 @@ void ControllerModule::OnBase(const msg::Base& b) {
   // A hazard stops at once, not at the next period (the robot module has already stopped the
   // wheels; this keeps the controller's own command a stop too).
   Enforce();
+}
+
+void ControllerModule::OnTune(const msg::Tune& t) {
+  // From the bus: checked again here, whoever sent it.
+  const Tunable* tunable = FindTunable(t.name);
+  if (!tunable) {
+    ctx_.Log("controller",
+             "tuning refused: there is no live setting called \"" + t.name.substr(0, 40) + "\"");
+    return;
+  }
+  if (const std::string why = TunableRefusal(*tunable, t.value); !why.empty()) {
+    ctx_.Log("controller", "tuning refused: " + why);
+    return;
+  }
+  nav::ControlOptions o = controller_.options();
+  tunable->set(o, t.value);
+  if (const Status s = controller_.Retune(o); !s.ok()) {
+    ctx_.Log("controller", "tuning refused: " + s.message());
+    return;
+  }
+  supervisor_.set_envelope(controller_.options().envelope);
+  ctx_.Log("controller", "tuned " + tunable->name() + " (from the " + t.source.substr(0, 40) +
+                             "); in the config file: [" + tunable->section + "] " +
+                             TunableLine(*tunable, t.value));
 }
 
 void ControllerModule::OnUser(const msg::User& u) {

@@ -206,6 +206,12 @@ int RunDaemon(const std::string& config_path, const DaemonOptions& options, std:
   lo.replay = options.replay;
   lo.sender_name = options.module;
   lcmbus::LcmTransport transport(io, app.bus(), lo);
+  app.set_link_counts([&transport] {
+    std::vector<std::pair<std::string, long>> counts;
+    for (const auto& [verdict, n] : transport.counters().by_verdict)
+      counts.emplace_back(lcmbus::ToString(verdict), n);
+    return counts;
+  });
   if (const Status s = transport.Start(); !s.ok()) {
     log << "idog " << options.module << ": cannot join the LCM bus: " << s.message() << "\n";
     return 1;

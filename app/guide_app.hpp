@@ -8,6 +8,7 @@
 #include <utility>
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <ostream>
@@ -44,6 +45,10 @@ class GuideApp {
   // Stops the base, says why, and ends the loop once speech has finished (at most 3 s).
   void Shutdown(const std::string& why);
   Bus& bus() { return bus_; }
+  // The bus link's counts for the live view (a daemon's LCM transport); before Start().
+  void set_link_counts(std::function<std::vector<std::pair<std::string, long>>()> f) {
+    context_.link_counts = std::move(f);
+  }
   nav::GuideState state() const { return status_.state; }
 
  private:

@@ -9,8 +9,8 @@ access::MessageCatalogue Catalogue(const Config& config) {
 }
 
 const std::vector<std::string>& ModuleNames() {
-  static const std::vector<std::string> names = {"speech", "robot",  "laser",
-                                                 "vision", "handle", "controller"};
+  static const std::vector<std::string> names = {"speech", "robot",      "laser", "vision",
+                                                 "handle", "controller", "view"};
   return names;
 }
 
@@ -28,6 +28,7 @@ std::unique_ptr<Module> MakeModule(const std::string& name, ModuleContext& conte
   if (name == "controller") return std::make_unique<ControllerModule>(context);
   if (name == "handle") return std::make_unique<HandleModule>(context);
   if (name == "speech") return std::make_unique<SpeechModule>(context);
+  if (name == "view") return std::make_unique<ViewModule>(context);
   return nullptr;
 }
 

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -21,6 +22,7 @@
 #include <thread>
 
 #include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
 #include <opencv2/core/mat.hpp>
 
 #include "accessibility/button_map.hpp"
@@ -47,6 +49,11 @@
 
 namespace idog::app {
 
+namespace view {
+struct Request;
+struct Outcome;
+}  // namespace view
+
 // What every module is given.
 struct ModuleContext {
   boost::asio::io_context& io;
@@ -61,6 +68,9 @@ struct ModuleContext {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(AppClock::now() - start);
   }
   double Now() const { return std::chrono::duration<double>(Elapsed()).count(); }
+  // The bus link's counts (accepted, dropped, forged, ...) when the bus goes over LCM; unset in
+  // one process.
+  std::function<std::vector<std::pair<std::string, long>>()> link_counts = nullptr;
   void Log(const std::string& module, const std::string& text) const {
     bus.Publish(msg::Event{msg::NowMicros(), module, text});
   }
@@ -129,6 +139,12 @@ class VisionModule : public Module {
  private:
   void FrameTick();
   void Loop();
+  // A picture with the overlay for the live view, when one is wanted and due (vision thread).
+  void MaybePicture(const cv::Mat& frame, const nav::VpReport& report, std::int64_t n,
+                    std::int64_t t_us);
+  std::atomic<double> pictures_until_s_{-1e9};
+  std::atomic<double> picture_every_s_{0.25};
+  double last_picture_s_ = -1e9;  // Vision thread only.
 
   bool sim_ = false;
   std::unique_ptr<devices::sim::SimCamera> camera_;
@@ -210,6 +226,7 @@ class ControllerModule : public Module {
  private:
   void Tick();
   void OnUser(const msg::User& u);
+  void OnTune(const msg::Tune& t);
   void OnBase(const msg::Base& b);
   void Send(const nav::DriveCommand& c, bool manual = false);
   void Say(const access::Announcement& a);
@@ -295,6 +312,35 @@ class SpeechModule : public Module {
   access::EarconBank earcons_;
   std::unique_ptr<access::SpeechWorker> speech_;
   bool muted_ = false;
+};
+
+// The live view (issue 16; the paper's control window): a local web page for the caregiver and
+// the engineer, served from [view] listen. It reads the bus like any module; Stop from the page
+// is for anyone, start, speed and tuning need the token; every command from it goes on the bus
+// as the handle's do, is logged and is said.
+class ViewModule : public Module {
+ public:
+  explicit ViewModule(ModuleContext& context);
+  ~ViewModule() override;
+  const char* name() const override { return "view"; }
+  Status Start() override;
+  void Stop() override;
+  // The port it listens on (0: not listening).
+  unsigned short port() const;
+
+ private:
+  struct State;
+  void Tick();
+  void Send(const nlohmann::json& j);
+  static void Keep(std::deque<nlohmann::json>& list, const nlohmann::json& item, std::size_t most);
+  nlohmann::json StateJson();
+  nlohmann::json ScanJson();
+  nlohmann::json Hello();
+  view::Outcome OnRequest(const view::Request& r);
+  void SayLater(access::MessageId id);
+
+  std::unique_ptr<State> s_;
+  access::MessageCatalogue messages_;
 };
 
 }  // namespace idog::app

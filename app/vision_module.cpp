@@ -1,9 +1,13 @@
 // Vision (paper 3.2) as a module: capture or render on a worker, estimate, publish.
+#include <algorithm>
+
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "app/modules.hpp"
 #include "devices/camera/camera_source.hpp"
 #include "nav_core/vanishing_point.hpp"
+#include "nav_core/vp_overlay.hpp"
 
 namespace idog::app {
 VisionModule::VisionModule(ModuleContext& context) : Module(context), frame_timer_(context.io) {}
@@ -27,6 +31,12 @@ Status VisionModule::Start() {
     frame_timer_.expires_after(Seconds(1.0 / ctx_.config.camera.fps));
     FrameTick();
   }
+  // The live view wants pictures for the next few seconds (it asks again every second).
+  ctx_.bus.Subscribe<msg::ViewWanted>([this](const msg::ViewWanted& w) {
+    const double fps = std::clamp(w.frames_per_s, 0.5, 15.0);
+    picture_every_s_.store(1.0 / fps);
+    pictures_until_s_.store(ctx_.Now() + 3.0);
+  });
   thread_ = std::thread([this] { Loop(); });
   return Status::Ok();
 }
@@ -72,6 +82,26 @@ void VisionModule::FrameTick() {
     }
     FrameTick();
   });
+}
+
+void VisionModule::MaybePicture(const cv::Mat& frame, const nav::VpReport& report, std::int64_t n,
+                                std::int64_t t_us) {
+  const double now = ctx_.Now();
+  if (now >= pictures_until_s_.load() || now - last_picture_s_ < picture_every_s_.load()) return;
+  last_picture_s_ = now;
+  try {
+    const cv::Mat overlay = nav::DrawVpOverlay(frame, report);
+    msg::Frame f;
+    f.t_us = t_us;
+    f.frame = n;
+    f.width = overlay.cols;
+    f.height = overlay.rows;
+    cv::imencode(".jpg", overlay, f.jpeg, {cv::IMWRITE_JPEG_QUALITY, 70});
+    ctx_.bus.Publish(std::move(f));
+  } catch (const std::exception& e) {
+    if (errors_++ % 100 == 0)
+      ctx_.Log("vision", std::string("no picture for the view: ") + e.what());
+  }
 }
 
 void VisionModule::Loop() {
@@ -148,6 +178,7 @@ void VisionModule::Loop() {
     v.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ctx_.bus.Publish(std::move(v));
     if (tap_) tap_(n, t_us, frame);
+    MaybePicture(frame, report, n, t_us);
     if (report_tap_) report_tap_(frame, report);
     {
       std::lock_guard<std::mutex> lock(mu_);

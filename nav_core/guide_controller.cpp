@@ -131,6 +131,19 @@ GuideController::GuideController(const ControlOptions& options)
         return p;
       }()) {}
 
+Status GuideController::Retune(const ControlOptions& o) {
+  ControlOptions next = options_;
+  next.pid.kp = o.pid.kp;
+  next.pid.ki = o.pid.ki;
+  next.pid.kd = o.pid.kd;
+  next.centering_gain = o.centering_gain;
+  next.envelope = o.envelope;
+  if (Status s = next.Validate(); !s.ok()) return s;
+  options_ = next;
+  pid_.set_gains(next.pid.kp, next.pid.ki, next.pid.kd);
+  return Status::Ok();
+}
+
 ControlOutput GuideController::Update(std::chrono::nanoseconds now, const ControlInputs& in) {
   ControlOutput out;
   const double dt = last_

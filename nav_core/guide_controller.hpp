@@ -151,6 +151,10 @@ class GuideController {
   void RequestTurnAround();
   std::optional<Side> pending_turn() const { return pending_turn_; }
   bool turning() const { return turn_target_yaw_.has_value(); }
+  // Live tuning (the live view): takes the steering gains, the centering gain and the safety
+  // envelope from `options` and keeps everything else; refused (nothing changes) when `options`
+  // is not valid.
+  Status Retune(const ControlOptions& options);
   // The user's speed choice (the up and down buttons), clamped to (0, max_speed_mps].
   void set_speed_mps(double v) {
     options_.set_speed_mps = std::clamp(v, 0.05, options_.max_speed_mps);

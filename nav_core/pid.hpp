@@ -29,6 +29,12 @@ class Pid {
   // The output for `error` at time `now`, clamped to the output limits.
   double Update(std::chrono::nanoseconds now, double error);
   void Reset();
+  // New gains from now on (live tuning); the integral window and the limits stay.
+  void set_gains(double kp, double ki, double kd) {
+    options_.kp = kp;
+    options_.ki = ki;
+    options_.kd = kd;
+  }
   // The integral over the window, error-seconds.
   double integral() const { return integral_; }
 

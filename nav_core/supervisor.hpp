@@ -131,6 +131,8 @@ class Supervisor {
                       double held_until_s, bool guiding) const;
 
   const SupervisorOptions& options() const { return options_; }
+  // Live tuning: the brake's envelope from now on (the controller's, kept the same).
+  void set_envelope(const EnvelopeOptions& envelope) { options_.envelope = envelope; }
   // The stream has delivered and is now silent past its deadline.
   bool Stale(Stream s, double now_s, const SupervisorInputs& in) const;
 

@@ -87,6 +87,27 @@ add_executable(modules_tests app/modules_test.cpp)
 target_link_libraries(modules_tests PRIVATE idog_app_commands idog_emulators GTest::gtest_main idog_warnings)
 gtest_discover_tests(modules_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
+# The live view: a WebSocket client against the view module on loopback.
+add_executable(view_tests app/view_test.cpp)
+target_link_libraries(view_tests PRIVATE idog_app_commands idog_lcm nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
+gtest_discover_tests(view_tests DISCOVERY_TIMEOUT 60)
+
+# The live view's page in headless Chromium (Debian's chromium; puppeteer-core and axe-core from
+# npm, in tests/browser/node_modules, installed by scripts/install-deps).
+find_program(IDOG_NODE node)
+if(IDOG_NODE AND EXISTS /usr/bin/chromium AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/node_modules/puppeteer-core)
+  add_test(NAME view_page_in_chromium
+           COMMAND ${IDOG_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_page_test.js
+                   --idog $<TARGET_FILE:idog> --chromium /usr/bin/chromium
+                   --screenshot ${CMAKE_BINARY_DIR}/view-page.png)
+  set_tests_properties(view_page_in_chromium PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
+elseif(DEFINED ENV{CI})
+  message(FATAL_ERROR "CI run without node, /usr/bin/chromium or tests/browser/node_modules: run scripts/install-deps")
+else()
+  message(WARNING "No node, Chromium or tests/browser/node_modules: the live view's browser test "
+                  "is not run (scripts/install-deps installs them)")
+endif()
+
 # Bytes from the LCM bus checked before any decoder sees them (pure, no sockets).
 add_executable(lcm_wire_tests app/lcm_wire_test.cpp)
 target_link_libraries(lcm_wire_tests PRIVATE idog_lcm idog_app_commands GTest::gtest_main idog_warnings)

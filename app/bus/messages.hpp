@@ -131,6 +131,33 @@ struct Handle {
   std::string device;
 };
 
+// A camera picture with the vision overlay drawn on it, as JPEG, for the live view (app/view):
+// made only while a viewer asks for pictures (ViewWanted), a few a second.
+struct Frame {
+  static constexpr const char* kChannel = "IDOG_FRAME";
+  std::int64_t t_us = 0;
+  std::int64_t frame = 0;
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> jpeg;
+};
+
+// The live view has someone watching the camera: pictures are wanted for the next few seconds.
+struct ViewWanted {
+  static constexpr const char* kChannel = "IDOG_VIEW_WANTED";
+  std::int64_t t_us = 0;
+  double frames_per_s = 4;
+};
+
+// A live change of one of the controller's settings (app/tunables.hpp), from the live view.
+// The controller checks it against the table's range again before it applies it.
+struct Tune {
+  static constexpr const char* kChannel = "IDOG_TUNE";
+  std::int64_t t_us = 0;
+  std::string name;  // "control.kp"
+  double value = 0;
+  std::string source;
+};
+
 // A line for the log: a device's event, a fault, a module's state. The program that runs the
 // module prints it; a recording keeps it.
 struct Event {

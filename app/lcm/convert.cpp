@@ -1,5 +1,7 @@
 #include "app/lcm/convert.hpp"
 
+#include <cmath>
+
 #include "app/bus/json.hpp"
 
 namespace idog::app::lcmbus {
@@ -308,6 +310,20 @@ idog_lcm::event_t ToLcm(const msg::Event& m) {
 
 std::optional<msg::Event> FromLcm(const idog_lcm::event_t& l) {
   return msg::Event{l.t_us, l.module, l.text};
+}
+
+idog_lcm::tune_t ToLcm(const msg::Tune& m) {
+  idog_lcm::tune_t l;
+  l.t_us = m.t_us;
+  l.name = m.name;
+  l.value = m.value;
+  l.source = m.source;
+  return l;
+}
+
+std::optional<msg::Tune> FromLcm(const idog_lcm::tune_t& l) {
+  if (!std::isfinite(l.value)) return std::nullopt;  // The controller checks the range.
+  return msg::Tune{l.t_us, l.name, l.value, l.source};
 }
 
 }  // namespace idog::app::lcmbus

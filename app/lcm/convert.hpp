@@ -16,6 +16,7 @@
 #include "idog_lcm/scan_t.hpp"
 #include "idog_lcm/speech_t.hpp"
 #include "idog_lcm/status_t.hpp"
+#include "idog_lcm/tune_t.hpp"
 #include "idog_lcm/user_t.hpp"
 #include "idog_lcm/vision_t.hpp"
 
@@ -90,6 +91,12 @@ struct LcmType<msg::Event> {
   static constexpr WireField kLayout[] = {F::kI64, F::kString, F::kString};
 };
 
+template <>
+struct LcmType<msg::Tune> {
+  using type = idog_lcm::tune_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kString, F::kF64, F::kString};
+};
+
 idog_lcm::vision_t ToLcm(const msg::Vision& m);
 idog_lcm::scan_t ToLcm(const msg::Scan& m);
 idog_lcm::obstacles_t ToLcm(const msg::Obstacles& m);
@@ -101,6 +108,7 @@ idog_lcm::speech_t ToLcm(const msg::Speech& m);
 idog_lcm::haptic_t ToLcm(const msg::Haptic& m);
 idog_lcm::handle_t ToLcm(const msg::Handle& m);
 idog_lcm::event_t ToLcm(const msg::Event& m);
+idog_lcm::tune_t ToLcm(const msg::Tune& m);
 
 std::optional<msg::Vision> FromLcm(const idog_lcm::vision_t& m);
 std::optional<msg::Scan> FromLcm(const idog_lcm::scan_t& m);
@@ -113,5 +121,6 @@ std::optional<msg::Speech> FromLcm(const idog_lcm::speech_t& m);
 std::optional<msg::Haptic> FromLcm(const idog_lcm::haptic_t& m);
 std::optional<msg::Handle> FromLcm(const idog_lcm::handle_t& m);
 std::optional<msg::Event> FromLcm(const idog_lcm::event_t& m);
+std::optional<msg::Tune> FromLcm(const idog_lcm::tune_t& m);
 
 }  // namespace idog::app::lcmbus

@@ -68,6 +68,7 @@ Status LcmTransport::Start() {
   Carry<msg::Haptic>();
   Carry<msg::Handle>();
   Carry<msg::Event>();
+  Carry<msg::Tune>();
   Wait();
   return Status::Ok();
 }

@@ -21,6 +21,7 @@
 #include "app/lcm/convert.hpp"
 #include "idog_lcm/signed_t.hpp"
 #include "tests/app/lcm_support.hpp"
+#include "tests/app/view_client.hpp"
 #include "tests/emulators/create_emulator.hpp"
 #include "tests/support/spawn.hpp"
 
@@ -176,6 +177,85 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   work.reset();
   io.stop();
   loop.join();
+}
+
+// The live view as a daemon of its own (issue 16): it reads the bus like any module, shows the
+// controller's state from another process, and its Stop and tuning reach the controller there.
+TEST_F(Daemons, TheViewDaemonShowsTheBusAndItsStopReachesTheController) {
+  const std::string cfg = Config("sim");
+  const std::string token = (dir_ / "view.token").string();
+  ASSERT_TRUE(WriteNewKey(token).ok());
+  std::string token_text;
+  std::getline(std::ifstream(token), token_text);
+  std::ofstream(cfg, std::ios::app)
+      << "[view]\nlisten = \"127.0.0.1:0\"\ntoken_file = \"" << token << "\"\n";
+  RawLcm raw;
+  raw.Keep("IDOG_USER");
+  for (const char* m : {"robot", "laser", "vision", "controller", "view"}) Daemon(m, cfg);
+  // Its port is in its log.
+  unsigned short port = 0;
+  MillisUntil(
+      [&] {
+        const std::string log = Log("view");
+        const auto at = log.find("live view at http://127.0.0.1:");
+        if (at == std::string::npos) return false;
+        port = static_cast<unsigned short>(std::stoi(log.substr(at + 30)));
+        return true;
+      },
+      5000ms);
+  ASSERT_NE(port, 0) << Log("view");
+
+  asio::io_context io;
+  idog::app::test::Viewer v(io, port);
+  v.Connect();
+  ASSERT_TRUE(idog::app::test::RunUntil(
+      io, [&] { return v.Find("hello") || v.failed; }, 5000ms));
+  const auto* hello = v.Find("hello");
+  ASSERT_NE(hello, nullptr) << Log("view");
+  EXPECT_FALSE((*hello)["pictures_available"].get<bool>());
+  // The controller's state, from its own process, over the bus.
+  ASSERT_TRUE(idog::app::test::RunUntil(
+      io,
+      [&] {
+        for (const auto& t : v.texts)
+          if (t.value("type", "") == "state" && t.value("state", "") == "guiding") return true;
+        return false;
+      },
+      8000ms))
+      << Log("controller");
+  const std::size_t n = v.texts.size();
+  ASSERT_TRUE(idog::app::test::RunUntil(io, [&] { return v.Find("state", n) != nullptr; }));
+  const auto& state = *v.Find("state", n);
+  EXPECT_GT(state["link"].value("accepted", 0), 0) << state.dump();
+  for (const auto& s : state["streams"]) {
+    // No handle daemon here: its stream is the one stale.
+    EXPECT_EQ(s["stale"].get<bool>(), s["name"] == "handle") << s.dump();
+  }
+
+  v.Send({{"type", "auth"}, {"token", token_text}, {"id", 1}});
+  v.Send({{"type", "tune"}, {"name", "control.kp"}, {"value", 2.5}, {"id", 2}});
+  v.Send({{"type", "command"}, {"command", "stop"}, {"id", 3}});
+  ASSERT_TRUE(idog::app::test::RunUntil(io, [&] { return v.Reply(3) != nullptr; }));
+  for (int id : {1, 2, 3}) EXPECT_TRUE((*v.Reply(id))["ok"].get<bool>()) << v.Reply(id)->dump();
+  ASSERT_TRUE(idog::app::test::RunUntil(
+      io,
+      [&] {
+        for (const auto& t : v.texts)
+          if (t.value("type", "") == "change" && t.value("to", "") == "paused") return true;
+        return false;
+      },
+      3000ms))
+      << Log("controller");
+  std::this_thread::sleep_for(300ms);
+  EXPECT_NE(Log("controller").find("guiding -> paused"), std::string::npos) << Log("controller");
+  EXPECT_NE(Log("controller").find("tuned control.kp (from the web page)"), std::string::npos)
+      << Log("controller");
+  bool stop_on_bus = false;
+  for (const auto& u : Payloads<idog_lcm::user_t>(raw, "IDOG_USER"))
+    stop_on_bus = stop_on_bus || (u.action == "stop" && u.source == "web page");
+  EXPECT_TRUE(stop_on_bus);
+  for (const char* m : {"view", "controller", "vision", "laser", "robot"})
+    EXPECT_EQ(Stop(m), 0) << m;
 }
 
 TEST_F(Daemons, ForgedAndReplayedDriveCommandsNeverMoveTheRobot) {

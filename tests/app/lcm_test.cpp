@@ -184,6 +184,9 @@ TEST(Convert, EveryMessageSurvivesTheTripThroughLcm) {
   EXPECT_EQ(RoundTrip(msg::Haptic{1, access::HapticCue::kObstacleLeft}).cue,
             access::HapticCue::kObstacleLeft);
   EXPECT_EQ(RoundTrip(msg::Event{1, "robot", "ready"}).text, "ready");
+  const msg::Tune tune = RoundTrip(msg::Tune{1, "control.kp", 2.5, "web page"});
+  EXPECT_EQ(tune.name, "control.kp");
+  EXPECT_EQ(tune.value, 2.5);
   EXPECT_TRUE(RoundTrip(msg::Handle{1, true, "/dev/input/idog-handle"}).connected);
 }
 

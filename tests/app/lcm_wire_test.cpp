@@ -74,6 +74,7 @@ TEST(LcmWire, EveryLayoutMatchesWhatLcmGenEncodes) {
   ExpectLayoutMatches(msg::Haptic{1, access::HapticCue::kObstacleLeft});
   ExpectLayoutMatches(msg::Handle{1, true, "/dev/input/idog-handle"});
   ExpectLayoutMatches(msg::Event{1, "robot", "ready"});
+  ExpectLayoutMatches(msg::Tune{1, "control.kp", 2.5, "web page"});
 }
 
 // A 31-byte envelope whose sender length is 0: unauthenticated, sent by anyone on the network.

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -210,6 +211,43 @@ TEST_F(ControllerAlone, ArrowKeysNeverDriveIntoAnObstacleOrWhileGuiding) {
   Feed(200ms, {}, [&] { Manual(msg::User::Direction::kBack); });
   for (const auto& d : drives_) EXPECT_FALSE(d.manual);
   EXPECT_NE(events_.find("stop guiding first"), std::string::npos) << events_;
+}
+
+TEST_F(ControllerAlone, TuningFromTheViewMovesTheBrakeAndBadValuesChangeNothing) {
+  // Five returns 0.9 m ahead: outside the shipped envelope at the arrows' 0.15 m/s (0.59 m).
+  const std::vector<cv::Point2d> ahead = {
+      {0.9, -0.06}, {0.9, -0.03}, {0.9, 0.0}, {0.9, 0.03}, {0.9, 0.06}};
+  Feed(300ms);
+  drives_.clear();
+  Feed(300ms, ahead, [&] { Manual(msg::User::Direction::kForward); });
+  ASSERT_FALSE(drives_.empty());
+  EXPECT_EQ(drives_.back().command.velocity_mm_s, 150);
+  Feed(600ms);
+  // Out of range, not a setting, not finite: refused, nothing changes.
+  for (const auto& [name, value] :
+       std::vector<std::pair<std::string, double>>{{"safety.front_clearance_m", 5.0},
+                                                   {"lidar.port", 1.0},
+                                                   {"safety.front_clearance_m", std::nan("")}})
+    bus_.Publish(msg::Tune{msg::NowMicros(), name, value, "web page"});
+  drives_.clear();
+  Feed(300ms, ahead, [&] { Manual(msg::User::Direction::kForward); });
+  ASSERT_FALSE(drives_.empty());
+  EXPECT_EQ(drives_.back().command.velocity_mm_s, 150);
+  EXPECT_NE(events_.find("tuning refused: safety.front_clearance_m must be from 0.1 to 3"),
+            std::string::npos)
+      << events_;
+  EXPECT_NE(events_.find("no live setting called \"lidar.port\""), std::string::npos) << events_;
+  Feed(600ms);
+  // A longer envelope: the same returns are inside it now, and the arrows cannot drive on.
+  bus_.Publish(msg::Tune{msg::NowMicros(), "safety.front_clearance_m", 1.0, "web page"});
+  drives_.clear();
+  Feed(300ms, ahead, [&] { Manual(msg::User::Direction::kForward); });
+  ASSERT_FALSE(drives_.empty());
+  for (const auto& d : drives_) EXPECT_TRUE(d.command.IsStop());
+  EXPECT_NE(events_.find("tuned safety.front_clearance_m (from the web page); in the config "
+                         "file: [safety] front_clearance_m = 1"),
+            std::string::npos)
+      << events_;
 }
 
 TEST_F(ControllerAlone, ArrowKeysNeverDriveForwardBlind) {

@@ -21,7 +21,7 @@ void Deliver(std::span<const std::uint8_t> payload) {
 }
 
 void DeliverOn(int channel, std::span<const std::uint8_t> payload) {
-  switch (channel % 11) {
+  switch (channel % 12) {
     case 0: return Deliver<msg::Vision>(payload);
     case 1: return Deliver<msg::Scan>(payload);
     case 2: return Deliver<msg::Obstacles>(payload);
@@ -32,6 +32,7 @@ void DeliverOn(int channel, std::span<const std::uint8_t> payload) {
     case 7: return Deliver<msg::Speech>(payload);
     case 8: return Deliver<msg::Haptic>(payload);
     case 9: return Deliver<msg::Handle>(payload);
+    case 10: return Deliver<msg::Tune>(payload);
     default: return Deliver<msg::Event>(payload);
   }
 }

@@ -105,7 +105,8 @@ int main(int argc, char** argv) {
   Lcm(lcm, 7, sp);
   Lcm(lcm, 8, msg::Haptic{1, access::HapticCue::kObstacleLeft});
   Lcm(lcm, 9, msg::Handle{1, true, "/dev/input/idog-handle"});
-  Lcm(lcm, 10, msg::Event{1, "robot", "ready"});
+  Lcm(lcm, 10, msg::Tune{1, "control.kp", 2.5, "web page"});
+  Lcm(lcm, 11, msg::Event{1, "robot", "ready"});
 
   std::vector<std::uint8_t> events = {0x80};
   for (const auto& [code, value] : std::vector<std::pair<int, int>>{{KEY_ENTER, 1}, {KEY_ENTER, 0}, {KEY_VOLUMEUP, 2}}) {

@@ -1,0 +1,636 @@
+#include "app/view/view_server.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <optional>
+
+#include <sodium.h>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "app/view/page.hpp"
+
+namespace idog::app::view {
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+using nlohmann::json;
+
+constexpr std::size_t kMaxHeaderBytes = 8192;
+constexpr std::size_t kMaxBodyBytes = 1024;  // The page sends no bodies; a GET has none.
+
+bool IsLoopback(const std::string& address) {
+  boost::system::error_code ec;
+  const auto a = asio::ip::make_address(address, ec);
+  return !ec && a.is_loopback();
+}
+
+bool IsUnspecified(const std::string& address) {
+  boost::system::error_code ec;
+  const auto a = asio::ip::make_address(address, ec);
+  return !ec && a.is_unspecified();
+}
+
+std::string Endpoint(const tcp::socket& s) {
+  boost::system::error_code ec;
+  const auto e = s.remote_endpoint(ec);
+  if (ec) return "?";
+  return e.address().to_string() + ":" + std::to_string(e.port());
+}
+
+}  // namespace
+
+json Counters::ToJson() const {
+  return {{"connections", connections},     {"viewers_refused", viewers_refused},
+          {"requests", requests},           {"bad_requests", bad_requests},
+          {"bad_host", bad_host},           {"bad_origin", bad_origin},
+          {"bad_messages", bad_messages},   {"oversized", oversized},
+          {"rate_limited", rate_limited},   {"floods", floods},
+          {"auth_failures", auth_failures}, {"refused_commands", refused_commands},
+          {"dropped_slow", dropped_slow}};
+}
+
+bool HostAllowed(const std::string& host, const std::string& address, unsigned short port) {
+  if (host.empty() || host.size() > 255) return false;
+  for (const char c : host) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ||
+                    c == ':' || c == '[' || c == ']';
+    if (!ok) return false;
+  }
+  const std::string p = ":" + std::to_string(port);
+  if (IsLoopback(address)) {
+    return host == "127.0.0.1" + p || host == "localhost" + p || host == "[::1]" + p ||
+           host == address + p;
+  }
+  if (IsUnspecified(address)) return true;  // Any of the machine's names; Origin still checked.
+  return host == address + p || host == "[" + address + "]" + p;
+}
+
+bool OriginAllowed(const std::string& origin, const std::string& host) {
+  return origin.empty() || origin == "http://" + host;
+}
+
+class WsSession;
+class HttpSession;
+
+struct ViewServer::Core : std::enable_shared_from_this<ViewServer::Core> {
+  Core(asio::io_context& context, ServerOptions o, std::function<double()> n)
+      : io(context), options(std::move(o)), now(std::move(n)), acceptor(context) {}
+
+  void Accept();
+  void Log(const std::string& line) const {
+    if (log && !stopped) log(line);
+  }
+  void OnText(const std::shared_ptr<WsSession>& s, const std::string& text);
+  void Reply(const std::shared_ptr<WsSession>& s, const json& id, bool ok,
+             const std::string& error);
+  void Forget(const WsSession* s) {
+    viewers.erase(std::remove_if(viewers.begin(), viewers.end(),
+                                 [s](const std::weak_ptr<WsSession>& w) {
+                                   auto l = w.lock();
+                                   return !l || l.get() == s;
+                                 }),
+                  viewers.end());
+  }
+
+  asio::io_context& io;
+  ServerOptions options;
+  std::function<double()> now;
+  tcp::acceptor acceptor;
+  std::function<std::string()> hello;
+  std::function<Outcome(const Request&)> on_request;
+  std::function<void(const std::string&)> log;
+  std::vector<std::weak_ptr<WsSession>> viewers;
+  std::vector<std::weak_ptr<HttpSession>> pages;
+  std::size_t open_sockets = 0;
+  long next_id = 1;
+  Counters counters;
+  bool stopped = false;
+};
+
+// One viewer on the WebSocket.
+class WsSession : public std::enable_shared_from_this<WsSession> {
+ public:
+  WsSession(std::shared_ptr<ViewServer::Core> core, tcp::socket socket, long id)
+      : core_(std::move(core)), ws_(std::move(socket)), id_(id) {
+    name_ = "viewer " + std::to_string(id_) + " (" +
+            Endpoint(beast::get_lowest_layer(ws_).socket()) + ")";
+    tokens_ = core_->options.command_burst;
+    last_refill_ = core_->now();
+  }
+  ~WsSession() {
+    --core_->open_sockets;
+    core_->Forget(this);
+  }
+
+  void Accept(http::request<http::string_body> req) {
+    beast::get_lowest_layer(ws_).expires_never();
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.read_message_max(core_->options.max_message_bytes);
+    ws_.set_option(websocket::stream_base::decorator(
+        [](websocket::response_type& res) { res.set(http::field::server, "idog"); }));
+    ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
+      if (ec || self->core_->stopped) return;
+      self->core_->viewers.push_back(self);
+      self->core_->Log(self->name_ + " connected");
+      if (self->core_->hello)
+        self->SendText(std::make_shared<const std::string>(self->core_->hello()));
+      self->Read();
+    });
+  }
+
+  void SendText(std::shared_ptr<const std::string> text) { Queue({std::move(text), nullptr}); }
+  void SendPicture(std::shared_ptr<const std::vector<std::uint8_t>> jpeg) {
+    if (!pictures_ || picture_pending_) return;  // The last one is still on its way.
+    picture_pending_ = true;
+    Queue({nullptr, std::move(jpeg)});
+  }
+  // Closes at once (the socket, not the handshake): for a viewer that is not reading.
+  void Drop() {
+    if (closed_) return;
+    closed_ = true;
+    beast::error_code ec;
+    beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+    beast::get_lowest_layer(ws_).socket().close(ec);
+    core_->Forget(this);
+  }
+  // Closes with a reason the viewer's page can show.
+  void Close(websocket::close_code code, const std::string& why) {
+    if (closed_) return;
+    closed_ = true;
+    core_->Forget(this);
+    ws_.async_close(websocket::close_reason(code, why),
+                    [self = shared_from_this()](beast::error_code) { self->Drop(); });
+  }
+
+  const std::string& name() const { return name_; }
+  bool authorized = false;
+  int bad_messages = 0, auth_failures = 0;
+  bool pictures() const { return pictures_ && !closed_; }
+  void set_pictures(bool on) { pictures_ = on; }
+  bool closed() const { return closed_; }
+
+  // The command bucket: true when a command may go now.
+  bool TakeCommand() {
+    Refill();
+    if (tokens_ < 1) return false;
+    tokens_ -= 1;
+    return true;
+  }
+  // Every message counts toward the flood limit: true while under it.
+  bool CountMessage() {
+    const double t = core_->now();
+    if (t - window_start_ >= 1.0) {
+      window_start_ = t;
+      window_count_ = 0;
+    }
+    return ++window_count_ <= core_->options.max_messages_per_s;
+  }
+
+ private:
+  struct Out {
+    std::shared_ptr<const std::string> text;
+    std::shared_ptr<const std::vector<std::uint8_t>> picture;
+    std::size_t size() const { return text ? text->size() : picture->size(); }
+  };
+
+  void Refill() {
+    const double t = core_->now();
+    tokens_ = std::min(core_->options.command_burst,
+                       tokens_ + (t - last_refill_) * core_->options.commands_per_s);
+    last_refill_ = t;
+  }
+
+  void Queue(Out out) {
+    if (closed_) return;
+    const double t = core_->now();
+    if (queued_bytes_ + out.size() > core_->options.max_queued_bytes ||
+        (writing_ && t - write_started_ > core_->options.max_write_s)) {
+      ++core_->counters.dropped_slow;
+      core_->Log(name_ + " stopped reading: dropped");
+      Drop();
+      return;
+    }
+    queued_bytes_ += out.size();
+    queue_.push_back(std::move(out));
+    if (!writing_) Write();
+  }
+
+  void Write() {
+    if (closed_ || queue_.empty()) {
+      writing_ = false;
+      return;
+    }
+    writing_ = true;
+    write_started_ = core_->now();
+    const Out& o = queue_.front();
+    ws_.binary(o.picture != nullptr);
+    const asio::const_buffer b =
+        o.text ? asio::buffer(*o.text) : asio::buffer(o.picture->data(), o.picture->size());
+    ws_.async_write(b, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      Out done = std::move(self->queue_.front());
+      self->queue_.pop_front();
+      self->queued_bytes_ -= done.size();
+      if (done.picture) self->picture_pending_ = false;
+      if (ec) {
+        self->writing_ = false;
+        self->Drop();
+        return;
+      }
+      self->Write();
+    });
+  }
+
+  void Read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      if (ec) {
+        if (ec == websocket::error::message_too_big) {
+          ++self->core_->counters.oversized;
+          self->core_->Log(self->name_ + " sent a message over " +
+                           std::to_string(self->core_->options.max_message_bytes) +
+                           " bytes: closed");
+        } else if (!self->closed_) {
+          self->core_->Log(self->name_ + " left");
+        }
+        self->Drop();
+        return;
+      }
+      if (self->closed_ || self->core_->stopped) return;
+      const bool text = self->ws_.got_text();
+      std::string message = beast::buffers_to_string(self->buffer_.data());
+      self->buffer_.consume(self->buffer_.size());
+      if (!text) message = std::string("\x01", 1);  // Binary from a viewer: not a message.
+      self->core_->OnText(self, message);
+      if (!self->closed_) self->Read();
+    });
+  }
+
+  std::shared_ptr<ViewServer::Core> core_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer buffer_;
+  long id_;
+  std::string name_;
+  std::deque<Out> queue_;
+  std::size_t queued_bytes_ = 0;
+  bool writing_ = false, closed_ = false, pictures_ = false, picture_pending_ = false;
+  double write_started_ = 0;
+  double tokens_ = 0, last_refill_ = 0;
+  double window_start_ = -1e9;
+  int window_count_ = 0;
+};
+
+// One HTTP connection: the page's files, /state.json, or the upgrade to /ws.
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(std::shared_ptr<ViewServer::Core> core, tcp::socket socket)
+      : core_(std::move(core)), stream_(std::move(socket)) {}
+  ~HttpSession() {
+    if (!handed_over_) --core_->open_sockets;
+  }
+
+  void Read() {
+    parser_.emplace();
+    parser_->header_limit(kMaxHeaderBytes);
+    parser_->body_limit(kMaxBodyBytes);
+    stream_.expires_after(std::chrono::seconds(15));
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
+  }
+  void Close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+    stream_.socket().close(ec);
+  }
+
+ private:
+  void OnRead(beast::error_code ec) {
+    if (core_->stopped) return;
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+        ec == asio::error::operation_aborted || ec == asio::error::connection_reset) {
+      Close();
+      return;
+    }
+    if (ec) {
+      ++core_->counters.bad_requests;
+      Respond(http::status::bad_request, "text/plain; charset=utf-8",
+              "iDog's live view: that request is malformed or too big.\n", false);
+      return;
+    }
+    http::request<http::string_body> req = parser_->release();
+    const std::string host(req[http::field::host]);
+    if (!HostAllowed(host, core_->options.address, core_->acceptor.local_endpoint().port())) {
+      ++core_->counters.bad_host;
+      core_->Log("view: refused a request for host \"" + host.substr(0, 60) + "\"");
+      Respond(http::status::misdirected_request, "text/plain; charset=utf-8",
+              "iDog's live view answers only under its own address.\n", false);
+      return;
+    }
+    const std::string target(req.target());
+    if (websocket::is_upgrade(req)) {
+      const std::string origin(req[http::field::origin]);
+      if (target != "/ws") {
+        Respond(http::status::not_found, "text/plain; charset=utf-8", "No such place.\n", false);
+        return;
+      }
+      if (!OriginAllowed(origin, host)) {
+        ++core_->counters.bad_origin;
+        core_->Log("view: refused a viewer from another site's page (origin \"" +
+                   origin.substr(0, 60) + "\")");
+        Respond(http::status::forbidden, "text/plain; charset=utf-8",
+                "Only iDog's own page may connect.\n", false);
+        return;
+      }
+      std::size_t live = 0;
+      for (const auto& w : core_->viewers)
+        if (auto v = w.lock(); v && !v->closed()) ++live;
+      if (live >= core_->options.max_viewers) {
+        ++core_->counters.viewers_refused;
+        core_->Log("view: refused a viewer: " + std::to_string(live) + " are watching already");
+        Respond(http::status::service_unavailable, "text/plain; charset=utf-8",
+                "Too many viewers at once.\n", false);
+        return;
+      }
+      handed_over_ = true;
+      auto ws = std::make_shared<WsSession>(core_, stream_.release_socket(), core_->next_id++);
+      ws->Accept(std::move(req));
+      return;
+    }
+    if (req.method() != http::verb::get && req.method() != http::verb::head) {
+      ++core_->counters.bad_requests;
+      Respond(http::status::method_not_allowed, "text/plain; charset=utf-8",
+              "The live view only serves its page.\n", false);
+      return;
+    }
+    ++core_->counters.requests;
+    const bool keep = req.keep_alive();
+    if (target == "/state.json") {
+      Respond(http::status::ok, "application/json", core_->hello ? core_->hello() : "{}", keep);
+      return;
+    }
+    if (target == "/favicon.ico") {  // Browsers ask; the page has none.
+      Respond(http::status::no_content, "text/plain", "", keep);
+      return;
+    }
+    if (const auto file = FindPageFile(target)) {
+      Respond(http::status::ok, file->content_type, std::string(file->body), keep,
+              req.method() == http::verb::head);
+      return;
+    }
+    Respond(http::status::not_found, "text/plain; charset=utf-8", "No such page.\n", keep);
+  }
+
+  void Respond(http::status status, const char* type, std::string body, bool keep_alive,
+               bool head = false) {
+    auto res = std::make_shared<http::response<http::string_body>>(status, 11);
+    res->set(http::field::server, "idog");
+    res->set(http::field::content_type, type);
+    res->set(http::field::cache_control, "no-store");
+    res->set("X-Content-Type-Options", "nosniff");
+    res->set("X-Frame-Options", "DENY");
+    res->set("Referrer-Policy", "no-referrer");
+    res->set("Content-Security-Policy",
+             "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob:; "
+             "connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'");
+    res->keep_alive(keep_alive);
+    const std::size_t n = body.size();
+    if (!head) res->body() = std::move(body);
+    res->content_length(n);
+    if (head) res->body().clear();
+    http::async_write(
+        stream_, *res,
+        [self = shared_from_this(), res, keep_alive](beast::error_code ec, std::size_t) {
+          if (ec || !keep_alive || self->core_->stopped) {
+            self->Close();
+            return;
+          }
+          self->Read();
+        });
+  }
+
+  std::shared_ptr<ViewServer::Core> core_;
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_{kMaxHeaderBytes + kMaxBodyBytes};
+  std::optional<http::request_parser<http::string_body>> parser_;
+  bool handed_over_ = false;
+};
+
+void ViewServer::Core::Accept() {
+  acceptor.async_accept([self = shared_from_this()](beast::error_code ec, tcp::socket s) {
+    if (self->stopped) return;
+    if (!ec) {
+      ++self->counters.connections;
+      if (self->open_sockets >= self->options.max_connections) {
+        ++self->counters.viewers_refused;
+        beast::error_code ignored;
+        s.close(ignored);
+      } else {
+        ++self->open_sockets;
+        auto page = std::make_shared<HttpSession>(self, std::move(s));
+        self->pages.push_back(page);
+        self->pages.erase(std::remove_if(self->pages.begin(), self->pages.end(),
+                                         [](const auto& w) { return w.expired(); }),
+                          self->pages.end());
+        page->Read();
+      }
+    }
+    self->Accept();
+  });
+}
+
+void ViewServer::Core::Reply(const std::shared_ptr<WsSession>& s, const json& id, bool ok,
+                             const std::string& error) {
+  json r = {{"type", "reply"}, {"ok", ok}};
+  if (!id.is_null()) r["id"] = id;
+  if (!ok) r["error"] = error;
+  s->SendText(std::make_shared<const std::string>(r.dump()));
+}
+
+void ViewServer::Core::OnText(const std::shared_ptr<WsSession>& s, const std::string& text) {
+  if (!s->CountMessage()) {
+    ++counters.floods;
+    Log(s->name() + " sent more than " +
+        std::to_string(static_cast<int>(options.max_messages_per_s)) +
+        " messages in a second: closed");
+    s->Close(websocket::close_code::policy_error, "too many messages");
+    return;
+  }
+  const json j = json::parse(text, nullptr, false);
+  json id;
+  const auto bad = [&](const std::string& why) {
+    ++counters.bad_messages;
+    if (++s->bad_messages > options.max_bad_messages) {
+      Log(s->name() + " sent " + std::to_string(s->bad_messages) + " malformed messages: closed");
+      s->Close(websocket::close_code::policy_error, "malformed messages");
+      return;
+    }
+    Reply(s, id, false, why);
+  };
+  if (j.is_discarded() || !j.is_object()) return bad("not a JSON object");
+  if (const auto it = j.find("id"); it != j.end()) {
+    if (!it->is_number_integer()) return bad("\"id\" must be a whole number");
+    id = *it;
+  }
+  const auto type_it = j.find("type");
+  if (type_it == j.end() || !type_it->is_string()) return bad("no \"type\"");
+  const std::string type = type_it->get<std::string>();
+
+  if (type == "pictures") {
+    const auto on = j.find("on");
+    if (on == j.end() || !on->is_boolean()) return bad("\"pictures\" needs \"on\": true or false");
+    s->set_pictures(on->get<bool>());
+    return Reply(s, id, true, "");
+  }
+  if (type == "auth") {
+    const auto tok = j.find("token");
+    if (tok == j.end() || !tok->is_string()) return bad("\"auth\" needs a \"token\"");
+    const std::string& given = tok->get_ref<const std::string&>();
+    const std::string& want = options.token;
+    const bool ok = !want.empty() && given.size() == want.size() &&
+                    sodium_memcmp(given.data(), want.data(), want.size()) == 0;
+    if (ok) {
+      s->authorized = true;
+      Log(s->name() + ": token accepted");
+      return Reply(s, id, true, "");
+    }
+    ++counters.auth_failures;
+    Log(s->name() + ": wrong token");
+    if (++s->auth_failures >= options.max_auth_failures) {
+      Log(s->name() + ": " + std::to_string(s->auth_failures) + " wrong tokens: closed");
+      s->Close(websocket::close_code::policy_error, "wrong token");
+      return;
+    }
+    return Reply(s, id, false,
+                 want.empty() ? "this iDog has no token file: only Stop works from the page"
+                              : "wrong token");
+  }
+  if (type != "command" && type != "tune") return bad("unknown \"type\"");
+
+  Request req;
+  req.type = type;
+  req.authorized = s->authorized;
+  req.viewer = s->name();
+  if (type == "command") {
+    const auto c = j.find("command");
+    if (c == j.end() || !c->is_string()) return bad("\"command\" needs a \"command\"");
+    req.command = c->get<std::string>();
+    static const char* kKnown[] = {"stop", "start", "pause", "faster", "slower"};
+    if (std::none_of(std::begin(kKnown), std::end(kKnown),
+                     [&](const char* k) { return req.command == k; }))
+      return bad("unknown command");
+  } else {
+    const auto n = j.find("name");
+    const auto v = j.find("value");
+    if (n == j.end() || !n->is_string() || v == j.end() || !v->is_number())
+      return bad("\"tune\" needs a \"name\" and a numeric \"value\"");
+    req.name = n->get<std::string>();
+    if (req.name.size() > 64) return bad("no such setting");
+    req.value = v->get<double>();
+    if (!std::isfinite(req.value)) return bad("the value must be a number");
+  }
+  // A stop always goes: it is always safe, and the bucket must never stand between a viewer
+  // and the brake. Everything else is counted against the viewer's rate.
+  const bool stop = req.type == "command" && req.command == "stop";
+  if (!stop && !s->TakeCommand()) {
+    ++counters.rate_limited;
+    return Reply(s, id, false, "too many commands: wait a moment");
+  }
+  if (!stop && !req.authorized) {
+    ++counters.refused_commands;
+    Log(s->name() + ": " + (req.type == "tune" ? "tuning" : req.command) +
+        " refused: it needs the token");
+    return Reply(s, id, false, "this needs the token ([view] token_file)");
+  }
+  const Outcome o = on_request ? on_request(req) : Outcome{false, "not ready"};
+  Reply(s, id, o.ok, o.error);
+}
+
+ViewServer::ViewServer(asio::io_context& io, ServerOptions options, std::function<double()> now)
+    : core_(std::make_shared<Core>(io, std::move(options), std::move(now))) {}
+
+ViewServer::~ViewServer() { Stop(); }
+
+Status ViewServer::Start() {
+  if (sodium_init() < 0) return Status::Error("libsodium cannot start");
+  beast::error_code ec;
+  const auto address = asio::ip::make_address(core_->options.address, ec);
+  if (ec) return Status::Error("\"" + core_->options.address + "\" is not an address");
+  const tcp::endpoint ep(address, core_->options.port);
+  auto& a = core_->acceptor;
+  a.open(ep.protocol(), ec);
+  if (!ec) a.set_option(asio::socket_base::reuse_address(true), ec);
+  if (!ec) a.bind(ep, ec);
+  if (!ec) a.listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    beast::error_code ignored;
+    a.close(ignored);
+    return Status::Error("cannot listen on " + core_->options.address + ":" +
+                         std::to_string(core_->options.port) + ": " + ec.message());
+  }
+  core_->Accept();
+  return Status::Ok();
+}
+
+void ViewServer::Stop() {
+  if (core_->stopped) return;
+  core_->stopped = true;
+  beast::error_code ec;
+  core_->acceptor.close(ec);
+  for (auto& w : std::vector<std::weak_ptr<WsSession>>(core_->viewers))
+    if (auto v = w.lock()) v->Drop();
+  for (auto& w : core_->pages)
+    if (auto p = w.lock()) p->Close();
+  core_->viewers.clear();
+  core_->hello = nullptr;
+  core_->on_request = nullptr;
+  core_->log = nullptr;
+}
+
+unsigned short ViewServer::port() const {
+  beast::error_code ec;
+  const auto e = core_->acceptor.local_endpoint(ec);
+  return ec ? 0 : e.port();
+}
+
+void ViewServer::set_hello(std::function<std::string()> f) { core_->hello = std::move(f); }
+void ViewServer::set_on_request(std::function<Outcome(const Request&)> f) {
+  core_->on_request = std::move(f);
+}
+void ViewServer::set_log(std::function<void(const std::string&)> f) { core_->log = std::move(f); }
+
+void ViewServer::Broadcast(const std::string& json_text) {
+  if (core_->stopped || core_->viewers.empty()) return;
+  const auto text = std::make_shared<const std::string>(json_text);
+  for (auto& w : std::vector<std::weak_ptr<WsSession>>(core_->viewers))
+    if (auto v = w.lock()) v->SendText(text);
+}
+
+void ViewServer::BroadcastPicture(std::shared_ptr<const std::vector<std::uint8_t>> jpeg) {
+  if (core_->stopped) return;
+  for (auto& w : std::vector<std::weak_ptr<WsSession>>(core_->viewers))
+    if (auto v = w.lock()) v->SendPicture(jpeg);
+}
+
+std::size_t ViewServer::viewers() const {
+  std::size_t n = 0;
+  for (const auto& w : core_->viewers)
+    if (auto v = w.lock(); v && !v->closed()) ++n;
+  return n;
+}
+
+std::size_t ViewServer::picture_viewers() const {
+  std::size_t n = 0;
+  for (const auto& w : core_->viewers)
+    if (auto v = w.lock(); v && v->pictures()) ++n;
+  return n;
+}
+
+const Counters& ViewServer::counters() const { return core_->counters; }
+
+}  // namespace idog::app::view

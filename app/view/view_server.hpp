@@ -1,0 +1,125 @@
+// The live view's server (issue 16; the paper's control window, its figures 6 and 7, as a local
+// web page): HTTP for the page and a WebSocket at /ws for the live state, on the io_context's
+// thread (Boost.Beast). This file knows the protocol and its policy, not the robot: what comes
+// from a viewer is checked here (size, form, origin, host, token, rate) and only what passes is
+// handed to the module (app/view/view_module.cpp), which carries it out on the bus.
+//
+// A viewer sends JSON text messages:
+//   {"type":"command","command":"stop"}                  anyone: a stop is always safe
+//   {"type":"auth","token":"..."}                         the token in [view] token_file
+//   {"type":"command","command":"start"|"pause"|"faster"|"slower"}   with the token
+//   {"type":"tune","name":"control.kp","value":1.5}       with the token
+//   {"type":"pictures","on":true}                         camera pictures (binary JPEG messages)
+// each may carry an "id" (a whole number), echoed in the reply
+//   {"type":"reply","id":N,"ok":true|false,"error":"..."}.
+// The server sends the module's JSON (state, scan, speech, log lines) and the pictures.
+#pragma once
+
+#include <utility>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <boost/asio.hpp>
+#include <nlohmann/json.hpp>
+
+#include "nav_core/status.hpp"
+
+namespace idog::app::view {
+
+struct ServerOptions {
+  std::string address = "127.0.0.1";
+  unsigned short port = 8080;              // 0: any free port (port() tells which).
+  std::size_t max_viewers = 8;             // WebSocket viewers at once; more are refused.
+  std::size_t max_connections = 32;        // Open sockets of any kind.
+  std::size_t max_message_bytes = 4096;    // From a viewer; a bigger message closes it.
+  std::size_t max_queued_bytes = 1 << 20;  // To a viewer; beyond, it has stopped reading.
+  double max_write_s = 5;                  // One message taking longer: the viewer is dropped.
+  double commands_per_s = 5;               // Each viewer's commands, on average ...
+  double command_burst = 10;               // ... and at once.
+  double max_messages_per_s = 50;          // More than this from one viewer is a flood: closed.
+  int max_bad_messages = 10;               // Malformed messages before the viewer is closed.
+  int max_auth_failures = 3;               // Wrong tokens before the viewer is closed.
+  std::string token;                       // "": no token works, only Stop.
+};
+
+// What the server refused or dropped, for the page's health panel and the log.
+struct Counters {
+  long connections = 0;       // Sockets accepted.
+  long viewers_refused = 0;   // Over max_viewers or max_connections.
+  long requests = 0;          // HTTP requests answered.
+  long bad_requests = 0;      // Malformed HTTP, wrong method, too big.
+  long bad_host = 0;          // A Host header that is not this server (DNS rebinding).
+  long bad_origin = 0;        // A WebSocket from another site's page.
+  long bad_messages = 0;      // Not JSON, not an object, unknown type or fields.
+  long oversized = 0;         // Messages over max_message_bytes.
+  long rate_limited = 0;      // Commands over the rate.
+  long floods = 0;            // Viewers closed for flooding.
+  long auth_failures = 0;     // Wrong tokens.
+  long refused_commands = 0;  // Commands that need the token, without it.
+  long dropped_slow = 0;      // Viewers that stopped reading.
+  nlohmann::json ToJson() const;
+};
+
+// A viewer's request that passed the server's checks.
+struct Request {
+  std::string type;     // "command" or "tune".
+  std::string command;  // "stop", "start", "pause", "faster", "slower".
+  std::string name;     // tune: "control.kp".
+  double value = 0;     // tune.
+  bool authorized = false;
+  std::string viewer;  // "viewer 3 (127.0.0.1:50412)", for the log.
+};
+
+struct Outcome {
+  bool ok = true;
+  std::string error;  // For the viewer, when not ok.
+};
+
+class ViewServer {
+ public:
+  // `now`: the module's clock, in seconds (rates and write times).
+  ViewServer(boost::asio::io_context& io, ServerOptions options, std::function<double()> now);
+  ~ViewServer();
+  ViewServer(const ViewServer&) = delete;
+  ViewServer& operator=(const ViewServer&) = delete;
+
+  // Binds and listens; an error means nothing listens.
+  Status Start();
+  // Closes the listener and every viewer; no handler is called after it.
+  void Stop();
+  unsigned short port() const;
+
+  // Set before Start(). A new viewer's first message (the state now, as JSON).
+  void set_hello(std::function<std::string()> f);
+  // Carries out a checked request; its outcome is the viewer's reply.
+  void set_on_request(std::function<Outcome(const Request&)> f);
+  // A line for the program's log.
+  void set_log(std::function<void(const std::string&)> f);
+
+  // To every viewer.
+  void Broadcast(const std::string& json_text);
+  // To the viewers who asked for pictures; one still receiving the last picture skips this one.
+  void BroadcastPicture(std::shared_ptr<const std::vector<std::uint8_t>> jpeg);
+  std::size_t viewers() const;
+  std::size_t picture_viewers() const;
+  const Counters& counters() const;
+
+  struct Core;
+
+ private:
+  std::shared_ptr<Core> core_;
+};
+
+// Whether a request's Host header names this server (`address`:`port` as listened on): on a
+// loopback address only loopback names, so that another site's page cannot reach the robot
+// through a name of its own pointing at 127.0.0.1 (DNS rebinding). Pure, for tests.
+bool HostAllowed(const std::string& host, const std::string& address, unsigned short port);
+// Whether a WebSocket's Origin header is this page's own: empty (not a browser) or
+// "http://" + the Host header.
+bool OriginAllowed(const std::string& origin, const std::string& host);
+
+}  // namespace idog::app::view

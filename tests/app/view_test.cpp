@@ -1,0 +1,394 @@
+// The live view (issue 16) from the outside: a WebSocket client (Boost.Beast) against the view
+// module on a real loopback socket, the bus behind it. What a viewer may and may not do, and
+// that bad input is refused, counted and never moves the robot.
+#include <utility>
+
+#include <chrono>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include <gtest/gtest.h>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app/bus/bus.hpp"
+#include "app/lcm/auth.hpp"
+#include "app/modules.hpp"
+#include "app/tunables.hpp"
+#include "app/view/view_server.hpp"
+#include "tests/app/view_client.hpp"
+
+namespace idog::app {
+namespace {
+
+using test::Get;
+using test::RunUntil;
+using test::Viewer;
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+class LiveView : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("idog_view_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+    token_file_ = (dir_ / "token").string();
+    std::filesystem::remove(token_file_);
+    ASSERT_TRUE(lcmbus::WriteNewKey(token_file_).ok());
+    std::ifstream in(token_file_);
+    std::getline(in, token_);
+    config_.view.listen = "127.0.0.1:0";
+    config_.view.token_file = token_file_;
+    bus_.Subscribe<msg::User>([this](const msg::User& u) { users_.push_back(u); });
+    bus_.Subscribe<msg::Tune>([this](const msg::Tune& t) { tunes_.push_back(t); });
+    bus_.Subscribe<msg::Speech>(
+        [this](const msg::Speech& s) { said_.push_back(s.announcement.text); });
+    bus_.Subscribe<msg::Event>([this](const msg::Event& e) { log_ += e.text + "\n"; });
+    view_ = std::make_unique<ViewModule>(context_);
+    ASSERT_TRUE(view_->Start().ok());
+    port_ = view_->port();
+    ASSERT_NE(port_, 0) << log_;
+  }
+  void TearDown() override {
+    view_->Stop();
+    std::filesystem::remove_all(dir_);
+  }
+  std::unique_ptr<Viewer> Connect(const std::string& origin = "") {
+    auto v = std::make_unique<Viewer>(io_, port_, origin);
+    v->Connect();
+    EXPECT_TRUE(RunUntil(io_, [&] { return v->Find("hello") || v->failed; })) << log_;
+    return v;
+  }
+  bool WaitReply(Viewer& v, int id) {
+    return RunUntil(io_, [&] { return v.Reply(id) != nullptr || v.closed; });
+  }
+  int Count(access::UserAction a) const {
+    int n = 0;
+    for (const msg::User& u : users_) n += u.kind == msg::User::Kind::kAction && u.action == a;
+    return n;
+  }
+
+  asio::io_context io_;
+  Bus bus_{io_.get_executor()};
+  Config config_;
+  ModuleContext context_{io_, bus_, config_};
+  std::unique_ptr<ViewModule> view_;
+  unsigned short port_ = 0;
+  std::filesystem::path dir_;
+  std::string token_file_, token_, log_;
+  std::vector<msg::User> users_;
+  std::vector<msg::Tune> tunes_;
+  std::vector<std::string> said_;
+};
+
+TEST_F(LiveView, TheStateArrivesAndAChangeAtOnce) {
+  auto v = Connect();
+  ASSERT_TRUE(v->open) << v->error.message();
+  const json* hello = v->Find("hello");
+  ASSERT_NE(hello, nullptr);
+  EXPECT_EQ((*hello)["state"], "unknown");
+  EXPECT_EQ((*hello)["tunables"].size(), Tunables().size());
+  EXPECT_TRUE((*hello)["token_configured"].get<bool>());
+
+  msg::Status s;
+  s.state = nav::GuideState::kGuiding;
+  s.transition = nav::GuideTransition{
+      {}, nav::GuideState::kIdle, nav::GuideState::kGuiding, nav::GuideReason::kUserStart};
+  s.speed_mps = 0.3;
+  const std::size_t before = v->texts.size();
+  const auto t0 = std::chrono::steady_clock::now();
+  bus_.Publish(s);
+  ASSERT_TRUE(RunUntil(io_, [&] {
+    const json* st = v->Find("state", before);
+    return st && (*st)["state"] == "guiding";
+  }));
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(ms, 150) << "a state change waits for no tick";  // The tick is 200 ms.
+  const json* change = v->Find("change", before);
+  ASSERT_NE(change, nullptr);
+  EXPECT_EQ((*change)["to"], "guiding");
+  // And the periodic state and scan keep coming.
+  const std::size_t n = v->texts.size();
+  ASSERT_TRUE(RunUntil(
+      io_, [&] { return v->Find("scan", n) != nullptr; }, 1000ms));
+}
+
+TEST_F(LiveView, AStopWithoutTheTokenStopsAndIsSaid) {
+  auto v = Connect();
+  v->Send({{"type", "command"}, {"command", "stop"}, {"id", 1}});
+  ASSERT_TRUE(WaitReply(*v, 1));
+  EXPECT_TRUE((*v->Reply(1))["ok"].get<bool>()) << v->Reply(1)->dump();
+  ASSERT_EQ(Count(access::UserAction::kStop), 1);
+  EXPECT_EQ(users_.back().source, "web page");
+  ASSERT_TRUE(RunUntil(
+      io_, [&] { return !said_.empty(); }, 1500ms));
+  EXPECT_EQ(said_.back(), "Stopped from the web page.");
+  EXPECT_NE(log_.find(": stop"), std::string::npos) << log_;
+  // A flood of stops stops every time (a stop is always safe) but is said once.
+  for (int i = 2; i < 12; ++i) v->Send({{"type", "command"}, {"command", "stop"}, {"id", i}});
+  ASSERT_TRUE(WaitReply(*v, 11));
+  RunUntil(
+      io_, [] { return false; }, 600ms);
+  EXPECT_EQ(Count(access::UserAction::kStop), 11);
+  EXPECT_EQ(said_.size(), 1u);
+}
+
+TEST_F(LiveView, StartSpeedAndTuningNeedTheToken) {
+  auto v = Connect();
+  v->Send({{"type", "command"}, {"command", "start"}, {"id", 1}});
+  v->Send({{"type", "command"}, {"command", "faster"}, {"id", 2}});
+  v->Send({{"type", "tune"}, {"name", "control.kp"}, {"value", 2.0}, {"id", 3}});
+  ASSERT_TRUE(WaitReply(*v, 3));
+  for (int id : {1, 2, 3}) {
+    EXPECT_FALSE((*v->Reply(id))["ok"].get<bool>());
+    EXPECT_NE((*v->Reply(id))["error"].get<std::string>().find("token"), std::string::npos);
+  }
+  EXPECT_EQ(Count(access::UserAction::kStart), 0);
+  EXPECT_EQ(Count(access::UserAction::kFaster), 0);
+  EXPECT_TRUE(tunes_.empty());
+  EXPECT_NE(log_.find("start refused: it needs the token"), std::string::npos) << log_;
+
+  v->Send({{"type", "auth"}, {"token", token_}, {"id", 4}});
+  v->Send({{"type", "command"}, {"command", "start"}, {"id", 5}});
+  v->Send({{"type", "tune"}, {"name", "control.kp"}, {"value", 2.0}, {"id", 6}});
+  v->Send({{"type", "tune"}, {"name", "control.kp"}, {"value", 101}, {"id", 7}});
+  v->Send({{"type", "tune"}, {"name", "safety.threshold_points"}, {"value", 2.5}, {"id", 8}});
+  v->Send({{"type", "tune"}, {"name", "lidar.port"}, {"value", 1}, {"id", 9}});
+  ASSERT_TRUE(WaitReply(*v, 9));
+  for (int id : {4, 5, 6}) EXPECT_TRUE((*v->Reply(id))["ok"].get<bool>()) << v->Reply(id)->dump();
+  for (int id : {7, 8, 9}) EXPECT_FALSE((*v->Reply(id))["ok"].get<bool>()) << v->Reply(id)->dump();
+  EXPECT_EQ(Count(access::UserAction::kStart), 1);
+  ASSERT_EQ(tunes_.size(), 1u);
+  EXPECT_EQ(tunes_[0].name, "control.kp");
+  EXPECT_EQ(tunes_[0].value, 2.0);
+  // A new viewer is told the value now in force.
+  auto w = Connect();
+  for (const json& t : (*w->Find("hello"))["tunables"])
+    if (t["name"] == "control.kp") {
+      EXPECT_EQ(t["value"].get<double>(), 2.0);
+    }
+}
+
+TEST_F(LiveView, WrongTokensAreCountedAndTheThirdCloses) {
+  auto v = Connect();
+  std::string wrong = token_;
+  wrong[0] = wrong[0] == 'a' ? 'b' : 'a';
+  for (int id = 1; id <= 2; ++id) v->Send({{"type", "auth"}, {"token", wrong}, {"id", id}});
+  ASSERT_TRUE(WaitReply(*v, 2));
+  EXPECT_FALSE((*v->Reply(2))["ok"].get<bool>());
+  v->Send({{"type", "auth"}, {"token", ""}, {"id", 3}});
+  ASSERT_TRUE(RunUntil(io_, [&] { return v->closed; }));
+  v->Send({{"type", "command"}, {"command", "start"}});
+  RunUntil(
+      io_, [] { return false; }, 200ms);
+  EXPECT_EQ(Count(access::UserAction::kStart), 0);
+  EXPECT_NE(log_.find("3 wrong tokens: closed"), std::string::npos) << log_;
+}
+
+TEST_F(LiveView, GarbageIsRefusedAndTooMuchOfItCloses) {
+  auto v = Connect();
+  const std::vector<std::string> garbage = {
+      "not json",
+      "[1,2,3]",
+      "{\"type\": 7}",
+      "{\"type\":\"command\"}",
+      "{\"type\":\"command\",\"command\":\"fly\"}",
+      "{\"type\":\"tune\",\"name\":\"control.kp\",\"value\":\"2\"}",
+      "{\"type\":\"command\",\"command\":\"stop\",\"id\":\"x\"}",
+  };
+  for (const auto& g : garbage) v->SendRaw(g);
+  v->SendRaw("binary is not a message", true);
+  v->Send({{"type", "pictures"}, {"on", true}, {"id", 1}});
+  ASSERT_TRUE(WaitReply(*v, 1));
+  EXPECT_FALSE(v->closed);
+  int refused = 0;
+  for (const json& t : v->texts) refused += t.value("type", "") == "reply" && !t["ok"].get<bool>();
+  EXPECT_EQ(refused, static_cast<int>(garbage.size()) + 1);  // And the binary one.
+  EXPECT_TRUE(users_.empty());
+  for (int i = 0; i < 5; ++i) v->SendRaw("}{");
+  ASSERT_TRUE(RunUntil(io_, [&] { return v->closed; }));
+  EXPECT_TRUE(users_.empty());
+  // Text that is not UTF-8 breaks the WebSocket protocol (RFC 6455 8.1): closed, nothing done.
+  auto u = Connect();
+  u->SendRaw(std::string("{\"type\":\"command\",\"command\":\"stop\xff\"}"));
+  ASSERT_TRUE(RunUntil(io_, [&] { return u->closed; }));
+  EXPECT_TRUE(users_.empty());
+}
+
+TEST_F(LiveView, AnOversizedMessageClosesTheViewerOnly) {
+  auto v = Connect();
+  auto other = Connect();
+  v->SendRaw(std::string(5000, ' ') + "{\"type\":\"command\",\"command\":\"stop\"}");
+  ASSERT_TRUE(RunUntil(io_, [&] { return v->closed; }));
+  EXPECT_TRUE(users_.empty());
+  EXPECT_NE(log_.find("over 4096 bytes: closed"), std::string::npos) << log_;
+  other->Send({{"type", "command"}, {"command", "stop"}, {"id", 1}});
+  ASSERT_TRUE(WaitReply(*other, 1));
+  EXPECT_EQ(Count(access::UserAction::kStop), 1);
+}
+
+TEST_F(LiveView, AnotherSitesPageAndAnotherHostNameAreRefused) {
+  Viewer evil(io_, port_, "http://evil.example");
+  evil.Connect();
+  ASSERT_TRUE(RunUntil(io_, [&] { return evil.failed || evil.open; }));
+  EXPECT_TRUE(evil.failed);
+  EXPECT_EQ(evil.response_.result_int(), 403u);
+  Viewer own(io_, port_, "http://127.0.0.1:" + std::to_string(port_));
+  own.Connect();
+  ASSERT_TRUE(RunUntil(io_, [&] { return own.failed || own.Find("hello"); }));
+  EXPECT_TRUE(own.open);
+  // DNS rebinding: a name of another site's that points here.
+  Viewer rebound(io_, port_, "http://evil.example:" + std::to_string(port_),
+                 "evil.example:" + std::to_string(port_));
+  rebound.Connect();
+  ASSERT_TRUE(RunUntil(io_, [&] { return rebound.failed || rebound.open; }));
+  EXPECT_TRUE(rebound.failed);
+  EXPECT_EQ(Get(io_, port_, "/", "evil.example:" + std::to_string(port_)).first, 421);
+  const auto page = Get(io_, port_, "/");
+  EXPECT_EQ(page.first, 200);
+  EXPECT_NE(page.second.find("<title>iDog live view</title>"), std::string::npos);
+  EXPECT_EQ(Get(io_, port_, "/app.js").first, 200);
+  EXPECT_EQ(Get(io_, port_, "/style.css").first, 200);
+  EXPECT_EQ(Get(io_, port_, "/../etc/passwd").first, 404);
+  EXPECT_EQ(Get(io_, port_, "/state.json").first, 200);
+  EXPECT_TRUE(users_.empty());
+}
+
+TEST_F(LiveView, AFloodOfCommandsIsRateLimitedThenClosed) {
+  auto v = Connect();
+  v->Send({{"type", "auth"}, {"token", token_}, {"id", 1}});
+  ASSERT_TRUE(WaitReply(*v, 1));
+  for (int id = 2; id < 32; ++id) v->Send({{"type", "command"}, {"command", "faster"}, {"id", id}});
+  ASSERT_TRUE(WaitReply(*v, 31));
+  int limited = 0;
+  for (int id = 2; id < 32; ++id) {
+    const json* r = v->Reply(id);
+    ASSERT_NE(r, nullptr);
+    limited += !(*r)["ok"].get<bool>() &&
+               (*r)["error"].get<std::string>().find("too many") != std::string::npos;
+  }
+  EXPECT_GE(limited, 18);  // A burst of 10, then 5 a second.
+  EXPECT_LE(Count(access::UserAction::kFaster), 12);
+  for (int i = 0; i < 60; ++i) v->Send({{"type", "pictures"}, {"on", false}});
+  ASSERT_TRUE(RunUntil(io_, [&] { return v->closed; }));
+  EXPECT_NE(log_.find("messages in a second: closed"), std::string::npos) << log_;
+}
+
+TEST_F(LiveView, NoMoreViewersThanAllowed) {
+  std::vector<std::unique_ptr<Viewer>> viewers;
+  for (int i = 0; i < config_.view.max_viewers; ++i) {
+    viewers.push_back(Connect());
+    ASSERT_TRUE(viewers.back()->open);
+  }
+  Viewer extra(io_, port_);
+  extra.Connect();
+  ASSERT_TRUE(RunUntil(io_, [&] { return extra.failed || extra.open; }));
+  EXPECT_TRUE(extra.failed);
+  EXPECT_EQ(extra.response_.result_int(), 503u);
+  // Every one of them sees the same state.
+  msg::Status s;
+  s.state = nav::GuideState::kPaused;
+  s.transition = nav::GuideTransition{
+      {}, nav::GuideState::kGuiding, nav::GuideState::kPaused, nav::GuideReason::kUserStop};
+  bus_.Publish(s);
+  for (auto& v : viewers)
+    EXPECT_TRUE(RunUntil(io_, [&] {
+      const json* c = v->Find("change");
+      return c && (*c)["to"] == "paused";
+    }));
+}
+
+TEST(ViewServer, AViewerThatStopsReadingIsDroppedAndTheOthersGoOn) {
+  asio::io_context io;
+  view::ServerOptions o;
+  o.port = 0;
+  o.max_queued_bytes = 256 * 1024;
+  view::ViewServer server(io, o, [] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  });
+  std::string log;
+  server.set_log([&](const std::string& l) { log += l + "\n"; });
+  server.set_hello([] { return std::string("{\"type\":\"hello\"}"); });
+  ASSERT_TRUE(server.Start().ok());
+  Viewer slow(io, server.port()), good(io, server.port());
+  slow.Connect();
+  good.Connect();
+  ASSERT_TRUE(RunUntil(io, [&] { return slow.Find("hello") && good.Find("hello"); }));
+  slow.StopReading();
+  const std::string big = "{\"type\":\"state\",\"pad\":\"" + std::string(64 * 1024, 'x') + "\"}";
+  // Far more than the kernel's socket buffers hold: the slow viewer's queue must overflow.
+  // Each message is sent when the reading viewer has had the last one: it keeps up, the other
+  // does not.
+  for (int i = 0; i < 2000 && server.counters().dropped_slow == 0; ++i) {
+    const std::size_t had_before = good.texts.size();
+    server.Broadcast(big);
+    ASSERT_TRUE(RunUntil(io, [&] { return good.texts.size() > had_before; })) << i;
+  }
+  EXPECT_EQ(server.counters().dropped_slow, 1);
+  EXPECT_NE(log.find("stopped reading: dropped"), std::string::npos) << log;
+  EXPECT_EQ(server.viewers(), 1u);
+  const std::size_t had = good.texts.size();
+  server.Broadcast("{\"type\":\"state\",\"last\":true}");
+  ASSERT_TRUE(RunUntil(
+      io, [&] { return !good.texts.empty() && good.texts.back().value("last", false); }, 10000ms));
+  EXPECT_GT(good.texts.size(), had);
+  EXPECT_FALSE(good.closed);
+}
+
+TEST(ViewServer, HostAndOriginRules) {
+  EXPECT_TRUE(view::HostAllowed("127.0.0.1:8080", "127.0.0.1", 8080));
+  EXPECT_TRUE(view::HostAllowed("localhost:8080", "127.0.0.1", 8080));
+  EXPECT_FALSE(view::HostAllowed("localhost:8081", "127.0.0.1", 8080));
+  EXPECT_FALSE(view::HostAllowed("evil.example:8080", "127.0.0.1", 8080));
+  EXPECT_FALSE(view::HostAllowed("", "127.0.0.1", 8080));
+  EXPECT_FALSE(view::HostAllowed("a b:8080", "0.0.0.0", 8080));
+  EXPECT_TRUE(view::HostAllowed("idog.local:8080", "0.0.0.0", 8080));
+  EXPECT_TRUE(view::HostAllowed("192.168.1.7:8080", "192.168.1.7", 8080));
+  EXPECT_FALSE(view::HostAllowed("192.168.1.8:8080", "192.168.1.7", 8080));
+  EXPECT_TRUE(view::OriginAllowed("", "127.0.0.1:8080"));
+  EXPECT_TRUE(view::OriginAllowed("http://127.0.0.1:8080", "127.0.0.1:8080"));
+  EXPECT_FALSE(view::OriginAllowed("http://127.0.0.1:8080.evil", "127.0.0.1:8080"));
+  EXPECT_FALSE(view::OriginAllowed("null", "127.0.0.1:8080"));
+}
+
+TEST(ViewConfig, ListenMustBeAnAddressAndAPort) {
+  const auto good = ParseConfig("[view]\nlisten = \"127.0.0.1:0\"\n", "t.toml");
+  ASSERT_TRUE(good.config) << (good.errors.empty() ? "" : good.errors[0]);
+  for (const char* bad : {"localhost:8080", "127.0.0.1", "127.0.0.1:99999", ":8080", "x:y"}) {
+    const auto load = ParseConfig(std::string("[view]\nlisten = \"") + bad + "\"\n", "t.toml");
+    EXPECT_FALSE(load.config) << bad;
+    ASSERT_FALSE(load.errors.empty());
+    EXPECT_NE(load.errors[0].find("view.listen"), std::string::npos) << load.errors[0];
+  }
+  const auto off = ParseConfig("[view]\nlisten = \"\"\n", "t.toml");
+  EXPECT_TRUE(off.config);
+}
+
+TEST(ViewConfig, TheTunablesRangesAreTheConfigsRanges) {
+  for (const Tunable& t : Tunables()) {
+    const auto at_max = ParseConfig("[" + t.section + "]\n" + TunableLine(t, t.max) + "\n", "t");
+    EXPECT_TRUE(at_max.config) << t.name() << ": "
+                               << (at_max.errors.empty() ? "" : at_max.errors[0]);
+    const double over = t.max + (t.integer ? 1 : 0.001 * (t.max - t.min) + 1e-6);
+    const auto beyond = ParseConfig("[" + t.section + "]\n" + TunableLine(t, over) + "\n", "t");
+    EXPECT_FALSE(beyond.config) << t.name();
+    EXPECT_FALSE(TunableRefusal(t, over).empty()) << t.name();
+    EXPECT_TRUE(TunableRefusal(t, t.min).empty()) << t.name();
+  }
+}
+
+}  // namespace
+}  // namespace idog::app
