@@ -2,6 +2,7 @@
 
 #include <utility>  // Before Asio under C++20 with Boost 1.74.
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <functional>
@@ -16,6 +17,7 @@
 #include "app/config.hpp"
 #include "app/lcm/auth.hpp"
 #include "app/sim_runner.hpp"
+#include "app/view/view_server.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/camera/camera_source.hpp"
 #include "devices/create/create_driver.hpp"
@@ -194,6 +196,61 @@ bool LcmCheck(const Config& c, std::string& d) {
   return true;
 }
 
+// The live view, when one is configured: it can listen where the config says, serves its page
+// to a request made here, and its token file (if any) is private and well formed.
+bool ViewCheck(const Config& c, std::string& d) {
+  namespace asio = boost::asio;
+  std::string host;
+  int port = 0;
+  if (!c.view.Parse(host, port)) return d = "[view] listen is not ADDRESS:PORT", false;
+  std::string token_note = "Stop only: no token file";
+  if (!c.view.token_file.empty()) {
+    std::string e;
+    if (!lcmbus::LoadKey(c.view.token_file, &e)) return d = e, false;
+    token_note = "token " + c.view.token_file + " is private";
+  }
+  asio::io_context io;
+  view::ServerOptions o;
+  o.address = host;
+  o.port = static_cast<unsigned short>(port);
+  view::ViewServer server(io, o, [] { return 0.0; });
+  if (const Status s = server.Start(); !s.ok()) {
+    d = s.message();
+    if (d.find("in use") != std::string::npos) d += " (is idog already running?)";
+    return false;
+  }
+  boost::system::error_code ignored;
+  const auto target = asio::ip::make_address(host, ignored);
+  const auto to = target.is_unspecified() ? asio::ip::make_address("127.0.0.1") : target;
+  const std::string authority = (to.is_v6() ? "[" + to.to_string() + "]" : to.to_string()) + ":" +
+                                std::to_string(server.port());
+  asio::ip::tcp::socket socket(io);
+  const std::string request =
+      "GET / HTTP/1.1\r\nHost: " + authority + "\r\nConnection: close\r\n\r\n";
+  std::string response;
+  std::array<char, 4096> chunk{};
+  std::function<void(const boost::system::error_code&, std::size_t)> on_read =
+      [&](const boost::system::error_code& e, std::size_t n) {
+        response.append(chunk.data(), n);
+        if (!e && response.size() < 1 << 20) socket.async_read_some(asio::buffer(chunk), on_read);
+      };
+  socket.async_connect({to, server.port()}, [&](const boost::system::error_code& e) {
+    if (e) return;
+    asio::async_write(socket, asio::buffer(request),
+                      [&](const boost::system::error_code& w, std::size_t) {
+                        if (!w) socket.async_read_some(asio::buffer(chunk), on_read);
+                      });
+  });
+  io.run_for(std::chrono::seconds(3));
+  server.Stop();
+  if (response.rfind("HTTP/1.1 200", 0) != 0 ||
+      response.find("<title>iDog live view</title>") == std::string::npos) {
+    return d = "the page at http://" + authority + "/ did not come back", false;
+  }
+  d = "serves its page on " + c.view.listen + "; " + token_note;
+  return true;
+}
+
 bool LoopCheck(const Config& c, std::string& d) {
   auto load = devices::sim::LoadScenario(c.sim.scenario);
   if (!load.scenario) return d = load.errors.empty() ? "no scenario" : load.errors[0], false;
@@ -262,6 +319,8 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
     checks.push_back(Timed("closed loop", [&](std::string& d) { return LoopCheck(c, d); }));
     if (!c.lcm.key_file.empty())
       checks.push_back(Timed("lcm", [&](std::string& d) { return LcmCheck(c, d); }));
+    if (!c.view.listen.empty())
+      checks.push_back(Timed("view", [&](std::string& d) { return ViewCheck(c, d); }));
     // Speak the summary (where audio works).
     int failed = 0;
     std::string names;

@@ -76,6 +76,61 @@ bool OriginAllowed(const std::string& origin, const std::string& host) {
   return origin.empty() || origin == "http://" + host;
 }
 
+ViewerMessage ParseViewerMessage(std::string_view text) {
+  ViewerMessage m;
+  const auto bad = [&](const char* why) {
+    m.kind = ViewerMessage::Kind::kBad;
+    m.error = why;
+    return m;
+  };
+  if (text.size() > kMaxViewerMessageBytes) return bad("too big");
+  const json j = json::parse(text.begin(), text.end(), nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return bad("not a JSON object");
+  if (const auto it = j.find("id"); it != j.end()) {
+    if (!it->is_number_integer()) return bad("\"id\" must be a whole number");
+    m.id = it->get<std::int64_t>();
+  }
+  const auto type_it = j.find("type");
+  if (type_it == j.end() || !type_it->is_string()) return bad("no \"type\"");
+  const std::string& type = type_it->get_ref<const std::string&>();
+  if (type == "pictures") {
+    const auto on = j.find("on");
+    if (on == j.end() || !on->is_boolean()) return bad("\"pictures\" needs \"on\": true or false");
+    m.kind = ViewerMessage::Kind::kPictures;
+    m.on = on->get<bool>();
+    return m;
+  }
+  if (type == "auth") {
+    const auto tok = j.find("token");
+    if (tok == j.end() || !tok->is_string()) return bad("\"auth\" needs a \"token\"");
+    m.kind = ViewerMessage::Kind::kAuth;
+    m.token = tok->get<std::string>();
+    return m;
+  }
+  if (type != "command" && type != "tune") return bad("unknown \"type\"");
+  m.kind = ViewerMessage::Kind::kRequest;
+  m.request.type = type;
+  if (type == "command") {
+    const auto c = j.find("command");
+    if (c == j.end() || !c->is_string()) return bad("\"command\" needs a \"command\"");
+    m.request.command = c->get<std::string>();
+    static const char* kKnown[] = {"stop", "start", "pause", "faster", "slower"};
+    if (std::none_of(std::begin(kKnown), std::end(kKnown),
+                     [&](const char* k) { return m.request.command == k; }))
+      return bad("unknown command");
+    return m;
+  }
+  const auto n = j.find("name");
+  const auto v = j.find("value");
+  if (n == j.end() || !n->is_string() || v == j.end() || !v->is_number())
+    return bad("\"tune\" needs a \"name\" and a numeric \"value\"");
+  m.request.name = n->get<std::string>();
+  if (m.request.name.size() > 64) return bad("no such setting");
+  m.request.value = v->get<double>();
+  if (!std::isfinite(m.request.value)) return bad("the value must be a number");
+  return m;
+}
+
 class WsSession;
 class HttpSession;
 
@@ -172,6 +227,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   const std::string& name() const { return name_; }
   bool authorized = false;
   int bad_messages = 0, auth_failures = 0;
+  double rate_logged_s = -1;  // When "commands refused" was last logged for this viewer.
   bool pictures() const { return pictures_ && !closed_; }
   void set_pictures(bool on) { pictures_ = on; }
   bool closed() const { return closed_; }
@@ -461,39 +517,26 @@ void ViewServer::Core::OnText(const std::shared_ptr<WsSession>& s, const std::st
     s->Close(websocket::close_code::policy_error, "too many messages");
     return;
   }
-  const json j = json::parse(text, nullptr, false);
-  json id;
-  const auto bad = [&](const std::string& why) {
+  const ViewerMessage m = ParseViewerMessage(text);
+  const json id = m.id ? json(*m.id) : json();
+  if (m.kind == ViewerMessage::Kind::kBad) {
     ++counters.bad_messages;
+    if (s->bad_messages == 0) Log(s->name() + " sent a malformed message: " + m.error);
     if (++s->bad_messages > options.max_bad_messages) {
       Log(s->name() + " sent " + std::to_string(s->bad_messages) + " malformed messages: closed");
       s->Close(websocket::close_code::policy_error, "malformed messages");
       return;
     }
-    Reply(s, id, false, why);
-  };
-  if (j.is_discarded() || !j.is_object()) return bad("not a JSON object");
-  if (const auto it = j.find("id"); it != j.end()) {
-    if (!it->is_number_integer()) return bad("\"id\" must be a whole number");
-    id = *it;
+    return Reply(s, id, false, m.error);
   }
-  const auto type_it = j.find("type");
-  if (type_it == j.end() || !type_it->is_string()) return bad("no \"type\"");
-  const std::string type = type_it->get<std::string>();
-
-  if (type == "pictures") {
-    const auto on = j.find("on");
-    if (on == j.end() || !on->is_boolean()) return bad("\"pictures\" needs \"on\": true or false");
-    s->set_pictures(on->get<bool>());
+  if (m.kind == ViewerMessage::Kind::kPictures) {
+    s->set_pictures(m.on);
     return Reply(s, id, true, "");
   }
-  if (type == "auth") {
-    const auto tok = j.find("token");
-    if (tok == j.end() || !tok->is_string()) return bad("\"auth\" needs a \"token\"");
-    const std::string& given = tok->get_ref<const std::string&>();
+  if (m.kind == ViewerMessage::Kind::kAuth) {
     const std::string& want = options.token;
-    const bool ok = !want.empty() && given.size() == want.size() &&
-                    sodium_memcmp(given.data(), want.data(), want.size()) == 0;
+    const bool ok = !want.empty() && m.token.size() == want.size() &&
+                    sodium_memcmp(m.token.data(), want.data(), want.size()) == 0;
     if (ok) {
       s->authorized = true;
       Log(s->name() + ": token accepted");
@@ -510,35 +553,19 @@ void ViewServer::Core::OnText(const std::shared_ptr<WsSession>& s, const std::st
                  want.empty() ? "this iDog has no token file: only Stop works from the page"
                               : "wrong token");
   }
-  if (type != "command" && type != "tune") return bad("unknown \"type\"");
-
-  Request req;
-  req.type = type;
+  Request req = m.request;
   req.authorized = s->authorized;
   req.viewer = s->name();
-  if (type == "command") {
-    const auto c = j.find("command");
-    if (c == j.end() || !c->is_string()) return bad("\"command\" needs a \"command\"");
-    req.command = c->get<std::string>();
-    static const char* kKnown[] = {"stop", "start", "pause", "faster", "slower"};
-    if (std::none_of(std::begin(kKnown), std::end(kKnown),
-                     [&](const char* k) { return req.command == k; }))
-      return bad("unknown command");
-  } else {
-    const auto n = j.find("name");
-    const auto v = j.find("value");
-    if (n == j.end() || !n->is_string() || v == j.end() || !v->is_number())
-      return bad("\"tune\" needs a \"name\" and a numeric \"value\"");
-    req.name = n->get<std::string>();
-    if (req.name.size() > 64) return bad("no such setting");
-    req.value = v->get<double>();
-    if (!std::isfinite(req.value)) return bad("the value must be a number");
-  }
   // A stop always goes: it is always safe, and the bucket must never stand between a viewer
   // and the brake. Everything else is counted against the viewer's rate.
   const bool stop = req.type == "command" && req.command == "stop";
   if (!stop && !s->TakeCommand()) {
     ++counters.rate_limited;
+    if (s->rate_logged_s < 0 || now() - s->rate_logged_s >= 1.0) {
+      s->rate_logged_s = now();
+      Log(s->name() + ": commands over " +
+          std::to_string(static_cast<int>(options.commands_per_s)) + " a second refused");
+    }
     return Reply(s, id, false, "too many commands: wait a moment");
   }
   if (!stop && !req.authorized) {

@@ -20,7 +20,9 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <boost/asio.hpp>
@@ -73,6 +75,20 @@ struct Request {
   bool authorized = false;
   std::string viewer;  // "viewer 3 (127.0.0.1:50412)", for the log.
 };
+
+// A viewer's message, parsed and checked for form (not yet for the token or the rate). Pure, for
+// the fuzzer (tests/fuzz/fuzz_view.cpp) and the tests.
+inline constexpr std::size_t kMaxViewerMessageBytes = 4096;
+struct ViewerMessage {
+  enum class Kind { kBad, kPictures, kAuth, kRequest };
+  Kind kind = Kind::kBad;
+  std::optional<std::int64_t> id;  // Echoed in the reply.
+  std::string error;               // kBad: why, for the viewer.
+  bool on = false;                 // kPictures.
+  std::string token;               // kAuth.
+  Request request;                 // kRequest: type, command or name and value.
+};
+ViewerMessage ParseViewerMessage(std::string_view text);
 
 struct Outcome {
   bool ok = true;

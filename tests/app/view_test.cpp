@@ -216,6 +216,7 @@ TEST_F(LiveView, GarbageIsRefusedAndTooMuchOfItCloses) {
   int refused = 0;
   for (const json& t : v->texts) refused += t.value("type", "") == "reply" && !t["ok"].get<bool>();
   EXPECT_EQ(refused, static_cast<int>(garbage.size()) + 1);  // And the binary one.
+  EXPECT_NE(log_.find("sent a malformed message: not a JSON object"), std::string::npos) << log_;
   EXPECT_TRUE(users_.empty());
   for (int i = 0; i < 5; ++i) v->SendRaw("}{");
   ASSERT_TRUE(RunUntil(io_, [&] { return v->closed; }));
@@ -281,6 +282,7 @@ TEST_F(LiveView, AFloodOfCommandsIsRateLimitedThenClosed) {
   }
   EXPECT_GE(limited, 18);  // A burst of 10, then 5 a second.
   EXPECT_LE(Count(access::UserAction::kFaster), 12);
+  EXPECT_NE(log_.find("commands over 5 a second refused"), std::string::npos) << log_;
   for (int i = 0; i < 60; ++i) v->Send({{"type", "pictures"}, {"on", false}});
   ASSERT_TRUE(RunUntil(io_, [&] { return v->closed; }));
   EXPECT_NE(log_.find("messages in a second: closed"), std::string::npos) << log_;
