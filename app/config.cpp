@@ -173,12 +173,13 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = top.Table("control")) {
     TableReader r(*t, "control", source, errors);
-    r.Number("period_s", c.control.period_s, 0.01, 1);
+    r.Number("period_s", c.control.period_s, nav::kPeriodRangeS.min, nav::kPeriodRangeS.max);
     r.Number("set_speed_mps", c.control.set_speed_mps, 0.05, 0.5);
     r.Number("accel_mps2", c.control.accel_mps2, 0.05, 2);
     ReadTunables(r, "control", c.control);
     r.Number("window_s", c.control.pid.window_s, 0.1, 60);
-    r.Number("camera_hfov_deg", c.control.camera_hfov_deg, 20, 150);
+    r.Number("camera_hfov_deg", c.control.camera_hfov_deg, nav::kCameraHfovRangeDeg.min,
+             nav::kCameraHfovRangeDeg.max);
     r.RejectUnknown();
   }
   if (const toml::table* t = top.Table("safety")) {

@@ -196,9 +196,27 @@ bool LcmCheck(const Config& c, std::string& d) {
   return true;
 }
 
+bool LoopCheck(const Config& c, std::string& d) {
+  auto load = devices::sim::LoadScenario(c.sim.scenario);
+  if (!load.scenario) return d = load.errors.empty() ? "no scenario" : load.errors[0], false;
+  load.scenario->duration_s = 15;
+  // The closed loop through the modules in virtual time, with this config's settings; it
+  // starts by itself here, whatever the config says, as nobody presses the button.
+  Config sim = c;
+  sim.guide.autostart = true;
+  const SimResult r = RunScenario(*load.scenario, sim);
+  d = Fmt("15 s simulated: %.1f m driven, collisions ", r.distance_m) +
+      std::to_string(r.collisions) +
+      (r.time_to_parallel_s ? Fmt(", parallel after %.1f s", *r.time_to_parallel_s)
+                            : ", never parallel");
+  return r.collisions == 0 && r.time_to_parallel_s.has_value() && r.distance_m > 1.0;
+}
+
+}  // namespace
+
 // The live view, when one is configured: it can listen where the config says, serves its page
 // to a request made here, and its token file (if any) is private and well formed.
-bool ViewCheck(const Config& c, std::string& d) {
+bool SelftestView(const Config& c, std::string& d) {
   namespace asio = boost::asio;
   std::string host;
   int port = 0;
@@ -251,24 +269,6 @@ bool ViewCheck(const Config& c, std::string& d) {
   return true;
 }
 
-bool LoopCheck(const Config& c, std::string& d) {
-  auto load = devices::sim::LoadScenario(c.sim.scenario);
-  if (!load.scenario) return d = load.errors.empty() ? "no scenario" : load.errors[0], false;
-  load.scenario->duration_s = 15;
-  // The closed loop through the modules in virtual time, with this config's settings; it
-  // starts by itself here, whatever the config says, as nobody presses the button.
-  Config sim = c;
-  sim.guide.autostart = true;
-  const SimResult r = RunScenario(*load.scenario, sim);
-  d = Fmt("15 s simulated: %.1f m driven, collisions ", r.distance_m) +
-      std::to_string(r.collisions) +
-      (r.time_to_parallel_s ? Fmt(", parallel after %.1f s", *r.time_to_parallel_s)
-                            : ", never parallel");
-  return r.collisions == 0 && r.time_to_parallel_s.has_value() && r.distance_m > 1.0;
-}
-
-}  // namespace
-
 int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err) {
   std::vector<Check> checks;
   const ConfigLoad load = LoadConfig(config_path);
@@ -320,7 +320,7 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
     if (!c.lcm.key_file.empty())
       checks.push_back(Timed("lcm", [&](std::string& d) { return LcmCheck(c, d); }));
     if (!c.view.listen.empty())
-      checks.push_back(Timed("view", [&](std::string& d) { return ViewCheck(c, d); }));
+      checks.push_back(Timed("view", [&](std::string& d) { return SelftestView(c, d); }));
     // Speak the summary (where audio works).
     int failed = 0;
     std::string names;

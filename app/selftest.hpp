@@ -13,4 +13,10 @@ namespace idog::app {
 
 int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err);
 
+struct Config;
+// The live view's check (when [view] listen is set): it can listen there, serves its page to a
+// request made here, and the token file, if any, is private and well formed. `detail` says
+// what was found.
+bool SelftestView(const Config& config, std::string& detail);
+
 }  // namespace idog::app

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 namespace idog::nav {
 namespace {
@@ -33,11 +35,18 @@ constexpr double kWallAgreeRad = 6.0 * kPi / 180.0;
 constexpr double kSureHeadingRad = 15.0 * kPi / 180.0;
 
 double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
 }  // namespace
 
 Status ControlOptions::Validate() const {
-  if (!(period_s > 0.005 && period_s <= 1.0)) {
-    return Status::Error("control option 'period_s' must be between 0.005 and 1 s");
+  if (!(period_s >= kPeriodRangeS.min && period_s <= kPeriodRangeS.max)) {
+    return Status::Error("control option 'period_s' must be from " + Num(kPeriodRangeS.min) +
+                         " to " + Num(kPeriodRangeS.max) + " s");
   }
   if (!(max_speed_mps > 0 && max_speed_mps <= 0.5)) {
     return Status::Error("control option 'max_speed_mps' must be more than 0 and at most 0.5");
@@ -50,8 +59,9 @@ Status ControlOptions::Validate() const {
   if (!(accel_mps2 > 0 && accel_mps2 <= 2)) {
     return Status::Error("control option 'accel_mps2' must be more than 0 and at most 2");
   }
-  if (!(camera_hfov_deg > 10 && camera_hfov_deg < 170)) {
-    return Status::Error("control option 'camera_hfov_deg' must be between 10 and 170");
+  if (!(camera_hfov_deg >= kCameraHfovRangeDeg.min && camera_hfov_deg <= kCameraHfovRangeDeg.max)) {
+    return Status::Error("control option 'camera_hfov_deg' must be from " +
+                         Num(kCameraHfovRangeDeg.min) + " to " + Num(kCameraHfovRangeDeg.max));
   }
   if (!(vision_weight >= 0 && vision_weight <= 1)) {
     return Status::Error("control option 'vision_weight' must be 0 to 1");

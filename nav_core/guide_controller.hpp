@@ -59,6 +59,14 @@ enum class TurnEvent {
 };
 const char* ToString(TurnEvent event);
 
+// The allowed ranges of the options a caregiver sets, in one place: Validate() checks them and
+// the config and scenario readers refuse values outside them with the same bounds.
+struct OptionRange {
+  double min, max;
+};
+inline constexpr OptionRange kPeriodRangeS{0.01, 1.0};
+inline constexpr OptionRange kCameraHfovRangeDeg{20, 150};
+
 struct ControlOptions {
   double period_s = 0.1;          // Control period, seconds (paper: configurable).
   double set_speed_mps = 0.35;    // Guiding speed, m/s, 0 < v <= max_speed_mps.

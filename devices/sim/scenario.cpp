@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "devices/common/toml_reader.hpp"
+#include "nav_core/guide_controller.hpp"
 
 namespace idog::devices::sim {
 namespace {
@@ -297,7 +298,8 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   if (const toml::table* t = SubTable(root, "camera", source, errors)) {
     TableReader r(*t, "camera", source, errors);
     r.Number("fps", s.camera_fps, 1, 60);
-    r.Number("hfov_deg", s.camera.hfov_deg, 20, 150);
+    r.Number("hfov_deg", s.camera.hfov_deg, nav::kCameraHfovRangeDeg.min,
+             nav::kCameraHfovRangeDeg.max);
     r.Number("height_m", s.camera.height_m, 0.2, 2.5);
     r.Number("tilt_deg", s.camera.tilt_deg, -30, 30);
     r.RejectUnknown();

@@ -368,7 +368,8 @@ TEST_F(Run, SelftestPassesInTheSimulatorWithAWavSinkAndSaysItInJson) {
   const std::string cfg = Write("sim.toml", "[audio]\nsink = \"wav:" + wav +
                                                 "\"\nearcons = \"" IDOG_SOUNDS_DIR
                                                 "\"\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
-                                                "/straight_offset.toml\"\n");
+                                                "/straight_offset.toml\"\n"
+                                                "[view]\nlisten = \"127.0.0.1:0\"\n");
   const std::string out = (dir_ / "out.json").string();
   const int rc = std::system(
       (std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + out).c_str());
@@ -378,51 +379,10 @@ TEST_F(Run, SelftestPassesInTheSimulatorWithAWavSinkAndSaysItInJson) {
   std::getline(in, line);
   EXPECT_NE(line.find("\"passed\":true"), std::string::npos) << line;
   for (const char* name :
-       {"config", "camera", "lidar", "base", "handle", "audio", "vision", "closed loop"}) {
+       {"config", "camera", "lidar", "base", "handle", "audio", "vision", "closed loop", "view"}) {
     EXPECT_NE(line.find(std::string("\"name\":\"") + name + "\""), std::string::npos) << name;
   }
   EXPECT_GT(WavSeconds(wav), 1.0);  // The test phrase and the summary were spoken.
-}
-
-TEST_F(Run, SelftestChecksTheLiveViewItsPortAndItsToken) {
-  const std::string token = (dir_ / "view.token").string();
-  ASSERT_EQ(std::system((std::string(IDOG_BINARY) + " keygen " + token + " > /dev/null").c_str()),
-            0);
-  const auto selftest = [&](const std::string& name, const std::string& view) {
-    const std::string cfg =
-        Write(name + ".toml", "[audio]\nsink = \"wav:" + (dir_ / "s.wav").string() +
-                                  "\"\nearcons = \"" IDOG_SOUNDS_DIR
-                                  "\"\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
-                                  "/straight_offset.toml\"\n[view]\n" +
-                                  view);
-    const std::string out = (dir_ / (name + ".json")).string();
-    std::system((std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + out +
-                 " 2> /dev/null")
-                    .c_str());
-    std::ifstream in(out);
-    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-    for (const auto& c : j.value("checks", nlohmann::json::array()))
-      if (c.value("name", "") == "view") return c;
-    return nlohmann::json();
-  };
-  const auto ok = selftest("ok", "listen = \"127.0.0.1:0\"\ntoken_file = \"" + token + "\"\n");
-  ASSERT_FALSE(ok.is_null());
-  EXPECT_TRUE(ok.value("passed", false)) << ok.dump();
-  EXPECT_NE(ok.value("detail", "").find("is private"), std::string::npos) << ok.dump();
-  // A port another program holds.
-  boost::asio::io_context io;
-  boost::asio::ip::tcp::acceptor holder(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
-  const auto busy = selftest(
-      "busy", "listen = \"127.0.0.1:" + std::to_string(holder.local_endpoint().port()) + "\"\n");
-  EXPECT_FALSE(busy.value("passed", true)) << busy.dump();
-  EXPECT_NE(busy.value("detail", "").find("is idog already running?"), std::string::npos)
-      << busy.dump();
-  // A token file anyone may read.
-  ::chmod(token.c_str(), 0644);
-  const auto open = selftest("open", "listen = \"127.0.0.1:0\"\ntoken_file = \"" + token + "\"\n");
-  EXPECT_FALSE(open.value("passed", true)) << open.dump();
-  EXPECT_NE(open.value("detail", "").find("may be read by other users"), std::string::npos)
-      << open.dump();
 }
 
 TEST_F(Run, SelftestChecksTheRealDriversOnEmulators) {

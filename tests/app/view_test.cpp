@@ -9,6 +9,8 @@
 #include <fstream>
 #include <functional>
 
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -19,6 +21,7 @@
 #include "app/bus/bus.hpp"
 #include "app/lcm/auth.hpp"
 #include "app/modules.hpp"
+#include "app/selftest.hpp"
 #include "app/tunables.hpp"
 #include "app/view/view_server.hpp"
 #include "tests/app/view_client.hpp"
@@ -364,6 +367,34 @@ TEST(ViewServer, HostAndOriginRules) {
   EXPECT_TRUE(view::OriginAllowed("http://127.0.0.1:8080", "127.0.0.1:8080"));
   EXPECT_FALSE(view::OriginAllowed("http://127.0.0.1:8080.evil", "127.0.0.1:8080"));
   EXPECT_FALSE(view::OriginAllowed("null", "127.0.0.1:8080"));
+}
+
+TEST(ViewSelftest, ChecksThePortThePageAndTheToken) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("idog_view_selftest_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string token = (dir / "view.token").string();
+  std::filesystem::remove(token);
+  ASSERT_TRUE(lcmbus::WriteNewKey(token).ok());
+  Config c;
+  c.view.listen = "127.0.0.1:0";
+  c.view.token_file = token;
+  std::string detail;
+  EXPECT_TRUE(SelftestView(c, detail)) << detail;
+  EXPECT_NE(detail.find("serves its page"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("is private"), std::string::npos) << detail;
+  // A port another program holds.
+  asio::io_context io;
+  tcp::acceptor holder(io, {asio::ip::make_address("127.0.0.1"), 0});
+  c.view.listen = "127.0.0.1:" + std::to_string(holder.local_endpoint().port());
+  EXPECT_FALSE(SelftestView(c, detail));
+  EXPECT_NE(detail.find("is idog already running?"), std::string::npos) << detail;
+  // A token file anyone may read.
+  c.view.listen = "127.0.0.1:0";
+  ::chmod(token.c_str(), 0644);
+  EXPECT_FALSE(SelftestView(c, detail));
+  EXPECT_NE(detail.find("may be read by other users"), std::string::npos) << detail;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ViewConfig, ListenMustBeAnAddressAndAPort) {

@@ -120,24 +120,15 @@ async function main() {
     check(true, 'the laser scan is drawn and described',
       await page.$eval('#scan-summary', (e) => e.textContent));
 
-    await page.click('#pictures');
-    const pictured = await page.waitForFunction(() => {
-      const img = document.getElementById('camera');
-      return !img.hidden && img.naturalWidth > 0 ? img.naturalWidth + 'x' + img.naturalHeight : false;
-    }, { timeout: 10000 }).then((h) => h.jsonValue()).catch(() => false);
-    check(Boolean(pictured), 'the camera picture arrives', pictured);
-
-    await page.addScriptTag({ path: axePath });
-    const axe = await page.evaluate(async () => {
-      const r = await window.axe.run(document, { resultTypes: ['violations'] });
-      return r.violations.map((v) => v.id + ' (' + v.impact + '): ' + v.help + ' ' +
-        v.nodes.map((n) => n.target.join(' ')).join(', '));
-    });
-    check(axe.length === 0, 'axe-core finds no accessibility violations', axe.join('; ') || 'none');
-
     // Stop, without the token: the robot stops and stays stopped.
-    const before = await stateJson(url);
-    check(before.speed_mps > 0.05, 'the robot is moving before Stop', before.speed_mps);
+    // Moving first (a slow machine or a sanitizer build may still be turning to the middle).
+    let before = await stateJson(url);
+    for (let i = 0; i < 100 && !(before.state === 'guiding' && before.speed_mps > 0.05); ++i) {
+      await sleep(100);
+      before = await stateJson(url);
+    }
+    check(before.state === 'guiding' && before.speed_mps > 0.05, 'the robot is guiding and moving before Stop',
+      before.state + ', ' + before.speed_mps + ' m/s');
     const t0 = Date.now();
     await page.click('#stop');
     await page.waitForFunction(() => document.getElementById('state').textContent === 'paused',
@@ -171,6 +162,21 @@ async function main() {
     await page.waitForFunction(() => document.getElementById('state').textContent === 'guiding',
       { timeout: 5000 });
     check(true, 'Start with the token: guiding again');
+
+    await page.click('#pictures');
+    const pictured = await page.waitForFunction(() => {
+      const img = document.getElementById('camera');
+      return !img.hidden && img.naturalWidth > 0 ? img.naturalWidth + 'x' + img.naturalHeight : false;
+    }, { timeout: 10000 }).then((h) => h.jsonValue()).catch(() => false);
+    check(Boolean(pictured), 'the camera picture arrives', pictured);
+
+    await page.addScriptTag({ path: axePath });
+    const axe = await page.evaluate(async () => {
+      const r = await window.axe.run(document, { resultTypes: ['violations'] });
+      return r.violations.map((v) => v.id + ' (' + v.impact + '): ' + v.help + ' ' +
+        v.nodes.map((n) => n.target.join(' ')).join(', '));
+    });
+    check(axe.length === 0, 'axe-core finds no accessibility violations', axe.join('; ') || 'none');
 
     if (latencies.length) {
       const sorted = latencies.slice().sort((a, b) => a - b);
