@@ -163,6 +163,18 @@ async function main() {
       { timeout: 5000 });
     check(true, 'Start with the token: guiding again');
 
+    // Tuning with the token: applied, and the line to keep it is shown.
+    const kp = '#tune-control-kp';
+    await page.$eval(kp, (e) => { e.value = ''; });
+    await page.type(kp, '2.5');
+    await page.click('button[aria-label="Apply control.kp"]');
+    const lines = await page.waitForFunction(() => {
+      const t = document.getElementById('config-lines').textContent;
+      return t.includes('kp = 2.5') ? t : false;
+    }, { timeout: 5000 }).then((h) => h.jsonValue()).catch(() => false);
+    check(Boolean(lines) && lines.includes('[control]'), 'tuning kp shows the config lines to keep it',
+      JSON.stringify(lines));
+
     await page.click('#pictures');
     const pictured = await page.waitForFunction(() => {
       const img = document.getElementById('camera');
@@ -200,6 +212,8 @@ main().then(() => {
   child.on('exit', (code) => {
     check(code === 0, 'idog ended cleanly on SIGINT', code);
     if (!/viewer \d+ \(127\.0\.0\.1:\d+\): stop/.test(log)) check(false, 'the stop is in idog\'s log');
+    check(log.includes('tuned control.kp (from the web page); in the config file: [control] kp = 2.5'),
+      'the controller applied the tuning and logged its config line');
     fs.rmSync(dir, { recursive: true, force: true });
     console.log(failures ? failures + ' check(s) failed' : 'all checks passed');
     process.exit(failures ? 1 : 0);

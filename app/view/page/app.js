@@ -201,7 +201,9 @@
   }
 
   function onReply(r) {
-    const what = pending.get(r.id) || 'That';
+    // Only what the person asked for is answered on the page (not the camera switch).
+    if (!pending.has(r.id)) return;
+    const what = pending.get(r.id);
     pending.delete(r.id);
     for (const [, t] of tuneLines) if (t.rid === r.id && r.ok) t.applied = true;
     showConfigLines();
