@@ -121,14 +121,35 @@ async function main() {
       await page.$eval('#scan-summary', (e) => e.textContent));
 
     // Stop, without the token: the robot stops and stays stopped.
-    // Moving first (a slow machine or a sanitizer build may still be turning to the middle).
+    // Moving first. On a loaded machine or a sanitizer build a stream can go stale and iDog
+    // stops itself (fault, then paused, as it must); then a second viewer with the token starts
+    // it again, so that the Stop below is the tokenless viewer's.
+    let helper = null;
     let before = await stateJson(url);
-    for (let i = 0; i < 100 && !(before.state === 'guiding' && before.speed_mps > 0.05); ++i) {
+    const moving = (st) => st.state === 'guiding' && st.speed_mps > 0.05;
+    for (let i = 0; i < 200 && !moving(before); ++i) {
+      if (before.state === 'paused' || before.state === 'idle') {
+        console.log('iDog stopped by itself before the Stop (' + (before.reason || '?') +
+          '); starting it again from a viewer with the token');
+        if (!helper) {
+          helper = await browser.newPage();
+          await helper.goto(url, { waitUntil: 'load' });
+          await helper.waitForFunction(() => document.getElementById('connection').textContent.includes('Connected'),
+            { timeout: 10000 });
+          await helper.type('#token', tokenText);
+          await helper.click('#unlock');
+          await helper.waitForFunction(() => document.getElementById('reply').textContent.includes('Unlock: done'),
+            { timeout: 5000 });
+        }
+        await helper.click('#start');
+        await sleep(1000);
+      }
       await sleep(100);
       before = await stateJson(url);
     }
-    check(before.state === 'guiding' && before.speed_mps > 0.05, 'the robot is guiding and moving before Stop',
+    check(moving(before), 'the robot is guiding and moving before Stop',
       before.state + ', ' + before.speed_mps + ' m/s');
+    if (helper) await helper.close();
     const t0 = Date.now();
     await page.click('#stop');
     await page.waitForFunction(() => document.getElementById('state').textContent === 'paused',
@@ -215,6 +236,7 @@ main().then(() => {
     check(log.includes('tuned control.kp (from the web page); in the config file: [control] kp = 2.5'),
       'the controller applied the tuning and logged its config line');
     fs.rmSync(dir, { recursive: true, force: true });
+    if (failures) console.log('idog log:\n' + log);
     console.log(failures ? failures + ' check(s) failed' : 'all checks passed');
     process.exit(failures ? 1 : 0);
   });
