@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <deque>
 
+#include <sodium.h>
 #include <nlohmann/json.hpp>
 
 #include "accessibility/guide_voice.hpp"
@@ -32,13 +33,10 @@ double Round(double v, double step) {
 }
 
 std::string ToHex(const lcmbus::Key& key) {
-  static const char* kDigits = "0123456789abcdef";
-  std::string s;
-  for (const std::uint8_t b : key) {
-    s += kDigits[b >> 4];
-    s += kDigits[b & 15];
-  }
-  return s;
+  std::string hex(key.size() * 2 + 1, '\0');
+  sodium_bin2hex(hex.data(), hex.size(), key.data(), key.size());
+  hex.pop_back();  // The terminating NUL.
+  return hex;
 }
 
 // One stream's health: when it was last heard, how often it came back after a silence.
