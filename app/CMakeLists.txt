@@ -1,14 +1,18 @@
 add_subdirectory(lcm)
 
 # app: the idog program. Subcommands are libraries so that tests can call them directly.
-add_library(idog_app_commands allocator_tuning.cpp clock.cpp config.cpp config_command.cpp guide_app.cpp selftest.cpp sim_command.cpp
-                              sim_runner.cpp
-                              vp_command.cpp
-                              bus/json.cpp bus/messages.cpp modules.cpp recorder.cpp
-                              controller_module.cpp handle_module.cpp laser_module.cpp
-                              robot_module.cpp speech_module.cpp vision_module.cpp
-                              tunables.cpp view/view_module.cpp view/view_server.cpp
-                              ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp)
+add_library(idog_app_commands
+            allocator_tuning.cpp clock.cpp config.cpp tunables.cpp
+            # The plumbing: the bus, its messages, the recorder (LCM in lcm/).
+            bus/json.cpp bus/messages.cpp bus/recorder.cpp
+            # The modules and the devices they drive.
+            modules/registry.cpp modules/real_devices.cpp modules/sim_devices.cpp
+            modules/controller_module.cpp modules/handle_module.cpp modules/laser_module.cpp
+            modules/robot_module.cpp modules/speech_module.cpp modules/vision_module.cpp
+            view/view_module.cpp view/view_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
+            # The command front-ends: run and daemon, sim, selftest, config, vp.
+            commands/config_command.cpp commands/guide_app.cpp commands/selftest.cpp
+            commands/sim_command.cpp commands/sim_runner.cpp commands/vp_command.cpp)
 
 # The live view's page, built into the binary (app/view/page).
 set(IDOG_PAGE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/view/page/index.html

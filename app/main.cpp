@@ -7,11 +7,11 @@
 #include <CLI/CLI.hpp>
 
 #include "app/allocator_tuning.hpp"
-#include "app/config_command.hpp"
-#include "app/guide_app.hpp"
-#include "app/selftest.hpp"
-#include "app/sim_command.hpp"
-#include "app/vp_command.hpp"
+#include "app/commands/config_command.hpp"
+#include "app/commands/guide_app.hpp"
+#include "app/commands/selftest.hpp"
+#include "app/commands/sim_command.hpp"
+#include "app/commands/vp_command.hpp"
 #include "devices/create/crash_stop.hpp"
 
 int main(int argc, char** argv) {

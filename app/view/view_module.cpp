@@ -13,7 +13,7 @@
 
 #include "accessibility/guide_voice.hpp"
 #include "app/lcm/auth.hpp"
-#include "app/modules.hpp"
+#include "app/view/view_module.hpp"
 #include "app/tunables.hpp"
 #include "app/view/view_server.hpp"
 #include "nav_core/safety_envelope.hpp"

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "app/config_command.hpp"
+#include "app/commands/config_command.hpp"
 
 namespace idog::app {
 namespace {

@@ -6,10 +6,16 @@
 #include <cmath>
 #include <thread>
 
+#include <opencv2/core/types.hpp>
+
 #include <gtest/gtest.h>
 
 #include "app/bus/bus.hpp"
-#include "app/modules.hpp"
+#include "app/clock.hpp"
+#include "app/modules/controller_module.hpp"
+#include "app/modules/devices.hpp"
+#include "app/modules/laser_module.hpp"
+#include "app/modules/robot_module.hpp"
 #include "tests/emulators/create_emulator.hpp"
 
 namespace idog::app {
@@ -74,6 +80,7 @@ class RobotOnEmulator : public ::testing::Test {
     ASSERT_TRUE(robot_->Start().ok());
     RunFor(io_, 300ms);
     ASSERT_TRUE(last_.ready) << events_;
+    ASSERT_FALSE(last_.simulated);
   }
   void Drive(int mm_s) {
     bus_.Publish(msg::Drive{msg::NowMicros(), nav::DriveFromCurvature(mm_s / 1000.0, 0), false});
@@ -128,7 +135,109 @@ TEST_F(RobotOnEmulator, ABumpStopsAtOnceAndMovingIsRefusedWhileItLasts) {
   EXPECT_TRUE(create_->moving());
 }
 
-// The controller alone, fed by hand.
+// Issue 11, item 3: the devices behind the modules. The config alone chooses a real or a
+// simulated one; the modules are the same either way (here simulated, in virtual time; the
+// RobotOnEmulator tests and tests/app/run_test.cpp drive the real ones on emulators).
+class SimulatedDevices : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto load = devices::sim::ParseScenario(
+        "name = \"a corridor\"\nduration_s = 10\n[world]\nkind = \"corridor\"\nwidth_m = 2.4\n"
+        "length_m = 20\n[start]\nx_m = 1.0\ny_m = 0.2\nheading_deg = 0\n[goal]\nx_m = 15\n",
+        "inline.toml");
+    ASSERT_TRUE(load.scenario) << load.errors[0];
+    scenario_ = *load.scenario;
+    context_.scenario = &scenario_;
+    bus_.Subscribe<msg::Base>([this](const msg::Base& b) {
+      ++bases_;
+      last_ = b;
+    });
+    bus_.Subscribe<msg::Scan>([this](const msg::Scan&) { ++scans_; });
+    bus_.Subscribe<msg::Obstacles>([this](const msg::Obstacles& o) { obstacles_ = o; });
+  }
+  void Run(std::chrono::milliseconds ms) {
+    for (auto i = 0ms; i < ms; ++i) {
+      io_.poll();
+      clock_.Advance(1ms);
+    }
+    io_.poll();
+  }
+
+  VirtualTime clock_;
+  asio::io_context io_;
+  Bus bus_{io_.get_executor()};
+  Config config_;  // The defaults: every device simulated.
+  ModuleContext context_{io_, bus_, config_};
+  devices::sim::Scenario scenario_;
+  int bases_ = 0, scans_ = 0;
+  msg::Base last_;
+  msg::Obstacles obstacles_;
+};
+
+TEST_F(SimulatedDevices, TheLaserAndTheBaseRunOnTheAppsClock) {
+  RobotModule robot(context_);
+  LaserModule laser(context_);
+  ASSERT_TRUE(robot.Start().ok());
+  ASSERT_TRUE(laser.Start().ok());
+  Run(1000ms);
+  // The simulated URG-04LX at 10 Hz, the base's physics at 100 Hz, both on virtual time.
+  EXPECT_EQ(scans_, 10);
+  EXPECT_EQ(bases_, 100);
+  EXPECT_TRUE(last_.simulated);
+  EXPECT_TRUE(last_.ready);
+  EXPECT_EQ(last_.battery_percent, 100);
+  EXPECT_DOUBLE_EQ(last_.x_m, 1.0);
+  // The corridor's walls, 1.4 m to the left and 1.0 m to the right, are in the scan.
+  bool left = false, right = false;
+  for (const auto& p : obstacles_.points) {
+    left = left || std::abs(p.y - 1.0) < 0.05;
+    right = right || std::abs(p.y + 1.4) < 0.05;
+  }
+  EXPECT_TRUE(left && right) << obstacles_.points.size() << " points";
+  // Driven through the interface: the simulated base moves, and stops when told.
+  for (int i = 0; i < 10; ++i) {
+    bus_.Publish(msg::Drive{msg::NowMicros(), nav::DriveFromCurvature(0.2, 0), false});
+    Run(100ms);
+  }
+  EXPECT_GT(last_.x_m, 1.1);
+  robot.Stop();
+  const double x = last_.x_m;
+  Run(200ms);
+  EXPECT_NEAR(last_.x_m, x, 0.02);
+}
+
+TEST_F(SimulatedDevices, ASimulatedDeviceWithoutAScenarioSaysSo) {
+  context_.scenario = nullptr;
+  EXPECT_EQ(RobotModule(context_).Start().message(), "the simulated base needs a scenario");
+  EXPECT_EQ(LaserModule(context_).Start().message(), "the simulated laser needs a scenario");
+  EXPECT_EQ(MakeFrameSource(context_)->Start([](const cv::Mat&) {}).message(),
+            "the simulated camera needs a scenario");
+}
+
+TEST_F(SimulatedDevices, TheConfigAloneChoosesTheRealDevice) {
+  // A port that is not "sim" is a real URG-04LX and a real Create: their drivers try it (and
+  // say why they cannot open it), nothing simulated is made.
+  config_.lidar.port = "/nonexistent/ttyACM9";
+  config_.robot.port = "/nonexistent/ttyUSB9";
+  std::string log;
+  bus_.Subscribe<msg::Event>([&](const msg::Event& e) { log += e.text + "\n"; });
+  RobotModule robot(context_);
+  LaserModule laser(context_);
+  ASSERT_TRUE(robot.Start().ok());
+  ASSERT_TRUE(laser.Start().ok());
+  Run(50ms);
+  EXPECT_EQ(scans_, 0);
+  EXPECT_FALSE(last_.simulated);
+  EXPECT_FALSE(last_.ready);
+  EXPECT_NE(log.find("laser scanner:"), std::string::npos) << log;
+  EXPECT_NE(log.find("robot base:"), std::string::npos) << log;
+  EXPECT_NE(log.find("/nonexistent/ttyACM9"), std::string::npos) << log;
+  robot.Stop();
+  laser.Stop();
+}
+
+// The controller alone, fed by hand, in virtual time (issue 11, item 5): the clock moves only
+// when the test moves it, so every window below is exact and no load on the machine can move it.
 class ControllerAlone : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -138,11 +247,20 @@ class ControllerAlone : public ::testing::Test {
     controller_ = std::make_unique<ControllerModule>(context_);
     ASSERT_TRUE(controller_->Start().ok());
   }
-  // Sensors for `ms`: the base ready, a VP straight ahead, and `points` from the laser.
+  // Moves the virtual clock by `ms`, a millisecond at a time, running whatever comes due.
+  void Run(std::chrono::milliseconds ms) {
+    for (auto i = 0ms; i < ms; ++i) {
+      io_.poll();
+      clock_.Advance(1ms);
+    }
+    io_.poll();
+  }
+  double Now() const { return context_.Now(); }
+  // Sensors for `ms`, every 30 ms: the base ready, a VP straight ahead, and `points` from the
+  // laser.
   void Feed(std::chrono::milliseconds ms, std::vector<cv::Point2d> points = {},
             std::function<void()> each = {}) {
-    const auto end = std::chrono::steady_clock::now() + ms;
-    while (std::chrono::steady_clock::now() < end) {
+    for (auto t = 0ms; t < ms; t += 30ms) {
       msg::Base b;
       b.ready = true;
       b.battery_percent = 90;
@@ -152,8 +270,9 @@ class ControllerAlone : public ::testing::Test {
       v.deviation = 128;
       bus_.Publish(v);
       bus_.Publish(msg::Obstacles{msg::NowMicros(), 0, points});
+      last_scan_s_ = Now();
       if (each) each();
-      RunFor(io_, 30ms);
+      Run(30ms);
     }
   }
   void Manual(msg::User::Direction d) {
@@ -164,6 +283,7 @@ class ControllerAlone : public ::testing::Test {
     bus_.Publish(msg::User{msg::NowMicros(), msg::User::Kind::kAction, a, {}, "keyboard"});
   }
 
+  VirtualTime clock_;  // Before the io_context, its timers and the context's start.
   asio::io_context io_;
   Bus bus_{io_.get_executor()};
   Config config_;
@@ -172,6 +292,7 @@ class ControllerAlone : public ::testing::Test {
   std::vector<msg::Drive> drives_;
   msg::Status status_;
   std::string events_;
+  double last_scan_s_ = 0;
 };
 
 TEST_F(ControllerAlone, ArrowKeysDriveSlowlyWhenStoppedAndOnlyWhileHeld) {
@@ -255,18 +376,17 @@ TEST_F(ControllerAlone, ArrowKeysNeverDriveForwardBlind) {
   drives_.clear();
   // The laser is silent (its last scan is older than its deadline): forward is refused,
   // turning in place still works.
-  const auto end = std::chrono::steady_clock::now() + 600ms;
-  while (std::chrono::steady_clock::now() < end) {
+  for (int i = 0; i < 20; ++i) {
     msg::Base b;
     b.ready = true;
     bus_.Publish(b);
     Manual(msg::User::Direction::kForward);
-    RunFor(io_, 30ms);
+    Run(30ms);
   }
   ASSERT_FALSE(drives_.empty());
   EXPECT_TRUE(drives_.back().command.IsStop());
   Manual(msg::User::Direction::kLeft);
-  RunFor(io_, 30ms);
+  Run(30ms);
   EXPECT_TRUE(drives_.back().command.IsSpin());
 }
 
@@ -276,9 +396,8 @@ TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
   ASSERT_EQ(status_.state, nav::GuideState::kGuiding);
   ASSERT_FALSE(drives_.back().command.IsStop());
   // The laser goes silent; camera and base go on.
-  const auto t0 = std::chrono::steady_clock::now();
-  double stopped_ms = -1;
-  while (std::chrono::steady_clock::now() - t0 < 600ms) {
+  double stopped_s = -1;
+  for (int i = 0; i < 60; ++i) {
     msg::Base b;
     b.ready = true;
     bus_.Publish(b);
@@ -286,14 +405,16 @@ TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
     v.found = true;
     v.deviation = 128;
     bus_.Publish(v);
-    RunFor(io_, 10ms);
-    if (stopped_ms < 0 && drives_.back().command.IsStop()) {
-      stopped_ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    for (int ms = 0; ms < 10; ++ms) {
+      Run(1ms);
+      if (stopped_s < 0 && drives_.back().command.IsStop()) stopped_s = Now();
     }
   }
-  EXPECT_GE(stopped_ms, 250);
-  EXPECT_LE(stopped_ms, 340);
+  // At the laser's deadline after its last scan (0.3 s), to the millisecond: not before, and
+  // not a control period later.
+  const double after_ms = (stopped_s - last_scan_s_) * 1000;
+  EXPECT_GE(after_ms, config_.safety.lidar_stale_s * 1000) << after_ms;
+  EXPECT_LE(after_ms, config_.safety.lidar_stale_s * 1000 + 2) << after_ms;
   EXPECT_EQ(status_.state, nav::GuideState::kFault);
   EXPECT_NE(events_.find("no data from the laser: stopped the base"), std::string::npos) << events_;
 }

@@ -17,7 +17,7 @@
 
 #include <gtest/gtest.h>
 
-#include "app/sim_runner.hpp"
+#include "app/commands/sim_runner.hpp"
 #include "devices/sim/random_world.hpp"
 #include "devices/sim/route.hpp"
 #include "devices/sim/scenario.hpp"

@@ -20,8 +20,8 @@
 
 #include "app/bus/bus.hpp"
 #include "app/lcm/auth.hpp"
-#include "app/modules.hpp"
-#include "app/selftest.hpp"
+#include "app/view/view_module.hpp"
+#include "app/commands/selftest.hpp"
 #include "app/tunables.hpp"
 #include "app/view/view_server.hpp"
 #include "tests/app/view_client.hpp"

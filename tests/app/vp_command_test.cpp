@@ -1,4 +1,4 @@
-#include "app/vp_command.hpp"
+#include "app/commands/vp_command.hpp"
 
 #include <sys/wait.h>
 

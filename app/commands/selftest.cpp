@@ -1,4 +1,4 @@
-#include "app/selftest.hpp"
+#include "app/commands/selftest.hpp"
 
 #include <utility>  // Before Asio under C++20 with Boost 1.74.
 
@@ -16,7 +16,7 @@
 #include "accessibility/speech_worker.hpp"
 #include "app/config.hpp"
 #include "app/lcm/auth.hpp"
-#include "app/sim_runner.hpp"
+#include "app/commands/sim_runner.hpp"
 #include "app/view/view_server.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/camera/camera_source.hpp"

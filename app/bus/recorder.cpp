@@ -1,4 +1,4 @@
-#include "app/recorder.hpp"
+#include "app/bus/recorder.hpp"
 
 #include <filesystem>
 
@@ -29,7 +29,7 @@ void Recorder::Keep(const char* channel) {
 
 void Recorder::FlushNowAndThen() {
   // Once a second: a crash loses at most the last second of events and scans.
-  const auto now = std::chrono::steady_clock::now();
+  const auto now = AppClock::now();
   if (now - last_flush_ < std::chrono::seconds(1)) return;
   last_flush_ = now;
   events_file_.flush();

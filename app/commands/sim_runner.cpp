@@ -1,4 +1,4 @@
-#include "app/sim_runner.hpp"
+#include "app/commands/sim_runner.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -14,7 +14,8 @@
 
 #include "app/bus/bus.hpp"
 #include "app/clock.hpp"
-#include "app/modules.hpp"
+#include "app/modules/handle_module.hpp"
+#include "app/modules/vision_module.hpp"
 #include "devices/sim/route.hpp"
 #include "devices/sim/sim_base.hpp"
 

@@ -1,4 +1,4 @@
-#include "app/guide_app.hpp"
+#include "app/commands/guide_app.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -6,6 +6,8 @@
 #include "accessibility/guide_voice.hpp"
 #include "app/bus/json.hpp"
 #include "app/lcm/lcm_transport.hpp"
+#include "app/modules/speech_module.hpp"
+#include "app/modules/vision_module.hpp"
 
 namespace idog::app {
 namespace {

@@ -4,7 +4,7 @@
 #include <termios.h>
 #include <unistd.h>
 
-#include "app/modules.hpp"
+#include "app/modules/handle_module.hpp"
 
 namespace idog::app {
 

@@ -1,4 +1,4 @@
-#include "app/sim_command.hpp"
+#include "app/commands/sim_command.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "app/sim_runner.hpp"
+#include "app/commands/sim_runner.hpp"
 #include "devices/sim/random_world.hpp"
 #include "nav_core/vp_overlay.hpp"
 

@@ -5,8 +5,8 @@
 // arrow keys', passes its Gate(), at every period, on every scan and at every stream's
 // deadline, so that a stop is at once and held for as long as its cause lasts. This file only
 // gathers the facts, arms the timers and says what the supervisor reports.
+#include "app/modules/controller_module.hpp"
 #include "app/bus/json.hpp"
-#include "app/modules.hpp"
 #include "app/tunables.hpp"
 #include "nav_core/safety_envelope.hpp"
 

@@ -1,4 +1,4 @@
-// `idog run` and `idog daemon`: modules (app/modules.hpp) on one Boost.Asio io_context thread
+// `idog run` and `idog daemon`: modules (app/modules/module.hpp) on one Boost.Asio io_context thread
 // with one bus (DESIGN.md, "Run time"). Device I/O, timers, the control period and the guide
 // state machine run on that thread and need no locks; vision and speech run on their workers
 // and post back through the bus. `idog run` starts every module in this process; a daemon
@@ -20,9 +20,9 @@
 #include "app/bus/bus.hpp"
 #include "app/bus/messages.hpp"
 #include "app/config.hpp"
-#include "app/modules.hpp"
-#include "app/recorder.hpp"
-#include "app/vp_command.hpp"
+#include "app/modules/module.hpp"
+#include "app/bus/recorder.hpp"
+#include "app/commands/vp_command.hpp"
 #include "devices/sim/scenario.hpp"
 
 namespace idog::app {

@@ -1,6 +1,6 @@
 // Speech as a module: everything the others ask to be said or played, through the speech
 // worker (espeak-ng and the earcons on their own thread); mute is the user's toggle.
-#include "app/modules.hpp"
+#include "app/modules/speech_module.hpp"
 #include "devices/audio/audio_sink.hpp"
 
 namespace idog::app {

@@ -19,6 +19,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "app/bus/bus.hpp"
+#include "app/clock.hpp"
 #include "nav_core/status.hpp"
 
 namespace cv {
@@ -49,7 +50,7 @@ class Recorder {
   std::mutex frame_mu_;
   std::unique_ptr<cv::VideoWriter> video_;
   long events_ = 0;
-  std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
+  AppClock::time_point last_flush_ = AppClock::now();
 };
 
 }  // namespace idog::app

@@ -1,4 +1,12 @@
-#include "app/modules.hpp"
+// Which modules there are, by name, and which of their devices a config simulates.
+#include "app/modules/controller_module.hpp"
+#include "app/modules/handle_module.hpp"
+#include "app/modules/laser_module.hpp"
+#include "app/modules/module.hpp"
+#include "app/modules/robot_module.hpp"
+#include "app/modules/speech_module.hpp"
+#include "app/modules/vision_module.hpp"
+#include "app/view/view_module.hpp"
 
 namespace idog::app {
 
