@@ -17,14 +17,6 @@ namespace {
 
 using devices::TableReader;
 
-void ReadCamera(TableReader& r, CameraConfig& c) {
-  r.NonEmptyString("source", c.source,
-                   "\"sim\", a camera (/dev/videoN), a video file or an image pattern");
-  r.Integer("width", c.width, 32, 4096);
-  r.Integer("height", c.height, 32, 4096);
-  r.Number("fps", c.fps, 1, 120);
-}
-
 // The keys of `section` that can also be tuned live, with their one range (app/tunables.hpp).
 void ReadTunables(TableReader& r, const std::string& section, nav::ControlOptions& c) {
   for (const Tunable& t : Tunables()) {
@@ -56,6 +48,224 @@ bool ParseListen(const std::string& text, std::string& host, int& port) {
   return !ec;
 }
 
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// "FILE:LINE:COLUMN: " of the first of `keys` (dotted paths) that the file sets, or "FILE: " when
+// it sets none: a rule between two keys names the line of the one the caregiver wrote.
+std::string At(const toml::table& top, const std::string& source,
+               std::initializer_list<const char*> keys) {
+  for (const char* key : keys) {
+    if (const toml::node* n = top.at_path(key).node()) {
+      return source + ":" + std::to_string(n->source().begin.line) + ":" +
+             std::to_string(n->source().begin.column) + ": ";
+    }
+  }
+  return source + ": ";
+}
+
+// One reader per section, each filling the options that section sets; a rule within a section
+// is checked in its reader, a rule between sections in ParseConfig after all are read.
+
+void ReadCamera(TableReader& r, Config& config) {
+  CameraConfig& c = config.camera;
+  r.NonEmptyString("source", c.source,
+                   "\"sim\", a camera (/dev/videoN), a video file or an image pattern");
+  r.Integer("width", c.width, 32, 4096);
+  r.Integer("height", c.height, 32, 4096);
+  r.Number("fps", c.fps, 1, 120);
+}
+
+void ReadLidar(TableReader& r, Config& config) {
+  LidarConfig& c = config.lidar;
+  r.NonEmptyString("port", c.port, "\"sim\" or the laser's serial port (/dev/ttyACM0)");
+  int baud = static_cast<int>(c.baud);
+  r.Integer("baud", baud, 9600, 1000000);
+  c.baud = static_cast<unsigned>(baud);
+  r.String("filter", c.filter, {"median", "average", "none"});
+  r.Integer("filter_window", c.filter_window, 1, 31);
+  if (c.filter_window % 2 == 0) {
+    r.Error("filter_window",
+            "is " + std::to_string(c.filter_window) + "; allowed: an odd number of beams");
+  }
+}
+
+void ReadRobot(TableReader& r, Config& config) {
+  RobotConfig& c = config.robot;
+  r.NonEmptyString("port", c.port, "\"sim\" or the Create's serial port (/dev/ttyUSB0)");
+  r.String("model", c.model, {"create"});
+  r.Number("max_speed_mps", c.max_speed_mps, 0.05, 0.5);
+  r.Bool("full_mode", c.full_mode);
+}
+
+void ReadHandleKeys(TableReader& k, const toml::table& keys, HandleConfig& c) {
+  for (const char* b : {"main", "up", "down", "left", "right", "deadman"}) {
+    std::string name;
+    k.String(b, name, {});
+    if (name.empty()) continue;
+    access::ButtonMap probe;
+    std::string why;
+    if (!probe.Add(name, access::Button::kMain, &why)) {
+      k.Error(*keys.get(b), b, why.substr(why.find(' ') + 1));
+    } else {
+      c.keys[b] = name;
+    }
+  }
+}
+
+void ReadHandleGestures(TableReader& gr, const toml::table& g, HandleConfig& c) {
+  for (const auto& [key, node] : g) {
+    const std::string gesture(key.str());
+    std::string why;
+    if (!access::ParseBinding(gesture, &why)) {
+      gr.Error(node, gesture, why.substr(why.find(':') + 2));
+      continue;
+    }
+    const auto* s = node.as_string();
+    if (!s || !access::ParseUserAction(s->get())) {
+      gr.Error(node, gesture,
+               "must name an action: \"start\", \"stop\", \"faster\", \"slower\", \"mute\", "
+               "\"why\", \"status\" or \"release\"");
+      continue;
+    }
+    c.gestures[gesture] = s->get();
+  }
+}
+
+void ReadHandle(TableReader& r, Config& config) {
+  HandleConfig& c = config.handle;
+  r.NonEmptyString("device", c.device,
+                   "\"none\", \"keyboard\" or the handle's input device (/dev/input/...)");
+  r.Bool("deadman", c.deadman);
+  if (const toml::table* keys = r.Table("keys")) {
+    TableReader k(*keys, "handle.keys", r.source(), r.errors());
+    ReadHandleKeys(k, *keys, c);
+    k.RejectUnknown();
+  }
+  if (const toml::table* g = r.Table("gestures")) {
+    TableReader gr(*g, "handle.gestures", r.source(), r.errors());
+    ReadHandleGestures(gr, *g, c);
+  }
+}
+
+void ReadAudio(TableReader& r, Config& config) {
+  AudioConfig& c = config.audio;
+  r.NonEmptyString("sink", c.sink, "\"default\", an ALSA device name or \"wav:PATH\"");
+  r.String("fallback", c.fallback, {});
+  r.String("voice", c.voice.voice, {});
+  r.Integer("rate_wpm", c.voice.rate_wpm, 80, 450);
+  r.Integer("pitch", c.voice.pitch, 0, 100);
+  r.Integer("volume", c.voice.volume, 0, 200);
+  r.String("messages", c.messages, {});
+  r.NonEmptyString("earcons", c.earcons, "the folder of earcon WAV files");
+}
+
+void ReadVision(TableReader& r, Config& config) {
+  nav::VpOptions& c = config.vision;
+  std::string method = "robust";
+  r.String("method", method, {"robust", "paper"});
+  c = method == "paper" ? nav::VpOptions::Paper() : nav::VpOptions::Robust();
+  bool outdoor = false;
+  r.Bool("outdoor", outdoor);
+  if (outdoor) c.scene = nav::VpScene::kOutdoor;
+  r.Pair("principal_point_px", c.principal_point_px, -10000, 10000);
+  r.Number("canny_high_per_mean", c.canny_high_per_mean, 0.01, 100);
+  r.Number("reject_vertical_deg", c.reject_vertical_deg, 0, 45);
+  r.Number("reject_horizontal_deg", c.reject_horizontal_deg, 0, 45);
+  r.Number("band_top_fraction", c.band_top_fraction, 0, 0.99);
+  r.Number("band_bottom_fraction", c.band_bottom_fraction, 0.01, 1);
+  r.Integer("temporal_window", c.temporal_window, 1, 100);
+  if (const Status s = c.Validate(); !s.ok())
+    r.Error({"band_top_fraction", "band_bottom_fraction", "method"}, s.message());
+}
+
+void ReadControl(TableReader& r, Config& config) {
+  nav::ControlOptions& c = config.control;
+  r.Number("period_s", c.period_s, nav::kPeriodRangeS.min, nav::kPeriodRangeS.max);
+  r.Number("set_speed_mps", c.set_speed_mps, 0.05, 0.5);
+  r.Number("accel_mps2", c.accel_mps2, 0.05, 2);
+  ReadTunables(r, "control", c);
+  r.Number("window_s", c.pid.window_s, 0.1, 60);
+  r.Number("camera_hfov_deg", c.camera_hfov_deg, nav::kCameraHfovRangeDeg.min,
+           nav::kCameraHfovRangeDeg.max);
+}
+
+void ReadSafety(TableReader& r, Config& config) {
+  SafetyConfig& c = config.safety;
+  ReadTunables(r, "safety", config.control);
+  r.Number("decel_mps2", config.control.envelope.decel_mps2, 0.1, 5);
+  r.Number("camera_stale_s", c.camera_stale_s, 0.1, 5);
+  r.Number("lidar_stale_s", c.lidar_stale_s, 0.1, 5);
+  r.Number("base_watchdog_s", c.base_watchdog_s, 0.1, 5);
+  r.Number("base_stale_s", c.base_stale_s, 0.05, 5);
+  r.Number("handle_stale_s", c.handle_stale_s, 0.3, 10);
+  r.Number("pass_clearance_m", config.control.passing.pass_clearance_m, 0.05, 1.5);
+}
+
+void ReadGuide(TableReader& r, Config& config) {
+  nav::PassingOptions& p = config.control.passing;
+  r.Bool("autostart", config.guide.autostart);
+  std::string user_side = p.user_side > 0 ? "left" : "right";
+  r.String("user_side", user_side, {"left", "right"});
+  p.user_side = user_side == "left" ? 1 : -1;
+  std::string keep_side = p.keep_side > 0 ? "left" : "right";
+  r.String("keep_side", keep_side, {"left", "right"});
+  p.keep_side = keep_side == "left" ? 1 : -1;
+  r.Number("user_width_m", p.user_width_m, 0, 1.5);
+  r.Number("blocked_after_s", p.blocked_after_s, 0.5, 120);
+  // Junctions (issue 13): how wide an opening asked for must be, and whether openings are said
+  // as iDog passes them.
+  r.Number("min_turn_width_m", config.control.junctions.min_turn_width_m, 0.6, 5);
+  r.Bool("announce_openings", config.control.junctions.announce_openings);
+}
+
+void ReadSim(TableReader& r, Config& config) {
+  r.NonEmptyString("scenario", config.sim.scenario, "a scenario file");
+}
+
+void ReadLcm(TableReader& r, Config& config) {
+  LcmConfig& c = config.lcm;
+  r.NonEmptyString("url", c.url, "\"udpm://GROUP:PORT?ttl=N\"");
+  r.String("key_file", c.key_file, {});
+  r.Number("max_age_s", c.max_age_s, 0.05, 10);
+  if (c.url.rfind("udpm://", 0) != 0 && c.url.rfind("memq://", 0) != 0) {
+    r.Error("url", "is \"" + c.url +
+                       "\"; allowed: \"udpm://GROUP:PORT?ttl=N\" (or \"memq://\" for one process)");
+  }
+}
+
+void ReadView(TableReader& r, Config& config) {
+  ViewConfig& c = config.view;
+  r.String("listen", c.listen, {});
+  r.String("token_file", c.token_file, {});
+  r.Integer("max_viewers", c.max_viewers, 1, 64);
+  r.Number("frames_per_s", c.frames_per_s, 0.5, 15);
+  std::string host;
+  int port = 0;
+  if (!c.listen.empty() && !c.Parse(host, port)) {
+    r.Error("listen",
+            "is \"" + c.listen +
+                "\"; allowed: \"ADDRESS:PORT\" with a numeric address (\"127.0.0.1:8080\"; "
+                "port 0 picks a free one), or \"\" for no live view");
+  }
+}
+
+struct Section {
+  const char* name;
+  void (*read)(TableReader&, Config&);
+};
+
+// Every section of the config file, in the order of config/idog.toml.
+constexpr Section kSections[] = {
+    {"camera", ReadCamera},   {"lidar", ReadLidar},   {"robot", ReadRobot},
+    {"handle", ReadHandle},   {"audio", ReadAudio},   {"vision", ReadVision},
+    {"control", ReadControl}, {"safety", ReadSafety}, {"guide", ReadGuide},
+    {"sim", ReadSim},         {"lcm", ReadLcm},       {"view", ReadView},
+};
+
 }  // namespace
 
 bool ViewConfig::Parse(std::string& host, int& port) const {
@@ -69,190 +279,27 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   if (!parsed) return load;
   Config c;
   TableReader top(*parsed, "", source, errors);
-
-  if (const toml::table* t = top.Table("camera")) {
-    TableReader r(*t, "camera", source, errors);
-    ReadCamera(r, c.camera);
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("lidar")) {
-    TableReader r(*t, "lidar", source, errors);
-    r.NonEmptyString("port", c.lidar.port, "\"sim\" or the laser's serial port (/dev/ttyACM0)");
-    int baud = static_cast<int>(c.lidar.baud);
-    r.Integer("baud", baud, 9600, 1000000);
-    c.lidar.baud = static_cast<unsigned>(baud);
-    r.String("filter", c.lidar.filter, {"median", "average", "none"});
-    r.Integer("filter_window", c.lidar.filter_window, 1, 31);
-    if (c.lidar.filter_window % 2 == 0) {
-      errors.push_back(source + ": 'lidar.filter_window' is " +
-                       std::to_string(c.lidar.filter_window) + "; allowed: an odd number of beams");
-    }
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("robot")) {
-    TableReader r(*t, "robot", source, errors);
-    r.NonEmptyString("port", c.robot.port, "\"sim\" or the Create's serial port (/dev/ttyUSB0)");
-    r.String("model", c.robot.model, {"create"});
-    r.Number("max_speed_mps", c.robot.max_speed_mps, 0.05, 0.5);
-    r.Bool("full_mode", c.robot.full_mode);
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("handle")) {
-    TableReader r(*t, "handle", source, errors);
-    r.NonEmptyString("device", c.handle.device,
-                     "\"none\", \"keyboard\" or the handle's input device (/dev/input/...)");
-    r.Bool("deadman", c.handle.deadman);
-    if (const toml::table* keys = r.Table("keys")) {
-      TableReader k(*keys, "handle.keys", source, errors);
-      for (const char* b : {"main", "up", "down", "left", "right", "deadman"}) {
-        std::string name;
-        k.String(b, name, {});
-        if (name.empty()) continue;
-        access::ButtonMap probe;
-        std::string why;
-        if (!probe.Add(name, access::Button::kMain, &why)) {
-          k.Error(*keys->get(b), b, why.substr(why.find(' ') + 1));
-        } else {
-          c.handle.keys[b] = name;
-        }
-      }
-      k.RejectUnknown();
-    }
-    if (const toml::table* g = r.Table("gestures")) {
-      for (const auto& [key, node] : *g) {
-        const std::string gesture(key.str());
-        TableReader gr(*g, "handle.gestures", source, errors);
-        std::string why;
-        if (!access::ParseBinding(gesture, &why)) {
-          gr.Error(node, gesture, why.substr(why.find(':') + 2));
-          continue;
-        }
-        const auto* s = node.as_string();
-        if (!s || !access::ParseUserAction(s->get())) {
-          gr.Error(node, gesture,
-                   "must name an action: \"start\", \"stop\", \"faster\", \"slower\", \"mute\", "
-                   "\"why\", "
-                   "\"status\" or \"release\"");
-          continue;
-        }
-        c.handle.gestures[gesture] = s->get();
-      }
-    }
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("audio")) {
-    TableReader r(*t, "audio", source, errors);
-    r.NonEmptyString("sink", c.audio.sink, "\"default\", an ALSA device name or \"wav:PATH\"");
-    r.String("fallback", c.audio.fallback, {});
-    r.String("voice", c.audio.voice.voice, {});
-    r.Integer("rate_wpm", c.audio.voice.rate_wpm, 80, 450);
-    r.Integer("pitch", c.audio.voice.pitch, 0, 100);
-    r.Integer("volume", c.audio.voice.volume, 0, 200);
-    r.String("messages", c.audio.messages, {});
-    r.NonEmptyString("earcons", c.audio.earcons, "the folder of earcon WAV files");
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("vision")) {
-    TableReader r(*t, "vision", source, errors);
-    std::string method = "robust";
-    r.String("method", method, {"robust", "paper"});
-    c.vision = method == "paper" ? nav::VpOptions::Paper() : nav::VpOptions::Robust();
-    bool outdoor = false;
-    r.Bool("outdoor", outdoor);
-    if (outdoor) c.vision.scene = nav::VpScene::kOutdoor;
-    r.Pair("principal_point_px", c.vision.principal_point_px, -10000, 10000);
-    r.Number("canny_high_per_mean", c.vision.canny_high_per_mean, 0.01, 100);
-    r.Number("reject_vertical_deg", c.vision.reject_vertical_deg, 0, 45);
-    r.Number("reject_horizontal_deg", c.vision.reject_horizontal_deg, 0, 45);
-    r.Number("band_top_fraction", c.vision.band_top_fraction, 0, 0.99);
-    r.Number("band_bottom_fraction", c.vision.band_bottom_fraction, 0.01, 1);
-    r.Integer("temporal_window", c.vision.temporal_window, 1, 100);
-    r.RejectUnknown();
-    if (const Status s = c.vision.Validate(); !s.ok())
-      errors.push_back(source + ": " + s.message());
-  }
-  if (const toml::table* t = top.Table("control")) {
-    TableReader r(*t, "control", source, errors);
-    r.Number("period_s", c.control.period_s, nav::kPeriodRangeS.min, nav::kPeriodRangeS.max);
-    r.Number("set_speed_mps", c.control.set_speed_mps, 0.05, 0.5);
-    r.Number("accel_mps2", c.control.accel_mps2, 0.05, 2);
-    ReadTunables(r, "control", c.control);
-    r.Number("window_s", c.control.pid.window_s, 0.1, 60);
-    r.Number("camera_hfov_deg", c.control.camera_hfov_deg, nav::kCameraHfovRangeDeg.min,
-             nav::kCameraHfovRangeDeg.max);
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("safety")) {
-    TableReader r(*t, "safety", source, errors);
-    ReadTunables(r, "safety", c.control);
-    r.Number("decel_mps2", c.control.envelope.decel_mps2, 0.1, 5);
-    r.Number("camera_stale_s", c.safety.camera_stale_s, 0.1, 5);
-    r.Number("lidar_stale_s", c.safety.lidar_stale_s, 0.1, 5);
-    r.Number("base_watchdog_s", c.safety.base_watchdog_s, 0.1, 5);
-    r.Number("base_stale_s", c.safety.base_stale_s, 0.05, 5);
-    r.Number("handle_stale_s", c.safety.handle_stale_s, 0.3, 10);
-    r.Number("pass_clearance_m", c.control.passing.pass_clearance_m, 0.05, 1.5);
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("guide")) {
-    TableReader r(*t, "guide", source, errors);
-    r.Bool("autostart", c.guide.autostart);
-    std::string user_side = c.control.passing.user_side > 0 ? "left" : "right";
-    r.String("user_side", user_side, {"left", "right"});
-    c.control.passing.user_side = user_side == "left" ? 1 : -1;
-    std::string keep_side = c.control.passing.keep_side > 0 ? "left" : "right";
-    r.String("keep_side", keep_side, {"left", "right"});
-    c.control.passing.keep_side = keep_side == "left" ? 1 : -1;
-    r.Number("user_width_m", c.control.passing.user_width_m, 0, 1.5);
-    r.Number("blocked_after_s", c.control.passing.blocked_after_s, 0.5, 120);
-    // Junctions (issue 13): how wide an opening asked for must be, and whether openings are
-    // said as iDog passes them.
-    r.Number("min_turn_width_m", c.control.junctions.min_turn_width_m, 0.6, 5);
-    r.Bool("announce_openings", c.control.junctions.announce_openings);
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("sim")) {
-    TableReader r(*t, "sim", source, errors);
-    r.NonEmptyString("scenario", c.sim.scenario, "a scenario file");
-    r.RejectUnknown();
-  }
-  if (const toml::table* t = top.Table("lcm")) {
-    TableReader r(*t, "lcm", source, errors);
-    r.NonEmptyString("url", c.lcm.url, "\"udpm://GROUP:PORT?ttl=N\"");
-    r.String("key_file", c.lcm.key_file, {});
-    r.Number("max_age_s", c.lcm.max_age_s, 0.05, 10);
-    r.RejectUnknown();
-    if (c.lcm.url.rfind("udpm://", 0) != 0 && c.lcm.url.rfind("memq://", 0) != 0) {
-      errors.push_back(source + ": 'lcm.url' is \"" + c.lcm.url +
-                       "\"; allowed: \"udpm://GROUP:PORT?ttl=N\" (or \"memq://\" for one "
-                       "process)");
-    }
-  }
-  if (const toml::table* t = top.Table("view")) {
-    TableReader r(*t, "view", source, errors);
-    r.String("listen", c.view.listen, {});
-    r.String("token_file", c.view.token_file, {});
-    r.Integer("max_viewers", c.view.max_viewers, 1, 64);
-    r.Number("frames_per_s", c.view.frames_per_s, 0.5, 15);
-    r.RejectUnknown();
-    std::string host;
-    int port = 0;
-    if (!c.view.listen.empty() && !c.view.Parse(host, port)) {
-      errors.push_back(source + ": 'view.listen' is \"" + c.view.listen +
-                       "\"; allowed: \"ADDRESS:PORT\" with a numeric address (\"127.0.0.1:8080\"; "
-                       "port 0 picks a free one), or \"\" for no live view");
+  for (const Section& section : kSections) {
+    if (const toml::table* t = top.Table(section.name)) {
+      TableReader r(*t, section.name, source, errors);
+      section.read(r, c);
+      r.RejectUnknown();
     }
   }
   top.RejectUnknown();
+  // Rules between sections.
   // The robot's limit caps the guiding speed.
   c.control.max_speed_mps = c.robot.max_speed_mps;
   if (c.control.set_speed_mps > c.control.max_speed_mps) {
-    errors.push_back(source + ": 'control.set_speed_mps' is above 'robot.max_speed_mps'");
+    errors.push_back(At(*parsed, source, {"control.set_speed_mps", "robot.max_speed_mps"}) +
+                     "'control.set_speed_mps' (" + Num(c.control.set_speed_mps) +
+                     ") is above 'robot.max_speed_mps' (" + Num(c.robot.max_speed_mps) + ")");
   }
   if (const Status s = c.control.Validate(); !s.ok() && errors.empty())
-    errors.push_back(source + ": " + s.message());
+    errors.push_back(At(*parsed, source, {"control", "safety", "guide"}) + s.message());
   if (c.handle.deadman && !c.handle.keys.count("deadman") && c.handle.device != "keyboard") {
-    errors.push_back(source + ": 'handle.deadman' is on but 'handle.keys.deadman' names no key");
+    errors.push_back(At(*parsed, source, {"handle.deadman"}) +
+                     "'handle.deadman' is on but 'handle.keys.deadman' names no key");
   }
   if (!errors.empty()) return load;
   load.config = c;

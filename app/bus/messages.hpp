@@ -21,7 +21,10 @@
 
 namespace idog::app::msg {
 
-// Microseconds since the Unix epoch, now.
+// A message's time stamp, in microseconds. In real time: since the Unix epoch (the system's
+// wall clock, which every process on the robot shares: LCM's age check compares stamps across
+// processes, the live view times its link by it). In virtual time (`idog sim`): the virtual
+// clock's, the same in every run of a scenario.
 std::int64_t NowMicros();
 
 // One camera frame's vision result (paper 3.2).

@@ -15,6 +15,21 @@ void TableReader::Error(const toml::node& n, const std::string& key, const std::
   errors_.push_back(Where(n) + "'" + name + "' " + what);
 }
 
+void TableReader::Error(const std::string& key, const std::string& what) {
+  const toml::node* n = table_.get(key);
+  Error(n ? *n : static_cast<const toml::node&>(table_), key, what);
+}
+
+void TableReader::Error(std::initializer_list<const char*> keys, const std::string& what) {
+  for (const char* key : keys) {
+    if (const toml::node* n = table_.get(key)) {
+      errors_.push_back(Where(*n) + what);
+      return;
+    }
+  }
+  errors_.push_back(Where(table_) + what);
+}
+
 void TableReader::Number(const std::string& key, double& out, double lo, double hi) {
   seen_.push_back(key);
   const toml::node* n = table_.get(key);

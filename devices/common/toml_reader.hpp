@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,13 @@ class TableReader {
   // Every key not read (nor named in `also_known`) is unknown.
   void RejectUnknown(const std::vector<std::string>& also_known = {});
   void Error(const toml::node& n, const std::string& key, const std::string& what);
+  // A problem with this table's `key` found after reading it (a rule on its value): noted at
+  // the key's line, or at the table's when the file does not set it.
+  void Error(const std::string& key, const std::string& what);
+  // A rule between keys of this table: `what` noted at the first of `keys` the file sets.
+  void Error(std::initializer_list<const char*> keys, const std::string& what);
+  const std::string& source() const { return source_; }
+  std::vector<std::string>& errors() const { return errors_; }
 
  private:
   std::string Known() const;

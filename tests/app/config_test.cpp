@@ -125,6 +125,33 @@ TEST(Config, TheLcmBusKeys) {
   EXPECT_NE(all.find("'lidar.filter_window' is 4"), std::string::npos) << all;
 }
 
+// Issue 11: a rule on a value or between two keys names the line the caregiver wrote, as a
+// range error does.
+TEST(Config, RulesBetweenKeysNameTheirLine) {
+  auto first_error = [](const std::string& text) {
+    const ConfigLoad load = ParseConfig(text, "x.toml");
+    EXPECT_FALSE(load.config) << text;
+    return load.errors.empty() ? std::string() : load.errors[0];
+  };
+  std::string e = first_error("[robot]\nmax_speed_mps = 0.3\n\n[control]\nset_speed_mps = 0.4\n");
+  EXPECT_EQ(e, "x.toml:5:17: 'control.set_speed_mps' (0.4) is above 'robot.max_speed_mps' (0.3)");
+  // The robot's limit alone, set below the default speed: its line.
+  e = first_error("# speeds\n[robot]\nmax_speed_mps = 0.2\n");
+  EXPECT_EQ(e.rfind("x.toml:3:", 0), 0u) << e;
+  e = first_error("[lidar]\nfilter = \"median\"\nfilter_window = 4\n");
+  EXPECT_EQ(e, "x.toml:3:17: 'lidar.filter_window' is 4; allowed: an odd number of beams");
+  e = first_error(
+      "[vision]\nmethod = \"robust\"\nband_top_fraction = 0.8\nband_bottom_fraction = 0.5\n");
+  EXPECT_EQ(e.rfind("x.toml:3:", 0), 0u) << e;
+  e = first_error("[handle]\ndevice = \"/dev/input/event3\"\ndeadman = true\n");
+  EXPECT_EQ(e.rfind("x.toml:3:", 0), 0u) << e;
+  EXPECT_NE(e.find("'handle.keys.deadman' names no key"), std::string::npos) << e;
+  e = first_error("[lcm]\n\nurl = \"tcp://robot:80\"\n");
+  EXPECT_EQ(e.rfind("x.toml:3:", 0), 0u) << e;
+  e = first_error("[view]\nlisten = \"robot.local:80\"\n");
+  EXPECT_EQ(e.rfind("x.toml:2:", 0), 0u) << e;
+}
+
 TEST(Config, SyntaxErrorsSayWhere) {
   const ConfigLoad load = ParseConfig("[camera]\nfps = = 3\n", "s.toml");
   ASSERT_EQ(load.errors.size(), 1u);

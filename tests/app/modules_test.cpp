@@ -65,6 +65,26 @@ TEST(Bus, ATransportSeesOnlyLocalMessagesSoNothingEchoes) {
   EXPECT_EQ(other_type, 0);
 }
 
+// Messages are stamped by the wall clock in real time (processes compare stamps over LCM), by
+// the virtual clock in virtual time, so that a simulated run stamps the same way every time.
+TEST(MessageStamps, FollowTheVirtualClockInVirtualTime) {
+  const auto wall = [] {
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  EXPECT_LE(std::abs(msg::NowMicros() - wall()), 1'000'000);
+  {
+    VirtualTime clock;
+    const std::int64_t a = msg::NowMicros();
+    std::this_thread::sleep_for(5ms);
+    EXPECT_EQ(msg::NowMicros(), a);  // The wall clock moved; the virtual one did not.
+    clock.Advance(1500us);
+    EXPECT_EQ(msg::NowMicros() - a, 1500);
+  }
+  EXPECT_LE(std::abs(msg::NowMicros() - wall()), 1'000'000);
+}
+
 // A robot module on the Create emulator, with the messages it publishes collected.
 class RobotOnEmulator : public ::testing::Test {
  protected:
