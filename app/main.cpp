@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
                       "Scenario file (TOML); several: one journey through their worlds in order");
   sim_cmd->add_option("--random", sim.random_seed,
                       "A random world from this seed (after any --scenario)");
+  sim_cmd->add_option("--floor-plan", sim.floor_plan_path,
+                      "With --random: draw the things on this map scenario's floor plan and route");
   sim_cmd->add_option("--trace", sim.trace_path,
                       "Write the run, one row per control period (t, pose, state, speed), as CSV");
   sim_cmd->add_option("--save-scenario", sim.save_scenario_path,

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <ostream>
 
@@ -95,7 +96,35 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     }
     worlds.push_back(std::move(*load.scenario));
   }
-  if (args.random_seed) worlds.push_back(devices::sim::RandomScenario(*args.random_seed));
+  if (args.floor_plan_path && !args.random_seed) {
+    err << "idog sim: --floor-plan goes with --random SEED\n";
+    return 2;
+  }
+  if (args.random_seed && args.floor_plan_path) {
+    devices::sim::ScenarioLoad load = devices::sim::LoadScenario(*args.floor_plan_path);
+    if (!load.scenario) {
+      err << "idog sim: the floor plan " << *args.floor_plan_path << " cannot be used:\n";
+      for (const auto& e : load.errors) err << "  " << e << "\n";
+      return 2;
+    }
+    auto random = devices::sim::RandomFloorPlanScenario(*args.random_seed, *load.scenario);
+    if (!random) {
+      err << "idog sim: " << *args.floor_plan_path
+          << " is not a floor plan with a free way from its start to its goal\n";
+      return 2;
+    }
+    // Saved elsewhere, the map is named from where the saved file will be.
+    if (args.save_scenario_path) {
+      namespace fs = std::filesystem;
+      fs::path map(random->world.map_file);
+      if (map.is_relative()) map = fs::path(*args.floor_plan_path).parent_path() / map;
+      const fs::path out_dir = fs::absolute(*args.save_scenario_path).parent_path();
+      random->world.map_file = fs::relative(fs::absolute(map), out_dir).lexically_normal().string();
+    }
+    worlds.push_back(std::move(*random));
+  } else if (args.random_seed) {
+    worlds.push_back(devices::sim::RandomScenario(*args.random_seed));
+  }
   if (worlds.empty()) {
     err << "idog sim: give a scenario (--scenario FILE) or a seed (--random SEED)\n";
     return 2;
@@ -107,9 +136,12 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     }
     std::ofstream file(*args.save_scenario_path);
     file << devices::sim::ScenarioToml(
-        worlds.front(),
-        args.random_seed ? "Made by `idog sim --random " + std::to_string(*args.random_seed) + "`."
-                         : std::string());
+        worlds.front(), args.random_seed
+                            ? "Made by `idog sim --random " + std::to_string(*args.random_seed) +
+                                  (args.floor_plan_path ? " --floor-plan " + *args.floor_plan_path
+                                                        : std::string()) +
+                                  "`."
+                            : std::string());
     if (!file.flush()) {
       err << "idog sim: cannot write the scenario " << *args.save_scenario_path << "\n";
       return 2;

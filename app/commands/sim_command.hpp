@@ -14,10 +14,11 @@ struct SimCommandArgs {
   // One scenario, or several: one journey through their worlds in order (SimRunOptions::then).
   std::vector<std::string> scenario_paths;
   std::optional<double> loop_hours;
-  std::optional<std::uint64_t> random_seed;       // A generated world instead of a file.
+  std::optional<std::uint64_t> random_seed;  // A generated world instead of a file.
+  // With random_seed: the things are drawn on this map scenario's floor plan and route.
+  std::optional<std::string> floor_plan_path;
   std::optional<std::string> save_scenario_path;  // Write the scenario run as a file.
-  std::optional<std::string> trace_path;  // Write the run's trace (one row a period) as CSV.  // Go
-                                          // round the worlds this long in simulated time (soak).
+  std::optional<std::string> trace_path;   // Write the run's trace (one row a period) as CSV.
   std::optional<std::string> config_path;  // None: SimDefaultConfig().
   bool json = false;
   std::optional<std::string> plot_path;

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "devices/sim/scenario.hpp"
 
@@ -23,5 +24,16 @@ namespace idog::devices::sim {
 inline constexpr double kWayPastM = 1.05;
 
 Scenario RandomScenario(std::uint64_t seed);
+
+// A random world on a floor plan (issue 15): `floor_plan`, a map scenario (its map, start, goal
+// and the user's presses are kept), with boxes, bins and people standing along the route its
+// user takes (start, each press's place, the goal, by the shortest free ways between them), and
+// people walking toward the robot and stepping out across its way, drawn from `seed` with the
+// same rules of fairness as RandomScenario: a way past every static thing at least kWayPastM
+// wide (measured across the route in the map at the thing's ends and middle), nothing within
+// 3.5 m of the start or 2.5 m of a press's place (the user's turns), nothing on a bend of the
+// route, walkers only on straight stretches of it. nullopt when `floor_plan` has no map or no
+// free way from its start to its goal.
+std::optional<Scenario> RandomFloorPlanScenario(std::uint64_t seed, const Scenario& floor_plan);
 
 }  // namespace idog::devices::sim

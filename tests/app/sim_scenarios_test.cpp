@@ -374,6 +374,22 @@ TEST(RandomWorlds, AFewSeedsRunWithoutTouchingAnything) {
   }
 }
 
+// Random things on the shipped floor plans (issue 15; `FLOOR_PLANS=shipped
+// scripts/random-worlds` runs a hundred): two seeds every release run, on the CSAIL corridor
+// (1.5 m wide) and round the Intel lab's loop with its three asked turns.
+TEST(RandomWorlds, FloorPlanSeedsRunWithoutTouchingAnything) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
+  for (const auto& [file, seed] : std::vector<std::pair<std::string, std::uint64_t>>{
+           {"csail_corridor.toml", 4}, {"intel_loop.toml", 3}}) {
+    const auto s = devices::sim::RandomFloorPlanScenario(seed, Shipped(file));
+    ASSERT_TRUE(s) << file;
+    ASSERT_FALSE(s->world.obstacles.empty()) << file << " " << seed;
+    const SimResult r = RunScenario(*s);
+    EXPECT_EQ(r.collisions, 0) << file << " " << seed;
+    EXPECT_TRUE(r.reached_goal) << file << " " << seed;
+  }
+}
+
 // Junctions and turns (issue 13), in virtual time through the shipped modules, on drawn floor
 // plans: a crossing of a corridor (2.4 m wide, along x from -1 to 30) and a side corridor
 // (1.8 m, x from 10 to 11.8, y from -15 to 15); and a T, the corridor ending at x = 20 in one

@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include "devices/sim/random_world.hpp"
+#include "devices/sim/route.hpp"
 #include "devices/sim/scenario.hpp"
 #include "devices/sim/sim_base.hpp"
 #include "devices/sim/sim_camera.hpp"
@@ -353,6 +354,78 @@ TEST(RandomWorld, EveryWorldIsAFairTest) {
   EXPECT_GT(ahead, 20);
   EXPECT_GT(crossing, 50);
 }
+
+// Random things on the shipped floor plans (issue 15): the same seed gives the same world, it
+// reads back from its file, and it is a fair test, checked apart from how it was drawn: with
+// every static thing made solid, a disc 0.9 m wide still finds its way along each leg of the
+// user's route (start, each press's place, the goal), nothing stands within 3.5 m of the start
+// or 2.5 m of a press's place, nothing is in a wall, and everyone walking yields.
+class RandomFloorPlan : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RandomFloorPlan, EveryWorldIsAFairTest) {
+  const std::string path = std::string(IDOG_CONFIG_DIR) + "/scenarios/" + GetParam() + ".toml";
+  const ScenarioLoad base = LoadScenario(path);
+  ASSERT_TRUE(base.scenario) << base.errors[0];
+  const OccupancyGrid& map = *base.scenario->world.map;
+  std::vector<cv::Point2d> stops = {{base.scenario->start.x_m, base.scenario->start.y_m}};
+  for (const ScriptedPress& p : base.scenario->presses) {
+    if (p.at_m) stops.push_back(*p.at_m);
+  }
+  stops.push_back(*base.scenario->goal_xy_m);
+  // Each leg's clearance: 0.45 m (a way 0.9 m wide), or less where the floor plan itself
+  // allows no more (a press's place 0.4 m from a wall).
+  std::vector<double> clearance;
+  for (std::size_t i = 1; i < stops.size(); ++i) {
+    double c = 0.45;
+    while (c > 0.3 && !ShortestFreePath(map, stops[i - 1], stops[i], c)) c -= 0.05;
+    clearance.push_back(c);
+  }
+  int things = 0, walking = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const auto s = RandomFloorPlanScenario(seed, *base.scenario);
+    ASSERT_TRUE(s) << seed;
+    EXPECT_EQ(ScenarioToml(*s), ScenarioToml(*RandomFloorPlanScenario(seed, *base.scenario)));
+    EXPECT_EQ(s->presses.size(), base.scenario->presses.size());
+    const ScenarioLoad back = ParseScenario(ScenarioToml(*s), path);
+    ASSERT_TRUE(back.scenario) << back.errors[0];
+    EXPECT_EQ(back.scenario->world.obstacles.size(), s->world.obstacles.size());
+    cv::Mat solid(map.rows(), map.cols(), CV_8UC1);
+    for (int r = 0; r < map.rows(); ++r) {
+      for (int c = 0; c < map.cols(); ++c) {
+        bool x = map.Solid({c, r});
+        for (const Obstacle& o : s->world.obstacles) {
+          if (!o.Moves()) x = x || o.SurfaceDistance(map.CentreOf({c, r}), 0) < map.resolution_m();
+        }
+        solid.at<std::uint8_t>(map.rows() - 1 - r, c) = x ? 255 : 0;
+      }
+    }
+    const OccupancyGrid with_things(solid, map.resolution_m(), map.origin_m());
+    for (std::size_t i = 1; i < stops.size(); ++i) {
+      EXPECT_TRUE(ShortestFreePath(with_things, stops[i - 1], stops[i], clearance[i - 1]))
+          << GetParam() << " seed " << seed << ": no way past on leg " << i;
+    }
+    for (const Obstacle& o : s->world.obstacles) {
+      EXPECT_GT(map.WallDistance(o.centre_m), 0.1) << seed;
+      if (o.Moves()) {
+        EXPECT_TRUE(o.yields) << seed;
+        ++walking;
+        continue;
+      }
+      ++things;
+      EXPECT_GT(std::hypot(o.centre_m.x - stops[0].x, o.centre_m.y - stops[0].y), 3.5) << seed;
+      for (std::size_t i = 1; i + 1 < stops.size(); ++i) {
+        EXPECT_GT(std::hypot(o.centre_m.x - stops[i].x, o.centre_m.y - stops[i].y), 2.5) << seed;
+      }
+    }
+  }
+  EXPECT_GT(things, 3) << GetParam();
+  RecordProperty("things", things);
+  RecordProperty("walking", walking);
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedFloorPlans, RandomFloorPlan,
+                         ::testing::Values("freiburg_corridor", "intel_corridor", "intel_loop",
+                                           "csail_corridor", "csail_junctions"));
 
 }  // namespace
 }  // namespace idog::devices::sim
