@@ -10,7 +10,7 @@
 
 #include <boost/beast/http.hpp>
 
-#include "app/view/view_server.hpp"
+#include "app/view/view_protocol.hpp"
 
 namespace view = idog::app::view;
 

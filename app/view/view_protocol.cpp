@@ -1,0 +1,117 @@
+#include "app/view/view_protocol.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <iterator>
+
+#include <utility>
+
+#include <boost/asio/ip/address.hpp>
+
+namespace idog::app::view {
+
+using nlohmann::json;
+
+namespace {
+
+bool IsLoopback(const std::string& address) {
+  boost::system::error_code ec;
+  const auto a = boost::asio::ip::make_address(address, ec);
+  return !ec && a.is_loopback();
+}
+
+bool IsUnspecified(const std::string& address) {
+  boost::system::error_code ec;
+  const auto a = boost::asio::ip::make_address(address, ec);
+  return !ec && a.is_unspecified();
+}
+
+}  // namespace
+
+json Counters::ToJson() const {
+  return {{"connections", connections},     {"viewers_refused", viewers_refused},
+          {"requests", requests},           {"bad_requests", bad_requests},
+          {"bad_host", bad_host},           {"bad_origin", bad_origin},
+          {"bad_messages", bad_messages},   {"oversized", oversized},
+          {"rate_limited", rate_limited},   {"floods", floods},
+          {"auth_failures", auth_failures}, {"refused_commands", refused_commands},
+          {"dropped_slow", dropped_slow}};
+}
+
+bool HostAllowed(const std::string& host, const std::string& address, unsigned short port) {
+  if (host.empty() || host.size() > 255) return false;
+  for (const char c : host) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ||
+                    c == ':' || c == '[' || c == ']';
+    if (!ok) return false;
+  }
+  const std::string p = ":" + std::to_string(port);
+  if (IsLoopback(address)) {
+    return host == "127.0.0.1" + p || host == "localhost" + p || host == "[::1]" + p ||
+           host == address + p;
+  }
+  if (IsUnspecified(address)) return true;  // Any of the machine's names; Origin still checked.
+  return host == address + p || host == "[" + address + "]" + p;
+}
+
+bool OriginAllowed(const std::string& origin, const std::string& host) {
+  return origin.empty() || origin == "http://" + host;
+}
+
+ViewerMessage ParseViewerMessage(std::string_view text) {
+  ViewerMessage m;
+  const auto bad = [&](const char* why) {
+    m.kind = ViewerMessage::Kind::kBad;
+    m.error = why;
+    return m;
+  };
+  if (text.size() > kMaxViewerMessageBytes) return bad("too big");
+  const json j = json::parse(text.begin(), text.end(), nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return bad("not a JSON object");
+  if (const auto it = j.find("id"); it != j.end()) {
+    if (!it->is_number_integer()) return bad("\"id\" must be a whole number");
+    m.id = it->get<std::int64_t>();
+  }
+  const auto type_it = j.find("type");
+  if (type_it == j.end() || !type_it->is_string()) return bad("no \"type\"");
+  const std::string& type = type_it->get_ref<const std::string&>();
+  if (type == "pictures") {
+    const auto on = j.find("on");
+    if (on == j.end() || !on->is_boolean()) return bad("\"pictures\" needs \"on\": true or false");
+    m.kind = ViewerMessage::Kind::kPictures;
+    m.on = on->get<bool>();
+    return m;
+  }
+  if (type == "auth") {
+    const auto tok = j.find("token");
+    if (tok == j.end() || !tok->is_string()) return bad("\"auth\" needs a \"token\"");
+    m.kind = ViewerMessage::Kind::kAuth;
+    m.token = tok->get<std::string>();
+    return m;
+  }
+  if (type != "command" && type != "tune") return bad("unknown \"type\"");
+  m.kind = ViewerMessage::Kind::kRequest;
+  m.request.type = type;
+  if (type == "command") {
+    const auto c = j.find("command");
+    if (c == j.end() || !c->is_string()) return bad("\"command\" needs a \"command\"");
+    m.request.command = c->get<std::string>();
+    static const char* kKnown[] = {"stop", "start", "pause", "faster", "slower"};
+    if (std::none_of(std::begin(kKnown), std::end(kKnown),
+                     [&](const char* k) { return m.request.command == k; }))
+      return bad("unknown command");
+    return m;
+  }
+  const auto n = j.find("name");
+  const auto v = j.find("value");
+  if (n == j.end() || !n->is_string() || v == j.end() || !v->is_number())
+    return bad("\"tune\" needs a \"name\" and a numeric \"value\"");
+  m.request.name = n->get<std::string>();
+  if (m.request.name.size() > 64) return bad("no such setting");
+  m.request.value = v->get<double>();
+  if (!std::isfinite(m.request.value)) return bad("the value must be a number");
+  return m;
+}
+
+}  // namespace idog::app::view
