@@ -362,7 +362,7 @@ std::optional<Scenario> RandomFloorPlanScenario(std::uint64_t seed, const Scenar
     o.yields = true;
     const double at = d.Range(12.0, std::max(12.5, length - 2.0));
     const std::size_t i = index_at(at);
-    if (!Straight(route, i, 60, 0, 12) || near_turn(route[i].p, 2.5)) continue;
+    if (!Straight(route, i, 40, 0, 15) || near_turn(route[i].p, 2.5)) continue;
     const cv::Point2d dir = route[i].dir, nrm(-dir.y, dir.x);
     const auto [left, right] = room(i);
     const double y = d.Range(-right + o.radius_m + 0.1, left - o.radius_m - 0.1);
