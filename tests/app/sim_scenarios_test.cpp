@@ -74,7 +74,7 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   // The long floor-plan routes (1 to 3 simulated minutes each) are the release build's: under
   // the sanitizers the same modules run the CSAIL corridor and the junction at a T.
   for (const char* longest : {"freiburg_corridor.toml", "intel_corridor.toml", "intel_loop.toml",
-                              "csail_junctions.toml"}) {
+                              "intel_loop_people.toml", "csail_junctions.toml"}) {
     if (kSanitized && std::string(e.file) == longest) {
       GTEST_SKIP() << "a long route; run in the release build";
     }
@@ -147,7 +147,9 @@ INSTANTIATE_TEST_SUITE_P(
         Expect{"csail_corridor.toml", false, true, {}},
         // Turns the user asks for at junctions.
         Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
-        Expect{"csail_junctions.toml", false, true, {}, -1, "LR"}),
+        Expect{"csail_junctions.toml", false, true, {}, -1, "LR"},
+        // And with people and things on the way (issue 13's route with issue 12's obstacles).
+        Expect{"intel_loop_people.toml", false, true, {}, -1, "LLL"}),
     [](const auto& param_info) {
       std::string n = param_info.param.file;
       n = n.substr(0, n.find('.'));
@@ -163,7 +165,7 @@ TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
   }
-  EXPECT_EQ(n, 18);  // Each has its case above.
+  EXPECT_EQ(n, 19);  // Each has its case above.
 }
 
 TEST(SimPlot, DrawsAFloorPlanRun) {
