@@ -381,7 +381,12 @@ TEST_P(RandomFloorPlan, EveryWorldIsAFairTest) {
     clearance.push_back(c);
   }
   int things = 0, walking = 0;
-  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+#ifdef IDOG_SANITIZED
+  const std::uint64_t seeds = 3;  // The same code; a map's Dijkstra is slow under ASan.
+#else
+  const std::uint64_t seeds = 12;
+#endif
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
     const auto s = RandomFloorPlanScenario(seed, *base.scenario);
     ASSERT_TRUE(s) << seed;
     EXPECT_EQ(ScenarioToml(*s), ScenarioToml(*RandomFloorPlanScenario(seed, *base.scenario)));
@@ -418,7 +423,7 @@ TEST_P(RandomFloorPlan, EveryWorldIsAFairTest) {
       }
     }
   }
-  EXPECT_GT(things, 3) << GetParam();
+  EXPECT_GT(things, static_cast<int>(seeds) / 4) << GetParam();
   RecordProperty("things", things);
   RecordProperty("walking", walking);
 }
