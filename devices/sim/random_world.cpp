@@ -34,6 +34,17 @@ class Draw {
   std::uint64_t state_;
 };
 
+// Someone walking: their body drawn from the seed (radius, height, shade, in that order), and
+// they stop for a robot in their way, as people do.
+Obstacle Walker(Draw& d) {
+  Obstacle o;
+  o.radius_m = d.Range(0.2, 0.27);
+  o.height_m = d.Range(1.5, 1.9);
+  o.shade = d.Count(30, 120);
+  o.yields = true;
+  return o;
+}
+
 double HalfAcross(const Obstacle& o) {
   return o.shape == Obstacle::Shape::kCylinder ? o.radius_m : o.size_m.y / 2;
 }
@@ -122,12 +133,8 @@ Scenario RandomScenario(std::uint64_t seed) {
   std::vector<Obstacle> walkers;
   // People walking toward the robot.
   for (int i = d.Count(0, 2); i > 0; --i) {
-    Obstacle o;
-    o.radius_m = d.Range(0.2, 0.27);
-    o.height_m = d.Range(1.5, 1.9);
-    o.shade = d.Count(30, 120);
+    Obstacle o = Walker(d);
     o.velocity_mps = {-d.Range(0.6, 1.3), 0};
-    o.yields = true;
     const double x0 = d.Range(15.0, 44.0);
     if (const auto y = lane(o.radius_m)) {
       o.centre_m = {x0, *y};
@@ -136,12 +143,8 @@ Scenario RandomScenario(std::uint64_t seed) {
   }
   // Someone walking ahead, slower than the robot.
   if (d.Chance(0.3)) {
-    Obstacle o;
-    o.radius_m = d.Range(0.2, 0.27);
-    o.height_m = d.Range(1.5, 1.9);
-    o.shade = d.Count(30, 120);
+    Obstacle o = Walker(d);
     o.velocity_mps = {d.Range(0.12, 0.25), 0};
-    o.yields = true;
     const double x0 = d.Range(5.0, 12.0);
     if (const auto y = lane(o.radius_m)) {
       o.centre_m = {x0, *y};
@@ -150,10 +153,7 @@ Scenario RandomScenario(std::uint64_t seed) {
   }
   // People stepping out to cross, from one side to the other.
   for (int i = d.Count(0, 2); i > 0; --i) {
-    Obstacle o;
-    o.radius_m = d.Range(0.2, 0.27);
-    o.height_m = d.Range(1.5, 1.9);
-    o.shade = d.Count(30, 120);
+    Obstacle o = Walker(d);
     const double cross_x = d.Range(8.0, *s.goal_x_m - 2.0);
     bool clear = true;
     for (const Obstacle& f : fixed) {
@@ -174,7 +174,6 @@ Scenario RandomScenario(std::uint64_t seed) {
     o.centre_m = {cross_x, from_right ? -edge : edge};
     o.velocity_mps = {0, from_right ? speed : -speed};
     o.walks_after_s = out_s;
-    o.yields = true;
     walkers.push_back(o);
   }
 
@@ -355,11 +354,7 @@ std::optional<Scenario> RandomFloorPlanScenario(std::uint64_t seed, const Scenar
   // static things, starting where the robot will not be for a while.
   std::vector<Obstacle> walkers;
   for (int n = d.Count(0, 2); n > 0; --n) {
-    Obstacle o;
-    o.radius_m = d.Range(0.2, 0.27);
-    o.height_m = d.Range(1.5, 1.9);
-    o.shade = d.Count(30, 120);
-    o.yields = true;
+    Obstacle o = Walker(d);
     const double at = d.Range(12.0, std::max(12.5, length - 2.0));
     const std::size_t i = index_at(at);
     if (!Straight(route, i, 40, 0, 15) || near_turn(route[i].p, 2.5)) continue;
@@ -383,11 +378,7 @@ std::optional<Scenario> RandomFloorPlanScenario(std::uint64_t seed, const Scenar
   }
   // People stepping out across the way, timed as in RandomScenario.
   for (int n = d.Count(0, 2); n > 0; --n) {
-    Obstacle o;
-    o.radius_m = d.Range(0.2, 0.27);
-    o.height_m = d.Range(1.5, 1.9);
-    o.shade = d.Count(30, 120);
-    o.yields = true;
+    Obstacle o = Walker(d);
     const double at = d.Range(8.0, std::max(8.5, length - 2.0));
     const std::size_t i = index_at(at);
     if (!Straight(route, i, 15, 15, 10) || near_turn(route[i].p, 3.0)) continue;

@@ -29,6 +29,15 @@ void RunFor(asio::io_context& io, std::chrono::milliseconds d) {
   io.run_for(d);
 }
 
+// Moves the virtual clock by `ms`, a millisecond at a time, running whatever comes due.
+void RunVirtual(asio::io_context& io, VirtualTime& clock, std::chrono::milliseconds ms) {
+  for (auto i = 0ms; i < ms; ++i) {
+    io.poll();
+    clock.Advance(1ms);
+  }
+  io.poll();
+}
+
 TEST(Bus, DeliversInOrderOnTheLoopThreadFromAnyThread) {
   asio::io_context io;
   Bus bus(io.get_executor());
@@ -175,13 +184,7 @@ class SimulatedDevices : public ::testing::Test {
     bus_.Subscribe<msg::Scan>([this](const msg::Scan&) { ++scans_; });
     bus_.Subscribe<msg::Obstacles>([this](const msg::Obstacles& o) { obstacles_ = o; });
   }
-  void Run(std::chrono::milliseconds ms) {
-    for (auto i = 0ms; i < ms; ++i) {
-      io_.poll();
-      clock_.Advance(1ms);
-    }
-    io_.poll();
-  }
+  void Run(std::chrono::milliseconds ms) { RunVirtual(io_, clock_, ms); }
 
   VirtualTime clock_;
   asio::io_context io_;
@@ -267,14 +270,7 @@ class ControllerAlone : public ::testing::Test {
     controller_ = std::make_unique<ControllerModule>(context_);
     ASSERT_TRUE(controller_->Start().ok());
   }
-  // Moves the virtual clock by `ms`, a millisecond at a time, running whatever comes due.
-  void Run(std::chrono::milliseconds ms) {
-    for (auto i = 0ms; i < ms; ++i) {
-      io_.poll();
-      clock_.Advance(1ms);
-    }
-    io_.poll();
-  }
+  void Run(std::chrono::milliseconds ms) { RunVirtual(io_, clock_, ms); }
   double Now() const { return context_.Now(); }
   // Sensors for `ms`, every 30 ms: the base ready, a VP straight ahead, and `points` from the
   // laser.
