@@ -20,6 +20,9 @@ constexpr double kPassEndM = 0.08;
 constexpr double kNoGapWaitS = 0.3;
 // A way past on a new side is said when it has been the choice this long.
 constexpr double kAnnounceHoldS = 0.6;
+// A pass on the side last said, begun again within this distance along of where that was said,
+// is the same thing: not said again.
+constexpr double kPassSaidAgainM = 1.5;
 // Held below this speed and turned more than kAlignRad from the way to go: turn on the spot.
 constexpr double kCreepMps = 0.02;
 // Held short: slower than this, or within kHeldNearM of where it would stop.
@@ -28,6 +31,9 @@ constexpr double kHeldNearM = 0.3;
 constexpr double kAlignRad = 10.0 * kPi / 180.0;
 // A wall not fitted for a moment is remembered this long.
 constexpr double kWallMemoryS = 5.0;
+// Within end_stop_m + this of the corridor's end, losing the vanishing point is the end wall
+// filling the view (guide_state.hpp, corridor_end_near).
+constexpr double kEndNearMarginM = 1.5;
 // A wall fit is the corridor's only when it runs within this of the corridor's direction.
 constexpr double kWallAgreeRad = 6.0 * kPi / 180.0;
 // Vision and the walls correct the held corridor direction only while the robot is turned
@@ -309,6 +315,7 @@ void GuideController::ResetWay() {
   way_ = WayState::kOnLine;
   pass_side_ = PassSide::kNone;
   pending_side_ = PassSide::kNone;
+  last_said_side_ = PassSide::kNone;
   no_gap_since_.reset();
   waiting_for_person_ = false;
   said_waiting_ = false;
@@ -482,8 +489,14 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       // once each, not at every change of mind.
       pass_side_ = out.pass.side;
       pending_side_ = PassSide::kNone;
-      out.way_event = pass_side_ == PassSide::kObstacleLeft ? WayEvent::kGoingAroundLeft
-                                                            : WayEvent::kGoingAroundRight;
+      const double along = Along();
+      if (pass_side_ != last_said_side_ ||
+          std::abs(along - last_said_along_m_) >= kPassSaidAgainM) {
+        out.way_event = pass_side_ == PassSide::kObstacleLeft ? WayEvent::kGoingAroundLeft
+                                                              : WayEvent::kGoingAroundRight;
+        last_said_side_ = pass_side_;
+        last_said_along_m_ = along;
+      }
     }
   } else if (way_ == WayState::kPassing && std::abs(out.pass.from_line_m) < kPassEndM &&
              std::abs(from_line_m_) < kPassBeginM) {
@@ -546,6 +559,7 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       wall_across_m_[1].reset();
       announced_[0].clear();
       announced_[1].clear();
+      last_said_side_ = PassSide::kNone;  // Along is measured in the new corridor now.
       out.turn_event = TurnEvent::kTurned;
     }
     out.turning = turning();
@@ -602,9 +616,9 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
   // A wall across with no way on is, to a laser, the same as things standing across the
   // corridor wall to wall: the way past (passing.hpp) waits for it and then calls the way
   // blocked.
-  if (!pending_turn_ && out.openings.end_m && *out.openings.end_m < o.end_stop_m &&
-      out.openings.ahead != AheadKind::kEnds) {
-    events.corridor_ends = true;
+  if (!pending_turn_ && out.openings.end_m && out.openings.ahead != AheadKind::kEnds) {
+    events.corridor_ends = *out.openings.end_m < o.end_stop_m;
+    events.corridor_end_near = *out.openings.end_m < o.end_stop_m + kEndNearMarginM;
   }
 }
 

@@ -191,6 +191,10 @@ class GuideController {
   WayState way_ = WayState::kOnLine;
   PassSide pass_side_ = PassSide::kNone;     // Said.
   PassSide pending_side_ = PassSide::kNone;  // Chosen, not yet said.
+  // The last "Going around" said: its side and where along the corridor, so that a pass that
+  // ends and begins again beside the same thing is not said twice.
+  PassSide last_said_side_ = PassSide::kNone;
+  double last_said_along_m_ = 0;
   std::chrono::nanoseconds pending_since_{0};
   std::optional<std::chrono::nanoseconds> no_gap_since_;
   bool waiting_for_person_ = false;

@@ -138,7 +138,8 @@ std::optional<GuideTransition> GuideStateMachine::Update(std::chrono::nanosecond
       if (!e.heading_available) {
         if (!heading_lost_since_) heading_lost_since_ = now;
         if (Seconds(now - *heading_lost_since_) >= options_.path_lost_s) {
-          return Go(now, GuideState::kPaused, GuideReason::kPathLost);
+          return Go(now, GuideState::kPaused,
+                    e.corridor_end_near ? GuideReason::kCorridorEnds : GuideReason::kPathLost);
         }
       } else {
         heading_lost_since_.reset();

@@ -72,6 +72,9 @@ struct GuideEvents {
   bool no_way_past = false;            // No gap past what is ahead for blocked_after_s (issue 12).
   // The corridor's end is just ahead, a way on to a side, and nothing asked (issue 13).
   bool corridor_ends = false;
+  // The same end within a couple of metres: where the vanishing point is lost there, the wall
+  // across has filled the camera's view, and the user is asked the way, not told the path is lost.
+  bool corridor_end_near = false;
 };
 
 struct GuideStateOptions {

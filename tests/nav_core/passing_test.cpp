@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -338,6 +339,8 @@ struct Walk {
   ControlOptions options;
   std::vector<Disc> obstacles;
   double half_width = 1.3;
+  // The obstacles are out of the laser's sight while this says so (t in seconds).
+  std::function<bool(double)> hidden = [](double) { return false; };
   std::vector<ControlOutput> outputs;
   cv::Point2d xy{0, 0};
   double yaw = 0;
@@ -347,7 +350,8 @@ struct Walk {
     const double dt = options.period_s;
     for (int k = 0; k * dt < seconds; ++k) {
       ControlInputs in;
-      in.points_in_robot_frame = Scan(half_width, obstacles, xy, yaw);
+      in.points_in_robot_frame =
+          Scan(half_width, hidden(k * dt) ? std::vector<Disc>{} : obstacles, xy, yaw);
       // The camera sees the corridor's vanishing point where the robot's yaw puts it.
       const double t30 = std::tan(kPi / 6);
       if (std::abs(yaw) < kPi / 6) {
@@ -381,6 +385,40 @@ TEST(GuideControllerWayPast, GoesAroundABoxOnceAndComesBackToTheMiddle) {
   EXPECT_EQ(w.Said(WayEvent::kGoingAroundRight), 1);  // The user (right) passes it inside.
   EXPECT_EQ(w.Said(WayEvent::kGoingAroundLeft), 0);
   for (const ControlOutput& o : w.outputs) EXPECT_NE(o.state, GuideState::kAvoiding);
+}
+
+TEST(GuideControllerWayPast, APassBegunAgainBesideTheSameThingIsNotSaidAgain) {
+  // The box drops out of the laser's sight for a second just after the pass is said, while the
+  // robot is still near the line: the pass ends, and begins again when the box is back.
+  Walk first;
+  first.obstacles = {{{5.0, 0.0}, 0.25}};
+  first.Run(30);
+  double said_at = -1;
+  for (std::size_t k = 0; k < first.outputs.size(); ++k) {
+    if (first.outputs[k].way_event == WayEvent::kGoingAroundRight) {
+      said_at = static_cast<double>(k) * first.options.period_s;
+      break;
+    }
+  }
+  ASSERT_GT(said_at, 0);
+  Walk w;
+  w.obstacles = first.obstacles;
+  w.hidden = [&](double t) { return t > said_at + 0.1 && t < said_at + 1.1; };
+  w.Run(30);
+  int passes = 0;  // Times the way went from the line to passing.
+  for (std::size_t k = 1; k < w.outputs.size(); ++k) {
+    passes += w.outputs[k].way == WayState::kPassing && w.outputs[k - 1].way != WayState::kPassing
+                  ? 1
+                  : 0;
+  }
+  EXPECT_GE(passes, 2) << "the pass did not begin again: the test tests nothing";
+  EXPECT_EQ(w.Said(WayEvent::kGoingAroundRight), 1);
+  EXPECT_GT(w.xy.x, 8.0);
+  // A second box on the same side further on is said.
+  Walk two;
+  two.obstacles = {{{5.0, 0.0}, 0.25}, {{13.0, 0.0}, 0.25}};
+  two.Run(50);
+  EXPECT_EQ(two.Said(WayEvent::kGoingAroundRight), 2);
 }
 
 TEST(GuideControllerWayPast, TurnsIntoANarrowPlaceGentlyEnoughThatTheEnvelopeMissesTheWall) {
