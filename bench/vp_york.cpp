@@ -1,6 +1,7 @@
 // The vanishing-point estimator's speed and accuracy over every York Urban photograph, for the
-// paper's plain pipeline and the program's default, measured in one process on one thread so
-// that their ratio comes from one run:
+// paper's plain pipeline, the program's default and the default with its segments found at
+// 400 wide (issue 14), measured in one process on one thread so that their ratios come from
+// one run:
 //   taskset -c 1 build/bench/vp_york [--repeat N] [--csv] [--only paper|robust] [YORK_URBAN_DIR]
 // (--only runs one method and prints nothing: for a profiler.)
 // For each method: per stage, the median and 90th percentile over the images of each image's
@@ -132,8 +133,13 @@ int main(int argc, char** argv) {
             frames, repeat);
     return 0;
   }
+  // The robust method with its segments found on the frame shrunk to 400 wide and refined at
+  // full resolution (issue 14), in the same run.
+  VpOptions reduced = VpOptions::Robust();
+  reduced.segment_detection_width_px = 400;
   const MethodResult results[] = {Measure("paper", VpOptions::Paper(), images, frames, repeat),
-                                  Measure("robust", VpOptions::Robust(), images, frames, repeat)};
+                                  Measure("robust", VpOptions::Robust(), images, frames, repeat),
+                                  Measure("robust-400", reduced, images, frames, repeat)};
 
   if (csv) std::printf("method,stage,median_ms,p90_ms\n");
   for (const MethodResult& m : results) {
@@ -156,8 +162,10 @@ int main(int argc, char** argv) {
     }
   }
   const double paper = Quantile(results[0].per_image[kStageCount - 1], 0.5);
-  const double robust = Quantile(results[1].per_image[kStageCount - 1], 0.5);
-  std::printf(csv ? "ratio,total,%.3f,\n" : "paper / robust, median total: %.2f\n",
-              robust > 0 ? paper / robust : 0.0);
+  for (int k = 1; k < 3; ++k) {
+    const double other = Quantile(results[k].per_image[kStageCount - 1], 0.5);
+    std::printf(csv ? "ratio_%s,total,%.3f,\n" : "paper / %s, median total: %.2f\n",
+                results[k].name.c_str(), other > 0 ? paper / other : 0.0);
+  }
   return 0;
 }

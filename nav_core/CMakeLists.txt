@@ -11,6 +11,7 @@ add_library(idog_nav_core
   people_tracker.cpp
   pid.cpp
   safety_envelope.cpp
+  segment_refine.cpp
   supervisor.cpp
   scan_filters.cpp
   vanishing_point.cpp

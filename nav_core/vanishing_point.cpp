@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "nav_core/edge_segments.hpp"
+#include "nav_core/segment_refine.hpp"
 
 namespace idog::nav {
 namespace {
@@ -142,7 +143,21 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
   const int roi_top = options_.scene == VpScene::kOutdoor ? gray.rows / 2 : 0;
   const cv::Mat roi = gray.rowRange(roi_top, gray.rows);
 
-  const cv::Mat pre = Preprocess(roi, options_);
+  // The robust method finds its segments on a reduced copy (issue 14) and refines them on `roi`.
+  const int detect_width =
+      options_.method == VpMethod::kRobust ? options_.segment_detection_width_px : 0;
+  const bool reduce = detect_width > 0 && detect_width < roi.cols;
+  if (reduce) {
+    const int detect_height = std::max(
+        1, static_cast<int>(std::lround(static_cast<double>(roi.rows) * detect_width / roi.cols)));
+    // Bilinear: the Gaussian of step 1 that follows takes out what it aliases, and it costs a
+    // third of INTER_AREA at a ratio that is not whole (1.6 for 640 to 400).
+    cv::resize(roi, reduced_, cv::Size(detect_width, detect_height), 0, 0, cv::INTER_LINEAR);
+  }
+  const cv::Mat pre = Preprocess(reduce ? reduced_ : roi, options_);
+  const double fx = static_cast<double>(pre.cols) / roi.cols;
+  const double fy = static_cast<double>(pre.rows) / roi.rows;
+  report.edges_scale = scale * fx;
   const auto t_pre = clock();
   report.times.preprocess_ms = Ms(t_pre - t_start);
 
@@ -160,10 +175,27 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
     so.angle_tolerance_deg = options_.segment_angle_tolerance_deg;
     so.max_width_px = options_.segment_max_width_px;
     so.min_length_px =
-        std::max(3.0, options_.min_segment_length_px * std::min(1.0, gray.cols / 640.0));
+        std::max(3.0, options_.min_segment_length_px * std::min(1.0, pre.cols / 640.0));
     edges = segments_.Edges(pre, thresholds.low, thresholds.high);
     t_edges = clock();
     lines = segments_.Segments(so);
+    if (reduce) {
+      // Back to `roi`'s pixels (pixel centres map to pixel centres), then measured again there.
+      const SegmentRefineOptions ro;
+      for (ImageLine& line : lines) {
+        const auto up = [&](cv::Point2d p) {
+          return cv::Point2d((p.x + 0.5) / fx - 0.5, (p.y + 0.5) / fy - 0.5);
+        };
+        ImageLine full = ImageLine::FromSegment(up(line.p0), up(line.p1));
+        full.use = line.use;
+        // Only what step 4 may keep is worth measuring again (a degree's margin either way).
+        if (AngleFromVerticalDeg(full) + 1.0 >= options_.reject_vertical_deg &&
+            AngleFromHorizontalDeg(full) + 1.0 >= options_.reject_horizontal_deg) {
+          RefineSegment(roi, full, ro);
+        }
+        line = full;
+      }
+    }
   }
   const auto t_lines = clock();
   report.times.edges_ms = Ms(t_edges - t_pre);

@@ -66,8 +66,9 @@ struct VpReport {
   cv::Point2d principal_point;   // In input pixels.
   cv::Rect2d candidate_region;   // Step 6, in input pixels.
   std::vector<ImageLine> lines;  // Every detected line, in input pixels, with use and inlier.
-  cv::Mat edges;                 // Step 2's edge map (processed size, and only the processed
-                                 // part for outdoor scenes), when asked for.
+  cv::Mat edges;                 // Step 2's edge map (only the processed part for outdoor
+                                 // scenes), when asked for.
+  double edges_scale = 1.0;      // Edge-map pixels per input pixel.
 };
 
 class VanishingPointEstimator {
@@ -95,6 +96,7 @@ class VanishingPointEstimator {
   VpOptions options_;
   TemporalMedian buffer_;
   EdgeSegmentDetector segments_;  // The robust method's buffers, kept from frame to frame.
+  cv::Mat reduced_;               // The frame shrunk for finding segments.
 };
 
 }  // namespace idog::nav

@@ -47,6 +47,8 @@ Status VpOptions::Validate() const {
       Range("hypothesis_segments", hypothesis_segments, 2, 1000, "2 to 1000"),
       Range("inlier_angle_deg", inlier_angle_deg, 0.05, 20.0, "0.05 to 20"),
       Range("refine_iterations", refine_iterations, 0, 50, "0 to 50"),
+      Range("segment_detection_width_px", segment_detection_width_px, 0, 100000,
+            "0 (the processing width) or 64 or more"),
   };
   for (const Status& s : checks) {
     if (!s.ok()) return s;
@@ -54,6 +56,11 @@ Status VpOptions::Validate() const {
   if (median_kernel_px > 1 && median_kernel_px % 2 == 0) {
     return Status::Error("vision option 'median_kernel_px' is " + std::to_string(median_kernel_px) +
                          "; allowed: 0, 1 or an odd number");
+  }
+  if (segment_detection_width_px > 0 && segment_detection_width_px < 64) {
+    return Status::Error("vision option 'segment_detection_width_px' is " +
+                         std::to_string(segment_detection_width_px) +
+                         "; allowed: 0 (the processing width) or 64 or more");
   }
   if (band_bottom_fraction <= band_top_fraction) {
     return Status::Error(
@@ -84,6 +91,7 @@ VpOptions VpOptions::Robust() {
   o.band_top_fraction = 0.15;
   o.band_bottom_fraction = 0.85;
   o.min_inliers = 3;
+  o.segment_detection_width_px = 0;
   return o;
 }
 

@@ -22,7 +22,8 @@ enum class VpMethod {
 
 enum class VpScene {
   kIndoor,   // Whole image processed, VP searched in a horizontal band (middle third for Paper()).
-  kOutdoor,  // Only the lower half processed, VP searched in that half's upper half (paper 3.2).
+  kOutdoor,  // Only the lower half processed, VP searched in that half's upper half (paper 3.2;
+             // the robust method also above it, up to band_top: a camera tilted down).
 };
 
 struct VpOptions {
@@ -80,6 +81,12 @@ struct VpOptions {
   int hypothesis_segments = 60;               // Pairs of the N longest segments are candidates.
   double inlier_angle_deg = 2.0;  // A segment supports a VP when it points at it within this.
   int refine_iterations = 3;      // Reweighted least-squares rounds after the best candidate.
+  // Segments are found on the frame shrunk to this width (400: 39% of a 640x480 frame's
+  // pixels, twice as fast, the same York accuracy) and each is then measured again on the
+  // full-resolution frame (issue 14); 0 (Robust()) finds them at the processing width. Not the
+  // default yet: the simulated Intel bend is passed at full width and not at 400 (both
+  // estimators give erratic points there; which way the run falls is chance).
+  int segment_detection_width_px = 0;
 
   // Checks every field; the message names the one it rejects and what is allowed.
   Status Validate() const;

@@ -42,7 +42,7 @@ cv::Mat DrawVpOverlay(const cv::Mat& image, const VpReport& report) {
   }
   if (!report.edges.empty() && !gray.empty()) {
     cv::Mat edges;
-    const double s = report.scale > 0 ? report.scale : 1.0;
+    const double s = report.edges_scale > 0 ? report.edges_scale : 1.0;
     cv::resize(report.edges, edges, cv::Size(), 1.0 / s, 1.0 / s, cv::INTER_NEAREST);
     // Outdoor reports hold only the lower half's edges.
     const int top = gray.rows - edges.rows;

@@ -175,8 +175,16 @@ PairRansacResult PairRansac(const std::vector<ImageLine>& lines, const std::vect
 cv::Rect2d CandidateRegion(cv::Size image_size, const VpOptions& options) {
   const double w = image_size.width, h = image_size.height;
   if (options.scene == VpScene::kOutdoor) {
-    // The processed image is the lower half; the VP must lie in that half's upper half.
-    return {0.0, h * 0.5, w, h * 0.25};
+    if (options.method == VpMethod::kPaper) {
+      // The processed image is the lower half; the VP must lie in that half's upper half.
+      return {0.0, h * 0.5, w, h * 0.25};
+    }
+    // The robust method keeps the lower bound but lets the point rise to band_top: the paper's
+    // rule assumes a level camera, whose horizon is the image's middle row; a camera tilted
+    // down (the simulator's 3 degrees, a handle's mast leaning forward) sees the horizon, and
+    // a straight road's vanishing point on it, above the middle, where the lines of the lower
+    // half still meet.
+    return {0.0, h * options.band_top_fraction, w, h * (0.75 - options.band_top_fraction)};
   }
   return {0.0, h * options.band_top_fraction, w,
           h * (options.band_bottom_fraction - options.band_top_fraction)};

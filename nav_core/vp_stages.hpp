@@ -62,7 +62,8 @@ struct PairRansacResult {
 PairRansacResult PairRansac(const std::vector<ImageLine>& lines, const std::vector<int>& candidates,
                             cv::Rect2d region, const VpOptions& options);
 
-// Step 6: the rectangle (in the processed image) a vanishing point may lie in.
+// Step 6: the rectangle (in the processed image) a vanishing point may lie in. Outdoors the
+// paper's rule for Paper(); the robust method lets the point rise to band_top (see the .cpp).
 cv::Rect2d CandidateRegion(cv::Size image_size, const VpOptions& options);
 
 // Step 7: the point minimising the summed squared (weighted) distances to the lines, from the

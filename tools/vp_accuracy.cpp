@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
         {"hypothesis_segments", &o.hypothesis_segments},
         {"refine_iterations", &o.refine_iterations},
         {"min_inliers", &o.min_inliers},
-        {"max_processing_width_px", &o.max_processing_width_px}};
+        {"max_processing_width_px", &o.max_processing_width_px},
+        {"segment_detection_width_px", &o.segment_detection_width_px}};
     for (const auto& [name, value] : sets) {
       if (doubles.count(name)) {
         *doubles.at(name) = value;

@@ -193,7 +193,31 @@ TEST(VanishingPoint, OutdoorSceneIgnoresTheUpperHalf) {
   for (const ImageLine& l : r.lines) {
     EXPECT_GE(std::min(l.p0.y, l.p1.y), 239.0);
   }
-  EXPECT_EQ(r.candidate_region.y, 240.0);
+  // The robust method searches from band_top down to the processed half's middle.
+  EXPECT_EQ(r.candidate_region.y, 480 * o.band_top_fraction);
+  EXPECT_EQ(r.candidate_region.br().y, 360.0);
+}
+
+TEST(VanishingPoint, OutdoorsARoadsPointAboveTheMiddleIsFoundFromTheLowerHalf) {
+  // A camera tilted down sees the horizon above the middle row: the road's edges, all in the
+  // lower half, meet at (330, 205). The paper's rule (the lower half's upper half) cannot hold
+  // it; the robust method's band can.
+  cv::Mat img(480, 640, CV_8UC1, cv::Scalar(90));
+  const cv::Point2d vp(330, 205);
+  for (double x : {-300.0, 40.0, 600.0, 950.0}) {
+    const cv::Point2d bottom(x, 480);
+    const cv::Point2d from = vp + (bottom - vp) * ((250.0 - vp.y) / (480.0 - vp.y));
+    cv::line(img, cv::Point(from), cv::Point(bottom), 220, 3, cv::LINE_AA);
+  }
+  VpOptions o = VpOptions::Default();
+  o.scene = VpScene::kOutdoor;
+  VanishingPointEstimator est(o);
+  const VpReport r = est.Estimate(img);
+  ASSERT_TRUE(r.found) << r.reason;
+  EXPECT_LT(Dist(*r.vp_least_squares, vp), 4.0);
+  VpOptions paper = VpOptions::Paper();
+  paper.scene = VpScene::kOutdoor;
+  EXPECT_FALSE(CandidateRegion({640, 480}, paper).contains(vp));
 }
 
 TEST(VanishingPoint, ReportsStageTimesFromTheCallersClock) {

@@ -192,6 +192,12 @@ TEST(CandidateRegion, IsTheMiddleThirdIndoorsAndTheLowerHalfsUpperHalfOutdoors) 
   const cv::Rect2d out = CandidateRegion({640, 480}, o);
   EXPECT_DOUBLE_EQ(out.y, 240.0);
   EXPECT_DOUBLE_EQ(out.height, 120.0);
+  // The robust method: from band_top to the same lower bound (a camera tilted down).
+  VpOptions r = VpOptions::Robust();
+  r.scene = VpScene::kOutdoor;
+  const cv::Rect2d robust = CandidateRegion({640, 480}, r);
+  EXPECT_DOUBLE_EQ(robust.y, 480 * r.band_top_fraction);
+  EXPECT_DOUBLE_EQ(robust.br().y, 360.0);
 }
 
 TEST(LeastSquaresVp, RecoversThePointFromNoisyLines) {

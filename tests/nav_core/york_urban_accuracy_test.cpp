@@ -84,6 +84,17 @@ TEST(YorkUrban, RobustDefaultFindsNinetyPercentWithinFiveDegrees) {
   EXPECT_LE(a.median_deg, 1.0);
 }
 
+TEST(YorkUrban, SegmentsFoundAt400WideAndRefinedKeepTheAccuracy) {
+  // Issue 14: segments found on the frame shrunk to 400 of 640 and measured again at full
+  // resolution. Without the refinement the same reduction gives 86% (3 misses of 22).
+  VpOptions o = VpOptions::Robust();
+  o.segment_detection_width_px = 400;
+  const Accuracy a = Measure(o);
+  ASSERT_GE(a.images, 20);
+  EXPECT_GE(a.within5, 0.90);
+  EXPECT_LE(a.median_deg, 0.5);
+}
+
 TEST(YorkUrban, PaperPresetStaysNearItsPublishedBehaviour) {
   // The faithful pipeline finds about 60% within 5 degrees; a drop would mean a broken step.
   const Accuracy a = Measure(VpOptions::Paper());
