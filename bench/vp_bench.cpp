@@ -139,6 +139,17 @@ BENCHMARK_CAPTURE(BM_Estimator, robust, VpOptions::Robust())
     ->Arg(0)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond);
+// The same frame over and over is a stream standing still: Robust() searches near the last
+// point (issue 14's temporal reuse) in ten frames of eleven; these search everything each time.
+VpOptions RobustUntracked() {
+  VpOptions o = VpOptions::Robust();
+  o.track_radius_px = 0;
+  return o;
+}
+BENCHMARK_CAPTURE(BM_Estimator, robust_untracked, RobustUntracked())
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

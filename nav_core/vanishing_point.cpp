@@ -105,6 +105,7 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
     report.failure = f;
     report.reason = std::move(why);
     report.vp_buffered = buffer_.Add(std::nullopt);
+    track_.reset();
     if (report.vp_buffered && report.image_size.width > 0) {
       report.deviation =
           Deviation(report.vp_buffered->x, report.principal_point.x, report.image_size.width);
@@ -279,7 +280,7 @@ void VanishingPointEstimator::EstimatePaper(std::vector<ImageLine>& lines, cv::R
 }
 
 void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::Rect2d region,
-                                             const StageClock& clock, VpReport& report) const {
+                                             const StageClock& clock, VpReport& report) {
   const auto t0 = clock();
   std::vector<int> kept;
   for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
@@ -301,39 +302,35 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
   const double sin_tol = std::sin(options_.inlier_angle_deg * kPi / 180.0);
   const double sin2_tol = sin_tol * sin_tol;
 
-  // Candidates: every pair among the longest segments (deterministic, no sampling needed).
+  // Candidates: every pair among the longest segments (deterministic, no sampling needed),
+  // those meeting inside `where`; the best-scoring one.
   std::vector<int> order(kept.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(),
             [&](int a, int b) { return geo[a].length > geo[b].length; });
   const int h = std::min<int>(static_cast<int>(order.size()), options_.hypothesis_segments);
-  double best_score = 0;
-  std::optional<cv::Point2d> best;
   int tried = 0;
-  for (int a = 0; a < h; ++a) {
-    for (int b = a + 1; b < h; ++b) {
-      const auto p = Intersect(lines[kept[order[a]]], lines[kept[order[b]]]);
-      if (!p || !Inside(region, *p)) continue;
-      ++tried;
-      const double score = Score(geo, *p, sin2_tol);
-      if (score > best_score) {
-        best_score = score;
-        best = p;
+  const auto search = [&](const cv::Rect2d& where) {
+    double best_score = 0;
+    std::optional<cv::Point2d> best;
+    for (int a = 0; a < h; ++a) {
+      for (int b = a + 1; b < h; ++b) {
+        const auto p = Intersect(lines[kept[order[a]]], lines[kept[order[b]]]);
+        if (!p || !Inside(where, *p)) continue;
+        ++tried;
+        const double score = Score(geo, *p, sin2_tol);
+        if (score > best_score) {
+          best_score = score;
+          best = p;
+        }
       }
     }
-  }
-  report.iterations = tried;
-  report.times.consensus_ms = Ms(clock() - t0);
-  if (!best) {
-    report.failure = VpFailure::kNoCandidate;
-    report.reason = "no two lines meet inside the search band";
-    return;
-  }
+    return best;
+  };
 
   // Step 7, reweighted: least squares over the supporting segments, each weighted by its length
   // over its squared distance to the point, so the residual is the angle it is off by.
-  cv::Point2d vp = *best;
-  auto collect = [&](cv::Point2d at, std::vector<ImageLine>* in, std::vector<double>* w) {
+  const auto collect = [&](cv::Point2d at, std::vector<ImageLine>* in, std::vector<double>* w) {
     int n = 0;
     double len = 0;
     for (std::size_t j = 0; j < geo.size(); ++j) {
@@ -349,31 +346,80 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
     }
     return std::pair<int, double>(n, len);
   };
-  for (int r = 0; r < options_.refine_iterations; ++r) {
-    std::vector<ImageLine> in;
-    std::vector<double> w;
-    collect(vp, &in, &w);
-    const auto ls = LeastSquaresVp(in, w);
-    // The refined point may move, but not out of the region the candidates came from.
-    const double margin = 0.05 * region.width;
-    const cv::Rect2d allowed(region.x - margin, region.y - margin, region.width + 2 * margin,
-                             region.height + 2 * margin);
-    if (!ls || !Inside(allowed, *ls)) break;
-    vp = *ls;
+  struct Settled {
+    cv::Point2d candidate, vp;
+    int n = 0;
+    double confidence = 0;
+  };
+  const auto settle = [&](cv::Point2d candidate) {
+    Settled r;
+    r.candidate = r.vp = candidate;
+    for (int k = 0; k < options_.refine_iterations; ++k) {
+      std::vector<ImageLine> in;
+      std::vector<double> w;
+      collect(r.vp, &in, &w);
+      const auto ls = LeastSquaresVp(in, w);
+      // The refined point may move, but not out of the region the candidates came from.
+      const double margin = 0.05 * region.width;
+      const cv::Rect2d allowed(region.x - margin, region.y - margin, region.width + 2 * margin,
+                               region.height + 2 * margin);
+      if (!ls || !Inside(allowed, *ls)) break;
+      r.vp = *ls;
+    }
+    const auto [n, len] = collect(r.vp, nullptr, nullptr);
+    r.n = n;
+    r.confidence = total_length > 0 ? len / total_length : 0.0;
+    return r;
+  };
+
+  // Temporal reuse (issue 14): in a stream, the point moves little from frame to frame, so the
+  // candidates are first looked for only near the last frame's point. That answer is taken when
+  // it is as well supported as the last full search's (track_keep_fraction of its confidence);
+  // otherwise, and every track_full_every frames, the whole region is searched again, so a
+  // sudden change (a turn into another corridor) is found in the frame it shows.
+  std::optional<Settled> result;
+  if (options_.track_radius_px > 0 && track_ && tracked_frames_ < options_.track_full_every) {
+    const double r = options_.track_radius_px * region.width / 640.0;
+    const cv::Rect2d window = cv::Rect2d(track_->x - r, track_->y - r, 2 * r, 2 * r) & region;
+    if (const auto best = search(window)) {
+      const Settled near = settle(*best);
+      if (near.n >= options_.min_inliers &&
+          near.confidence >= options_.track_keep_fraction * track_confidence_) {
+        result = near;
+        report.tracked = true;
+      }
+    }
   }
-  const auto [n, len] = collect(vp, nullptr, nullptr);
-  if (n < options_.min_inliers) {
+  if (!result) {
+    if (const auto best = search(region)) result = settle(*best);
+  }
+  report.iterations = tried;
+  report.times.consensus_ms = Ms(clock() - t0);
+  if (!result) {
+    report.failure = VpFailure::kNoCandidate;
+    report.reason = "no two lines meet inside the search band";
+    return;
+  }
+  if (result->n < options_.min_inliers) {
     report.failure = VpFailure::kNoConsensus;
     report.reason = "the lines do not agree on a vanishing point";
     return;
   }
   for (std::size_t j = 0; j < geo.size(); ++j) {
-    lines[kept[j]].inlier = Support(geo[j], vp, sin2_tol, nullptr) > 0.0;
+    lines[kept[j]].inlier = Support(geo[j], result->vp, sin2_tol, nullptr) > 0.0;
   }
-  report.vp_frame = best;
-  report.vp_least_squares = vp;
-  report.inliers = n;
-  report.confidence = total_length > 0 ? len / total_length : 0.0;
+  report.vp_frame = result->candidate;
+  report.vp_least_squares = result->vp;
+  report.inliers = result->n;
+  report.confidence = result->confidence;
+  // What the next frame's search starts from (processed pixels).
+  track_ = result->vp;
+  if (report.tracked) {
+    ++tracked_frames_;
+  } else {
+    tracked_frames_ = 0;
+    track_confidence_ = result->confidence;
+  }
 }
 
 }  // namespace idog::nav

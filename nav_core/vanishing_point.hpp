@@ -59,6 +59,7 @@ struct VpReport {
   int inliers = 0;         // Kept lines supporting vp_least_squares.
   double confidence = 0;   // 0..1: the supporting share of kept lines (by length for segments).
   int iterations = 0;      // Candidates tried.
+  bool tracked = false;    // Found by the search near the last frame's point (robust, a stream).
   VpStageTimes times;
 
   cv::Size image_size;           // Of the input.
@@ -81,8 +82,12 @@ class VanishingPointEstimator {
   VpReport Estimate(const cv::Mat& image, const StageClock& clock = ZeroClock(),
                     bool keep_edges = false);
 
-  // Forgets the previous frames (step 8's buffer).
-  void Reset() { buffer_.Reset(); }
+  // Forgets the previous frames (step 8's buffer and the point the search starts from).
+  void Reset() {
+    buffer_.Reset();
+    track_.reset();
+    tracked_frames_ = 0;
+  }
 
   const VpOptions& options() const { return options_; }
 
@@ -91,12 +96,17 @@ class VanishingPointEstimator {
   void EstimatePaper(std::vector<ImageLine>& lines, cv::Rect2d region, const StageClock& clock,
                      VpReport& report) const;
   void EstimateRobust(std::vector<ImageLine>& lines, cv::Rect2d region, const StageClock& clock,
-                      VpReport& report) const;
+                      VpReport& report);
 
   VpOptions options_;
   TemporalMedian buffer_;
   EdgeSegmentDetector segments_;  // The robust method's buffers, kept from frame to frame.
   cv::Mat reduced_;               // The frame shrunk for finding segments.
+  // The robust method's temporal reuse: the last frame's point (processed pixels), how many
+  // frames in a row were found near it, and the confidence of the last full search.
+  std::optional<cv::Point2d> track_;
+  int tracked_frames_ = 0;
+  double track_confidence_ = 0;
 };
 
 }  // namespace idog::nav

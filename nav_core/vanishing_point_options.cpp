@@ -47,6 +47,9 @@ Status VpOptions::Validate() const {
       Range("hypothesis_segments", hypothesis_segments, 2, 1000, "2 to 1000"),
       Range("inlier_angle_deg", inlier_angle_deg, 0.05, 20.0, "0.05 to 20"),
       Range("refine_iterations", refine_iterations, 0, 50, "0 to 50"),
+      Range("track_radius_px", track_radius_px, 0.0, 10000.0, "0 (off) to 10000"),
+      Range("track_keep_fraction", track_keep_fraction, 0.0, 1.0, "0 to 1"),
+      Range("track_full_every", track_full_every, 1, 1000, "1 to 1000 frames"),
       Range("segment_detection_width_px", segment_detection_width_px, 0, 100000,
             "0 (the processing width) or 64 or more"),
   };
@@ -92,6 +95,7 @@ VpOptions VpOptions::Robust() {
   o.band_bottom_fraction = 0.85;
   o.min_inliers = 3;
   o.segment_detection_width_px = 0;
+  o.track_radius_px = 80.0;
   return o;
 }
 

@@ -87,6 +87,15 @@ struct VpOptions {
   // default yet: the simulated Intel bend is passed at full width and not at 400 (both
   // estimators give erratic points there; which way the run falls is chance).
   int segment_detection_width_px = 0;
+  // Temporal reuse in a stream (issue 14): candidates are first looked for within this many
+  // pixels (at 640 wide) of the last frame's point; that answer stands when its confidence is
+  // at least track_keep_fraction of the last full search's, and the whole region is searched
+  // again otherwise, after a frame without a point, and every track_full_every frames.
+  // 0 = every frame searches the whole region (Paper()); Robust(): 80 px, four times what a
+  // robot turning at 0.5 rad/s moves the point between two frames at 15 fps.
+  double track_radius_px = 0.0;
+  double track_keep_fraction = 0.75;
+  int track_full_every = 10;
 
   // Checks every field; the message names the one it rejects and what is allowed.
   Status Validate() const;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -117,6 +118,89 @@ TEST(VanishingPoint, SequenceBuffersTheMedianOfTheLastFiveFrames) {
   est.Reset();
   const VpReport fresh = est.Estimate(Corridor({480, 250}));
   EXPECT_LT(Dist(*fresh.vp_buffered, {480, 250}), 3.0);
+}
+
+// Temporal reuse (issue 14): a stream's search starts near the last frame's point.
+VpOptions Tracking() { return VpOptions::Default(); }  // Robust(): 80 px.
+
+VpOptions NotTracking() {
+  VpOptions o = VpOptions::Default();
+  o.track_radius_px = 0;
+  return o;
+}
+
+TEST(VanishingPoint, TrackingFollowsADriftingPointWithTheFullSearchsAnswers) {
+  VanishingPointEstimator tracking(Tracking());
+  int tracked = 0, tried_tracked = 0, tried_full = 0;
+  for (int k = 0; k < 20; ++k) {
+    // Two pixels a frame: a robot turning at ~0.25 rad/s seen at 15 frames a second.
+    const cv::Point2d vp(300.0 + 2.0 * k, 238.0 + 0.5 * k);
+    const cv::Mat frame = Corridor(vp, 6, 100 + static_cast<std::uint64_t>(k));
+    const VpReport t = tracking.Estimate(frame);
+    VanishingPointEstimator fresh(NotTracking());
+    const VpReport f = fresh.Estimate(frame);
+    ASSERT_TRUE(t.found) << k << ": " << t.reason;
+    ASSERT_TRUE(f.found) << k;
+    EXPECT_LT(Dist(*t.vp_least_squares, vp), 2.0) << k;
+    // Where the full search would answer, to a fraction of a pixel.
+    EXPECT_LT(Dist(*t.vp_least_squares, *f.vp_least_squares), 0.5) << k;
+    if (t.tracked) {
+      ++tracked;
+      tried_tracked += t.iterations;
+      tried_full += f.iterations;
+    }
+  }
+  // The first frame, and the one after ten tracked in a row, search everything: 18 of 20.
+  EXPECT_EQ(tracked, 18);
+  // And the tracked frames score fewer candidates (here two thirds: in a drawn corridor most
+  // pairs meet near its one vanishing point).
+  EXPECT_LT(tried_tracked, tried_full * 3 / 4);
+}
+
+TEST(VanishingPoint, TrackingFindsASuddenChangeInTheFrameItShows) {
+  // Ten frames down one corridor, then a turn into another whose vanishing point is 160 px to
+  // the right: the near search finds little there, the full search finds the new point.
+  VanishingPointEstimator est(Tracking());
+  const cv::Point2d before(320, 240), after(480, 230);
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(est.Estimate(Corridor(before, 6, 200 + static_cast<std::uint64_t>(k))).found);
+  }
+  int frames_to_frame_vp = -1, frames_to_buffered = -1;
+  for (int k = 0; k < 8; ++k) {
+    const VpReport r = est.Estimate(Corridor(after, 6, 300 + static_cast<std::uint64_t>(k)));
+    ASSERT_TRUE(r.found) << k;
+    if (frames_to_frame_vp < 0 && Dist(*r.vp_least_squares, after) < 2.0) {
+      frames_to_frame_vp = k;
+      EXPECT_FALSE(r.tracked) << "found by the full search";
+    }
+    if (frames_to_buffered < 0 && Dist(*r.vp_buffered, after) < 2.0) frames_to_buffered = k;
+  }
+  EXPECT_EQ(frames_to_frame_vp, 0);  // In the first frame of the new corridor.
+  EXPECT_EQ(frames_to_buffered, 2);  // The median of five takes three frames to follow.
+}
+
+TEST(VanishingPoint, TrackingSearchesEverythingAgainOnSchedule) {
+  VpOptions o = Tracking();
+  o.track_full_every = 4;
+  VanishingPointEstimator est(o);
+  std::vector<bool> tracked;
+  for (int k = 0; k < 12; ++k) {
+    const VpReport r = est.Estimate(Corridor({320, 240}, 0, 400 + static_cast<std::uint64_t>(k)));
+    ASSERT_TRUE(r.found);
+    tracked.push_back(r.tracked);
+  }
+  const std::vector<bool> expected = {false, true, true, true, true,  false,
+                                      true,  true, true, true, false, true};
+  EXPECT_EQ(tracked, expected);
+  // A frame without a point, and Reset(), forget where to look.
+  EXPECT_FALSE(est.Estimate(cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(80))).found);
+  EXPECT_FALSE(est.Estimate(Corridor({320, 240})).tracked);
+  EXPECT_TRUE(est.Estimate(Corridor({320, 240})).tracked);
+  est.Reset();
+  EXPECT_FALSE(est.Estimate(Corridor({320, 240})).tracked);
+  // Off: never tracked.
+  VanishingPointEstimator plain(NotTracking());
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(plain.Estimate(Corridor({320, 240})).tracked);
 }
 
 TEST(VanishingPoint, DeviationFollowsTheVanishingPointAndThePrincipalPoint) {
