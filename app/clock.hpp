@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 
 #include <boost/asio/basic_waitable_timer.hpp>
 
@@ -31,6 +32,12 @@ struct AppClock {
   static void AdvanceTo(time_point t) noexcept;
   // Turn virtual time on (at `start`) or back off.
   static void UseVirtual(time_point start) noexcept;
+  // Virtual time only: the shortest wait the io_context asked for since the last call, none
+  // if it asked for none. It asks how long until its earliest timer whenever it looks at its
+  // timers (AppWaitTraits below), so that the simulator can move the clock straight to the
+  // next thing due instead of a millisecond at a time.
+  static std::optional<duration> TakeShortestWait() noexcept;
+  static void NoteWait(duration d) noexcept;
   static void UseReal() noexcept;
 };
 
@@ -38,7 +45,9 @@ struct AppClock {
 // io_context and moves the clock itself.
 struct AppWaitTraits {
   static AppClock::duration to_wait_duration(const AppClock::duration& d) {
-    return AppClock::is_virtual() ? AppClock::duration::zero() : d;
+    if (!AppClock::is_virtual()) return d;
+    AppClock::NoteWait(d);
+    return AppClock::duration::zero();
   }
   static AppClock::duration to_wait_duration(const AppClock::time_point& t) {
     return to_wait_duration(t - AppClock::now());

@@ -317,13 +317,30 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   auto sample_memory = [&] { res.memory.push_back({ctx.Now(), ResidentMegabytes()}); };
 
   // Virtual time: everything due now runs (a frame in hand is finished first), then the clock
-  // moves on by a millisecond.
-  const auto step = std::chrono::milliseconds(1);
+  // moves on to the next timer due (the io_context's earliest, as it asked AppClock), at most
+  // kMaxStep at once and never past the next hand move: the modules see the same times as with
+  // a clock that ticks, without the polls in between where nothing is due (a millisecond tick
+  // cost three quarters of a run's CPU in the kernel, issue 13).
+  constexpr auto kMaxStep = std::chrono::milliseconds(10);
+  constexpr auto kFallbackStep = std::chrono::milliseconds(1);
   auto settle = [&] {
     io.poll();
     if (vision) vision->WaitIdle();
     io.poll();
   };
+  auto next_step = [&]() -> AppClock::duration {
+    AppClock::duration d = AppClock::TakeShortestWait().value_or(kMaxStep);
+    // Something due that this poll did not run: move on as a ticking clock would.
+    if (d <= AppClock::duration::zero()) d = kFallbackStep;
+    d = std::min<AppClock::duration>(d, kMaxStep);
+    if (handle && next_change < changes.size()) {
+      const AppClock::duration to_move =
+          Seconds(changes[next_change].t_s - ctx.Now()) + std::chrono::nanoseconds(1);
+      if (to_move > AppClock::duration::zero()) d = std::min(d, to_move);
+    }
+    return d;
+  };
+  AppClock::TakeShortestWait();  // Forget what anything before the run asked for.
   settle();
   const double end_s = options.loop_s > 0 ? options.loop_s : 1e18;
   double next_memory_s = 0;
@@ -339,7 +356,9 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     }
     if (next_world_due && fits(next_world())) lay_down(next_world());
     if (vision) vision->WaitIdle();  // The world's walkers change only while no frame renders.
-    current.world.Yield({pose.x_m, pose.y_m}, robot_radius_m, ctx.Now(), 0.001);
+    const AppClock::duration step = next_step();
+    current.world.Yield({pose.x_m, pose.y_m}, robot_radius_m, ctx.Now(),
+                        std::chrono::duration<double>(step).count());
     clock.Advance(step);
     for (std::size_t i = 0; handle && i < sc.presses.size(); ++i) {
       const auto& p = sc.presses[i];

@@ -94,6 +94,38 @@ TEST(MessageStamps, FollowTheVirtualClockInVirtualTime) {
   EXPECT_LE(std::abs(msg::NowMicros() - wall()), 1'000'000);
 }
 
+// The simulator moves virtual time straight to the next timer due (issue 13): the io_context
+// tells AppClock how long it would wait for its earliest timer each time it looks.
+TEST(AppClockWaits, TheShortestWaitIsTheEarliestTimersAndGoesWhenItFires) {
+  VirtualTime clock;
+  asio::io_context io;
+  AppClock::TakeShortestWait();
+  EXPECT_FALSE(AppClock::TakeShortestWait());  // Nothing asked yet.
+  Timer late(io), soon(io);
+  int fired = 0;
+  late.expires_after(70ms);
+  late.async_wait([&](const boost::system::error_code& e) { fired += e ? 0 : 10; });
+  soon.expires_after(30ms);
+  soon.async_wait([&](const boost::system::error_code& e) { fired += e ? 0 : 1; });
+  io.poll();
+  EXPECT_EQ(AppClock::TakeShortestWait(), std::optional<AppClock::duration>(30ms));
+  EXPECT_EQ(fired, 0);
+  clock.Advance(30ms);
+  io.poll();
+  io.poll();
+  EXPECT_EQ(fired, 1);
+  // What was due has run; the wait left is the later timer's, from now.
+  AppClock::TakeShortestWait();
+  io.poll();
+  EXPECT_EQ(AppClock::TakeShortestWait(), std::optional<AppClock::duration>(40ms));
+  clock.Advance(40ms);
+  io.poll();
+  EXPECT_EQ(fired, 11);
+  AppClock::TakeShortestWait();
+  io.poll();
+  EXPECT_FALSE(AppClock::TakeShortestWait());  // No timer left: no wait asked for.
+}
+
 // A robot module on the Create emulator, with the messages it publishes collected.
 class RobotOnEmulator : public ::testing::Test {
  protected:
