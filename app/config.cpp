@@ -178,8 +178,17 @@ void ReadVision(TableReader& r, Config& config) {
   r.Number("band_top_fraction", c.band_top_fraction, 0, 0.99);
   r.Number("band_bottom_fraction", c.band_bottom_fraction, 0.01, 1);
   r.Integer("temporal_window", c.temporal_window, 1, 100);
-  if (const Status s = c.Validate(); !s.ok())
-    r.Error({"band_top_fraction", "band_bottom_fraction", "method"}, s.message());
+  // Segments found on the frame shrunk to this width, measured again at full resolution
+  // (0 = found at full resolution).
+  r.Integer("segment_detection_width_px", c.segment_detection_width_px, 0, 100000);
+  if (const Status s = c.Validate(); !s.ok()) {
+    // The line of the key the rule is about.
+    if (s.message().find("segment_detection_width_px") != std::string::npos) {
+      r.Error({"segment_detection_width_px"}, s.message());
+    } else {
+      r.Error({"band_top_fraction", "band_bottom_fraction", "method"}, s.message());
+    }
+  }
 }
 
 void ReadControl(TableReader& r, Config& config) {

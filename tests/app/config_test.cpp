@@ -152,6 +152,19 @@ TEST(Config, RulesBetweenKeysNameTheirLine) {
   EXPECT_EQ(e.rfind("x.toml:2:", 0), 0u) << e;
 }
 
+// Issue 14: segments found on a reduced frame, for an engineer to try on a robot's own camera.
+TEST(Config, SegmentsFoundOnAReducedFrame) {
+  const ConfigLoad good = ParseConfig("[vision]\nsegment_detection_width_px = 400\n", "v.toml");
+  ASSERT_TRUE(good.config) << good.errors[0];
+  EXPECT_EQ(good.config->vision.segment_detection_width_px, 400);
+  EXPECT_EQ(ParseConfig("", "d.toml").config->vision.segment_detection_width_px, 0);
+  const ConfigLoad bad =
+      ParseConfig("[vision]\nmethod = \"robust\"\nsegment_detection_width_px = 40\n", "v.toml");
+  ASSERT_FALSE(bad.config);
+  EXPECT_EQ(bad.errors[0].rfind("v.toml:3:", 0), 0u) << bad.errors[0];
+  EXPECT_NE(bad.errors[0].find("segment_detection_width_px"), std::string::npos) << bad.errors[0];
+}
+
 TEST(Config, SyntaxErrorsSayWhere) {
   const ConfigLoad load = ParseConfig("[camera]\nfps = = 3\n", "s.toml");
   ASSERT_EQ(load.errors.size(), 1u);
