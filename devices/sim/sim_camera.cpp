@@ -132,58 +132,8 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
     return cv::saturate_cast<std::uint8_t>(shade * factor);
   };
 
-  // 1. Floor and ceiling (or ground and sky), row by row: along a row the floor is at one
-  // distance, and its point moves linearly with the column.
-  for (int v = 0; v < level_rows_; ++v) {
-    const double up = row_up_[static_cast<std::size_t>(v)];
-    std::uint8_t* row = out.ptr<std::uint8_t>(v);
-    const bool floor = up < 0, ceiling = indoor && up > 0;
-    if (!floor && !ceiling) {
-      // Nothing: darkness indoors, sky outdoors.
-      std::fill(row, row + level_cols_, lit(indoor ? 30 : 205, falloff(1e9)));
-      continue;
-    }
-    const double t = floor ? -oz / up : (w.wall_height_m - oz) / up;
-    const double light = falloff(t);
-    // The point for column u: o + t * (dx(u), dy(u)), with d(u) = R(yaw) (1, left(u)).
-    const double l0 = col_left_[0];
-    const double dl = level_cols_ > 1 ? col_left_[1] - col_left_[0] : 0;
-    const double x0 = ox + t * (cyaw - syaw * l0), y0 = oy + t * (syaw + cyaw * l0);
-    const double step_x = -t * syaw * dl, step_y = t * cyaw * dl;
-    for (int u = 0; u < level_cols_; ++u) {
-      const double x = x0 + step_x * u, y = y0 + step_y * u;
-      double shade;
-      if (ceiling) {
-        // Light panels: across a corridor's middle every 3 m, or on a 3 m grid in a building.
-        const bool panel = FromGrid(x - 1.5, 3.0, 1 / 3.0) < 0.3 &&
-                           (map ? FromGrid(y - 1.5, 3.0, 1 / 3.0) < 0.3 : std::abs(y) < 0.3);
-        shade = panel ? 250 : 200;
-      } else if (indoor || std::abs(y) <= half) {
-        // Tiles (0.6 m) or slabs (1.5 m) with seams, each a slightly different shade.
-        const double period = indoor ? 0.6 : 1.5, per = indoor ? 1 / 0.6 : 1 / 1.5;
-        const double fx = Floor(x * per), fy = Floor(y * per);
-        shade =
-            (indoor ? 120 : 165) +
-            18 * (Hash(static_cast<std::int64_t>(fx), static_cast<std::int64_t>(fy), seed) - 0.5);
-        const double mx = x - period * fx, my = y - period * fy;
-        if (std::min(mx, period - mx) < 0.012 || std::min(my, period - my) < 0.012) shade -= 35;
-        if (!indoor && std::abs(std::abs(y) - half) < 0.06) shade = 215;  // Curb.
-      } else {
-        // Grass beside the sidewalk: dark, mottled.
-        shade = 75 + 30 * (Hash(static_cast<std::int64_t>(Floor(x * 6)),
-                                static_cast<std::int64_t>(Floor(y * 6)), seed + 7) -
-                           0.5);
-      }
-      row[u] = lit(shade, light);
-    }
-  }
-
-  // 2. Column by column, what stands on the floor: the wall, then the obstacles in front of
-  // it from the farthest to the nearest, each over the rows its height covers at its distance.
-  // Beyond kCameraRange an obstacle covers less than a few pixels: left out, as are those
-  // wholly behind the camera.
-  const std::vector<VisibleObstacle> near =
-      w.ObstaclesNear({ox, oy}, kCameraRangeM, t_s, cv::Point2d(cyaw, syaw));
+  // 1. Column by column, the wall it meets, over the rows its height covers at its distance
+  // (kept per column: the floor is not drawn there, and the obstacles stand in front of it).
   // The rows whose rays meet heights 0..h at distance t (rows look less up going down).
   auto rows_of = [&](double t, double h, int& first, int& last) {
     const auto below = [](double a, double b) { return a > b; };
@@ -193,8 +143,11 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
                             row_up_.begin()) -
            1;
   };
-  std::array<Slice, kMaxInColumn> slices;
   const std::size_t stride = out.step[0];
+  const auto cols = static_cast<std::size_t>(level_cols_);
+  wall_t_.assign(cols, kInf);
+  wall_first_.assign(cols, level_rows_);  // Rows first..last: none.
+  wall_last_.assign(cols, -1);
   for (int u = 0; u < level_cols_; ++u) {
     const double l = col_left_[static_cast<std::size_t>(u)];
     const double dx = cyaw - syaw * l, dy = syaw + cyaw * l;  // Per unit forward distance.
@@ -247,6 +200,9 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
     if (wall != Backdrop::kNone) {
       int first, last;
       rows_of(wall_t, top, first, last);
+      wall_t_[static_cast<std::size_t>(u)] = wall_t;
+      wall_first_[static_cast<std::size_t>(u)] = first;
+      wall_last_[static_cast<std::size_t>(u)] = last;
       const double light = falloff(wall_t);
       for (int v = first; v <= last; ++v) {
         const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
@@ -277,6 +233,81 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
         column[static_cast<std::size_t>(v) * stride] = lit(shade, light);
       }
     }
+  }
+
+  // 2. Floor and ceiling (or ground and sky), row by row, where no wall stands in front of them
+  // (the walls were drawn first, so that their pixels are not shaded twice): along a row the
+  // floor is at one distance, and its point moves linearly with the column.
+  for (int v = 0; v < level_rows_; ++v) {
+    const double up = row_up_[static_cast<std::size_t>(v)];
+    std::uint8_t* row = out.ptr<std::uint8_t>(v);
+    const bool floor = up < 0, ceiling = indoor && up > 0;
+    auto open = [&](int u) {
+      return v < wall_first_[static_cast<std::size_t>(u)] ||
+             v > wall_last_[static_cast<std::size_t>(u)];
+    };
+    if (!floor && !ceiling) {
+      // Nothing: darkness indoors, sky outdoors.
+      const std::uint8_t none = lit(indoor ? 30 : 205, falloff(1e9));
+      for (int u = 0; u < level_cols_; ++u) {
+        if (open(u)) row[u] = none;
+      }
+      continue;
+    }
+    const double t = floor ? -oz / up : (w.wall_height_m - oz) / up;
+    const double light = falloff(t);
+    // The point for column u: o + t * (dx(u), dy(u)), with d(u) = R(yaw) (1, left(u)).
+    const double l0 = col_left_[0];
+    const double dl = level_cols_ > 1 ? col_left_[1] - col_left_[0] : 0;
+    const double x0 = ox + t * (cyaw - syaw * l0), y0 = oy + t * (syaw + cyaw * l0);
+    const double step_x = -t * syaw * dl, step_y = t * cyaw * dl;
+    // Neighbouring pixels are mostly on the same tile: its shade is hashed once.
+    std::int64_t tile_x = std::numeric_limits<std::int64_t>::min(), tile_y = 0;
+    double tile = 0;
+    for (int u = 0; u < level_cols_; ++u) {
+      if (!open(u)) continue;
+      const double x = x0 + step_x * u, y = y0 + step_y * u;
+      double shade;
+      if (ceiling) {
+        // Light panels: across a corridor's middle every 3 m, or on a 3 m grid in a building.
+        const bool panel = FromGrid(x - 1.5, 3.0, 1 / 3.0) < 0.3 &&
+                           (map ? FromGrid(y - 1.5, 3.0, 1 / 3.0) < 0.3 : std::abs(y) < 0.3);
+        shade = panel ? 250 : 200;
+      } else if (indoor || std::abs(y) <= half) {
+        // Tiles (0.6 m) or slabs (1.5 m) with seams, each a slightly different shade.
+        const double period = indoor ? 0.6 : 1.5, per = indoor ? 1 / 0.6 : 1 / 1.5;
+        const double fx = Floor(x * per), fy = Floor(y * per);
+        const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+        if (ix != tile_x || iy != tile_y) {
+          tile = Hash(ix, iy, seed);
+          tile_x = ix;
+          tile_y = iy;
+        }
+        shade = (indoor ? 120 : 165) + 18 * (tile - 0.5);
+        const double mx = x - period * fx, my = y - period * fy;
+        if (std::min(mx, period - mx) < 0.012 || std::min(my, period - my) < 0.012) shade -= 35;
+        if (!indoor && std::abs(std::abs(y) - half) < 0.06) shade = 215;  // Curb.
+      } else {
+        // Grass beside the sidewalk: dark, mottled.
+        shade = 75 + 30 * (Hash(static_cast<std::int64_t>(Floor(x * 6)),
+                                static_cast<std::int64_t>(Floor(y * 6)), seed + 7) -
+                           0.5);
+      }
+      row[u] = lit(shade, light);
+    }
+  }
+
+  // 3. Column by column, the obstacles in front of the wall from the farthest to the nearest,
+  // each over the rows its height covers at its distance. Beyond kCameraRange an obstacle
+  // covers less than a few pixels: left out, as are those wholly behind the camera.
+  const std::vector<VisibleObstacle> near =
+      w.ObstaclesNear({ox, oy}, kCameraRangeM, t_s, cv::Point2d(cyaw, syaw));
+  std::array<Slice, kMaxInColumn> slices;
+  for (int u = 0; u < level_cols_; ++u) {
+    const double l = col_left_[static_cast<std::size_t>(u)];
+    const double dx = cyaw - syaw * l, dy = syaw + cyaw * l;  // Per unit forward distance.
+    std::uint8_t* column = out.ptr<std::uint8_t>(0) + u;
+    const double wall_t = wall_t_[static_cast<std::size_t>(u)];
     // The obstacles this column passes before the wall, the nearest kMaxInColumn of them.
     int n = 0;
     for (const VisibleObstacle& vis : near) {

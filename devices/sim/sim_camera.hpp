@@ -64,6 +64,9 @@ class SimCamera {
   // of one of these, at an offset the frame index picks, so frames differ and a run repeats.
   std::vector<cv::Mat> noise_up_, noise_down_;
   mutable cv::Mat level_, gray_;  // Working images, kept between frames.
+  // Per level column, the wall's distance and the rows it covers (first > last: none).
+  mutable std::vector<double> wall_t_;
+  mutable std::vector<int> wall_first_, wall_last_;
 };
 
 }  // namespace idog::devices::sim
