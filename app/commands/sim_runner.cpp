@@ -325,12 +325,18 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   constexpr auto kFallbackStep = std::chrono::milliseconds(1);
   auto settle = [&] {
     io.poll();
-    if (vision) vision->WaitIdle();
-    io.poll();
+    // A frame finished posts its result: run it (and what it sets off) now.
+    if (vision && vision->WaitIdle()) io.poll();
   };
   auto next_step = [&]() -> AppClock::duration {
-    AppClock::duration d = AppClock::TakeShortestWait().value_or(kMaxStep);
-    // Something due that this poll did not run: move on as a ticking clock would.
+    std::optional<AppClock::duration> wait = AppClock::TakeShortestWait();
+    if (wait && *wait <= AppClock::duration::zero()) {
+      // A timer came due during the last poll (armed for now by a handler): run it now.
+      io.poll();
+      wait = AppClock::TakeShortestWait();
+    }
+    AppClock::duration d = wait.value_or(kMaxStep);
+    // Still something due that the polls did not run: move on as a ticking clock would.
     if (d <= AppClock::duration::zero()) d = kFallbackStep;
     d = std::min<AppClock::duration>(d, kMaxStep);
     if (handle && next_change < changes.size()) {
@@ -355,8 +361,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
       next_memory_s += options.memory_every_s;
     }
     if (next_world_due && fits(next_world())) lay_down(next_world());
-    if (vision) vision->WaitIdle();  // The world's walkers change only while no frame renders.
     const AppClock::duration step = next_step();
+    if (vision) vision->WaitIdle();  // The world's walkers change only while no frame renders.
     current.world.Yield({pose.x_m, pose.y_m}, robot_radius_m, ctx.Now(),
                         std::chrono::duration<double>(step).count());
     clock.Advance(step);

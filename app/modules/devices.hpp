@@ -39,8 +39,9 @@ class FrameSource {
   virtual bool Busy() = 0;
   // Waits until no frame is in hand. In virtual time a simulated frame is made and handled only
   // here, while the io_context's thread waits, so that its result is always posted at the same
-  // point of a run, never in the middle of a poll (see VisionModule::WaitIdle).
-  virtual void WaitIdle() = 0;
+  // point of a run, never in the middle of a poll (see VisionModule::WaitIdle). True when a
+  // frame was in hand (its result may wait on the io_context).
+  virtual bool WaitIdle() = 0;
 };
 
 // Laser scans for the laser module (paper 3.3), on the io_context's thread, with the scanner's

@@ -41,9 +41,11 @@ class CameraFrames : public FrameSource {
     std::lock_guard<std::mutex> lock(mu_);
     return busy_;
   }
-  void WaitIdle() override {
+  bool WaitIdle() override {
     std::unique_lock<std::mutex> lock(mu_);
+    const bool was_busy = busy_;
     cv_.wait(lock, [this] { return !busy_ || stop_; });
+    return was_busy;
   }
 
  private:

@@ -51,12 +51,14 @@ class RenderedFrames : public FrameSource {
     std::lock_guard<std::mutex> lock(mu_);
     return busy_;
   }
-  void WaitIdle() override {
+  bool WaitIdle() override {
     std::unique_lock<std::mutex> lock(mu_);
+    if (!busy_) return false;
     released_ = true;
     cv_.notify_all();
     cv_.wait(lock, [this] { return !busy_ || stop_; });
     released_ = false;
+    return true;
   }
 
  private:

@@ -37,9 +37,7 @@ void VisionModule::Stop() {
 
 bool VisionModule::Busy() { return source_ && source_->Busy(); }
 
-void VisionModule::WaitIdle() {
-  if (source_) source_->WaitIdle();
-}
+bool VisionModule::WaitIdle() { return source_ && source_->WaitIdle(); }
 
 void VisionModule::MaybePicture(const cv::Mat& frame, const nav::VpReport& report, std::int64_t n,
                                 std::int64_t t_us) {

@@ -43,7 +43,8 @@ class VisionModule : public Module {
   // here, while the io_context's thread waits: its result is then posted at the same point of
   // every run, never in the middle of a poll (where it would land before or after other
   // handlers as the machine's load decides, and the same scenario would not run the same).
-  void WaitIdle();
+  // True when a frame was in hand.
+  bool WaitIdle();
 
  private:
   // On the source's thread: estimate, publish, and hand the frame to the taps.
