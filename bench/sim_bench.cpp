@@ -44,6 +44,9 @@ BENCHMARK_CAPTURE(BM_CameraFrame, straight_offset, std::string("straight_offset"
 BENCHMARK_CAPTURE(BM_CameraFrame, cluttered_corridor, std::string("cluttered_corridor"))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CameraFrame, sidewalk, std::string("sidewalk"))->Unit(benchmark::kMillisecond);
+// A floor plan: down the Intel lab's north corridor (the map is read from ../shared/data/maps).
+BENCHMARK_CAPTURE(BM_CameraFrame, intel_corridor, std::string("intel_corridor"))
+    ->Unit(benchmark::kMillisecond);
 
 void BM_LaserScan(benchmark::State& state, const std::string& name) {
   const sim::Scenario sc = Load(name);
@@ -60,6 +63,8 @@ void BM_LaserScan(benchmark::State& state, const std::string& name) {
 BENCHMARK_CAPTURE(BM_LaserScan, straight_offset, std::string("straight_offset"))
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LaserScan, cluttered_corridor, std::string("cluttered_corridor"))
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LaserScan, intel_corridor, std::string("intel_corridor"))
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
