@@ -19,10 +19,10 @@
 #include <nlohmann/json.hpp>
 
 #include "app/bus/bus.hpp"
-#include "app/lcm/auth.hpp"
-#include "app/view/view_module.hpp"
 #include "app/commands/selftest.hpp"
+#include "app/lcm/auth.hpp"
 #include "app/tunables.hpp"
+#include "app/view/view_module.hpp"
 #include "app/view/view_server.hpp"
 #include "tests/app/view_client.hpp"
 
@@ -235,9 +235,12 @@ TEST_F(LiveView, AnOversizedMessageClosesTheViewerOnly) {
   auto v = Connect();
   auto other = Connect();
   v->SendRaw(std::string(5000, ' ') + "{\"type\":\"command\",\"command\":\"stop\"}");
-  ASSERT_TRUE(RunUntil(io_, [&] { return v->closed; }));
+  // Beast sends its close frame before the server's read completes with the error, so the
+  // viewer may see the close before the server's line reaches the bus: wait for both.
+  ASSERT_TRUE(RunUntil(io_, [&] {
+    return v->closed && log_.find("over 4096 bytes: closed") != std::string::npos;
+  })) << log_;
   EXPECT_TRUE(users_.empty());
-  EXPECT_NE(log_.find("over 4096 bytes: closed"), std::string::npos) << log_;
   other->Send({{"type", "command"}, {"command", "stop"}, {"id", 1}});
   ASSERT_TRUE(WaitReply(*other, 1));
   EXPECT_EQ(Count(access::UserAction::kStop), 1);
