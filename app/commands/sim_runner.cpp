@@ -317,10 +317,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   auto sample_memory = [&] { res.memory.push_back({ctx.Now(), ResidentMegabytes()}); };
 
   // Virtual time: everything due now runs (a frame in hand is finished first), then the clock
-  // moves on to the next timer due (the io_context's earliest, as it asked AppClock), at most
-  // kMaxStep at once and never past the next hand move: the modules see the same times as with
-  // a clock that ticks, without the polls in between where nothing is due (a millisecond tick
-  // cost three quarters of a run's CPU in the kernel, issue 13).
+  // moves to the next timer due (AppClock::TakeShortestWait), at most kMaxStep and never past
+  // the next hand move: no polls where nothing is due (a 1 ms tick cost most of a run's CPU).
   constexpr auto kMaxStep = std::chrono::milliseconds(10);
   constexpr auto kFallbackStep = std::chrono::milliseconds(1);
   auto settle = [&] {
