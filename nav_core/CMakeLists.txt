@@ -4,6 +4,7 @@ add_library(idog_nav_core
   edge_segments.cpp
   guide_controller.cpp
   guide_state.cpp
+  guide_turns.cpp
   image_line.cpp
   laser_scan.cpp
   openings.cpp
