@@ -327,6 +327,19 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       const double off = std::abs(std::remainder(*corridor_yaw_ - pose_.yaw_rad, 2 * kPi));
       const double gain = way_ == WayState::kOnLine ? 0.2 : off < kSureHeadingRad ? 0.02 : 0.0;
       *corridor_yaw_ += gain * std::remainder(seen - *corridor_yaw_, 2 * kPi);
+      // Except where both walls are fitted and run together, away from the held direction:
+      // that is the corridor bending, not a short piece of wall seen askew, and the held
+      // direction follows them (a pass through the Intel lab's bend steered into its corner
+      // by the direction from before it, issue 14).
+      const std::optional<WallFit>& l = out.corridor.left;
+      const std::optional<WallFit>& r = out.corridor.right;
+      if (way_ != WayState::kOnLine && l && r &&
+          std::abs(l->angle_rad - r->angle_rad) < kWallAgreeRad) {
+        const double walls = pose_.yaw_rad + 0.5 * (l->angle_rad + r->angle_rad);
+        if (std::abs(std::remainder(walls - *corridor_yaw_, 2 * kPi)) > kWallAgreeRad) {
+          *corridor_yaw_ += 0.2 * std::remainder(walls - *corridor_yaw_, 2 * kPi);
+        }
+      }
     }
   }
   const double heading = corridor_yaw_ ? std::remainder(*corridor_yaw_ - pose_.yaw_rad, 2 * kPi)

@@ -464,5 +464,88 @@ TEST(GuideControllerWayPast, WallToWallItStopsShortWaitsAndCallsTheWayBlocked) {
   }
 }
 
+// A corridor that bends while the robot is passing (issue 14): 2 m wide, straight along +x to
+// x = 6, then 35 degrees to the right, with boxes along the inside of the bend (0.3 m from the
+// wall, every 1.5 m) that keep the way past off the line from before it to after it. The camera
+// sees the way it came (as at the Intel lab's bend, where the room beyond carries its lines on).
+// Laser returns are cast on the walls' segments and the boxes.
+TEST(GuideControllerWayPast, ABendWhilePassingIsFollowedByTheWalls) {
+  const double h = 1.0, turn = 35 * kPi / 180;
+  const cv::Point2d corner(6, 0), d2(std::cos(turn), -std::sin(turn)),
+      n2(std::sin(turn), std::cos(turn));
+  // The walls' corners, mitred: the centre line's corner offset along both normals.
+  const cv::Point2d miter = (cv::Point2d(0, 1) + n2) * (h / (1 + std::cos(turn)));
+  struct Segment {
+    cv::Point2d a, b;
+  };
+  const std::vector<Segment> walls = {
+      {{-5, h}, corner + miter},
+      {corner + miter, corner + miter + d2 * 20},
+      {{-5, -h}, corner - miter},
+      {corner - miter, corner - miter + d2 * 20},
+  };
+  std::vector<Disc> boxes;
+  for (double s = -3; s <= 4; s += 1.5) {
+    const cv::Point2d on = s < 0 ? corner + cv::Point2d(s, 0) : corner + d2 * s;
+    const cv::Point2d n = s < 0 ? cv::Point2d(0, 1) : n2;
+    boxes.push_back({on - n * (h - 0.3), 0.1});
+  }
+  ControlOptions options;
+  GuideController c(options);
+  cv::Point2d xy(0, 0);
+  double yaw = 0;
+  int passing = 0, avoiding = 0;
+  for (int k = 0; k < 400; ++k) {
+    ControlInputs in;
+    for (double a = -120; a <= 120; a += 0.5) {
+      const double ar = a * kPi / 180;
+      const cv::Point2d d(std::cos(yaw + ar), std::sin(yaw + ar));
+      double best = 5.6;
+      for (const Segment& w : walls) {
+        // xy + t d = a + u (b - a)
+        const cv::Point2d e = w.b - w.a, f = w.a - xy;
+        const double den = d.x * (-e.y) - d.y * (-e.x);
+        if (std::abs(den) < 1e-12) continue;
+        const double t = (f.x * (-e.y) - f.y * (-e.x)) / den;
+        const double u = (d.x * f.y - d.y * f.x) / den;
+        if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
+      }
+      for (const Disc& b : boxes) {
+        const cv::Point2d o = xy - b.centre;
+        const double p = o.dot(d), q = o.dot(o) - b.radius * b.radius;
+        if (p * p - q < 0) continue;
+        const double t = -p - std::sqrt(p * p - q);
+        if (t > 0) best = std::min(best, t);
+      }
+      if (best < 5.6)
+        in.points_in_robot_frame.push_back(cv::Point2d(std::cos(ar), std::sin(ar)) * best);
+    }
+    // The vanishing point of the way it came, until 2 m into the new corridor.
+    const double seen = yaw - ((xy - corner).dot(d2) > 2 ? -turn : 0);
+    const double t30 = std::tan(kPi / 6);
+    if (std::abs(seen) < kPi / 6) {
+      in.vision_deviation = static_cast<int>(
+          std::lround(std::clamp(127.5 + 127.5 * std::tan(seen) / t30, 0.0, 255.0)));
+    }
+    in.odometry_yaw_rad = yaw;
+    in.odometry_xy_m = xy;
+    in.scan_pose = Pose2d{xy.x, xy.y, yaw};
+    if (k == 0) in.events.command = UserCommand::kStart;
+    const ControlOutput out = c.Update(std::chrono::milliseconds(100 * k), in);
+    passing += out.way == WayState::kPassing ? 1 : 0;
+    avoiding += out.state == GuideState::kAvoiding ? 1 : 0;
+    const BodyVelocity b = ToBodyVelocity(out.command);
+    yaw += b.yaw_rate_rps * 0.1;
+    xy += cv::Point2d(std::cos(yaw), std::sin(yaw)) * b.forward_mps * 0.1;
+  }
+  EXPECT_GT(passing, 50) << "it never passed: the test tests nothing";
+  // Round the bend and on down the new corridor, near its middle, never stopped by a wall.
+  const double along = (xy - corner).dot(d2), across = (xy - corner).dot(n2);
+  EXPECT_GT(along, 5.0);
+  EXPECT_LT(std::abs(across), 0.6);
+  EXPECT_NEAR(yaw, -turn, 10 * kPi / 180);
+  EXPECT_EQ(avoiding, 0);
+}
+
 }  // namespace
 }  // namespace idog::nav
