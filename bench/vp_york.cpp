@@ -1,7 +1,7 @@
 // The vanishing-point estimator's speed and accuracy over every York Urban photograph, for the
-// paper's plain pipeline, the program's default and the default with its segments found at
-// 400 wide (issue 14), measured in one process on one thread so that their ratios come from
-// one run:
+// paper's plain pipeline, the program's default (its segments found at 400 wide, issue 14) and
+// the default with them found at full width, measured in one process on one thread so that their
+// ratios come from one run:
 //   taskset -c 1 build/bench/vp_york [--repeat N] [--csv] [--only paper|robust] [YORK_URBAN_DIR]
 // (--only runs one method and prints nothing: for a profiler.)
 // For each method: per stage, the median and 90th percentile over the images of each image's
@@ -133,13 +133,13 @@ int main(int argc, char** argv) {
             frames, repeat);
     return 0;
   }
-  // The robust method with its segments found on the frame shrunk to 400 wide and refined at
-  // full resolution (issue 14), in the same run.
-  VpOptions reduced = VpOptions::Robust();
-  reduced.segment_detection_width_px = 400;
+  // The robust method as it ships (segments found on the frame shrunk to 400 wide and refined
+  // at full resolution, issue 14) and with them found at full width, in the same run.
+  VpOptions full = VpOptions::Robust();
+  full.segment_detection_width_px = 0;
   const MethodResult results[] = {Measure("paper", VpOptions::Paper(), images, frames, repeat),
                                   Measure("robust", VpOptions::Robust(), images, frames, repeat),
-                                  Measure("robust-400", reduced, images, frames, repeat)};
+                                  Measure("robust-full", full, images, frames, repeat)};
 
   if (csv) std::printf("method,stage,median_ms,p90_ms\n");
   for (const MethodResult& m : results) {

@@ -94,7 +94,7 @@ VpOptions VpOptions::Robust() {
   o.band_top_fraction = 0.15;
   o.band_bottom_fraction = 0.85;
   o.min_inliers = 3;
-  o.segment_detection_width_px = 0;
+  o.segment_detection_width_px = 400;
   o.track_radius_px = 80.0;
   return o;
 }

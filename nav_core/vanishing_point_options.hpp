@@ -81,11 +81,9 @@ struct VpOptions {
   int hypothesis_segments = 60;               // Pairs of the N longest segments are candidates.
   double inlier_angle_deg = 2.0;  // A segment supports a VP when it points at it within this.
   int refine_iterations = 3;      // Reweighted least-squares rounds after the best candidate.
-  // Segments are found on the frame shrunk to this width (400: 39% of a 640x480 frame's
-  // pixels, twice as fast, the same York accuracy) and each is then measured again on the
-  // full-resolution frame (issue 14); 0 (Robust()) finds them at the processing width. Not the
-  // default yet: the simulated Intel bend is passed at full width and not at 400 (both
-  // estimators give erratic points there; which way the run falls is chance).
+  // Segments are found on the frame shrunk to this width (Robust(): 400, 39% of a 640x480
+  // frame's pixels, twice as fast, the same York accuracy) and each is then measured again on
+  // the full-resolution frame (issue 14); 0 finds them at the processing width.
   int segment_detection_width_px = 0;
   // Temporal reuse in a stream (issue 14): candidates are first looked for within this many
   // pixels (at 640 wide) of the last frame's point; that answer stands when its confidence is

@@ -152,12 +152,13 @@ TEST(Config, RulesBetweenKeysNameTheirLine) {
   EXPECT_EQ(e.rfind("x.toml:2:", 0), 0u) << e;
 }
 
-// Issue 14: segments found on a reduced frame, for an engineer to try on a robot's own camera.
+// Issue 14: segments found on a reduced frame (400 wide by default), or at full width (0), for
+// an engineer to try on a robot's own camera.
 TEST(Config, SegmentsFoundOnAReducedFrame) {
-  const ConfigLoad good = ParseConfig("[vision]\nsegment_detection_width_px = 400\n", "v.toml");
+  const ConfigLoad good = ParseConfig("[vision]\nsegment_detection_width_px = 0\n", "v.toml");
   ASSERT_TRUE(good.config) << good.errors[0];
-  EXPECT_EQ(good.config->vision.segment_detection_width_px, 400);
-  EXPECT_EQ(ParseConfig("", "d.toml").config->vision.segment_detection_width_px, 0);
+  EXPECT_EQ(good.config->vision.segment_detection_width_px, 0);
+  EXPECT_EQ(ParseConfig("", "d.toml").config->vision.segment_detection_width_px, 400);
   const ConfigLoad bad =
       ParseConfig("[vision]\nmethod = \"robust\"\nsegment_detection_width_px = 40\n", "v.toml");
   ASSERT_FALSE(bad.config);

@@ -84,11 +84,13 @@ TEST(YorkUrban, RobustDefaultFindsNinetyPercentWithinFiveDegrees) {
   EXPECT_LE(a.median_deg, 1.0);
 }
 
-TEST(YorkUrban, SegmentsFoundAt400WideAndRefinedKeepTheAccuracy) {
-  // Issue 14: segments found on the frame shrunk to 400 of 640 and measured again at full
-  // resolution. Without the refinement the same reduction gives 86% (3 misses of 22).
+TEST(YorkUrban, SegmentsFoundAtFullWidthKeepTheAccuracy) {
+  // Issue 14: the default finds its segments on the frame shrunk to 400 of 640 and measures
+  // them again at full resolution (without the refinement the reduction gives 86%, 3 misses of
+  // 22); a caregiver's config may set 0, finding them at full width, as before.
   VpOptions o = VpOptions::Robust();
-  o.segment_detection_width_px = 400;
+  ASSERT_EQ(o.segment_detection_width_px, 400);
+  o.segment_detection_width_px = 0;
   const Accuracy a = Measure(o);
   ASSERT_GE(a.images, 20);
   EXPECT_GE(a.within5, 0.90);
