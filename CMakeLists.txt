@@ -54,7 +54,9 @@ add_library(idog_opencv INTERFACE)
 target_include_directories(idog_opencv SYSTEM INTERFACE ${IDOG_OPENCV_INCLUDE_DIR})
 target_link_libraries(idog_opencv INTERFACE ${IDOG_OPENCV_core} ${IDOG_OPENCV_imgproc})
 add_library(idog_opencv_io INTERFACE)
-target_link_libraries(idog_opencv_io INTERFACE idog_opencv ${IDOG_OPENCV_imgcodecs})
+# For tests and tools that read and write files directly; the idog program loads these two
+# modules only through its media plugin (devices/media/media.hpp).
+target_link_libraries(idog_opencv_io INTERFACE idog_opencv ${IDOG_OPENCV_imgcodecs} ${IDOG_OPENCV_videoio})
 
 add_subdirectory(nav_core)
 add_subdirectory(devices)

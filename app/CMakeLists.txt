@@ -30,7 +30,7 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
                    DEPENDS ${IDOG_PAGE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/view/embed_page.cmake
                    COMMENT "Building the live view's page into the binary")
 target_include_directories(idog_app_commands PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(idog_app_commands PUBLIC idog_view_protocol idog_nav_core idog_sim idog_hokuyo idog_create idog_camera idog_access idog_audio idog_opencv_io ${IDOG_OPENCV_videoio}
+target_link_libraries(idog_app_commands PUBLIC idog_view_protocol idog_nav_core idog_sim idog_hokuyo idog_create idog_camera idog_access idog_audio idog_media_loader
                                          PRIVATE nlohmann_json::nlohmann_json idog_lcm idog_access idog_handle idog_toml_reader idog_warnings)
 
 add_executable(idog main.cpp)

@@ -1,4 +1,5 @@
 add_subdirectory(common)
+add_subdirectory(media)
 add_subdirectory(sim)
 add_subdirectory(hokuyo)
 add_subdirectory(create)

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include <opencv2/videoio.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "app/bus/json.hpp"
 
@@ -13,7 +13,7 @@ Recorder::Recorder(Bus& bus, std::string dir, double fps)
 
 Recorder::~Recorder() {
   std::lock_guard<std::mutex> lock(frame_mu_);
-  if (video_) video_->release();
+  video_.reset();
 }
 
 template <class M>
@@ -62,12 +62,17 @@ Status Recorder::Open() {
 void Recorder::Frame(std::int64_t frame, std::int64_t t_us, const cv::Mat& image) {
   std::lock_guard<std::mutex> lock(frame_mu_);
   if (!video_) {
-    video_ = std::make_unique<cv::VideoWriter>(dir_ + "/frames.avi",
-                                               cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
-                                               image.size(), image.channels() == 3);
+    video_ = media::OpenWriter(dir_ + "/frames.avi", media::Fourcc('M', 'J', 'P', 'G'), fps_,
+                               image.size());
   }
-  if (!video_->isOpened()) return;
-  video_->write(image);
+  if (!video_ || !video_->IsOpened()) return;
+  if (image.channels() == 3) {
+    video_->Write(image);
+  } else {
+    cv::Mat bgr;
+    cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+    video_->Write(bgr);
+  }
   frames_file_ << nlohmann::json{{"frame", frame}, {"t_us", t_us}}.dump() << '\n';
 }
 

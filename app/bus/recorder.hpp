@@ -20,11 +20,8 @@
 
 #include "app/bus/bus.hpp"
 #include "app/clock.hpp"
+#include "devices/media/media.hpp"
 #include "nav_core/status.hpp"
-
-namespace cv {
-class VideoWriter;
-}
 
 namespace idog::app {
 
@@ -48,7 +45,7 @@ class Recorder {
   double fps_;
   std::ofstream events_file_, scans_file_, frames_file_;
   std::mutex frame_mu_;
-  std::unique_ptr<cv::VideoWriter> video_;
+  std::unique_ptr<media::Writer> video_;  // Opened with the first frame.
   long events_ = 0;
   AppClock::time_point last_flush_ = AppClock::now();
 };

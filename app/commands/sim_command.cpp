@@ -7,10 +7,9 @@
 #include <ostream>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "app/commands/sim_runner.hpp"
+#include "devices/media/media.hpp"
 #include "devices/sim/random_world.hpp"
 #include "nav_core/vp_overlay.hpp"
 
@@ -192,17 +191,19 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
       err << line << std::flush;
     };
   }
-  cv::VideoWriter video;
+  std::unique_ptr<media::Writer> video;
   if (args.video_path) {
-    video.open(*args.video_path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), sc.camera_fps,
-               cv::Size(sc.camera.width, sc.camera.height + 40));
-    if (!video.isOpened()) {
-      err << "idog sim: cannot write the video " << *args.video_path << "\n";
+    std::string why;
+    video = media::OpenWriter(*args.video_path, media::Fourcc('M', 'J', 'P', 'G'), sc.camera_fps,
+                              cv::Size(sc.camera.width, sc.camera.height + 40), &why);
+    if (!video || !video->IsOpened()) {
+      err << "idog sim: cannot write the video " << *args.video_path
+          << (why.empty() ? "" : ": " + why) << "\n";
       return 2;
     }
     options.keep_edges = true;
     options.on_frame = [&](const cv::Mat& frame, const nav::VpReport& r) {
-      video.write(nav::DrawVpOverlay(frame, r));
+      video->Write(nav::DrawVpOverlay(frame, r));
     };
   }
   const SimResult result = RunScenario(sc, config, options);
@@ -222,14 +223,10 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     }
   }
   if (args.plot_path) {
-    bool ok = false;
-    try {
-      ok = cv::imwrite(*args.plot_path, PlotRun(sc, result));
-    } catch (const cv::Exception&) {
-      ok = false;
-    }
-    if (!ok) {
-      err << "idog sim: cannot write the plot " << *args.plot_path << "\n";
+    std::string why;
+    if (!media::WriteImage(*args.plot_path, PlotRun(sc, result), &why)) {
+      err << "idog sim: cannot write the plot " << *args.plot_path
+          << (why.empty() ? "" : ": " + why) << "\n";
       return 2;
     }
   }

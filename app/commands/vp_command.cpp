@@ -9,8 +9,9 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // The IMREAD_ flags only: the media plugin reads.
 
+#include "devices/media/media.hpp"
 #include "nav_core/vanishing_point.hpp"
 #include "nav_core/vp_overlay.hpp"
 
@@ -41,11 +42,10 @@ cv::Mat ReadImage(const std::string& path, std::string* error) {
     *error = "the file is empty";
     return {};
   }
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    *error = std::string("the image cannot be decoded: ") + e.what();
+  std::string why;
+  cv::Mat image = media::ReadImage(path, cv::IMREAD_UNCHANGED, &why);
+  if (!why.empty()) {
+    *error = why;
     return {};
   }
   if (image.empty()) {
@@ -141,13 +141,7 @@ int RunVpCommand(const VpCommandArgs& args, std::ostream& out, std::ostream& err
       const int n = ++overlay_names[stem];
       if (n > 1) stem += "-" + std::to_string(n);
       const std::string file = (fs::path(*args.overlay_dir) / (stem + ".vp.png")).string();
-      bool ok = false;
-      try {
-        ok = cv::imwrite(file, nav::DrawVpOverlay(image, r));
-      } catch (const cv::Exception&) {
-        ok = false;
-      }
-      if (ok) {
+      if (media::WriteImage(file, nav::DrawVpOverlay(image, r))) {
         j["overlay"] = file;
       } else {
         err << "idog vp: could not write the overlay " << file << "\n";

@@ -2,9 +2,9 @@
 #include <algorithm>
 
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "app/modules/vision_module.hpp"
+#include "devices/media/media.hpp"
 #include "nav_core/vanishing_point.hpp"
 #include "nav_core/vp_overlay.hpp"
 
@@ -51,7 +51,16 @@ void VisionModule::MaybePicture(const cv::Mat& frame, const nav::VpReport& repor
     f.frame = n;
     f.width = overlay.cols;
     f.height = overlay.rows;
-    cv::imencode(".jpg", overlay, f.jpeg, {cv::IMWRITE_JPEG_QUALITY, 70});
+    // The first picture loads the media plugin (media.hpp): only when someone is watching.
+    if (!media::EncodeJpeg(overlay, 70, f.jpeg)) {
+      if (errors_++ % 100 == 0) {
+        std::string why;
+        media::Load(&why);
+        ctx_.Log("vision", "no picture for the view: " +
+                               (why.empty() ? std::string("the JPEG encoder failed") : why));
+      }
+      return;
+    }
     ctx_.bus.Publish(std::move(f));
   } catch (const std::exception& e) {
     if (errors_++ % 100 == 0)

@@ -6,8 +6,9 @@
 #include <thread>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // The IMREAD_ flags only: the plugin reads.
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>  // The CAP_ constants only: the plugin captures.
 
 namespace idog::devices::camera {
 namespace {
@@ -87,7 +88,9 @@ Status CameraSource::Open() {
   if (kind_ == SourceKind::kImageSequence && HasGlob(options_.source)) {
     files_ = Glob(options_.source);
     if (files_.empty()) return Status::Error("no images match " + options_.source);
-    const cv::Mat first = cv::imread(files_[0], cv::IMREAD_UNCHANGED);
+    std::string why;
+    const cv::Mat first = media::ReadImage(files_[0], cv::IMREAD_UNCHANGED, &why);
+    if (!why.empty()) return Status::Error(why);
     if (first.empty()) return Status::Error("cannot read the image " + files_[0]);
     size_ = first.size();
     fps_ = options_.fps;
@@ -97,44 +100,42 @@ Status CameraSource::Open() {
   return OpenCapture();
 }
 
-std::string CameraSource::backend() const {
-  if (!capture_.isOpened()) return "";
-  try {
-    return capture_.getBackendName();
-  } catch (const cv::Exception&) {
-    return "";
-  }
-}
+std::string CameraSource::backend() const { return capture_ ? capture_->Backend() : ""; }
 
 Status CameraSource::OpenCapture() {
   last_reopen_ = std::chrono::steady_clock::now();
+  std::string why;
   if (kind_ == SourceKind::kDevice) {
     if (!fs::exists(options_.source)) {
       return Status::Error("no camera at " + options_.source + " (is it plugged in?)");
     }
-    capture_.open(options_.source, cv::CAP_V4L2);
-    if (capture_.isOpened()) {
-      capture_.set(cv::CAP_PROP_FRAME_WIDTH, options_.width);
-      capture_.set(cv::CAP_PROP_FRAME_HEIGHT, options_.height);
-      capture_.set(cv::CAP_PROP_FPS, options_.fps);
+    capture_ = media::OpenCapture(options_.source, cv::CAP_V4L2, &why);
+    if (capture_ && capture_->IsOpened()) {
+      capture_->Set(cv::CAP_PROP_FRAME_WIDTH, options_.width);
+      capture_->Set(cv::CAP_PROP_FRAME_HEIGHT, options_.height);
+      capture_->Set(cv::CAP_PROP_FPS, options_.fps);
     }
   } else if (kind_ == SourceKind::kImageSequence) {
-    capture_.open(options_.source, cv::CAP_IMAGES);
+    capture_ = media::OpenCapture(options_.source, cv::CAP_IMAGES, &why);
   } else {
     if (!fs::exists(options_.source))
       return Status::Error("no such video file: " + options_.source);
     // A named backend: OpenCV's "any" tries them all, libgphoto2's USB camera probe among
     // them, on every open and every retry (issue 15). FFmpeg reads every file iDog records;
     // OpenCV's own MJPEG reader is there for an AVI where FFmpeg is missing.
-    capture_.open(options_.source, cv::CAP_FFMPEG);
-    if (!capture_.isOpened()) capture_.open(options_.source, cv::CAP_OPENCV_MJPEG);
+    capture_ = media::OpenCapture(options_.source, cv::CAP_FFMPEG, &why);
+    if (capture_ && !capture_->IsOpened()) {
+      capture_ = media::OpenCapture(options_.source, cv::CAP_OPENCV_MJPEG, &why);
+    }
   }
-  if (!capture_.isOpened()) {
+  if (!capture_) return Status::Error(why);
+  if (!capture_->IsOpened()) {
+    capture_.reset();
     return Status::Error(std::string("cannot open the ") + ToString(kind_) + " " + options_.source);
   }
-  size_ = cv::Size(static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH)),
-                   static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT)));
-  fps_ = capture_.get(cv::CAP_PROP_FPS);
+  size_ = cv::Size(static_cast<int>(capture_->Get(cv::CAP_PROP_FRAME_WIDTH)),
+                   static_cast<int>(capture_->Get(cv::CAP_PROP_FRAME_HEIGHT)));
+  fps_ = capture_->Get(cv::CAP_PROP_FPS);
   if (!(fps_ > 0)) fps_ = options_.fps;
   open_ = true;
   return Status::Ok();
@@ -167,24 +168,23 @@ ReadResult CameraSource::Read() {
       next_file_ = 0;
     }
     const std::string& f = files_[next_file_++];
-    image = cv::imread(f, cv::IMREAD_UNCHANGED);
+    image = media::ReadImage(f, cv::IMREAD_UNCHANGED);
     if (image.empty()) {
       r.error = "cannot read the image " + f;
       return r;
     }
-  } else if (!capture_.read(image) || image.empty()) {
-    if (kind_ != SourceKind::kDevice && options_.loop && index_ > 0) {
-      capture_.set(cv::CAP_PROP_POS_FRAMES, 0);
-      if (!capture_.read(image) || image.empty()) {
+  } else if (!capture_ || !capture_->Read(image) || image.empty()) {
+    if (capture_ && kind_ != SourceKind::kDevice && options_.loop && index_ > 0) {
+      capture_->Set(cv::CAP_PROP_POS_FRAMES, 0);
+      if (!capture_->Read(image) || image.empty()) {
         // Image sequences opened by pattern do not seek: reopen them.
-        capture_.release();
-        OpenCapture();
-        capture_.read(image);
+        capture_.reset();
+        if (OpenCapture().ok()) capture_->Read(image);
       }
     }
     if (image.empty()) {
       if (kind_ == SourceKind::kDevice) {
-        capture_.release();
+        capture_.reset();
         open_ = false;
         r.error = "the camera at " + options_.source + " stopped delivering frames";
       } else {
@@ -211,7 +211,7 @@ ReadResult CameraSource::Read() {
 }
 
 void CameraSource::Close() {
-  if (capture_.isOpened()) capture_.release();
+  capture_.reset();
   files_.clear();
   open_ = false;
 }

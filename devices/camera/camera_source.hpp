@@ -1,6 +1,6 @@
 // The webcam, or what stands in for it: a V4L2 device (/dev/videoN, with the width, height and
 // frame rate asked for), a video file, or an image sequence ("frames/img_%04d.png" or a glob
-// such as "frames/*.png"). OpenCV videoio does the capture.
+// such as "frames/*.png"). OpenCV videoio does the capture, in the media plugin (media.hpp).
 //
 // Threading: Read() blocks until a frame arrives, so the app calls it on its vision worker,
 // never on the io_context thread. A device that fails is reopened (at most once per
@@ -9,13 +9,14 @@
 #pragma once
 
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
-#include <opencv2/videoio.hpp>
 
+#include "devices/media/media.hpp"
 #include "nav_core/status.hpp"
 
 namespace idog::devices::camera {
@@ -67,8 +68,8 @@ class CameraSource {
 
   CameraOptions options_;
   SourceKind kind_ = SourceKind::kDevice;
-  cv::VideoCapture capture_;
-  std::vector<std::string> files_;  // Glob sequences.
+  std::unique_ptr<media::Capture> capture_;  // Null until opened.
+  std::vector<std::string> files_;           // Glob sequences.
   std::size_t next_file_ = 0;
   bool open_ = false;
   long index_ = 0;

@@ -6,8 +6,10 @@
 #include <limits>
 
 #include <yaml-cpp/yaml.h>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // The IMREAD_ flags only: the media plugin reads.
 #include <opencv2/imgproc.hpp>
+
+#include "devices/media/media.hpp"
 
 namespace idog::devices::sim {
 namespace {
@@ -288,7 +290,9 @@ MapLoad LoadOccupancyMap(const std::string& yaml_path) {
     return fail(At(yaml_path, root["image"].Mark()) + "the map image '" + img_path.string() +
                 "' does not exist or is not a file");
   }
-  const cv::Mat gray = cv::imread(img_path.string(), cv::IMREAD_GRAYSCALE);
+  std::string why;
+  const cv::Mat gray = media::ReadImage(img_path.string(), cv::IMREAD_GRAYSCALE, &why);
+  if (!why.empty()) return fail(why);
   if (gray.empty()) {
     return fail(At(yaml_path, root["image"].Mark()) + "cannot read '" + img_path.string() +
                 "' as an image (PGM or PNG)");

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -124,6 +125,44 @@ TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
   int frames = 0;
   for (cv::Mat f; video.read(f); ++frames) EXPECT_EQ(f.cols, 640);
   EXPECT_EQ(frames, indexed);
+}
+
+// Issue 14: OpenCV's imgcodecs and videoio (and the 240 libraries under them) are loaded only
+// when a camera, a video, an image or the live view's picture is asked for: the simulated world
+// needs none of them.
+TEST_F(Run, TheSimulatedWorldNeverLoadsTheMediaPlugin) {
+  const std::string cfg =
+      Write("sim.toml", "[audio]\nsink = \"wav:" + (dir_ / "s.wav").string() +
+                            "\"\n[guide]\nautostart = true\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
+                            "/straight_offset.toml\"\n");
+  const pid_t pid = Spawn({"run", "--config", cfg, "--duration", "3"});
+  std::string maps;
+  for (int i = 0; i < 40 && Log().find("idle -> guiding") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(100ms);
+  }
+  std::this_thread::sleep_for(500ms);
+  {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/maps");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    maps = ss.str();
+  }
+  EXPECT_EQ(Wait(pid), 0) << Log();
+  ASSERT_NE(maps.find("libopencv_core"), std::string::npos) << "not the running idog's maps";
+  EXPECT_EQ(maps.find("libidog_media"), std::string::npos);
+  EXPECT_EQ(maps.find("libopencv_videoio"), std::string::npos);
+  EXPECT_EQ(maps.find("libopencv_imgcodecs"), std::string::npos);
+}
+
+TEST_F(Run, ABrokenMediaPluginIsAClearErrorNotACrash) {
+  const std::string junk = Write("libidog_media.so", "not a shared library");
+  const std::string image = Write("frame.png", "not a png either");
+  ::setenv("IDOG_MEDIA_PLUGIN", junk.c_str(), 1);
+  const pid_t pid = Spawn({"vp", image});
+  ::unsetenv("IDOG_MEDIA_PLUGIN");
+  EXPECT_NE(Wait(pid), 0);
+  const std::string log = Log();
+  EXPECT_NE(log.find("cannot load the media plugin " + junk), std::string::npos) << log;
 }
 
 TEST_F(Run, AnInvalidConfigNeverMovesTheRobot) {

@@ -4,11 +4,15 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "devices/media/media.hpp"
 #include "devices/sim/synthetic_corridor.hpp"
 
 namespace idog::devices::camera {
@@ -127,6 +131,49 @@ TEST_F(Camera, ACorruptVideoIsAnErrorNotACrash) {
   } else {
     EXPECT_NE(s.message().find("bad.avi"), std::string::npos);
   }
+}
+
+// The media plugin (issue 14): loaded on first use, then images written, read back and encoded,
+// and a video written and read, through it.
+TEST_F(Camera, TheMediaPluginLoadsOnFirstUseAndDoesTheWork) {
+  std::string error;
+  ASSERT_NE(media::Load(&error), nullptr) << error;
+  EXPECT_TRUE(media::Loaded());
+  std::ifstream maps("/proc/self/maps");
+  std::stringstream ss;
+  ss << maps.rdbuf();
+  EXPECT_NE(ss.str().find("libidog_media.so"), std::string::npos);
+
+  cv::Mat image(48, 64, CV_8UC3, cv::Scalar(10, 120, 240));
+  cv::rectangle(image, {8, 8}, {40, 30}, cv::Scalar(255, 255, 255), cv::FILLED);
+  const std::string png = (dir_ / "a.png").string();
+  ASSERT_TRUE(media::WriteImage(png, image, &error)) << error;
+  const cv::Mat back = media::ReadImage(png, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(back.size(), image.size());
+  EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(media::ReadImage((dir_ / "none.png").string(), cv::IMREAD_UNCHANGED).empty());
+  EXPECT_FALSE(media::WriteImage((dir_ / "no_dir" / "a.png").string(), image));
+
+  std::vector<std::uint8_t> jpeg;
+  ASSERT_TRUE(media::EncodeJpeg(image, 70, jpeg));
+  ASSERT_GT(jpeg.size(), 4u);
+  EXPECT_EQ(jpeg[0], 0xFF);
+  EXPECT_EQ(jpeg[1], 0xD8);
+
+  const std::string avi = (dir_ / "v.avi").string();
+  {
+    auto w = media::OpenWriter(avi, media::Fourcc('M', 'J', 'P', 'G'), 15, image.size());
+    ASSERT_TRUE(w && w->IsOpened());
+    for (int i = 0; i < 5; ++i) w->Write(image);
+  }
+  auto c = media::OpenCapture(avi, cv::CAP_FFMPEG);
+  ASSERT_TRUE(c && c->IsOpened());
+  EXPECT_EQ(c->Get(cv::CAP_PROP_FRAME_WIDTH), 64);
+  EXPECT_FALSE(c->Backend().empty());
+  int frames = 0;
+  for (cv::Mat f; c->Read(f); ++frames) EXPECT_EQ(f.size(), image.size());
+  EXPECT_EQ(frames, 5);
+  EXPECT_FALSE(media::OpenCapture((dir_ / "none.avi").string(), cv::CAP_FFMPEG)->IsOpened());
 }
 
 TEST(StallMonitor, ReportsAStallAtHalfASecondOnceAndTheRecovery) {

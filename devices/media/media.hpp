@@ -1,0 +1,77 @@
+// Image files, video files and camera capture (OpenCV imgcodecs and videoio), loaded only when
+// first used (issue 14). Those two OpenCV modules pull in some 240 shared libraries (FFmpeg,
+// GStreamer, GDAL, DICOM, ...): loaded at start-up they cost `idog` 64 MB of its resident memory
+// and their relocations, whether or not it ever reads a file. They live in a plugin,
+// libidog_media.so, that this loads with dlopen the first time a camera, a video, an image or
+// the live view's JPEG is asked for; `idog run` on the simulated world never loads it.
+//
+// The plugin is looked for at $IDOG_MEDIA_PLUGIN, then beside the executable, then in the
+// install's library directory, then where the build put it. It is never unloaded.
+// Thread-safe: the first use loads it once, whichever thread asks.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+namespace idog::media {
+
+// A camera device, a video file or a pattern of images, read frame by frame (cv::VideoCapture).
+class Capture {
+ public:
+  virtual ~Capture() = default;
+  virtual bool IsOpened() const = 0;
+  virtual bool Read(cv::Mat& image) = 0;
+  virtual bool Set(int property, double value) = 0;  // cv::CAP_PROP_*.
+  virtual double Get(int property) const = 0;
+  virtual std::string Backend() const = 0;  // "V4L2", "FFMPEG", ...; "" if none.
+  virtual void Release() = 0;
+};
+
+// A video file written frame by frame (cv::VideoWriter).
+class Writer {
+ public:
+  virtual ~Writer() = default;
+  virtual bool IsOpened() const = 0;
+  virtual void Write(const cv::Mat& frame) = 0;
+};
+
+// What the plugin gives; its version must be kAbi.
+inline constexpr int kAbi = 1;
+struct Api {
+  int abi = 0;
+  cv::Mat (*read_image)(const std::string& path, int flags);  // cv::imread.
+  bool (*write_image)(const std::string& path, const cv::Mat& image);
+  bool (*encode)(const std::string& ext, const cv::Mat& image, const std::vector<int>& params,
+                 std::vector<std::uint8_t>& out);
+  // Source and cv::CAP_* backend; never null (IsOpened() says whether it opened).
+  std::unique_ptr<Capture> (*open_capture)(const std::string& source, int backend);
+  std::unique_ptr<Writer> (*open_writer)(const std::string& path, int fourcc, double fps,
+                                         cv::Size size);
+};
+
+// The plugin, loaded on first call; null when it cannot be (`error`, if given, says why).
+const Api* Load(std::string* error = nullptr);
+// Whether it is loaded (for tests: `idog run` on the simulated world should not load it).
+bool Loaded();
+
+// The four characters of a codec, as cv::VideoWriter::fourcc.
+constexpr int Fourcc(char a, char b, char c, char d) {
+  return (a & 255) | ((b & 255) << 8) | ((c & 255) << 16) | ((d & 255) << 24);
+}
+
+// The common calls. An image that cannot be read is empty, as with cv::imread; when the plugin
+// is missing, `error` (if given) says so, and the calls fail as a file that cannot be read or
+// written would.
+cv::Mat ReadImage(const std::string& path, int flags, std::string* error = nullptr);
+bool WriteImage(const std::string& path, const cv::Mat& image, std::string* error = nullptr);
+bool EncodeJpeg(const cv::Mat& image, int quality, std::vector<std::uint8_t>& out);
+std::unique_ptr<Capture> OpenCapture(const std::string& source, int backend,
+                                     std::string* error = nullptr);
+std::unique_ptr<Writer> OpenWriter(const std::string& path, int fourcc, double fps, cv::Size size,
+                                   std::string* error = nullptr);
+
+}  // namespace idog::media
