@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -24,6 +25,27 @@ struct Disc {
   cv::Point2d centre;
   double radius;
 };
+// The nearest of `best` and where the beam from `from` along unit `d` meets a disc.
+double NearestDisc(cv::Point2d from, cv::Point2d d, const std::vector<Disc>& discs, double best) {
+  for (const Disc& c : discs) {
+    const cv::Point2d o = from - c.centre;
+    const double b = o.dot(d), cc = o.dot(o) - c.radius * c.radius;
+    const double disc = b * b - cc;
+    if (disc < 0) continue;
+    const double t = -b - std::sqrt(disc);
+    if (t > 0) best = std::min(best, t);
+  }
+  return best;
+}
+
+// The deviation a camera gives for a corridor running `yaw` to the robot's right (60 degree
+// field of view); none beyond it.
+std::optional<int> DeviationFor(double yaw) {
+  const double t30 = std::tan(kPi / 6);
+  if (std::abs(yaw) >= kPi / 6) return std::nullopt;
+  return static_cast<int>(std::lround(std::clamp(127.5 + 127.5 * std::tan(yaw) / t30, 0.0, 255.0)));
+}
+
 std::vector<cv::Point2d> Scan(double half_width, const std::vector<Disc>& discs,
                               cv::Point2d robot = {0, 0}, double yaw = 0) {
   std::vector<cv::Point2d> points;
@@ -33,14 +55,7 @@ std::vector<cv::Point2d> Scan(double half_width, const std::vector<Disc>& discs,
     double best = 5.6;
     if (d.y > 1e-9) best = std::min(best, (half_width - robot.y) / d.y);
     if (d.y < -1e-9) best = std::min(best, (-half_width - robot.y) / d.y);
-    for (const Disc& c : discs) {
-      const cv::Point2d o = robot - c.centre;
-      const double b = o.dot(d), cc = o.dot(o) - c.radius * c.radius;
-      const double disc = b * b - cc;
-      if (disc < 0) continue;
-      const double t = -b - std::sqrt(disc);
-      if (t > 0) best = std::min(best, t);
-    }
+    best = NearestDisc(robot, d, discs, best);
     // In the robot's frame.
     if (best < 5.6) points.push_back(cv::Point2d(std::cos(ar), std::sin(ar)) * best);
   }
@@ -353,11 +368,7 @@ struct Walk {
       in.points_in_robot_frame =
           Scan(half_width, hidden(k * dt) ? std::vector<Disc>{} : obstacles, xy, yaw);
       // The camera sees the corridor's vanishing point where the robot's yaw puts it.
-      const double t30 = std::tan(kPi / 6);
-      if (std::abs(yaw) < kPi / 6) {
-        in.vision_deviation = static_cast<int>(
-            std::lround(std::clamp(127.5 + 127.5 * std::tan(yaw) / t30, 0.0, 255.0)));
-      }
+      in.vision_deviation = DeviationFor(yaw);
       in.odometry_yaw_rad = yaw;
       in.odometry_xy_m = xy;
       in.scan_pose = Pose2d{xy.x, xy.y, yaw};
@@ -510,23 +521,12 @@ TEST(GuideControllerWayPast, ABendWhilePassingIsFollowedByTheWalls) {
         const double u = (d.x * f.y - d.y * f.x) / den;
         if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
       }
-      for (const Disc& b : boxes) {
-        const cv::Point2d o = xy - b.centre;
-        const double p = o.dot(d), q = o.dot(o) - b.radius * b.radius;
-        if (p * p - q < 0) continue;
-        const double t = -p - std::sqrt(p * p - q);
-        if (t > 0) best = std::min(best, t);
-      }
+      best = NearestDisc(xy, d, boxes, best);
       if (best < 5.6)
         in.points_in_robot_frame.push_back(cv::Point2d(std::cos(ar), std::sin(ar)) * best);
     }
     // The vanishing point of the way it came, until 2 m into the new corridor.
-    const double seen = yaw - ((xy - corner).dot(d2) > 2 ? -turn : 0);
-    const double t30 = std::tan(kPi / 6);
-    if (std::abs(seen) < kPi / 6) {
-      in.vision_deviation = static_cast<int>(
-          std::lround(std::clamp(127.5 + 127.5 * std::tan(seen) / t30, 0.0, 255.0)));
-    }
+    in.vision_deviation = DeviationFor(yaw - ((xy - corner).dot(d2) > 2 ? -turn : 0));
     in.odometry_yaw_rad = yaw;
     in.odometry_xy_m = xy;
     in.scan_pose = Pose2d{xy.x, xy.y, yaw};
