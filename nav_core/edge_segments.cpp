@@ -432,6 +432,14 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     return cv::Rect2d(std::min(l.p0.x, l.p1.x), std::min(l.p0.y, l.p1.y), std::abs(l.p1.x - l.p0.x),
                       std::abs(l.p1.y - l.p0.y));
   };
+  // Pieces that joined in the last pass: only a pair with one of them in it can join in this
+  // one (a pair neither of which has changed since was looked at then, both ways, and did not
+  // join). From the second pass on, a piece that has not changed looks only at the pieces
+  // that have (`dirty`), in the order and as far as its walk over all would reach them, so the
+  // same joins are made in the same order (issue 14: the second pass, which found 0.3 joins a
+  // York image, cost as much as the first).
+  std::vector<char> dirty;
+  bool first_pass = true;
   bool changed = true;
   while (changed && pieces.size() > 1) {
     changed = false;
@@ -459,36 +467,101 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
       return a.x - reach <= b.x + b.width && b.x - reach <= a.x + a.width &&
              a.y - reach <= b.y + b.height && b.y - reach <= a.y + a.height;
     };
-    std::vector<char> gone(n, 0);
-    for (const std::size_t i : by_len) {
-      if (gone[i]) continue;
-      for (int side : {+1, -1}) {
-        for (std::size_t step = 1; step < n; ++step) {
-          std::ptrdiff_t k = static_cast<std::ptrdiff_t>(pos[i]) +
-                             side * static_cast<std::ptrdiff_t>(step);  // Round the seam.
-          if (k < 0) {
-            k += count;
-          } else if (k >= count) {
-            k -= count;
-          }
-          const std::size_t j = by_dir[static_cast<std::size_t>(k)];
-          double d = std::abs(dir[j] - dir[i]);
-          d = std::min(d, 180.0 - d);
-          if (d > window) break;
-          if (j == i || gone[j] || !near(i, j) || !joinable(pieces[i], pieces[j])) continue;
-          pieces[i] = join(pieces[i], pieces[j]);
-          box[i] = Box(pieces[i]);
-          gone[j] = 1;
-          changed = true;
+    std::vector<char> gone(n, 0), joined(n, 0);
+    dirty.resize(n, 0);  // All 0 in the first pass, where every piece walks over all.
+    std::vector<std::size_t> dirty_at;  // by_dir places of the dirty pieces, ascending.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (dirty[i]) dirty_at.push_back(pos[i]);
+    }
+    std::sort(dirty_at.begin(), dirty_at.end());
+    auto out_of_window = [&](std::size_t i, std::size_t j) {
+      double d = std::abs(dir[j] - dir[i]);
+      d = std::min(d, 180.0 - d);
+      return d > window;
+    };
+    // Tries to join j into i; true when it did.
+    auto try_join = [&](std::size_t i, std::size_t j) {
+      if (gone[j] || !near(i, j) || !joinable(pieces[i], pieces[j])) return false;
+      pieces[i] = join(pieces[i], pieces[j]);
+      box[i] = Box(pieces[i]);
+      gone[j] = 1;
+      changed = true;
+      if (!joined[i]) {
+        joined[i] = 1;
+        if (!dirty[i]) {
+          dirty[i] = 1;
+          dirty_at.insert(std::lower_bound(dirty_at.begin(), dirty_at.end(), pos[i]), pos[i]);
         }
       }
+      return true;
+    };
+    // The walk over all, from `first` steps away on `side`, round the seam.
+    auto walk_all = [&](std::size_t i, int side, std::size_t first) {
+      for (std::size_t step = first; step < n; ++step) {
+        std::ptrdiff_t k =
+            static_cast<std::ptrdiff_t>(pos[i]) + side * static_cast<std::ptrdiff_t>(step);
+        if (k < 0) {
+          k += count;
+        } else if (k >= count) {
+          k -= count;
+        }
+        const std::size_t j = by_dir[static_cast<std::size_t>(k)];
+        if (out_of_window(i, j)) break;
+        try_join(i, j);
+      }
+    };
+    // The walk over the dirty pieces only, in the walk over all's order. The pieces within
+    // the window of i's direction are one run of places round i's, so the walk over all stops
+    // at the first piece outside it and so does this. Returns the step of a join (after
+    // which i has changed and walks over all), or 0.
+    auto walk_dirty = [&](std::size_t i, int side) -> std::size_t {
+      const std::size_t here = pos[i];
+      const std::size_t m = dirty_at.size();
+      // The first dirty place beyond here on this side, then round the seam.
+      const std::size_t start =
+          side > 0
+              ? static_cast<std::size_t>(std::upper_bound(dirty_at.begin(), dirty_at.end(), here) -
+                                         dirty_at.begin())
+              : static_cast<std::size_t>(std::lower_bound(dirty_at.begin(), dirty_at.end(), here) -
+                                         dirty_at.begin());
+      for (std::size_t t = 0; t < m; ++t) {
+        const std::size_t at =
+            side > 0 ? dirty_at[(start + t) % m] : dirty_at[(start + m - 1 - t) % m];
+        if (at == here) continue;
+        const std::size_t j = by_dir[at];
+        if (out_of_window(i, j)) break;
+        if (try_join(i, j)) return side > 0 ? (at + n - here) % n : (here + n - at) % n;
+      }
+      return 0;
+    };
+    for (const std::size_t i : by_len) {
+      if (gone[i]) continue;
+      if (first_pass || dirty[i] || options.merge_every_pair_each_pass) {
+        walk_all(i, +1, 1);
+        walk_all(i, -1, 1);
+        continue;
+      }
+      const std::size_t up = walk_dirty(i, +1);
+      if (up) {
+        walk_all(i, +1, up + 1);
+        walk_all(i, -1, 1);
+        continue;
+      }
+      const std::size_t down = walk_dirty(i, -1);
+      if (down) walk_all(i, -1, down + 1);
     }
     std::vector<ImageLine> kept;
+    std::vector<char> next_dirty;
     kept.reserve(n);
+    next_dirty.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!gone[i]) kept.push_back(pieces[i]);
+      if (gone[i]) continue;
+      kept.push_back(pieces[i]);
+      next_dirty.push_back(joined[i]);
     }
     pieces.swap(kept);
+    dirty.swap(next_dirty);
+    first_pass = false;
   }
   return pieces;
 }

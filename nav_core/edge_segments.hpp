@@ -37,6 +37,9 @@ struct EdgeSegmentOptions {
   double merge_angle_deg = 2.0;
   double merge_offset_px = 1.5;
   double merge_gap_px = 12.0;
+  // From the second pass on, a piece that did not change in the last one looks only at those
+  // that did (the same joins, sooner); true: every pass looks at every pair, as a reference.
+  bool merge_every_pair_each_pass = false;
 };
 
 // Joins collinear pieces as described above; returns the merged list (order not kept).

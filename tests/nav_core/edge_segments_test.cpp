@@ -1,6 +1,8 @@
 #include "nav_core/edge_segments.hpp"
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -133,6 +135,46 @@ TEST(EdgeSegments, JoinsAtTheLimitsOfGapAndOffsetAtAnAngle) {
   EXPECT_EQ(
       MergeCollinear({ImageLine::FromSegment(a0, a1), ImageLine::FromSegment(c0, c1)}, o).size(),
       2u);
+}
+
+TEST(EdgeSegments, LaterMergingPassesMakeTheJoinsOfPassesOverEveryPair) {
+  // From the second pass on, a piece that did not change looks only at those that did (issue
+  // 14): the same joins in the same order as passes over every pair, to the bit, and nothing
+  // left to join. Random pieces: near-parallel crowds, chains broken by small gaps.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> at(0, 300), angle(0, 3.14159), length(4, 40),
+      jitter(-1, 1), gap(1, 11);
+  EdgeSegmentOptions every;
+  every.merge_every_pair_each_pass = true;
+  int joined_sets = 0;
+  for (int t = 0; t < 60; ++t) {
+    std::vector<ImageLine> pieces;
+    for (int c = 0; c < 20 + t; ++c) {
+      // A chain of pieces along one line, each a little askew and aside (within what joins
+      // allow), some crowded with parallel neighbours: joins in one pass turn the pieces so
+      // that more join in the next.
+      const double a = c % 2 == 0 ? angle(rng) : 0.002 * (c % 9);
+      cv::Point2d p(at(rng), at(rng));
+      for (int k = 0; k < 6; ++k) {
+        const double ak = a + jitter(rng) * 1.8 * 3.14159 / 180;
+        const cv::Point2d u(std::cos(ak), std::sin(ak)), n(-u.y, u.x);
+        const double l = length(rng);
+        const cv::Point2d q = p + n * (0.8 * jitter(rng));
+        pieces.push_back(ImageLine::FromSegment(q, q + u * l));
+        p = q + u * (l + gap(rng));
+      }
+    }
+    const std::vector<ImageLine> merged = MergeCollinear(pieces, EdgeSegmentOptions{});
+    const std::vector<ImageLine> reference = MergeCollinear(pieces, every);
+    ASSERT_EQ(merged.size(), reference.size()) << t;
+    for (std::size_t i = 0; i < merged.size(); ++i) {
+      ASSERT_EQ(merged[i].p0, reference[i].p0) << t << " " << i;
+      ASSERT_EQ(merged[i].p1, reference[i].p1) << t << " " << i;
+    }
+    EXPECT_EQ(MergeCollinear(merged, EdgeSegmentOptions{}).size(), merged.size()) << t;
+    joined_sets += merged.size() < pieces.size() ? 1 : 0;
+  }
+  EXPECT_EQ(joined_sets, 60) << "some sets had nothing to join: the test tests less";
 }
 
 TEST(EdgeSegments, NoiseGivesAlmostNothing) {
