@@ -55,16 +55,15 @@ double Support(const SegmentGeometry& g, cv::Point2d vp, double sin2_tol, double
 // sector. A true corridor VP is pointed at from several sides (floor, ceiling, both walls);
 // a bundle of parallel lines in one patch (floor mats, a facade's window rows) points at every
 // point along its direction, and must not outvote them just by being numerous.
-constexpr int kScoreSectors = 12;
+constexpr int kScoreSectors = 12;  // DirectionSector12's.
 
 double Score(const std::vector<SegmentGeometry>& geo, cv::Point2d vp, double sin2_tol) {
   double sector[kScoreSectors] = {};
   for (const SegmentGeometry& g : geo) {
     const double s = Support(g, vp, sin2_tol, nullptr);
     if (s <= 0.0) continue;
-    const double a = std::atan2(g.mid.y - vp.y, g.mid.x - vp.x) + kPi;  // [0, 2 pi]
-    const int k = std::min(kScoreSectors - 1, static_cast<int>(a / (2.0 * kPi) * kScoreSectors));
-    sector[k] += s;
+    // The direction from the segment to the candidate: atan2(mid - vp) + pi, as before.
+    sector[DirectionSector12(vp.x - g.mid.x, vp.y - g.mid.y)] += s;
   }
   double score = 0;
   for (double s : sector) score += std::sqrt(s);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
@@ -245,6 +246,27 @@ int Deviation(double vp_x, double principal_x, int image_width) {
   // Piecewise linear so that the principal point is the middle even when it is off centre.
   const double d = vp_x < cx ? 127.5 * vp_x / cx : 127.5 + 127.5 * (vp_x - cx) / (w - cx);
   return static_cast<int>(std::lround(std::clamp(d, 0.0, 255.0)));
+}
+
+int DirectionSector12(double x, double y) {
+  constexpr double kTan30 = 0.57735026918962576, kTan60 = 1.7320508075688772;
+  int quarter = 0;  // Turned by quarters into x > 0, y >= 0.
+  if (y == 0 && x > 0) return 11;
+  if (x <= 0 && y > 0) {
+    quarter = 1;
+    std::swap(x, y);
+    y = -y;
+  } else if (x < 0 && y <= 0) {
+    quarter = 2;
+    x = -x;
+    y = -y;
+  } else if (x >= 0 && y < 0) {
+    quarter = 3;
+    std::swap(x, y);
+    x = -x;
+  }
+  const int third = y < x * kTan30 ? 0 : y < x * kTan60 ? 1 : 2;
+  return 3 * quarter + third;
 }
 
 }  // namespace idog::nav

@@ -93,4 +93,11 @@ class TemporalMedian {
 // point maps to 127.5 (rounded to 128). Points beyond the image saturate.
 int Deviation(double vp_x, double principal_x, int image_width);
 
+// Which of 12 sectors of 30 degrees, counter-clockwise from +x, the direction (x, y) lies in,
+// as min(11, floor((atan2(0 - y, 0 - x) + pi) / 30 deg)) puts it (so +x itself is sector 11),
+// without the arc tangent (issue 14: it was 3.5 % of the robust estimator's time, in the
+// consensus's score); a direction within rounding of an edge may fall on its other side.
+// Not for (0, 0).
+int DirectionSector12(double x, double y);
+
 }  // namespace idog::nav

@@ -1,7 +1,10 @@
 #include "nav_core/vp_stages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -274,6 +277,42 @@ TEST(Deviation, PrincipalPointOffCentreIsStillTheMiddle) {
   EXPECT_EQ(Deviation(400, 400, 640), 128);
   EXPECT_EQ(Deviation(200, 400, 640), 64);
   EXPECT_EQ(Deviation(520, 400, 640), 191);
+}
+
+TEST(VpStages, TheDirectionsSectorIsTheArcTangentsWithoutIt) {
+  // The consensus's score gathers support by sector (issue 14): the same sector as the score's
+  // arc tangent gave, min(11, floor((atan2(0 - y, 0 - x) + pi) / 30 deg)), for every direction
+  // but those within rounding of an edge (either side's then), and on the axes.
+  const double pi = 3.14159265358979323846;
+  auto by_atan2 = [&](double x, double y) {
+    const double a = std::atan2(0.0 - y, 0.0 - x) + pi;
+    return std::min(11, static_cast<int>(a / (2.0 * pi) * 12));
+  };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-500, 500);
+  for (int i = 0; i < 200000; ++i) {
+    const double x = u(rng), y = u(rng);
+    ASSERT_EQ(DirectionSector12(x, y), by_atan2(x, y)) << x << " " << y;
+  }
+  for (int k = 0; k < 12; ++k) {
+    for (const double off : {-1e-6, 0.0, 1e-6}) {
+      const double a = (30.0 * k + off) * pi / 180;
+      for (const double r : {0.5, 7.0, 300.0}) {
+        const double x = r * std::cos(a), y = r * std::sin(a);
+        const int s = DirectionSector12(x, y), t = by_atan2(x, y);
+        if (off == 0.0) {  // On the edge: this sector or the one before it.
+          EXPECT_TRUE(s == k || s == (k + 11) % 12) << k << " " << r << " " << s;
+          EXPECT_TRUE(t == k || t == (k + 11) % 12) << k << " " << r << " " << t;
+        } else {
+          EXPECT_EQ(s, t) << k << " " << off << " " << r;
+        }
+      }
+    }
+  }
+  for (const auto& [x, y] :
+       std::vector<std::pair<double, double>>{{1, 0}, {0, 1}, {-1, 0}, {0, -1}}) {
+    EXPECT_EQ(DirectionSector12(x, y), by_atan2(x, y)) << x << " " << y;
+  }
 }
 
 }  // namespace
