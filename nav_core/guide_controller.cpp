@@ -36,6 +36,9 @@ constexpr double kWallAgreeRad = 6.0 * kPi / 180.0;
 // Vision and the walls correct the held corridor direction only while the robot is turned
 // less than this from it.
 constexpr double kSureHeadingRad = 15.0 * kPi / 180.0;
+// The held corridor direction moves this share of the way to what is seen each period, on the
+// line (and at a bend while passing).
+constexpr double kFollowGain = 0.2;
 
 double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 
@@ -325,7 +328,9 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
     } else {
       // Turned far from the corridor (passing), vision and the wall fits are least sure.
       const double off = std::abs(std::remainder(*corridor_yaw_ - pose_.yaw_rad, 2 * kPi));
-      const double gain = way_ == WayState::kOnLine ? 0.2 : off < kSureHeadingRad ? 0.02 : 0.0;
+      const double gain = way_ == WayState::kOnLine ? kFollowGain
+                          : off < kSureHeadingRad   ? 0.02
+                                                    : 0.0;
       *corridor_yaw_ += gain * std::remainder(seen - *corridor_yaw_, 2 * kPi);
       // Except where both walls are fitted and run together, away from the held direction:
       // that is the corridor bending, not a short piece of wall seen askew, and the held
@@ -335,9 +340,9 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       const std::optional<WallFit>& r = out.corridor.right;
       if (way_ != WayState::kOnLine && l && r &&
           std::abs(l->angle_rad - r->angle_rad) < kWallAgreeRad) {
-        const double walls = pose_.yaw_rad + 0.5 * (l->angle_rad + r->angle_rad);
+        const double walls = pose_.yaw_rad + *out.corridor.heading_rad;  // Their mean.
         if (std::abs(std::remainder(walls - *corridor_yaw_, 2 * kPi)) > kWallAgreeRad) {
-          *corridor_yaw_ += 0.2 * std::remainder(walls - *corridor_yaw_, 2 * kPi);
+          *corridor_yaw_ += kFollowGain * std::remainder(walls - *corridor_yaw_, 2 * kPi);
         }
       }
     }
