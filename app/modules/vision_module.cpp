@@ -51,14 +51,9 @@ void VisionModule::MaybePicture(const cv::Mat& frame, const nav::VpReport& repor
     f.frame = n;
     f.width = overlay.cols;
     f.height = overlay.rows;
-    // The first picture loads the media plugin (media.hpp): only when someone is watching.
-    if (!media::EncodeJpeg(overlay, 70, f.jpeg)) {
-      if (errors_++ % 100 == 0) {
-        std::string why;
-        media::Load(&why);
-        ctx_.Log("vision", "no picture for the view: " +
-                               (why.empty() ? std::string("the JPEG encoder failed") : why));
-      }
+    if (!media::EncodeJpeg(overlay, 70, f.jpeg)) {  // TurboJPEG: no media plugin.
+      if (errors_++ % 100 == 0)
+        ctx_.Log("vision", "no picture for the view: the JPEG encoder failed");
       return;
     }
     ctx_.bus.Publish(std::move(f));

@@ -1,4 +1,5 @@
-# devices/camera: capture from a V4L2 device, a video file or an image sequence (OpenCV videoio, in the media plugin).
-add_library(idog_camera camera_source.cpp)
+# devices/camera: capture from a V4L2 device, a video file or an image sequence: iDog's Motion-JPEG
+# AVI recordings natively (mjpeg_avi), the rest with OpenCV videoio in the media plugin.
+add_library(idog_camera camera_source.cpp mjpeg_avi.cpp)
 target_include_directories(idog_camera PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_camera PUBLIC idog_nav_core idog_media_loader PRIVATE idog_warnings)

@@ -10,6 +10,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>  // The CAP_ constants only: the plugin captures.
 
+#include "devices/camera/mjpeg_avi.hpp"
+
 namespace idog::devices::camera {
 namespace {
 
@@ -120,10 +122,18 @@ Status CameraSource::OpenCapture() {
   } else {
     if (!fs::exists(options_.source))
       return Status::Error("no such video file: " + options_.source);
-    // A named backend: OpenCV's "any" tries them all, libgphoto2's USB camera probe among
-    // them, on every open and every retry (issue 15). FFmpeg reads every file iDog records;
-    // OpenCV's own MJPEG reader is there for an AVI where FFmpeg is missing.
-    capture_ = media::OpenCapture(options_.source, cv::CAP_FFMPEG, &why);
+    // iDog's own recordings, Motion-JPEG AVI, are read here, without the media plugin
+    // (mjpeg_avi.hpp). Anything else goes to a named backend of the plugin: OpenCV's "any"
+    // tries them all, libgphoto2's USB camera probe among them, on every open and every retry
+    // (issue 15). FFmpeg reads every common file; OpenCV's own MJPEG reader is there for an AVI
+    // where FFmpeg is missing.
+    std::string native_why;
+    if (auto avi = MjpegAviReader::Open(options_.source, &native_why)) {
+      capture_ = std::move(avi);
+    } else {
+      capture_ = media::OpenCapture(options_.source, cv::CAP_FFMPEG, &why);
+      if (!capture_ && !why.empty()) why = native_why + "; " + why;
+    }
     if (capture_ && !capture_->IsOpened()) {
       capture_ = media::OpenCapture(options_.source, cv::CAP_OPENCV_MJPEG, &why);
     }

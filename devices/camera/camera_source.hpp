@@ -1,6 +1,7 @@
 // The webcam, or what stands in for it: a V4L2 device (/dev/videoN, with the width, height and
 // frame rate asked for), a video file, or an image sequence ("frames/img_%04d.png" or a glob
-// such as "frames/*.png"). OpenCV videoio does the capture, in the media plugin (media.hpp).
+// such as "frames/*.png"). iDog's own Motion-JPEG AVI recordings (mjpeg_avi.hpp) are read
+// here; anything else by OpenCV videoio, in the media plugin (media.hpp), loaded only then.
 //
 // Threading: Read() blocks until a frame arrives, so the app calls it on its vision worker,
 // never on the io_context thread. A device that fails is reopened (at most once per
@@ -60,7 +61,8 @@ class CameraSource {
   // What was actually negotiated (a device may give another size or rate).
   cv::Size size() const { return size_; }
   double fps() const { return fps_; }
-  // The OpenCV backend in use ("V4L2", "FFMPEG", "CV_IMAGES", ...); "" when not open.
+  // The backend in use: "IDOG_MJPEG_AVI" (a recording), or OpenCV's ("V4L2", "FFMPEG",
+  // "CV_IMAGES", ...); "" when not open.
   std::string backend() const;
 
  private:

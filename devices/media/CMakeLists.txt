@@ -9,9 +9,12 @@ set_target_properties(idog_media PROPERTIES PREFIX "lib" OUTPUT_NAME idog_media
 include(GNUInstallDirs)
 file(RELATIVE_PATH IDOG_MEDIA_INSTALL_RELPATH ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR}/idog/libidog_media.so)
-add_library(idog_media_loader media.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IDOG_TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+add_library(idog_media_loader media.cpp jpeg.cpp)
 target_include_directories(idog_media_loader PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(idog_media_loader PUBLIC idog_opencv PRIVATE ${CMAKE_DL_LIBS} idog_warnings)
+target_link_libraries(idog_media_loader PUBLIC idog_opencv PRIVATE ${CMAKE_DL_LIBS} PkgConfig::IDOG_TURBOJPEG
+                                                             idog_warnings)
 target_compile_definitions(idog_media_loader PRIVATE
                            IDOG_MEDIA_BUILD_PATH="$<TARGET_FILE:idog_media>"
                            IDOG_MEDIA_INSTALL_RELPATH="${IDOG_MEDIA_INSTALL_RELPATH}")

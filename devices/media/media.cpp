@@ -1,5 +1,7 @@
 #include "devices/media/media.hpp"
 
+#include "devices/media/jpeg.hpp"
+
 #include <dlfcn.h>
 
 #include <atomic>
@@ -93,9 +95,7 @@ bool WriteImage(const std::string& path, const cv::Mat& image, std::string* erro
 }
 
 bool EncodeJpeg(const cv::Mat& image, int quality, std::vector<std::uint8_t>& out) {
-  const Api* api = Load();
-  // 1 is cv::IMWRITE_JPEG_QUALITY.
-  return api && api->encode(".jpg", image, {1, quality}, out);
+  return EncodeJpegNative(image, quality, out);  // TurboJPEG (jpeg.hpp): no plugin.
 }
 
 std::unique_ptr<Capture> OpenCapture(const std::string& source, int backend, std::string* error) {

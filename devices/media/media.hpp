@@ -1,9 +1,11 @@
 // Image files, video files and camera capture (OpenCV imgcodecs and videoio), loaded only when
-// first used (issue 14). Those two OpenCV modules pull in some 240 shared libraries (FFmpeg,
-// GStreamer, GDAL, DICOM, ...): loaded at start-up they cost `idog` 64 MB of its resident memory
-// and their relocations, whether or not it ever reads a file. They live in a plugin,
-// libidog_media.so, that this loads with dlopen the first time a camera, a video, an image or
-// the live view's JPEG is asked for; `idog run` on the simulated world never loads it.
+// first used (issue 14). JPEG pictures (jpeg.hpp) and Motion-JPEG AVI files
+// (devices/camera/mjpeg_avi.hpp) are read and written without it. Those two OpenCV modules pull in
+// some 240 shared libraries (FFmpeg, GStreamer, GDAL, DICOM, ...): loaded at start-up they cost
+// `idog` 64 MB of its resident memory and their relocations, whether or not it ever reads a file.
+// They live in a plugin, libidog_media.so, that this loads with dlopen the first time a camera, a
+// video, an image or the live view's JPEG is asked for; `idog run` on the simulated world never
+// loads it.
 //
 // The plugin is looked for at $IDOG_MEDIA_PLUGIN, then beside the executable, then in the
 // install's library directory, then where the build put it. It is never unloaded.
@@ -40,13 +42,11 @@ class Writer {
 };
 
 // What the plugin gives; its version must be kAbi.
-inline constexpr int kAbi = 1;
+inline constexpr int kAbi = 2;
 struct Api {
   int abi = 0;
   cv::Mat (*read_image)(const std::string& path, int flags);  // cv::imread.
   bool (*write_image)(const std::string& path, const cv::Mat& image);
-  bool (*encode)(const std::string& ext, const cv::Mat& image, const std::vector<int>& params,
-                 std::vector<std::uint8_t>& out);
   // Source and cv::CAP_* backend; never null (IsOpened() says whether it opened).
   std::unique_ptr<Capture> (*open_capture)(const std::string& source, int backend);
   std::unique_ptr<Writer> (*open_writer)(const std::string& path, int fourcc, double fps,
@@ -68,6 +68,7 @@ constexpr int Fourcc(char a, char b, char c, char d) {
 // written would.
 cv::Mat ReadImage(const std::string& path, int flags, std::string* error = nullptr);
 bool WriteImage(const std::string& path, const cv::Mat& image, std::string* error = nullptr);
+// JPEG for the live view: TurboJPEG in this library (jpeg.hpp), never the plugin.
 bool EncodeJpeg(const cv::Mat& image, int quality, std::vector<std::uint8_t>& out);
 std::unique_ptr<Capture> OpenCapture(const std::string& source, int backend,
                                      std::string* error = nullptr);

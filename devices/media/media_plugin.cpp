@@ -87,15 +87,6 @@ bool WriteImageImpl(const std::string& path, const cv::Mat& image) {
   }
 }
 
-bool EncodeImpl(const std::string& ext, const cv::Mat& image, const std::vector<int>& params,
-                std::vector<std::uint8_t>& out) {
-  try {
-    return cv::imencode(ext, image, out, params);
-  } catch (const cv::Exception&) {
-    return false;
-  }
-}
-
 std::unique_ptr<Capture> OpenCaptureImpl(const std::string& source, int backend) {
   return std::make_unique<CvCapture>(source, backend);
 }
@@ -109,8 +100,8 @@ std::unique_ptr<Writer> OpenWriterImpl(const std::string& path, int fourcc, doub
 }  // namespace idog::media
 
 extern "C" __attribute__((visibility("default"))) const idog::media::Api* idog_media_api() {
-  static const idog::media::Api api{
-      idog::media::kAbi,       idog::media::ReadImageImpl,   idog::media::WriteImageImpl,
-      idog::media::EncodeImpl, idog::media::OpenCaptureImpl, idog::media::OpenWriterImpl};
+  static const idog::media::Api api{idog::media::kAbi, idog::media::ReadImageImpl,
+                                    idog::media::WriteImageImpl, idog::media::OpenCaptureImpl,
+                                    idog::media::OpenWriterImpl};
   return &api;
 }

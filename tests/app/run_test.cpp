@@ -127,6 +127,14 @@ TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
   EXPECT_EQ(frames, indexed);
 }
 
+// The shared libraries a running process has mapped (/proc/PID/maps).
+std::string Maps(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/maps");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 // Issue 14: OpenCV's imgcodecs and videoio (and the 240 libraries under them) are loaded only
 // when a camera, a video, an image or the live view's picture is asked for: the simulated world
 // needs none of them.
@@ -141,12 +149,7 @@ TEST_F(Run, TheSimulatedWorldNeverLoadsTheMediaPlugin) {
     std::this_thread::sleep_for(100ms);
   }
   std::this_thread::sleep_for(500ms);
-  {
-    std::ifstream in("/proc/" + std::to_string(pid) + "/maps");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    maps = ss.str();
-  }
+  maps = Maps(pid);
   EXPECT_EQ(Wait(pid), 0) << Log();
   ASSERT_NE(maps.find("libopencv_core"), std::string::npos) << "not the running idog's maps";
   EXPECT_EQ(maps.find("libidog_media"), std::string::npos);
@@ -215,6 +218,11 @@ TEST_F(Run, DrivesTheRealDriversOnEmulatorsAndStopsOnBumpAndSignal) {
                        "\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[guide]\nautostart = true\n");
   const pid_t pid = Spawn({"run", "--config", cfg});
   std::this_thread::sleep_for(2500ms);
+  // The recorded walk standing in for the webcam is read without the media plugin (issue 14).
+  const std::string maps = Maps(pid);
+  ASSERT_NE(maps.find("libopencv_core"), std::string::npos) << "not the running idog's maps";
+  EXPECT_EQ(maps.find("libidog_media"), std::string::npos);
+  EXPECT_EQ(maps.find("libopencv_videoio"), std::string::npos);
   const auto rx = OnLoop(io, [&] { return create.received(); });
   ASSERT_GE(rx.size(), 2u) << Log();
   EXPECT_EQ(rx[0], 128);  // Start

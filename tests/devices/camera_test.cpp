@@ -47,7 +47,9 @@ TEST_F(Camera, ClassifiesSources) {
 }
 
 TEST_F(Camera, AMissingDeviceSaysSoQuickly) {
-  CameraSource cam({"/dev/video97", 640, 480, 15});
+  CameraOptions o;
+  o.source = "/dev/video97";
+  CameraSource cam(o);
   const auto t0 = std::chrono::steady_clock::now();
   const Status s = cam.Open();
   EXPECT_FALSE(s.ok());
@@ -107,7 +109,7 @@ TEST_F(Camera, ReadsAVideoFile) {
   CameraSource cam(o);
   ASSERT_TRUE(cam.Open().ok());
   EXPECT_EQ(cam.kind(), SourceKind::kVideoFile);
-  EXPECT_EQ(cam.backend(), "FFMPEG");  // Named: not "any", which probes USB cameras too.
+  EXPECT_EQ(cam.backend(), "IDOG_MJPEG_AVI");  // iDog's recordings: no plugin (mjpeg_avi.hpp).
   EXPECT_NEAR(cam.fps(), 15, 0.01);
   int n = 0;
   while (cam.Read().frame) ++n;

@@ -1,7 +1,7 @@
 # libFuzzer targets (issue 15), one per kind of untrusted bytes; built with IDOG_FUZZ=ON and
 # clang (scripts/test builds them in build-san, with ASan and UBSan). scripts/fuzz-regress runs
 # each over its corpus once; scripts/fuzz TARGET MINUTES fuzzes one.
-set(IDOG_FUZZ_TARGETS fuzz_scip fuzz_oi fuzz_text fuzz_lcm fuzz_input fuzz_view)
+set(IDOG_FUZZ_TARGETS fuzz_scip fuzz_oi fuzz_text fuzz_lcm fuzz_input fuzz_view fuzz_avi)
 add_executable(fuzz_scip fuzz_scip.cpp)
 target_link_libraries(fuzz_scip PRIVATE idog_hokuyo)
 add_executable(fuzz_oi fuzz_oi.cpp)
@@ -14,6 +14,8 @@ add_executable(fuzz_input fuzz_input.cpp)
 target_link_libraries(fuzz_input PRIVATE idog_handle idog_access)
 add_executable(fuzz_view fuzz_view.cpp)
 target_link_libraries(fuzz_view PRIVATE idog_view_protocol)
+add_executable(fuzz_avi fuzz_avi.cpp)
+target_link_libraries(fuzz_avi PRIVATE idog_camera)
 foreach(t ${IDOG_FUZZ_TARGETS})
   target_compile_options(${t} PRIVATE -fsanitize=fuzzer)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)
@@ -21,4 +23,5 @@ foreach(t ${IDOG_FUZZ_TARGETS})
 endforeach()
 add_executable(fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE idog_hokuyo idog_create idog_lcm idog_app_commands
-                                              idog_warnings)
+                                              idog_camera idog_warnings)
+target_include_directories(fuzz_make_seeds PRIVATE ${PROJECT_SOURCE_DIR})

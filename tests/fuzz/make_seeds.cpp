@@ -10,10 +10,14 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "app/lcm/convert.hpp"
 #include "devices/create/oi_codec.hpp"
 #include "devices/hokuyo/scip_codec.hpp"
+#include "devices/media/jpeg.hpp"
 #include "idog_lcm/signed_t.hpp"
+#include "tests/support/avi_builder.hpp"
 
 namespace fs = std::filesystem;
 using namespace idog;
@@ -23,7 +27,8 @@ namespace {
 void Write(const fs::path& dir, const std::string& name, const std::vector<std::uint8_t>& bytes) {
   fs::create_directories(dir);
   std::ofstream(dir / name, std::ios::binary)
-      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
 }
 
 std::vector<std::uint8_t> Raw(const std::string& s) { return {s.begin(), s.end()}; }
@@ -66,11 +71,11 @@ int main(int argc, char** argv) {
   Write(root / "fuzz_scip", "md", Raw(EncodeReply("MD0044072501000", "99", lines)));
   Write(root / "fuzz_scip", "pp",
         Raw(EncodeReply("PP", "00",
-                          {EncodeInfoLine("MODL", "URG-04LX(Hokuyo Automatic Co.,Ltd.)"),
-                           EncodeInfoLine("DMIN", "20"), EncodeInfoLine("DMAX", "5600"),
-                           EncodeInfoLine("ARES", "1024"), EncodeInfoLine("AMIN", "44"),
-                           EncodeInfoLine("AMAX", "725"), EncodeInfoLine("AFRT", "384"),
-                           EncodeInfoLine("SCAN", "600")})));
+                        {EncodeInfoLine("MODL", "URG-04LX(Hokuyo Automatic Co.,Ltd.)"),
+                         EncodeInfoLine("DMIN", "20"), EncodeInfoLine("DMAX", "5600"),
+                         EncodeInfoLine("ARES", "1024"), EncodeInfoLine("AMIN", "44"),
+                         EncodeInfoLine("AMAX", "725"), EncodeInfoLine("AFRT", "384"),
+                         EncodeInfoLine("SCAN", "600")})));
 
   using namespace devices::create;
   const std::vector<std::uint8_t> ids = {7,  9,  10, 11, 12, 13, 14, 19, 20,
@@ -96,9 +101,9 @@ int main(int argc, char** argv) {
   Lcm(lcm, 4, base);
   Lcm(lcm, 5, msg::User{9, msg::User::Kind::kAction, access::UserAction::kStart, {}, "handle"});
   msg::Status status;
-  status.transition = nav::GuideTransition{std::chrono::seconds(3), nav::GuideState::kGuiding,
-                                           nav::GuideState::kAvoiding,
-                                           nav::GuideReason::kObstacleAhead};
+  status.transition =
+      nav::GuideTransition{std::chrono::seconds(3), nav::GuideState::kGuiding,
+                           nav::GuideState::kAvoiding, nav::GuideReason::kObstacleAhead};
   Lcm(lcm, 6, status);
   msg::Speech sp;
   sp.announcement = {"Obstacle ahead.", access::Priority::kUrgent, "obstacle", "obstacle", {}};
@@ -109,7 +114,8 @@ int main(int argc, char** argv) {
   Lcm(lcm, 11, msg::Event{1, "robot", "ready"});
 
   std::vector<std::uint8_t> events = {0x80};
-  for (const auto& [code, value] : std::vector<std::pair<int, int>>{{KEY_ENTER, 1}, {KEY_ENTER, 0}, {KEY_VOLUMEUP, 2}}) {
+  for (const auto& [code, value] :
+       std::vector<std::pair<int, int>>{{KEY_ENTER, 1}, {KEY_ENTER, 0}, {KEY_VOLUMEUP, 2}}) {
     input_event e{};
     e.type = EV_KEY;
     e.code = static_cast<std::uint16_t>(code);
@@ -123,5 +129,27 @@ int main(int argc, char** argv) {
   Write(root / "fuzz_input", "events", events);
   const char keys[] = "\x01\x1b[A\x1b[D \x1b[15~+-wsmx\x1b";
   Write(root / "fuzz_input", "keys", Raw(std::string(keys, sizeof keys - 1)));
+
+  // A recording: small frames in the layout FFmpeg writes, and OpenDML's with a 'rec ' list.
+  std::vector<std::vector<std::uint8_t>> jpegs;
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat m(24, 32, CV_8UC3, cv::Scalar(40 * i, 90, 200 - 30 * i));
+    m(cv::Rect(4 + 6 * i, 4, 8, 12)).setTo(cv::Scalar(255, 255, 255));
+    std::vector<std::uint8_t> j;
+    media::EncodeJpegNative(m, 75, j);
+    jpegs.push_back(j);
+  }
+  Write(root / "fuzz_avi", "jpeg", jpegs[0]);
+  Write(root / "fuzz_avi", "avi", test::MjpegAvi(32, 24, 15, jpegs));
+  auto odml =
+      test::List("RIFF", "AVI ",
+                 {test::VideoHeader(32, 24, 15, 2),
+                  test::List("LIST", "movi",
+                             {test::Chunk("00dc", jpegs[0]), test::Chunk("00dc", {}),
+                              test::List("LIST", "rec ", {test::Chunk("00dc", jpegs[1])})})});
+  const auto avix =
+      test::List("RIFF", "AVIX", {test::List("LIST", "movi", {test::Chunk("00dc", jpegs[2])})});
+  odml.insert(odml.end(), avix.begin(), avix.end());
+  Write(root / "fuzz_avi", "odml", odml);
   return 0;
 }
