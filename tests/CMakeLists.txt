@@ -5,9 +5,10 @@ pkg_check_modules(IDOG_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 include(GoogleTest)
 
 # Device emulators on pseudo-terminals (used by the driver tests and as standalone programs).
-add_library(idog_emulators emulators/create_emulator.cpp emulators/pty.cpp emulators/urg_emulator.cpp)
+add_library(idog_emulators emulators/create_emulator.cpp emulators/pty.cpp emulators/urg_emulator.cpp
+                           emulators/v4l2_emulator.cpp)
 target_include_directories(idog_emulators PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(idog_emulators PUBLIC idog_hokuyo idog_create Boost::headers util PRIVATE idog_warnings)
+target_link_libraries(idog_emulators PUBLIC idog_hokuyo idog_create idog_camera Boost::headers util PRIVATE idog_warnings)
 add_executable(create_emulator emulators/create_emulator_main.cpp)
 target_link_libraries(create_emulator PRIVATE idog_emulators idog_warnings)
 add_executable(urg_emulator emulators/urg_emulator_main.cpp)
@@ -50,8 +51,8 @@ target_compile_definitions(speech_worker_tests PRIVATE IDOG_SOUNDS_DIR="${PROJEC
 gtest_discover_tests(speech_worker_tests DISCOVERY_TIMEOUT 60)
 
 # The simulated devices and scenario files.
-add_executable(devices_tests devices/camera_test.cpp devices/mjpeg_avi_test.cpp devices/map_world_test.cpp devices/oi_codec_test.cpp devices/sim_test.cpp)
-target_link_libraries(devices_tests PRIVATE idog_sim idog_create idog_camera idog_test_support idog_opencv_io GTest::gtest_main idog_warnings)
+add_executable(devices_tests devices/camera_test.cpp devices/mjpeg_avi_test.cpp devices/v4l2_camera_test.cpp devices/map_world_test.cpp devices/oi_codec_test.cpp devices/sim_test.cpp)
+target_link_libraries(devices_tests PRIVATE idog_sim idog_create idog_camera idog_emulators idog_test_support idog_opencv_io GTest::gtest_main idog_warnings)
 if(EXISTS "${IDOG_SHARED_DIR}/data/maps/intel.yaml")
   target_compile_definitions(devices_tests PRIVATE IDOG_MAPS_DIR="${IDOG_SHARED_DIR}/data/maps" IDOG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 endif()

@@ -67,8 +67,8 @@ bool CameraCheck(const Config& c, const std::optional<devices::sim::Scenario>& s
     d = "simulated camera, " + std::to_string(f.cols) + "x" + std::to_string(f.rows);
     return true;
   }
-  devices::camera::CameraSource cam(
-      {c.camera.source, c.camera.width, c.camera.height, c.camera.fps, true, true, 500ms});
+  devices::camera::CameraSource cam(devices::camera::ConfiguredCamera(
+      c.camera.source, c.camera.width, c.camera.height, c.camera.fps));
   if (const Status s = cam.Open(); !s.ok()) return d = s.message(), false;
   const auto t0 = std::chrono::steady_clock::now();
   int frames = 0, black = 0;
@@ -80,7 +80,9 @@ bool CameraCheck(const Config& c, const std::optional<devices::sim::Scenario>& s
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double fps = frames / std::max(secs, 1e-3);
-  d = Fmt("%.1f frames a second (configured %.0f)", fps, c.camera.fps);
+  d = Fmt("%.1f frames a second (configured %.0f)", fps, c.camera.fps) + ", " +
+      std::to_string(cam.size().width) + "x" + std::to_string(cam.size().height) + ", " +
+      cam.backend();
   if (black == frames) return d += "; every frame is black: is the lens covered?", false;
   // A file plays as fast as it is read; a device must keep up with its rate.
   return cam.kind() != devices::camera::SourceKind::kDevice || fps >= 0.8 * c.camera.fps;

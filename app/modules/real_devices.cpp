@@ -51,9 +51,16 @@ class CameraFrames : public FrameSource {
  private:
   void Loop() {
     const auto& c = ctx_.config.camera;
-    devices::camera::CameraSource camera(devices::camera::CameraOptions{
-        c.source, c.width, c.height, c.fps, true, true, std::chrono::milliseconds(500)});
-    if (const Status s = camera.Open(); !s.ok()) ctx_.Log("vision", "camera: " + s.message());
+    devices::camera::CameraSource camera(
+        devices::camera::ConfiguredCamera(c.source, c.width, c.height, c.fps));
+    if (const Status s = camera.Open(); !s.ok()) {
+      ctx_.Log("vision", "camera: " + s.message());
+    } else {
+      ctx_.Log("vision", "camera: " + c.source + ", " + std::to_string(camera.size().width) + " x " +
+                             std::to_string(camera.size().height) + " at " +
+                             std::to_string(static_cast<int>(camera.fps() + 0.5)) + " fps (" +
+                             camera.backend() + ")");
+    }
     while (true) {
       {
         std::lock_guard<std::mutex> lock(mu_);

@@ -64,6 +64,16 @@ cv::Mat ToBgr(const cv::Mat& m) {
 
 }  // namespace
 
+CameraOptions ConfiguredCamera(std::string source, int width, int height, double fps) {
+  CameraOptions o;
+  o.source = std::move(source);
+  o.width = width;
+  o.height = height;
+  o.fps = fps;
+  o.loop = true;
+  return o;
+}
+
 const char* ToString(SourceKind kind) {
   switch (kind) {
     case SourceKind::kDevice:
@@ -108,14 +118,29 @@ Status CameraSource::OpenCapture() {
   last_reopen_ = std::chrono::steady_clock::now();
   std::string why;
   if (kind_ == SourceKind::kDevice) {
-    if (!fs::exists(options_.source)) {
+    if (!options_.v4l2_io && !fs::exists(options_.source)) {
       return Status::Error("no camera at " + options_.source + " (is it plugged in?)");
     }
-    capture_ = media::OpenCapture(options_.source, cv::CAP_V4L2, &why);
-    if (capture_ && capture_->IsOpened()) {
-      capture_->Set(cv::CAP_PROP_FRAME_WIDTH, options_.width);
-      capture_->Set(cv::CAP_PROP_FRAME_HEIGHT, options_.height);
-      capture_->Set(cv::CAP_PROP_FPS, options_.fps);
+    V4l2Options v;
+    v.width = options_.width;
+    v.height = options_.height;
+    v.fps = options_.fps;
+    v.timeout = options_.device_timeout;
+    bool unsupported = false;
+    if (auto cam = V4l2Camera::Open(options_.source, v, options_.v4l2_io, &why, &unsupported)) {
+      capture_ = std::move(cam);
+    } else if (!unsupported) {
+      return Status::Error(why);
+    } else {
+      // Neither YUYV nor Motion-JPEG: OpenCV's V4L2 backend converts more.
+      const std::string native_why = why;
+      capture_ = media::OpenCapture(options_.source, cv::CAP_V4L2, &why);
+      if (!capture_) why = native_why + "; " + why;
+      if (capture_ && capture_->IsOpened()) {
+        capture_->Set(cv::CAP_PROP_FRAME_WIDTH, options_.width);
+        capture_->Set(cv::CAP_PROP_FRAME_HEIGHT, options_.height);
+        capture_->Set(cv::CAP_PROP_FPS, options_.fps);
+      }
     }
   } else if (kind_ == SourceKind::kImageSequence) {
     capture_ = media::OpenCapture(options_.source, cv::CAP_IMAGES, &why);
@@ -194,9 +219,12 @@ ReadResult CameraSource::Read() {
     }
     if (image.empty()) {
       if (kind_ == SourceKind::kDevice) {
+        const auto* v4l2 = dynamic_cast<const V4l2Camera*>(capture_.get());
+        const std::string why = v4l2 ? v4l2->last_error() : "";
         capture_.reset();
         open_ = false;
-        r.error = "the camera at " + options_.source + " stopped delivering frames";
+        r.error = "the camera at " + options_.source + " stopped delivering frames" +
+                  (why.empty() ? "" : " (" + why + ")");
       } else {
         r.error = std::string("end of the ") + ToString(kind_);
         r.end_of_stream = true;

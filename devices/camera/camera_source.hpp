@@ -1,7 +1,8 @@
 // The webcam, or what stands in for it: a V4L2 device (/dev/videoN, with the width, height and
 // frame rate asked for), a video file, or an image sequence ("frames/img_%04d.png" or a glob
-// such as "frames/*.png"). iDog's own Motion-JPEG AVI recordings (mjpeg_avi.hpp) are read
-// here; anything else by OpenCV videoio, in the media plugin (media.hpp), loaded only then.
+// such as "frames/*.png"). A webcam giving YUYV or Motion-JPEG (v4l2_camera.hpp) and iDog's own
+// Motion-JPEG AVI recordings (mjpeg_avi.hpp) are read here; anything else by OpenCV videoio, in
+// the media plugin (media.hpp), loaded only then.
 //
 // Threading: Read() blocks until a frame arrives, so the app calls it on its vision worker,
 // never on the io_context thread. A device that fails is reopened (at most once per
@@ -17,6 +18,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "devices/camera/v4l2_camera.hpp"
 #include "devices/media/media.hpp"
 #include "nav_core/status.hpp"
 
@@ -31,7 +33,12 @@ struct CameraOptions {
   bool pace =
       true;  // Files and sequences play at `fps`, as a camera would; false = as fast as read.
   std::chrono::milliseconds reopen_interval{500};
+  std::chrono::milliseconds device_timeout{2000};  // A webcam silent this long has failed.
+  std::shared_ptr<V4l2Io> v4l2_io;                 // The kernel's V4L2 calls; null: the real ones.
 };
+
+// The camera as a config file sets it (idog run, the self-test): files and sequences loop.
+CameraOptions ConfiguredCamera(std::string source, int width, int height, double fps);
 
 enum class SourceKind { kDevice, kVideoFile, kImageSequence };
 const char* ToString(SourceKind kind);
@@ -61,8 +68,8 @@ class CameraSource {
   // What was actually negotiated (a device may give another size or rate).
   cv::Size size() const { return size_; }
   double fps() const { return fps_; }
-  // The backend in use: "IDOG_MJPEG_AVI" (a recording), or OpenCV's ("V4L2", "FFMPEG",
-  // "CV_IMAGES", ...); "" when not open.
+  // The backend in use: "IDOG_V4L2 YUYV" or "IDOG_V4L2 MJPG" (a webcam), "IDOG_MJPEG_AVI" (a
+  // recording), or OpenCV's ("V4L2", "FFMPEG", "CV_IMAGES", ...); "" when not open.
   std::string backend() const;
 
  private:

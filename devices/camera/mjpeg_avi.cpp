@@ -139,7 +139,7 @@ bool MjpegAviReader::ParseHeaders(std::string* error) {
   if (!(fps_ > 0 && fps_ <= 1000)) fps_ = 0;
   pos_ = first_movi_;
   movi_end_ = first_movi_end_;
-  riff_end_ = riff_end;
+  riff_end_ = first_riff_end_ = riff_end;
   return true;
 }
 
@@ -269,28 +269,14 @@ bool MjpegAviReader::Set(int property, double value) {
   if (property != cv::CAP_PROP_POS_FRAMES || value != 0 || fd_ < 0) return false;
   pos_ = first_movi_;
   movi_end_ = first_movi_end_;
-  std::uint8_t h[8];
-  riff_end_ = ReadAt(0, h, 8) ? ChunkEnd(0, U32(h + 4), file_size_) : file_size_;
+  riff_end_ = first_riff_end_;
   at_end_ = false;
   read_ = 0;
   return true;
 }
 
 double MjpegAviReader::Get(int property) const {
-  switch (property) {
-    case cv::CAP_PROP_FRAME_WIDTH:
-      return width_;
-    case cv::CAP_PROP_FRAME_HEIGHT:
-      return height_;
-    case cv::CAP_PROP_FPS:
-      return fps_;
-    case cv::CAP_PROP_FRAME_COUNT:
-      return static_cast<double>(frame_count_);
-    case cv::CAP_PROP_POS_FRAMES:
-      return static_cast<double>(read_);
-    default:
-      return 0;
-  }
+  return media::CaptureProperty(property, width_, height_, fps_, frame_count_, read_);
 }
 
 }  // namespace idog::devices::camera

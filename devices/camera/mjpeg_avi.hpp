@@ -66,6 +66,7 @@ class MjpegAviReader final : public media::Capture {
   std::uint64_t first_movi_ = 0, first_movi_end_ = 0;
   std::uint64_t pos_ = 0, movi_end_ = 0;  // Where the next chunk is, and its list's end.
   std::uint64_t riff_end_ = 0;            // The end of the RIFF that holds pos_.
+  std::uint64_t first_riff_end_ = 0;
   bool at_end_ = false;
   long read_ = 0, skipped_ = 0;
   std::vector<std::uint8_t> buffer_;

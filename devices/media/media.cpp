@@ -1,7 +1,5 @@
 #include "devices/media/media.hpp"
 
-#include "devices/media/jpeg.hpp"
-
 #include <dlfcn.h>
 
 #include <atomic>
@@ -9,6 +7,10 @@
 #include <filesystem>
 #include <mutex>
 #include <system_error>
+
+#include <opencv2/videoio.hpp>  // The CAP_PROP_ constants only: the plugin captures.
+
+#include "devices/media/jpeg.hpp"
 
 namespace idog::media {
 namespace {
@@ -83,6 +85,24 @@ const Api* Load(std::string* error) {
 }
 
 bool Loaded() { return g_loaded.load(); }
+
+double CaptureProperty(int property, int width, int height, double fps, long frame_count,
+                       long position) {
+  switch (property) {
+    case cv::CAP_PROP_FRAME_WIDTH:
+      return width;
+    case cv::CAP_PROP_FRAME_HEIGHT:
+      return height;
+    case cv::CAP_PROP_FPS:
+      return fps;
+    case cv::CAP_PROP_FRAME_COUNT:
+      return static_cast<double>(frame_count);
+    case cv::CAP_PROP_POS_FRAMES:
+      return static_cast<double>(position);
+    default:
+      return 0;
+  }
+}
 
 cv::Mat ReadImage(const std::string& path, int flags, std::string* error) {
   const Api* api = Load(error);

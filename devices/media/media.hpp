@@ -41,6 +41,11 @@ class Writer {
   virtual void Write(const cv::Mat& frame) = 0;
 };
 
+// A capture's answers to Get for the captures that are not OpenCV's: cv::CAP_PROP_FRAME_WIDTH,
+// _HEIGHT, _FPS, _FRAME_COUNT and _POS_FRAMES; 0 for any other property.
+double CaptureProperty(int property, int width, int height, double fps, long frame_count,
+                       long position);
+
 // What the plugin gives; its version must be kAbi.
 inline constexpr int kAbi = 2;
 struct Api {

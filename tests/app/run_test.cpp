@@ -24,6 +24,7 @@
 #include "tests/emulators/create_emulator.hpp"
 #include "tests/emulators/urg_emulator.hpp"
 #include "tests/support/spawn.hpp"
+#include "tests/support/test_dir.hpp"
 
 extern char** environ;
 
@@ -35,13 +36,7 @@ using namespace std::chrono_literals;
 
 class Run : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("idog_run_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = test::FreshTestDir("run"); }
   void TearDown() override { fs::remove_all(dir_); }
 
   std::string Write(const std::string& name, const std::string& text) {

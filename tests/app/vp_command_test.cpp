@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "devices/sim/synthetic_corridor.hpp"
+#include "tests/support/test_dir.hpp"
 
 namespace idog::app {
 namespace {
@@ -22,11 +23,7 @@ namespace fs = std::filesystem;
 class VpCommand : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("idog_vp_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = test::FreshTestDir("vp_test");
     idog::devices::sim::SyntheticCorridorOptions o;
     o.vp = {300, 230};
     corridor_ = idog::devices::sim::DrawSyntheticCorridor(o);

@@ -14,6 +14,7 @@
 
 #include "devices/media/media.hpp"
 #include "devices/sim/synthetic_corridor.hpp"
+#include "tests/support/test_dir.hpp"
 
 namespace idog::devices::camera {
 namespace {
@@ -23,13 +24,7 @@ using namespace std::chrono_literals;
 
 class Camera : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("idog_camera_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = test::FreshTestDir("camera"); }
   void TearDown() override { fs::remove_all(dir_); }
   cv::Mat Frame(int i) {
     idog::devices::sim::SyntheticCorridorOptions o;

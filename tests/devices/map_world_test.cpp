@@ -16,6 +16,7 @@
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/sim_lidar.hpp"
 #include "nav_core/vanishing_point.hpp"
+#include "tests/support/test_dir.hpp"
 
 namespace idog::devices::sim {
 namespace {
@@ -24,12 +25,7 @@ namespace fs = std::filesystem;
 
 class MapFiles : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("idog_map_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = test::FreshTestDir("map_test"); }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& name, const std::string& text) {
     std::ofstream(dir_ / name) << text;

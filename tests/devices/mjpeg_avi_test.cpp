@@ -16,6 +16,7 @@
 #include "devices/media/jpeg.hpp"
 #include "devices/sim/synthetic_corridor.hpp"
 #include "tests/support/avi_builder.hpp"
+#include "tests/support/test_dir.hpp"
 
 namespace idog::devices::camera {
 namespace {
@@ -25,13 +26,7 @@ using test::Bytes;
 
 class MjpegAvi : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("idog_avi_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = test::FreshTestDir("avi"); }
   void TearDown() override { fs::remove_all(dir_); }
 
   static cv::Mat Picture(int i, cv::Size size = {64, 48}) {
