@@ -1,8 +1,8 @@
 #include "app/bus/recorder.hpp"
 
+#include <cstdio>
 #include <filesystem>
 
-#include <opencv2/imgproc.hpp>
 
 #include "app/bus/json.hpp"
 
@@ -13,7 +13,19 @@ Recorder::Recorder(Bus& bus, std::string dir, double fps)
 
 Recorder::~Recorder() {
   std::lock_guard<std::mutex> lock(frame_mu_);
+  // The bus may no longer deliver at this point: say it where the log goes.
+  if (video_ && !video_->Close())
+    std::fprintf(stderr, "idog: the recording's video is incomplete: %s\n",
+                 video_->error().c_str());
   video_.reset();
+}
+
+void Recorder::Note(const std::string& text) {
+  msg::Event e;
+  e.t_us = msg::NowMicros();
+  e.module = "recorder";
+  e.text = text;
+  bus_.Publish(std::move(e));
 }
 
 template <class M>
@@ -61,17 +73,23 @@ Status Recorder::Open() {
 
 void Recorder::Frame(std::int64_t frame, std::int64_t t_us, const cv::Mat& image) {
   std::lock_guard<std::mutex> lock(frame_mu_);
+  if (video_failed_) return;
   if (!video_) {
-    video_ = media::OpenWriter(dir_ + "/frames.avi", media::Fourcc('M', 'J', 'P', 'G'), fps_,
-                               image.size());
+    devices::camera::MjpegAviWriterOptions o;
+    o.fps = fps_;
+    std::string why;
+    video_ = devices::camera::MjpegAviWriter::Open(dir_ + "/frames.avi", image.size(), o, &why);
+    if (!video_) {
+      video_failed_ = true;
+      Note("the camera's frames are not recorded: " + why);
+      return;
+    }
   }
-  if (!video_ || !video_->IsOpened()) return;
-  if (image.channels() == 3) {
-    video_->Write(image);
-  } else {
-    cv::Mat bgr;
-    cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
-    video_->Write(bgr);
+  video_->Write(image);  // Grey or BGR.
+  if (!video_->IsOpened()) {
+    video_failed_ = true;
+    Note("the camera's frames stopped being recorded: " + video_->error());
+    return;
   }
   frames_file_ << nlohmann::json{{"frame", frame}, {"t_us", t_us}}.dump() << '\n';
 }

@@ -4,7 +4,8 @@
 //                 drive commands, base reports, user commands, status, speech, vibration and
 //                 log events, in the order the bus delivered them;
 //   scans.jsonl   every raw laser scan (millimetres, with the URG's error codes);
-//   frames.avi    every camera frame processed (Motion JPEG, at the camera's rate), with
+//   frames.avi    every camera frame processed (Motion JPEG in AVI, at the camera's rate,
+//                 written by devices/camera/mjpeg_avi_writer: no media plugin), with
 //   frames.jsonl  the frame number and time of each, so frames and events line up.
 // A recorded frames.avi can be the camera source of a later run ([camera] source).
 #pragma once
@@ -20,7 +21,7 @@
 
 #include "app/bus/bus.hpp"
 #include "app/clock.hpp"
-#include "devices/media/media.hpp"
+#include "devices/camera/mjpeg_avi_writer.hpp"
 #include "nav_core/status.hpp"
 
 namespace idog::app {
@@ -39,13 +40,15 @@ class Recorder {
   template <class M>
   void Keep(const char* channel);
   void FlushNowAndThen();
+  void Note(const std::string& text);  // An event on the bus (any thread): the log shows it.
 
   Bus& bus_;
   std::string dir_;
   double fps_;
   std::ofstream events_file_, scans_file_, frames_file_;
   std::mutex frame_mu_;
-  std::unique_ptr<media::Writer> video_;  // Opened with the first frame.
+  std::unique_ptr<devices::camera::MjpegAviWriter> video_;  // Opened with the first frame.
+  bool video_failed_ = false;
   long events_ = 0;
   AppClock::time_point last_flush_ = AppClock::now();
 };

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands/sim_runner.hpp"
+#include "devices/camera/mjpeg_avi_writer.hpp"
 #include "devices/media/media.hpp"
 #include "devices/sim/random_world.hpp"
 #include "nav_core/vp_overlay.hpp"
@@ -191,12 +192,14 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
       err << line << std::flush;
     };
   }
-  std::unique_ptr<media::Writer> video;
+  std::unique_ptr<devices::camera::MjpegAviWriter> video;
   if (args.video_path) {
     std::string why;
-    video = media::OpenWriter(*args.video_path, media::Fourcc('M', 'J', 'P', 'G'), sc.camera_fps,
-                              cv::Size(sc.camera.width, sc.camera.height + 40), &why);
-    if (!video || !video->IsOpened()) {
+    devices::camera::MjpegAviWriterOptions vo;
+    vo.fps = sc.camera_fps;
+    video = devices::camera::MjpegAviWriter::Open(
+        *args.video_path, cv::Size(sc.camera.width, sc.camera.height + 40), vo, &why);
+    if (!video) {
       err << "idog sim: cannot write the video " << *args.video_path
           << (why.empty() ? "" : ": " + why) << "\n";
       return 2;
@@ -207,6 +210,11 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     };
   }
   const SimResult result = RunScenario(sc, config, options);
+  if (video && !video->Close()) {
+    err << "idog sim: the video " << *args.video_path << " is incomplete: " << video->error()
+        << "\n";
+    return 2;
+  }
   if (args.trace_path) {
     std::ofstream csv(*args.trace_path);
     csv << "t_s,x_m,y_m,heading_deg,state,speed_mps\n";

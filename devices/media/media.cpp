@@ -123,10 +123,4 @@ std::unique_ptr<Capture> OpenCapture(const std::string& source, int backend, std
   return api ? api->open_capture(source, backend) : nullptr;
 }
 
-std::unique_ptr<Writer> OpenWriter(const std::string& path, int fourcc, double fps, cv::Size size,
-                                   std::string* error) {
-  const Api* api = Load(error);
-  return api ? api->open_writer(path, fourcc, fps, size) : nullptr;
-}
-
 }  // namespace idog::media

@@ -55,22 +55,6 @@ class CvCapture final : public Capture {
   cv::VideoCapture capture_;
 };
 
-class CvWriter final : public Writer {
- public:
-  CvWriter(const std::string& path, int fourcc, double fps, cv::Size size) {
-    try {
-      writer_.open(path, fourcc, fps, size, true);
-    } catch (const cv::Exception&) {
-      writer_.release();
-    }
-  }
-  bool IsOpened() const override { return writer_.isOpened(); }
-  void Write(const cv::Mat& frame) override { writer_.write(frame); }
-
- private:
-  cv::VideoWriter writer_;
-};
-
 cv::Mat ReadImageImpl(const std::string& path, int flags) {
   try {
     return cv::imread(path, flags);
@@ -91,17 +75,11 @@ std::unique_ptr<Capture> OpenCaptureImpl(const std::string& source, int backend)
   return std::make_unique<CvCapture>(source, backend);
 }
 
-std::unique_ptr<Writer> OpenWriterImpl(const std::string& path, int fourcc, double fps,
-                                       cv::Size size) {
-  return std::make_unique<CvWriter>(path, fourcc, fps, size);
-}
-
 }  // namespace
 }  // namespace idog::media
 
 extern "C" __attribute__((visibility("default"))) const idog::media::Api* idog_media_api() {
   static const idog::media::Api api{idog::media::kAbi, idog::media::ReadImageImpl,
-                                    idog::media::WriteImageImpl, idog::media::OpenCaptureImpl,
-                                    idog::media::OpenWriterImpl};
+                                    idog::media::WriteImageImpl, idog::media::OpenCaptureImpl};
   return &api;
 }

@@ -131,14 +131,16 @@ std::string Maps(pid_t pid) {
 }
 
 // Issue 14: OpenCV's imgcodecs and videoio (and the 240 libraries under them) are loaded only
-// when a camera, a video, an image or the live view's picture is asked for: the simulated world
-// needs none of them.
+// when an image file, a video other than Motion-JPEG AVI or a camera other than a YUYV or
+// Motion-JPEG webcam is asked for: the simulated world, recorded, needs none of them.
 TEST_F(Run, TheSimulatedWorldNeverLoadsTheMediaPlugin) {
   const std::string cfg =
       Write("sim.toml", "[audio]\nsink = \"wav:" + (dir_ / "s.wav").string() +
                             "\"\n[guide]\nautostart = true\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
                             "/straight_offset.toml\"\n");
-  const pid_t pid = Spawn({"run", "--config", cfg, "--duration", "3"});
+  // Recording too: the frames are written as Motion-JPEG AVI without the plugin.
+  const pid_t pid =
+      Spawn({"run", "--config", cfg, "--duration", "3", "--record", (dir_ / "rec").string()});
   std::string maps;
   for (int i = 0; i < 40 && Log().find("idle -> guiding") == std::string::npos; ++i) {
     std::this_thread::sleep_for(100ms);

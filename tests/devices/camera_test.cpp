@@ -130,8 +130,8 @@ TEST_F(Camera, ACorruptVideoIsAnErrorNotACrash) {
   }
 }
 
-// The media plugin (issue 14): loaded on first use, then images written, read back and encoded,
-// and a video written and read, through it.
+// The media plugin (issue 14): loaded on first use, then images written and read back, and a
+// video read, through it.
 TEST_F(Camera, TheMediaPluginLoadsOnFirstUseAndDoesTheWork) {
   std::string error;
   ASSERT_NE(media::Load(&error), nullptr) << error;
@@ -159,9 +159,10 @@ TEST_F(Camera, TheMediaPluginLoadsOnFirstUseAndDoesTheWork) {
 
   const std::string avi = (dir_ / "v.avi").string();
   {
-    auto w = media::OpenWriter(avi, media::Fourcc('M', 'J', 'P', 'G'), 15, image.size());
-    ASSERT_TRUE(w && w->IsOpened());
-    for (int i = 0; i < 5; ++i) w->Write(image);
+    cv::VideoWriter w(avi, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 15,
+                      image.size());  // The test's own videoio: the plugin only reads.
+    ASSERT_TRUE(w.isOpened());
+    for (int i = 0; i < 5; ++i) w.write(image);
   }
   auto c = media::OpenCapture(avi, cv::CAP_FFMPEG);
   ASSERT_TRUE(c && c->IsOpened());

@@ -2,6 +2,7 @@
 // the media plugin, as FFmpeg reads it; hostile files end in an error or fewer frames, never a
 // crash or a huge allocation.
 #include "devices/camera/mjpeg_avi.hpp"
+#include "devices/camera/mjpeg_avi_writer.hpp"
 
 #include <unistd.h>
 
@@ -319,6 +320,117 @@ TEST(Jpeg, EncodesAndDecodesBgrAndGrey) {
   const std::uint8_t text[] = "not a picture";
   EXPECT_FALSE(d.Decode(text, sizeof text, back, &why));
   EXPECT_NE(why.find("not a JPEG"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace idog::devices::camera
+
+namespace idog::devices::camera {
+namespace {
+
+class MjpegAviWriting : public MjpegAvi {
+ protected:
+  // Quality 80, as recorded: a 64 x 48 picture comes back within 6 grey levels on average.
+  // Writes `n` of the test's pictures and closes the file.
+  std::string Record(const std::string& name, int n, const MjpegAviWriterOptions& o = {}) {
+    const std::string path = (dir_ / name).string();
+    std::string why;
+    auto w = MjpegAviWriter::Open(path, {64, 48}, o, &why);
+    EXPECT_TRUE(w) << why;
+    if (!w) return path;
+    for (int i = 0; i < n; ++i) w->Write(Picture(i));
+    EXPECT_EQ(w->frames(), n);
+    EXPECT_TRUE(w->Close()) << w->error();
+    return path;
+  }
+  // Every frame FFmpeg reads, each checked to be the picture of its place.
+  static int CheckWithFFmpeg(const std::string& path, int n) {
+    cv::VideoCapture c(path, cv::CAP_FFMPEG);
+    EXPECT_TRUE(c.isOpened());
+    int got = 0;
+    for (cv::Mat m; c.read(m); ++got) {
+      if (got >= n) break;
+      EXPECT_LT(MeanDiff(m, Picture(got)), 6.0) << "frame " << got;
+      EXPECT_GT(MeanDiff(m, Picture(got + 1)), MeanDiff(m, Picture(got))) << "frame " << got;
+    }
+    return got;
+  }
+};
+
+// What the recorder now writes is read by FFmpeg (as by any player) and by the reader, every
+// frame in order, with the right count and rate.
+TEST_F(MjpegAviWriting, FFmpegAndTheReaderReadEveryFrame) {
+  const std::string path = Record("rec.avi", 20);
+  EXPECT_EQ(CheckWithFFmpeg(path, 20), 20);
+  cv::VideoCapture c(path, cv::CAP_FFMPEG);
+  EXPECT_EQ(c.get(cv::CAP_PROP_FRAME_COUNT), 20);
+  EXPECT_NEAR(c.get(cv::CAP_PROP_FPS), 15, 1e-6);
+  std::string why;
+  auto r = MjpegAviReader::Open(path, &why);
+  ASSERT_TRUE(r) << why;
+  EXPECT_EQ(r->Get(cv::CAP_PROP_FRAME_COUNT), 20);
+  const auto frames = ReadAll(path);
+  ASSERT_EQ(frames.size(), 20u);
+  for (int i = 0; i < 20; ++i)
+    EXPECT_LT(MeanDiff(frames[static_cast<std::size_t>(i)], Picture(i)), 6.0);
+
+  MjpegAviWriterOptions ntsc;
+  ntsc.fps = 29.97;
+  cv::VideoCapture n(Record("ntsc.avi", 3, ntsc), cv::CAP_FFMPEG);
+  EXPECT_NEAR(n.get(cv::CAP_PROP_FPS), 29.97, 1e-3);
+}
+
+// Past the RIFF limit (1 GB on a robot; a few kilobytes here) the frames go on in OpenDML's
+// AVIX lists: FFmpeg follows the indexes, the reader the lists, and both find every frame.
+TEST_F(MjpegAviWriting, LongRecordingsGoOnInOpenDmlRiffs) {
+  MjpegAviWriterOptions o;
+  o.riff_limit_bytes = 12000;
+  const std::string path = Record("long.avi", 40, o);
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  int avix = 0;
+  for (std::size_t at = bytes.find("AVIX"); at != std::string::npos;
+       at = bytes.find("AVIX", at + 1))
+    ++avix;
+  EXPECT_GE(avix, 3);
+  EXPECT_EQ(CheckWithFFmpeg(path, 40), 40);
+  const auto frames = ReadAll(path);
+  ASSERT_EQ(frames.size(), 40u);
+  for (int i = 0; i < 40; ++i)
+    EXPECT_LT(MeanDiff(frames[static_cast<std::size_t>(i)], Picture(i)), 6.0);
+}
+
+TEST_F(MjpegAviWriting, OtherSizesGreyFramesAndAFullDisk) {
+  std::string why;
+  EXPECT_FALSE(MjpegAviWriter::Open((dir_ / "x.avi").string(), {0, 48}, {}, &why));
+  EXPECT_NE(why.find("0 x 48"), std::string::npos) << why;
+  EXPECT_FALSE(MjpegAviWriter::Open((dir_ / "no" / "x.avi").string(), {64, 48}, {}, &why));
+  EXPECT_NE(why.find("cannot write"), std::string::npos) << why;
+  {
+    auto w = MjpegAviWriter::Open((dir_ / "mixed.avi").string(), {64, 48}, {}, &why);
+    ASSERT_TRUE(w) << why;
+    cv::Mat grey;
+    cv::cvtColor(Picture(0), grey, cv::COLOR_BGR2GRAY);
+    w->Write(grey);
+    cv::Mat big;
+    cv::resize(Picture(1), big, {128, 96});
+    w->Write(big);  // Resized to the file's size.
+    ASSERT_TRUE(w->Close()) << w->error();
+  }
+  const auto frames = ReadAll((dir_ / "mixed.avi").string());
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[1].size(), cv::Size(64, 48));
+  EXPECT_LT(MeanDiff(frames[1], Picture(1)), 6.0);
+  // A full disk: the writer stops and says so; nothing crashes.
+  auto full = MjpegAviWriter::Open("/dev/full", {64, 48}, {}, &why);
+  if (full) {
+    for (int i = 0; i < 200 && full->IsOpened(); ++i) full->Write(Picture(i));
+    EXPECT_FALSE(full->IsOpened());
+    EXPECT_FALSE(full->Close());
+    EXPECT_NE(full->error().find("No space left on device"), std::string::npos) << full->error();
+  } else {
+    EXPECT_NE(why.find("No space left on device"), std::string::npos) << why;
+  }
 }
 
 }  // namespace
