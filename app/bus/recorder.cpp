@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 
-
 #include "app/bus/json.hpp"
 
 namespace idog::app {
@@ -92,6 +91,13 @@ void Recorder::Frame(std::int64_t frame, std::int64_t t_us, const cv::Mat& image
     return;
   }
   frames_file_ << nlohmann::json{{"frame", frame}, {"t_us", t_us}}.dump() << '\n';
+  // Once a second, as the events: a crash loses at most the last second of frames.
+  const auto now = AppClock::now();
+  if (now - last_video_flush_ >= std::chrono::seconds(1)) {
+    last_video_flush_ = now;
+    video_->Flush();
+    frames_file_.flush();
+  }
 }
 
 }  // namespace idog::app

@@ -51,6 +51,7 @@ class Recorder {
   bool video_failed_ = false;
   long events_ = 0;
   AppClock::time_point last_flush_ = AppClock::now();
+  AppClock::time_point last_video_flush_ = AppClock::now();  // Under frame_mu_.
 };
 
 }  // namespace idog::app

@@ -199,13 +199,14 @@ bool MjpegAviReader::NextMovi() {
   std::uint8_t h[12];
   for (std::uint64_t off = riff_end_; off + 12 <= file_size_;) {
     if (!ReadAt(off, h, 12) || !Is(h, "RIFF") || !Is(h + 8, "AVIX")) return false;
-    const std::uint64_t end = ChunkEnd(off, U32(h + 4), file_size_);
+    // Sizes of 0: the RIFF being written when the recording was cut off; it runs to the end.
+    const std::uint64_t end = U32(h + 4) == 0 ? file_size_ : ChunkEnd(off, U32(h + 4), file_size_);
     riff_end_ = end;
     int chunks = 0;
     for (std::uint64_t in = off + 12; in + 12 <= end && ++chunks <= kMaxHeaderChunks;) {
       std::uint8_t c[12];
       if (!ReadAt(in, c, 12)) return false;
-      const std::uint64_t c_end = ChunkEnd(in, U32(c + 4), end);
+      const std::uint64_t c_end = U32(c + 4) == 0 ? end : ChunkEnd(in, U32(c + 4), end);
       if (Is(c, "LIST") && Is(c + 8, "movi")) {
         pos_ = in + 12;
         movi_end_ = c_end;

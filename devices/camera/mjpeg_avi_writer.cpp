@@ -233,6 +233,10 @@ void MjpegAviWriter::Write(const cv::Mat& frame) {
   WriteJpeg(jpeg_.data(), jpeg_.size());
 }
 
+void MjpegAviWriter::Flush() {
+  if (file_ && std::fflush(file_) != 0) Fail(std::strerror(errno));
+}
+
 bool MjpegAviWriter::Close() {
   if (!file_) return error_.empty();
   if (!EndRiff()) return false;

@@ -47,6 +47,9 @@ class MjpegAviWriter {
   // disk) closes the file with what it holds; error() says why.
   void Write(const cv::Mat& frame);
   bool WriteJpeg(const std::uint8_t* data, std::size_t size);  // An encoded frame, as is.
+  // Hands what is written to the system (the recorder, once a second): a crash then loses
+  // only what came after, and the file reads as a recording that was cut off.
+  void Flush();
   // Fills in the sizes, counts and indexes; false if the file could not be completed.
   bool Close();
 

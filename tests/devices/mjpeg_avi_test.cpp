@@ -400,6 +400,28 @@ TEST_F(MjpegAviWriting, LongRecordingsGoOnInOpenDmlRiffs) {
     EXPECT_LT(MeanDiff(frames[static_cast<std::size_t>(i)], Picture(i)), 6.0);
 }
 
+// A recording cut off (the power went) after the recorder's last flush, in its fourth RIFF:
+// every frame flushed reads, though no size or index was filled in.
+TEST_F(MjpegAviWriting, ARecordingCutOffReadsToItsLastFlushedFrame) {
+  MjpegAviWriterOptions o;
+  o.riff_limit_bytes = 12000;
+  const std::string path = (dir_ / "cut.avi").string();
+  std::string why;
+  auto w = MjpegAviWriter::Open(path, {64, 48}, o, &why);
+  ASSERT_TRUE(w) << why;
+  for (int i = 0; i < 30; ++i) w->Write(Picture(i));
+  w->Flush();
+  const std::string copy = (dir_ / "copy.avi").string();
+  fs::copy_file(path, copy);
+  std::ifstream in(copy, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_NE(bytes.find("AVIX"), std::string::npos);
+  const auto frames = ReadAll(copy);
+  ASSERT_EQ(frames.size(), 30u);
+  EXPECT_LT(MeanDiff(frames[29], Picture(29)), 6.0);
+  EXPECT_TRUE(w->Close());
+}
+
 TEST_F(MjpegAviWriting, OtherSizesGreyFramesAndAFullDisk) {
   std::string why;
   EXPECT_FALSE(MjpegAviWriter::Open((dir_ / "x.avi").string(), {0, 48}, {}, &why));
