@@ -317,7 +317,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   auto sample_memory = [&] { res.memory.push_back({ctx.Now(), ResidentMegabytes()}); };
 
   // Virtual time: everything due now runs (a frame in hand is finished first), then the clock
-  // moves to the next timer due (AppClock::TakeShortestWait), at most kMaxStep and never past
+  // moves to the next timer due (NextTimerWait), at most kMaxStep and never past
   // the next hand move: no polls where nothing is due (a 1 ms tick cost most of a run's CPU).
   constexpr auto kMaxStep = std::chrono::milliseconds(10);
   constexpr auto kFallbackStep = std::chrono::milliseconds(1);
@@ -327,12 +327,9 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     if (vision && vision->WaitIdle()) io.poll();
   };
   auto next_step = [&]() -> AppClock::duration {
-    std::optional<AppClock::duration> wait = AppClock::TakeShortestWait();
-    if (wait && *wait <= AppClock::duration::zero()) {
-      // A timer came due during the last poll (armed for now by a handler): run it now.
-      io.poll();
-      wait = AppClock::TakeShortestWait();
-    }
+    // What is due runs first (a timer armed for now by a handler), then the earliest timer's
+    // wait is the step.
+    const std::optional<AppClock::duration> wait = NextTimerWait(io);
     AppClock::duration d = wait.value_or(kMaxStep);
     // Still something due that the polls did not run: move on as a ticking clock would.
     if (d <= AppClock::duration::zero()) d = kFallbackStep;
@@ -344,7 +341,6 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     }
     return d;
   };
-  AppClock::TakeShortestWait();  // Forget what anything before the run asked for.
   settle();
   const double end_s = options.loop_s > 0 ? options.loop_s : 1e18;
   double next_memory_s = 0;

@@ -94,36 +94,35 @@ TEST(MessageStamps, FollowTheVirtualClockInVirtualTime) {
   EXPECT_LE(std::abs(msg::NowMicros() - wall()), 1'000'000);
 }
 
-// The simulator moves virtual time straight to the next timer due (issue 13): the io_context
-// tells AppClock how long it would wait for its earliest timer each time it looks.
-TEST(AppClockWaits, TheShortestWaitIsTheEarliestTimersAndGoesWhenItFires) {
+// The simulator moves virtual time straight to the next timer due (issue 13): NextTimerWait runs
+// what is due and says how long the io_context would wait for its earliest timer.
+TEST(AppClockWaits, TheNextWaitIsTheEarliestTimersAndCountsTimersArmedByHandlers) {
   VirtualTime clock;
   asio::io_context io;
-  AppClock::TakeShortestWait();
-  EXPECT_FALSE(AppClock::TakeShortestWait());  // Nothing asked yet.
-  Timer late(io), soon(io);
+  EXPECT_FALSE(NextTimerWait(io));  // No timer: no wait.
+  Timer late(io), soon(io), chained(io);
   int fired = 0;
   late.expires_after(70ms);
   late.async_wait([&](const boost::system::error_code& e) { fired += e ? 0 : 10; });
   soon.expires_after(30ms);
-  soon.async_wait([&](const boost::system::error_code& e) { fired += e ? 0 : 1; });
-  io.poll();
-  EXPECT_EQ(AppClock::TakeShortestWait(), std::optional<AppClock::duration>(30ms));
+  soon.async_wait([&](const boost::system::error_code& e) {
+    fired += e ? 0 : 1;
+    // A handler that arms a timer sooner than any left: that one is the next wait.
+    chained.expires_after(5ms);
+    chained.async_wait([&](const boost::system::error_code& e2) { fired += e2 ? 0 : 100; });
+  });
+  EXPECT_EQ(NextTimerWait(io), std::optional<AppClock::duration>(30ms));
   EXPECT_EQ(fired, 0);
   clock.Advance(30ms);
-  io.poll();
-  io.poll();
+  // What was due ran, and armed the chained timer.
+  EXPECT_EQ(NextTimerWait(io), std::optional<AppClock::duration>(5ms));
   EXPECT_EQ(fired, 1);
-  // What was due has run; the wait left is the later timer's, from now.
-  AppClock::TakeShortestWait();
-  io.poll();
-  EXPECT_EQ(AppClock::TakeShortestWait(), std::optional<AppClock::duration>(40ms));
-  clock.Advance(40ms);
-  io.poll();
-  EXPECT_EQ(fired, 11);
-  AppClock::TakeShortestWait();
-  io.poll();
-  EXPECT_FALSE(AppClock::TakeShortestWait());  // No timer left: no wait asked for.
+  clock.Advance(5ms);
+  EXPECT_EQ(NextTimerWait(io), std::optional<AppClock::duration>(35ms));  // From now.
+  EXPECT_EQ(fired, 101);
+  clock.Advance(35ms);
+  EXPECT_FALSE(NextTimerWait(io));  // The last one ran: no timer, no wait.
+  EXPECT_EQ(fired, 111);
 }
 
 // A robot module on the Create emulator, with the messages it publishes collected.
