@@ -204,6 +204,15 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       wall_first_[static_cast<std::size_t>(u)] = first;
       wall_last_[static_cast<std::size_t>(u)] = last;
       const double light = falloff(wall_t);
+      if (wall == Backdrop::kCorridorWall || wall == Backdrop::kMapWall) {
+        // Plain wall (most columns): one shade above the baseboard, one on it.
+        const std::uint8_t face = lit(wall_shade, light), baseboard = lit(70, light);
+        for (int v = first; v <= last; ++v) {
+          const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
+          column[static_cast<std::size_t>(v) * stride] = z < 0.12 ? baseboard : face;
+        }
+        continue;
+      }
       for (int v = first; v <= last; ++v) {
         const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
         int shade = wall_shade;
@@ -261,39 +270,42 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
     const double dl = level_cols_ > 1 ? col_left_[1] - col_left_[0] : 0;
     const double x0 = ox + t * (cyaw - syaw * l0), y0 = oy + t * (syaw + cyaw * l0);
     const double step_x = -t * syaw * dl, step_y = t * cyaw * dl;
-    // Neighbouring pixels are mostly on the same tile: its shade is hashed once.
+    // Neighbouring pixels are mostly on the same tile: its shade is hashed, and lit, once.
     std::int64_t tile_x = std::numeric_limits<std::int64_t>::min(), tile_y = 0;
-    double tile = 0;
+    std::uint8_t tile_face = 0, tile_seam = 0;
+    const std::uint8_t panel_lit = lit(250, light), ceiling_lit = lit(200, light),
+                       curb_lit = lit(215, light);
     for (int u = 0; u < level_cols_; ++u) {
       if (!open(u)) continue;
       const double x = x0 + step_x * u, y = y0 + step_y * u;
-      double shade;
       if (ceiling) {
         // Light panels: across a corridor's middle every 3 m, or on a 3 m grid in a building.
         const bool panel = FromGrid(x - 1.5, 3.0, 1 / 3.0) < 0.3 &&
                            (map ? FromGrid(y - 1.5, 3.0, 1 / 3.0) < 0.3 : std::abs(y) < 0.3);
-        shade = panel ? 250 : 200;
+        row[u] = panel ? panel_lit : ceiling_lit;
       } else if (indoor || std::abs(y) <= half) {
         // Tiles (0.6 m) or slabs (1.5 m) with seams, each a slightly different shade.
         const double period = indoor ? 0.6 : 1.5, per = indoor ? 1 / 0.6 : 1 / 1.5;
         const double fx = Floor(x * per), fy = Floor(y * per);
         const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
         if (ix != tile_x || iy != tile_y) {
-          tile = Hash(ix, iy, seed);
+          const double shade = (indoor ? 120 : 165) + 18 * (Hash(ix, iy, seed) - 0.5);
+          tile_face = lit(shade, light);
+          tile_seam = lit(shade - 35, light);
           tile_x = ix;
           tile_y = iy;
         }
-        shade = (indoor ? 120 : 165) + 18 * (tile - 0.5);
         const double mx = x - period * fx, my = y - period * fy;
-        if (std::min(mx, period - mx) < 0.012 || std::min(my, period - my) < 0.012) shade -= 35;
-        if (!indoor && std::abs(std::abs(y) - half) < 0.06) shade = 215;  // Curb.
+        const bool seam = std::min(mx, period - mx) < 0.012 || std::min(my, period - my) < 0.012;
+        row[u] = seam ? tile_seam : tile_face;
+        if (!indoor && std::abs(std::abs(y) - half) < 0.06) row[u] = curb_lit;  // Curb.
       } else {
         // Grass beside the sidewalk: dark, mottled.
-        shade = 75 + 30 * (Hash(static_cast<std::int64_t>(Floor(x * 6)),
-                                static_cast<std::int64_t>(Floor(y * 6)), seed + 7) -
-                           0.5);
+        const double shade = 75 + 30 * (Hash(static_cast<std::int64_t>(Floor(x * 6)),
+                                             static_cast<std::int64_t>(Floor(y * 6)), seed + 7) -
+                                        0.5);
+        row[u] = lit(shade, light);
       }
-      row[u] = lit(shade, light);
     }
   }
 
