@@ -86,6 +86,7 @@ int V4l2Camera::Xioctl(unsigned long request, void* arg) {
 
 bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std::string* error,
                        bool* unsupported) {
+  // On failure Open drops the camera, whose destructor releases what was set up so far.
   timeout_ = options.timeout;
   fd_ = io_->Open(path.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
@@ -95,7 +96,6 @@ bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std:
   v4l2_capability cap{};
   if (Xioctl(VIDIOC_QUERYCAP, &cap) != 0) {
     *error = Errno("it is not a V4L2 device (VIDIOC_QUERYCAP)");
-    Release();
     return false;
   }
   card_ = Text(cap.card, sizeof cap.card);
@@ -103,7 +103,6 @@ bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std:
       (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
   if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
     *error = "it does not capture video by streaming (" + card_ + ")";
-    Release();
     return false;
   }
   // The formats it offers: YUYV needs no decoding; Motion-JPEG is what most webcams give at
@@ -127,7 +126,6 @@ bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std:
     *error = "it offers " + (offered.empty() ? std::string("no format") : offered) +
              ", neither YUYV nor Motion-JPEG";
     if (unsupported) *unsupported = true;
-    Release();
     return false;
   }
   v4l2_format fmt{};
@@ -138,21 +136,18 @@ bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std:
   fmt.fmt.pix.field = V4L2_FIELD_ANY;
   if (Xioctl(VIDIOC_S_FMT, &fmt) != 0) {
     *error = Errno("it refused the format (VIDIOC_S_FMT)");
-    Release();
     return false;
   }
   const v4l2_pix_format& pix = fmt.fmt.pix;
   if (pix.width == 0 || pix.height == 0 || pix.width > media::kMaxJpegSide ||
       pix.height > media::kMaxJpegSide) {
     *error = "it gave a size of " + std::to_string(pix.width) + " x " + std::to_string(pix.height);
-    Release();
     return false;
   }
   if (pix.pixelformat != V4L2_PIX_FMT_YUYV && pix.pixelformat != V4L2_PIX_FMT_MJPEG &&
       pix.pixelformat != V4L2_PIX_FMT_JPEG) {
     *error = "it gave the format " + FourccText(pix.pixelformat) + ", not the one asked for";
     if (unsupported) *unsupported = true;
-    Release();
     return false;
   }
   format_ = pix.pixelformat;
@@ -163,7 +158,6 @@ bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std:
     if (bytes_per_line_ < pix.width * 2) bytes_per_line_ = pix.width * 2;
     if (bytes_per_line_ > pix.width * 2 + 4096) {
       *error = "it gave " + std::to_string(pix.bytesperline) + " bytes a line";
-      Release();
       return false;
     }
   }
@@ -189,12 +183,10 @@ bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std:
   req.memory = V4L2_MEMORY_MMAP;
   if (Xioctl(VIDIOC_REQBUFS, &req) != 0) {
     *error = Errno("it has no memory-mapped buffers (VIDIOC_REQBUFS)");
-    Release();
     return false;
   }
   if (req.count < 2 || req.count > 32) {
     *error = "it gave " + std::to_string(req.count) + " buffers";
-    Release();
     return false;
   }
   const std::size_t least =
@@ -206,31 +198,26 @@ bool V4l2Camera::Start(const std::string& path, const V4l2Options& options, std:
     b.index = i;
     if (Xioctl(VIDIOC_QUERYBUF, &b) != 0) {
       *error = Errno("VIDIOC_QUERYBUF");
-      Release();
       return false;
     }
     if (b.length < least || b.length > (64u << 20)) {
       *error = "it gave a buffer of " + std::to_string(b.length) + " bytes";
-      Release();
       return false;
     }
     void* p = io_->Mmap(b.length, fd_, b.m.offset);
     if (p == MAP_FAILED) {
       *error = Errno("cannot map its buffer");
-      Release();
       return false;
     }
     buffers_.push_back({p, b.length});
     if (Xioctl(VIDIOC_QBUF, &b) != 0) {
       *error = Errno("VIDIOC_QBUF");
-      Release();
       return false;
     }
   }
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   if (Xioctl(VIDIOC_STREAMON, &type) != 0) {
     *error = Errno("it would not start (VIDIOC_STREAMON)");
-    Release();
     return false;
   }
   streaming_ = true;
