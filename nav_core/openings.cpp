@@ -85,7 +85,16 @@ OpeningsReport FindOpenings(const std::vector<cv::Point2d>& points, double headi
           ++n;
         }
       }
-      if (n >= o.end_cover * slots) r.end_m = across[i].x;
+      if (n < o.end_cover * slots) continue;
+      // A wall across leaves no way through: a gap as wide as a door between what the band
+      // holds is a narrowing (door jambs, a pillar each side), and the corridor goes on.
+      int gap = 0, widest = 0;
+      for (const bool seen : covered) {
+        gap = seen ? 0 : gap + 1;
+        widest = std::max(widest, gap);
+      }
+      if (widest * 0.1 >= o.min_width_m - 1e-9) continue;
+      r.end_m = across[i].x;
     }
   }
   // The returns' directions, sorted: a bin is a no-return only with none near its direction.

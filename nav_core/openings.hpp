@@ -27,7 +27,8 @@ struct OpeningOptions {
   double range_m = 5.0;      // Within this, a beam that came back from nowhere went on.
   double max_side_m = 3.0;   // Walls farther than this are not this corridor's.
   double end_band_m = 0.4;   // The wall across the end: returns within this along the way.
-  double end_cover = 0.6;    // ...covering this share of the corridor's width.
+  double end_cover = 0.6;    // ...covering this share of the corridor's width, with no gap
+                             // min_width_m wide (that is a narrowing: the corridor goes on).
 };
 
 enum class Side { kLeft, kRight };
