@@ -104,16 +104,22 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
   const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
   if (pending_turn_) {
     // The nearest opening on that side wide enough to turn into, not yet passed; its middle
-    // is re-measured as it comes nearer.
+    // is re-measured as it comes nearer. One that goes unseen as iDog comes nearer, while one
+    // beyond it is seen, was not there: a wall misjudged for a moment (things along it) shows
+    // an opening short of the real one, and holding to it turned the robot into a wall on
+    // the CSAIL floor plan. One seen nearer is the same junction measured again, or a door.
+    std::optional<double> same, beyond;
     for (const Opening& op : out.openings.openings) {
       if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m || op.end_m < 0.3)
         continue;
       const double at = along + op.centre_m();
       if (!turn_at_along_m_ || std::abs(at - *turn_at_along_m_) < 1.0) {
-        turn_at_along_m_ = at;
+        same = at;
         break;
       }
+      if (!beyond && at > *turn_at_along_m_) beyond = at;
     }
+    if (same || beyond) turn_at_along_m_ = same ? same : beyond;
     // At the corridor's end (a T, or an end with the way on to that side) the turn is now:
     // there is no going further to reach the opening's middle.
     const bool at_end = out.openings.end_m && *out.openings.end_m < o.end_stop_m;

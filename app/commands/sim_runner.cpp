@@ -360,6 +360,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     current.world.Yield({pose.x_m, pose.y_m}, robot_radius_m, ctx.Now(),
                         std::chrono::duration<double>(step).count());
     clock.Advance(step);
+    // Presses at places come in the order listed, as a route's directions do: each waits for
+    // the one before it (a way in and back out passes the same places twice).
     for (std::size_t i = 0; handle && i < sc.presses.size(); ++i) {
       const auto& p = sc.presses[i];
       if (!p.at_m || pressed_at[i]) continue;
@@ -367,6 +369,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
         pressed_at[i] = true;
         AddHandMoves(p, ctx.Now(), changes, next_change);
       }
+      break;
     }
     while (handle && next_change < changes.size() && changes[next_change].t_s <= ctx.Now()) {
       handle->ButtonChange(changes[next_change].button, changes[next_change].pressed);

@@ -15,8 +15,9 @@
 //            (reached when the robot's centre is within radius_m, default 0.5)
 //   [camera] fps, hfov_deg, height_m, tilt_deg      [vision] method = "robust"|"paper", outdoor
 //   [control] set_speed_mps
-//   [[presses]] t_s or at_x_m, at_y_m, within_m; button ("main", "up", "down", "left",
-//            "right", "deadman"); gesture ("press", "release", "clickN", "holdN")
+//   [[presses]] t_s or at_x_m, at_y_m, within_m (presses at places in the order listed);
+//            button ("main", "up", "down", "left", "right", "deadman"); gesture ("press",
+//            "release", "clickN", "holdN")
 //   Obstacles may also have walks_after_s (stands until then) and yields = true (a walker
 //   who stops while the robot is in their way).
 #pragma once
@@ -35,7 +36,7 @@ namespace idog::devices::sim {
 // The simulator turns it into the button changes a hand would make and feeds them to the real
 // handle module, whose gesture recogniser and command map decide what it means.
 // Or where the user would give it (issue 13): when the robot's centre first comes within
-// within_m of (at_x_m, at_y_m).
+// within_m of (at_x_m, at_y_m), after the presses at places listed before it.
 struct ScriptedPress {
   double t_s = 0;
   std::string button = "main";

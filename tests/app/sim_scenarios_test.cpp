@@ -74,7 +74,8 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   // The long floor-plan routes (1 to 3 simulated minutes each) are the release build's: under
   // the sanitizers the same modules run the CSAIL corridor and the junction at a T.
   for (const char* longest : {"freiburg_corridor.toml", "intel_corridor.toml", "intel_loop.toml",
-                              "intel_loop_people.toml", "csail_junctions.toml"}) {
+                              "intel_loop_people.toml", "csail_junctions.toml",
+                              "csail_there_and_back.toml", "freiburg_turns.toml"}) {
     if (kSanitized && std::string(e.file) == longest) {
       GTEST_SKIP() << "a long route; run in the release build";
     }
@@ -149,7 +150,11 @@ INSTANTIATE_TEST_SUITE_P(
         Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
         Expect{"csail_junctions.toml", false, true, {}, -1, "LR"},
         // And with people and things on the way (issue 13's route with issue 12's obstacles).
-        Expect{"intel_loop_people.toml", false, true, {}, -1, "LLL"}),
+        Expect{"intel_loop_people.toml", false, true, {}, -1, "LLL"},
+        // Turned round on the way (a left hold) and asked at corners: five on CSAIL, three on
+        // Freiburg 079 (one corridor, one side passage wide enough to turn into).
+        Expect{"csail_there_and_back.toml", false, true, {}, -1, "LRULL"},
+        Expect{"freiburg_turns.toml", false, true, {}, -1, "UUR"}),
     [](const auto& param_info) {
       std::string n = param_info.param.file;
       n = n.substr(0, n.find('.'));
@@ -165,7 +170,7 @@ TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
   }
-  EXPECT_EQ(n, 19);  // Each has its case above.
+  EXPECT_EQ(n, 21);  // Each has its case above.
 }
 
 TEST(SimPlot, DrawsAFloorPlanRun) {
@@ -500,6 +505,28 @@ TEST_F(Junctions, AtADeadEndHoldingLeftTurnsItRoundAndBack) {
   EXPECT_EQ(r.turns[0].side, "around");
   const auto said = Said(r);
   EXPECT_NE(std::find(said.begin(), said.end(), "Turning around."), said.end());
+  EXPECT_EQ(r.collisions, 0);
+}
+
+TEST_F(Junctions, PressesAtPlacesComeInTheOrderListed) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
+  // East to x = 20, turned round there, and on the way back west a click on right at x = 14:
+  // north up the side corridor. The click's place is passed on the way out too; pressed
+  // there, the turn round would have dropped it and iDog gone on west to the end.
+  devices::sim::Scenario s = Load("plus",
+                                  "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = 9\n"
+                                  "[[presses]]\nat_x_m = 20\nat_y_m = 0\nwithin_m = 0.5\n"
+                                  "button = \"left\"\ngesture = \"hold1\"\n"
+                                  "[[presses]]\nat_x_m = 14\nat_y_m = 0\nwithin_m = 0.5\n"
+                                  "button = \"right\"\n");
+  s.duration_s = 200;
+  const SimResult r = RunScenario(s);
+  EXPECT_TRUE(r.reached_goal);
+  ASSERT_EQ(r.turns.size(), 2u);
+  EXPECT_EQ(r.turns[0].side, "around");
+  EXPECT_NEAR(r.turns[0].x_m, 20, 0.6);
+  EXPECT_EQ(r.turns[1].side, "right");
+  EXPECT_NEAR(r.turns[1].x_m, 11.1, 0.2);  // 0.2 m before the middle, going west.
   EXPECT_EQ(r.collisions, 0);
 }
 
