@@ -185,6 +185,15 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   events.envelope_occupied = out.envelope.occupied;
   UpdateWay(now, in, dt, out, events);
   UpdateJunctions(now, out, events);
+  if (turning_around_ && turn_target_yaw_) {
+    // All the way round on the spot (issue 13): the round base turns within its own footprint
+    // and nothing moves forward, so what the envelope holds ahead is not in the turn's way.
+    // Avoiding it would spin away, back against the turn, again and again (in a corridor of
+    // the CSAIL floor plan, with something 1.3 m off at 45 degrees: blocked after four
+    // tries). The gate still refuses any forward command into it, and what stands ahead
+    // once it faces the new way is met as ever.
+    events.envelope_occupied = false;
+  }
   if (way_ != WayState::kOnLine) {
     // Passing (or holding its lane while waiting): steer for the chosen place across the corridor,
     // at up to max_pass_deg to the corridor's direction, which stays the reference (the line of

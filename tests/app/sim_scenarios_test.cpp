@@ -508,6 +508,30 @@ TEST_F(Junctions, AtADeadEndHoldingLeftTurnsItRoundAndBack) {
   EXPECT_EQ(r.collisions, 0);
 }
 
+TEST_F(Junctions, TurningRoundBesideThingsIsNotAvoidingThem) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
+  // Turned round at x = 3.5 with a bin on each side 0.5 m off at 60 degrees, out of the way
+  // ahead but within the envelope as it turns: the turn on the spot goes all the way round
+  // (avoiding them spun it back, again and again, and it never got round) and it guides back
+  // west.
+  devices::sim::Scenario s = Load("plus",
+                                  "[start]\nx_m = 3\n[goal]\nx_m = 0.3\ny_m = 0\nradius_m = 0.5\n"
+                                  "[[obstacles]]\nx_m = 3.75\ny_m = 0.42\nsize_m = [0.1, 0.1]\n"
+                                  "[[obstacles]]\nx_m = 3.75\ny_m = -0.42\nsize_m = [0.1, 0.1]\n"
+                                  "[[presses]]\nt_s = 1\nbutton = \"left\"\n"
+                                  "gesture = \"hold1\"\n");
+  s.duration_s = 60;
+  const SimResult r = RunScenario(s);
+  EXPECT_TRUE(r.reached_goal);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "around");
+  for (const auto& tr : r.transitions) {
+    EXPECT_NE(tr.to, nav::GuideState::kAvoiding)
+        << "at " << std::chrono::duration<double>(tr.at).count() << " s";
+  }
+  EXPECT_EQ(r.collisions, 0);
+}
+
 TEST_F(Junctions, PressesAtPlacesComeInTheOrderListed) {
   if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
   // East to x = 20, turned round there, and on the way back west a click on right at x = 14:
