@@ -10,14 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-// The per-pixel passes are written without branches so that the compiler vectorises them
-// (this file is built with -ftree-vectorize); under g++ on x86-64 each is built twice, for
-// AVX2 and for any x86-64, and the loader picks one for the CPU it runs on.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define IDOG_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define IDOG_VECTOR_CLONES
-#endif
+#include "nav_core/vector_clones.hpp"  // The per-pixel passes are written to be vectorised.
 
 namespace idog::nav {
 namespace {

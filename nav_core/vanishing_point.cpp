@@ -7,6 +7,7 @@
 
 #include "nav_core/edge_segments.hpp"
 #include "nav_core/segment_refine.hpp"
+#include "nav_core/vector_clones.hpp"
 
 namespace idog::nav {
 namespace {
@@ -57,13 +58,60 @@ double Support(const SegmentGeometry& g, cv::Point2d vp, double sin2_tol, double
 // point along its direction, and must not outvote them just by being numerous.
 constexpr int kScoreSectors = 12;  // DirectionSector12's.
 
-double Score(const std::vector<SegmentGeometry>& geo, cv::Point2d vp, double sin2_tol) {
+// The segments' geometry in columns, for the candidates' scores: a score is a pass over every
+// segment, a thousand times a frame, and in columns the support test (Support's, the same
+// arithmetic) vectorises (issue 14). The columns live in the estimator's buffer, kept from
+// frame to frame.
+struct SegmentColumns {
+  double *mx, *my, *dx, *dy, *half, *length;
+  double* support;  // Each segment's support of the candidate last scored.
+  std::size_t n;
+  SegmentColumns(const std::vector<SegmentGeometry>& geo, std::vector<double>& storage)
+      : n(geo.size()) {
+    storage.resize(7 * n);
+    double* p = storage.data();
+    for (double** c : {&mx, &my, &dx, &dy, &half, &length, &support}) {
+      *c = p;
+      p += n;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      mx[i] = geo[i].mid.x;
+      my[i] = geo[i].mid.y;
+      dx[i] = geo[i].dir.x;
+      dy[i] = geo[i].dir.y;
+      half[i] = geo[i].half_length;
+      length[i] = geo[i].length;
+    }
+  }
+};
+
+IDOG_VECTOR_CLONES void SupportColumns(const double* __restrict mx, const double* __restrict my,
+                                       const double* __restrict dx, const double* __restrict dy,
+                                       const double* __restrict half,
+                                       const double* __restrict length, std::size_t n, double vx,
+                                       double vy, double sin2_tol, double* __restrict out) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double wx = vx - mx[i], wy = vy - my[i];
+    const double t = wx * dx[i] + wy * dy[i];
+    const double cross = dx[i] * wy - dy[i] * wx;
+    // Where |t| > half the length, l2 >= t * t > 0; elsewhere the quotient is not used.
+    const double l2 = std::max(wx * wx + wy * wy, 1e-300);
+    const double sin2 = cross * cross / l2;
+    // A product, not a choice: the vectoriser takes no branch (0 or -0 where it is not).
+    const double supports = static_cast<double>((std::abs(t) > half[i]) & (sin2 < sin2_tol));
+    out[i] = length[i] * (1.0 - sin2 / sin2_tol) * supports;
+  }
+}
+
+double Score(const SegmentColumns& c, cv::Point2d vp, double sin2_tol) {
+  const std::size_t n = c.n;
+  SupportColumns(c.mx, c.my, c.dx, c.dy, c.half, c.length, n, vp.x, vp.y, sin2_tol, c.support);
   double sector[kScoreSectors] = {};
-  for (const SegmentGeometry& g : geo) {
-    const double s = Support(g, vp, sin2_tol, nullptr);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = c.support[i];
     if (s <= 0.0) continue;
     // The direction from the segment to the candidate: atan2(mid - vp) + pi, as before.
-    sector[DirectionSector12(vp.x - g.mid.x, vp.y - g.mid.y)] += s;
+    sector[DirectionSector12(vp.x - c.mx[i], vp.y - c.my[i])] += s;
   }
   double score = 0;
   for (double s : sector) score += std::sqrt(s);
@@ -300,6 +348,7 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
   }
   const double sin_tol = std::sin(options_.inlier_angle_deg * kPi / 180.0);
   const double sin2_tol = sin_tol * sin_tol;
+  const SegmentColumns columns(geo, columns_);
 
   // Candidates: every pair among the longest segments (deterministic, no sampling needed),
   // those meeting inside `where`; the best-scoring one.
@@ -317,7 +366,7 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
         const auto p = Intersect(lines[kept[order[a]]], lines[kept[order[b]]]);
         if (!p || !Inside(where, *p)) continue;
         ++tried;
-        const double score = Score(geo, *p, sin2_tol);
+        const double score = Score(columns, *p, sin2_tol);
         if (score > best_score) {
           best_score = score;
           best = p;

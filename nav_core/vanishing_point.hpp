@@ -102,6 +102,7 @@ class VanishingPointEstimator {
   TemporalMedian buffer_;
   EdgeSegmentDetector segments_;  // The robust method's buffers, kept from frame to frame.
   cv::Mat reduced_;               // The frame shrunk for finding segments.
+  std::vector<double> columns_;   // The segments' geometry in columns, for the scores.
   // The robust method's temporal reuse: the last frame's point (processed pixels), how many
   // frames in a row were found near it, and the confidence of the last full search.
   std::optional<cv::Point2d> track_;
