@@ -399,9 +399,7 @@ cv::Mat SimCamera::Render(const World& w, const RobotPose& pose, double t_s,
     cv::add(gray_, noise_up_[k](window), gray_);
     cv::subtract(gray_, noise_down_[k](window), gray_);
   }
-  cv::Mat bgr;
-  cv::cvtColor(gray_, bgr, cv::COLOR_GRAY2BGR);
-  return bgr;
+  return gray_.clone();  // The caller keeps it; gray_ is the next frame's.
 }
 
 }  // namespace idog::devices::sim

@@ -42,8 +42,10 @@ class SimCamera {
  public:
   explicit SimCamera(const CameraModel& model);
 
-  // An 8-bit BGR frame of the world at time t from the robot's pose. `frame_index` picks the
-  // noise, so a run is reproducible. Safe to call from one thread at a time per camera.
+  // An 8-bit grey frame of the world at time t from the robot's pose (the world has no colour;
+  // every consumer of frames takes grey as it takes BGR, and a BGR copy cost a conversion here
+  // and another back in the vision module, issue 13). `frame_index` picks the noise, so a run
+  // is reproducible. Safe to call from one thread at a time per camera.
   cv::Mat Render(const World& world, const RobotPose& pose, double t_s,
                  std::uint64_t frame_index) const;
 
