@@ -1,12 +1,21 @@
 #include "devices/audio/wav_sink.hpp"
 
 #include <algorithm>
+#include <filesystem>
+#include <system_error>
 #include <thread>
 
 namespace idog::devices::audio {
 
 Status WavSink::Open(const AudioFormat& format) {
   Close();
+  // The folder is made if it is missing (the shipped fallback is out/idog-speech.wav, and
+  // `idog run` from a fresh folder had no speech at all); if it cannot be, sf_open says why.
+  const std::filesystem::path parent = std::filesystem::path(path_).parent_path();
+  if (!parent.empty()) {
+    std::error_code ignored;
+    std::filesystem::create_directories(parent, ignored);
+  }
   SF_INFO info{};
   info.samplerate = format.rate_hz;
   info.channels = format.channels;

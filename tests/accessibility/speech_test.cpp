@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -110,6 +111,26 @@ TEST(Earcons, AFileAtTheWrongRateIsRefusedWithItsName) {
   const Status st = bank.Load(dir);
   EXPECT_FALSE(st.ok());
   EXPECT_NE(st.message().find("22050"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(WavSink, MakesTheFolderItWritesInto) {
+  // The shipped fallback is out/idog-speech.wav: run from a folder with no out/, there was no
+  // speech at all.
+  const std::string dir = TempPath("wav_folder");
+  fs::remove_all(dir);
+  devices::audio::WavSink w(dir + "/out/speech.wav");
+  ASSERT_TRUE(w.Open({22050, 1}).ok());
+  const std::int16_t x[4] = {1, 2, 3, 4};
+  EXPECT_TRUE(w.Write(x, 4).ok());
+  w.Close();
+  EXPECT_GT(fs::file_size(dir + "/out/speech.wav"), 44u);
+  // Where the folder cannot be made (a file stands in its place), it says so with the path.
+  std::ofstream(dir + "/file") << "x";
+  devices::audio::WavSink bad(dir + "/file/speech.wav");
+  const Status s = bad.Open({22050, 1});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(dir + "/file/speech.wav"), std::string::npos);
   fs::remove_all(dir);
 }
 
