@@ -121,29 +121,23 @@ TEST(Openings, ANarrowingIsNotTheCorridorsEnd) {
   // way through, not a wall across, though they cover more of the width (70%) than a wall
   // across needs (end_cover). A pillar and a stub across a corridor of Freiburg's building
   // 079 did so, and iDog stopped there to ask the way. The corridor ends at its wall 4.5 m on.
-  const auto pts = Scan({{-2, 1.5, 8, 1.5},
-                         {-2, -1.5, 8, -1.5},
-                         {2.0, 1.5, 2.0, 0.4},
-                         {2.0, 0.4, 2.2, 0.4},
-                         {2.2, 0.4, 2.2, 1.5},
-                         {2.0, -1.5, 2.0, -0.4},
-                         {2.0, -0.4, 2.2, -0.4},
-                         {2.2, -0.4, 2.2, -1.5},
-                         {4.5, -1.5, 4.5, 1.5}});
-  const OpeningsReport r = FindOpenings(pts, 0.0, 1.5, -1.5);
+  // The jambs reach from the walls to `inner` either side of the middle, 0.2 m deep.
+  const auto jambs = [](double inner) {
+    return Scan({{-2, 1.5, 8, 1.5},
+                 {-2, -1.5, 8, -1.5},
+                 {2.0, 1.5, 2.0, inner},
+                 {2.0, inner, 2.2, inner},
+                 {2.2, inner, 2.2, 1.5},
+                 {2.0, -1.5, 2.0, -inner},
+                 {2.0, -inner, 2.2, -inner},
+                 {2.2, -inner, 2.2, -1.5},
+                 {4.5, -1.5, 4.5, 1.5}});
+  };
+  const OpeningsReport r = FindOpenings(jambs(0.4), 0.0, 1.5, -1.5);
   ASSERT_TRUE(r.end_m);
   EXPECT_NEAR(*r.end_m, 4.5, 0.05);
   // Closed to a door's width (0.6 m, under min_width_m), it is a wall across.
-  const auto shut = Scan({{-2, 1.5, 8, 1.5},
-                          {-2, -1.5, 8, -1.5},
-                          {2.0, 1.5, 2.0, 0.3},
-                          {2.0, 0.3, 2.2, 0.3},
-                          {2.2, 0.3, 2.2, 1.5},
-                          {2.0, -1.5, 2.0, -0.3},
-                          {2.0, -0.3, 2.2, -0.3},
-                          {2.2, -0.3, 2.2, -1.5},
-                          {4.5, -1.5, 4.5, 1.5}});
-  const OpeningsReport s = FindOpenings(shut, 0.0, 1.5, -1.5);
+  const OpeningsReport s = FindOpenings(jambs(0.3), 0.0, 1.5, -1.5);
   ASSERT_TRUE(s.end_m);
   EXPECT_NEAR(*s.end_m, 2.0, 0.05);
 }
