@@ -207,8 +207,8 @@ void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low, doub
 }
 
 const cv::Mat& EdgeSegmentDetector::Edges(const cv::Mat& gray, double low, double high) {
-  cv::Sobel(gray, dx_, CV_16S, 1, 0, 3);
-  cv::Sobel(gray, dy_, CV_16S, 0, 1, 3);
+  // Both 3x3 Sobel derivatives in one pass (the same values as two cv::Sobel calls).
+  cv::spatialGradient(gray, dx_, dy_, 3);
   CannyClasses(dx_, dy_, low, high, mag_, state_, flood_);
   WriteEdges(state_, gray.rows, gray.cols, edges_, true);
   return edges_;
@@ -434,11 +434,21 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
   std::vector<char> dirty;
   bool first_pass = true;
   bool changed = true;
+  // Each pass's working columns, kept from pass to pass. The walks go along the pieces in
+  // direction order, so what they test of each piece (its direction, whether it is gone, its
+  // box) is laid out in that order: a walk reads memory in sequence, and looks a piece up by
+  // its index only when its box is near (one step in twenty on the York images).
+  std::vector<double> dir, len, kdir, kx0, ky0, kx1, ky1;
+  std::vector<std::size_t> by_dir, by_len, pos, dirty_at;
+  std::vector<char> gone, joined, kgone;
   while (changed && pieces.size() > 1) {
     changed = false;
     const std::size_t n = pieces.size();
-    std::vector<double> dir(n), len(n);
-    std::vector<std::size_t> by_dir(n), by_len(n), pos(n);
+    dir.resize(n);
+    len.resize(n);
+    by_dir.resize(n);
+    by_len.resize(n);
+    pos.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       dir[i] = pieces[i].DirectionDeg();
       len[i] = pieces[i].LengthPx();
@@ -452,32 +462,64 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
     // A cheap necessary test first: b can only join a when their bounding boxes, grown by
     // the gap and the offset allowed, overlap (b then has a point within gap + offset of a).
-    std::vector<cv::Rect2d> box(n);
-    for (std::size_t i = 0; i < n; ++i) box[i] = Box(pieces[i]);
-    auto near = [&](std::size_t i, std::size_t j) {
-      const cv::Rect2d& a = box[i];
-      const cv::Rect2d& b = box[j];
-      return a.x - reach <= b.x + b.width && b.x - reach <= a.x + a.width &&
-             a.y - reach <= b.y + b.height && b.y - reach <= a.y + a.height;
+    // Box edges as Box's rectangle gives them (x, x + width): the same test, bit for bit.
+    kdir.resize(n);
+    kx0.resize(n);
+    ky0.resize(n);
+    kx1.resize(n);
+    ky1.resize(n);
+    auto set_box = [&](std::size_t k, const ImageLine& l) {
+      const cv::Rect2d b = Box(l);
+      kx0[k] = b.x;
+      ky0[k] = b.y;
+      kx1[k] = b.x + b.width;
+      ky1[k] = b.y + b.height;
     };
-    std::vector<char> gone(n, 0), joined(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      kdir[k] = dir[by_dir[k]];
+      set_box(k, pieces[by_dir[k]]);
+    }
+    gone.assign(n, 0);
+    joined.assign(n, 0);
+    kgone.assign(n, 0);
     dirty.resize(n, 0);  // All 0 in the first pass, where every piece walks over all.
-    std::vector<std::size_t> dirty_at;  // by_dir places of the dirty pieces, ascending.
+    dirty_at.clear();    // by_dir places of the dirty pieces, ascending.
     for (std::size_t i = 0; i < n; ++i) {
       if (dirty[i]) dirty_at.push_back(pos[i]);
     }
     std::sort(dirty_at.begin(), dirty_at.end());
-    auto out_of_window = [&](std::size_t i, std::size_t j) {
-      double d = std::abs(dir[j] - dir[i]);
+    // i's direction and grown box, for its walks (the box grows as i joins others). The walks
+    // test in locals and these columns' own pointers, and leave the loop only for a piece whose
+    // box is near: the compiler keeps the whole test in registers.
+    struct Query {
+      double dir, x0, y0, x1, y1;
+    };
+    const double* const cdir = kdir.data();
+    const double *const cx0 = kx0.data(), *const cy0 = ky0.data();
+    const double *const cx1 = kx1.data(), *const cy1 = ky1.data();
+    const char* const cgone = kgone.data();
+    auto query = [&](std::size_t i) {
+      const std::size_t k = pos[i];
+      return Query{dir[i], cx0[k] - reach, cy0[k] - reach, cx1[k], cy1[k]};
+    };
+    const auto out_of_window = [cdir, window](const Query& q, std::size_t k) {
+      double d = std::abs(cdir[k] - q.dir);
       d = std::min(d, 180.0 - d);
       return d > window;
     };
-    // Tries to join j into i; true when it did.
-    auto try_join = [&](std::size_t i, std::size_t j) {
-      if (gone[j] || !near(i, j) || !joinable(pieces[i], pieces[j])) return false;
+    const auto near = [=](const Query& q, std::size_t k) {
+      return !cgone[k] && q.x0 <= cx1[k] && cx0[k] - reach <= q.x1 && q.y0 <= cy1[k] &&
+             cy0[k] - reach <= q.y1;
+    };
+    // Joins the piece at place k into i when it can; true when it did (q is then i's new box).
+    auto try_join = [&](std::size_t i, std::size_t k, Query& q) {
+      const std::size_t j = by_dir[k];
+      if (!joinable(pieces[i], pieces[j])) return false;
       pieces[i] = join(pieces[i], pieces[j]);
-      box[i] = Box(pieces[i]);
+      set_box(pos[i], pieces[i]);
+      q = query(i);
       gone[j] = 1;
+      kgone[k] = 1;
       changed = true;
       if (!joined[i]) {
         joined[i] = 1;
@@ -490,17 +532,18 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     };
     // The walk over all, from `first` steps away on `side`, round the seam.
     auto walk_all = [&](std::size_t i, int side, std::size_t first) {
+      Query q = query(i);
+      const std::ptrdiff_t here = static_cast<std::ptrdiff_t>(pos[i]);
       for (std::size_t step = first; step < n; ++step) {
-        std::ptrdiff_t k =
-            static_cast<std::ptrdiff_t>(pos[i]) + side * static_cast<std::ptrdiff_t>(step);
+        std::ptrdiff_t k = here + side * static_cast<std::ptrdiff_t>(step);
         if (k < 0) {
           k += count;
         } else if (k >= count) {
           k -= count;
         }
-        const std::size_t j = by_dir[static_cast<std::size_t>(k)];
-        if (out_of_window(i, j)) break;
-        try_join(i, j);
+        const auto at = static_cast<std::size_t>(k);
+        if (out_of_window(q, at)) break;
+        if (near(q, at)) try_join(i, at, q);
       }
     };
     // The walk over the dirty pieces only, in the walk over all's order. The pieces within
@@ -517,13 +560,15 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
                                          dirty_at.begin())
               : static_cast<std::size_t>(std::lower_bound(dirty_at.begin(), dirty_at.end(), here) -
                                          dirty_at.begin());
+      Query q = query(i);
       for (std::size_t t = 0; t < m; ++t) {
         const std::size_t at =
             side > 0 ? dirty_at[(start + t) % m] : dirty_at[(start + m - 1 - t) % m];
         if (at == here) continue;
-        const std::size_t j = by_dir[at];
-        if (out_of_window(i, j)) break;
-        if (try_join(i, j)) return side > 0 ? (at + n - here) % n : (here + n - at) % n;
+        if (out_of_window(q, at)) break;
+        if (near(q, at) && try_join(i, at, q)) {
+          return side > 0 ? (at + n - here) % n : (here + n - at) % n;
+        }
       }
       return 0;
     };
