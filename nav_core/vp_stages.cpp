@@ -14,6 +14,11 @@ constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 cv::Mat ToGray8(const cv::Mat& image, std::string* error) {
+  cv::Mat buffer;
+  return ToGray8(image, buffer, error);
+}
+
+cv::Mat ToGray8(const cv::Mat& image, cv::Mat& buffer, std::string* error) {
   if (image.empty()) {
     if (error) *error = "the image is empty";
     return {};
@@ -34,17 +39,15 @@ cv::Mat ToGray8(const cv::Mat& image, std::string* error) {
       if (error) *error = "unsupported pixel depth (expected 8-bit, 16-bit or float)";
       return {};
   }
-  cv::Mat gray;
   switch (depth8.channels()) {
     case 1:
-      gray = depth8;
-      break;
+      return depth8;
     case 3:
-      cv::cvtColor(depth8, gray, cv::COLOR_BGR2GRAY);
-      break;
+      cv::cvtColor(depth8, buffer, cv::COLOR_BGR2GRAY);
+      return buffer;
     case 4:
-      cv::cvtColor(depth8, gray, cv::COLOR_BGRA2GRAY);
-      break;
+      cv::cvtColor(depth8, buffer, cv::COLOR_BGRA2GRAY);
+      return buffer;
     default:
       if (error) {
         *error = "unsupported channel count " + std::to_string(depth8.channels()) +
@@ -52,27 +55,35 @@ cv::Mat ToGray8(const cv::Mat& image, std::string* error) {
       }
       return {};
   }
-  return gray;
 }
 
 cv::Mat Preprocess(const cv::Mat& gray8, const VpOptions& options) {
-  cv::Mat out = gray8;
+  cv::Mat a, b;
+  return Preprocess(gray8, options, a, b);
+}
+
+const cv::Mat& Preprocess(const cv::Mat& gray8, const VpOptions& options, cv::Mat& a, cv::Mat& b) {
+  // Each step reads the last one's result and writes the other buffer.
+  const cv::Mat* in = &gray8;
+  cv::Mat* out = &a;
+  const auto next = [&] {
+    in = out;
+    out = out == &a ? &b : &a;
+  };
   if (options.equalize_histogram) {
-    cv::Mat eq;
-    cv::equalizeHist(out, eq);
-    out = eq;
+    cv::equalizeHist(*in, *out);
+    next();
   }
   if (options.median_kernel_px > 1) {
-    cv::Mat med;
-    cv::medianBlur(out, med, options.median_kernel_px);
-    out = med;
+    cv::medianBlur(*in, *out, options.median_kernel_px);
+    next();
   }
   if (options.gaussian_sigma_px > 0.0) {
-    cv::Mat g;
-    cv::GaussianBlur(out, g, cv::Size(0, 0), options.gaussian_sigma_px);
-    out = g;
+    const int k = 2 * static_cast<int>(std::ceil(2.0 * options.gaussian_sigma_px)) + 1;
+    cv::GaussianBlur(*in, *out, cv::Size(k, k), options.gaussian_sigma_px);
+    next();
   }
-  return out;
+  return *in;
 }
 
 CannyThresholds AdaptiveCannyThresholds(const cv::Mat& preprocessed, const VpOptions& options) {

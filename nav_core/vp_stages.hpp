@@ -20,10 +20,18 @@ namespace idog::nav {
 // images are scaled by 1/257, float images are taken as 0..1. Returns an empty Mat and sets
 // *error for anything else (2 channels, 5+ channels, other depths).
 cv::Mat ToGray8(const cv::Mat& image, std::string* error);
+// The same, converting into `buffer` (reused from call to call: no allocation once it has the
+// frame's size); the result is `image` itself when that is 8-bit gray already, or `buffer`.
+cv::Mat ToGray8(const cv::Mat& image, cv::Mat& buffer, std::string* error);
 
 // Step 1: histogram equalisation and median filter (each as the options ask), then the
 // optional Gaussian smoothing.
 cv::Mat Preprocess(const cv::Mat& gray8, const VpOptions& options);
+// The same into two buffers kept by the caller (which must not share `gray8`'s pixels): the
+// result is `gray8` when no step is on, else one of the buffers. The Gaussian's kernel spans
+// +-2 sigma (5 taps at sigma 1; OpenCV's own choice, +-3 sigma, is twice the time for weights
+// under 1.1 %).
+const cv::Mat& Preprocess(const cv::Mat& gray8, const VpOptions& options, cv::Mat& a, cv::Mat& b);
 
 // Step 2: high = canny_high_per_mean x mean intensity, low = canny_low_per_high x high.
 struct CannyThresholds {

@@ -61,6 +61,58 @@ TEST(Preprocess, EqualisationSpreadsTheHistogram) {
   EXPECT_GT(hi - lo, 200);
 }
 
+TEST(ToGray8, ConvertsIntoTheCallersBufferFrameAfterFrame) {
+  std::string error;
+  cv::Mat buffer;
+  const cv::Mat bgr(30, 40, CV_8UC3, cv::Scalar(10, 20, 30));
+  const cv::Mat first = ToGray8(bgr, buffer, &error);
+  ASSERT_EQ(first.type(), CV_8UC1);
+  EXPECT_EQ(first.data, buffer.data);
+  EXPECT_EQ(cv::norm(first, ToGray8(bgr, &error), cv::NORM_INF), 0.0);
+  const std::uint8_t* const pixels = buffer.data;
+  ToGray8(cv::Mat(30, 40, CV_8UC3, cv::Scalar(90, 20, 30)), buffer, &error);
+  EXPECT_EQ(buffer.data, pixels);  // The same frame size: no new allocation.
+  // Gray comes back as itself, untouched and uncopied.
+  const cv::Mat gray(30, 40, CV_8UC1, cv::Scalar(7));
+  EXPECT_EQ(ToGray8(gray, buffer, &error).data, gray.data);
+}
+
+TEST(Preprocess, WithBuffersGivesWhatTheAllocatingFormGives) {
+  cv::Mat img(60, 80, CV_8UC1);
+  cv::randu(img, 0, 255);
+  cv::Mat a, b;
+  for (VpOptions o : {VpOptions::Paper(), VpOptions::Robust()}) {
+    const cv::Mat expected = Preprocess(img, o);
+    const cv::Mat& got = Preprocess(img, o, a, b);
+    EXPECT_TRUE(&got == &a || &got == &b);
+    EXPECT_EQ(cv::norm(got, expected, cv::NORM_INF), 0.0);
+    EXPECT_NE(got.data, img.data);
+    const std::uint8_t* const pixels = got.data;
+    EXPECT_EQ(Preprocess(img, o, a, b).data, pixels);  // The second frame reuses the buffer.
+  }
+  VpOptions none = VpOptions::Paper();
+  none.equalize_histogram = false;
+  none.median_kernel_px = 0;
+  EXPECT_EQ(&Preprocess(img, none, a, b), &img);
+}
+
+TEST(Preprocess, TheGaussianSpansTwoSigmaEachSide) {
+  // A bright column spreads over 5 columns at sigma 1 (OpenCV's own kernel, +-3 sigma, puts
+  // 1 in the columns 3 away), its sum kept.
+  cv::Mat img(21, 21, CV_8UC1, cv::Scalar(0));
+  img.col(10).setTo(255);
+  VpOptions o = VpOptions::Robust();
+  o.gaussian_sigma_px = 1.0;
+  const cv::Mat out = Preprocess(img, o);
+  EXPECT_GT(out.at<std::uint8_t>(10, 12), 0);
+  EXPECT_EQ(out.at<std::uint8_t>(10, 13), 0);
+  EXPECT_EQ(out.at<std::uint8_t>(10, 7), 0);
+  EXPECT_NEAR(cv::sum(out.row(10))[0], 255.0, 3.0);
+  cv::Mat wide;
+  cv::GaussianBlur(img, wide, cv::Size(0, 0), 1.0);
+  EXPECT_GT(wide.at<std::uint8_t>(10, 13), 0);  // What the test tells apart.
+}
+
 TEST(AdaptiveCannyThresholds, FollowThePaperRatios) {
   const cv::Mat img(20, 20, CV_8UC1, cv::Scalar(100));
   const CannyThresholds t = AdaptiveCannyThresholds(img, VpOptions::Paper());
