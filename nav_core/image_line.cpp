@@ -78,11 +78,8 @@ double ImageLine::DirectionDeg() const {
 double ImageLine::LengthPx() const { return std::hypot(p1.x - p0.x, p1.y - p0.y); }
 
 std::optional<cv::Point2d> Intersect(const ImageLine& a, const ImageLine& b) {
-  const double a1 = std::cos(a.theta_rad), b1 = std::sin(a.theta_rad);
-  const double a2 = std::cos(b.theta_rad), b2 = std::sin(b.theta_rad);
-  const double det = a1 * b2 - a2 * b1;  // sin of the angle between the lines.
-  if (std::abs(det) < 2e-4) return std::nullopt;
-  return cv::Point2d((a.rho_px * b2 - b.rho_px * b1) / det, (a1 * b.rho_px - a2 * a.rho_px) / det);
+  return Intersect(LineNormal{std::cos(a.theta_rad), std::sin(a.theta_rad), a.rho_px},
+                   LineNormal{std::cos(b.theta_rad), std::sin(b.theta_rad), b.rho_px});
 }
 
 double AngleFromHorizontalDeg(const ImageLine& line) {

@@ -3,6 +3,7 @@
 // angle at which a segment points at a point.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -43,6 +44,16 @@ struct ImageLine {
 
 // Intersection of two lines; nullopt when they are parallel (within ~0.01 degrees).
 std::optional<cv::Point2d> Intersect(const ImageLine& a, const ImageLine& b);
+// The same from the lines' normals (cos theta, sin theta) and rho, worked out beforehand: the
+// same arithmetic, so the same point.
+struct LineNormal {
+  double c, s, rho;
+};
+inline std::optional<cv::Point2d> Intersect(const LineNormal& a, const LineNormal& b) {
+  const double det = a.c * b.s - b.c * a.s;  // sin of the angle between the lines.
+  if (std::abs(det) < 2e-4) return std::nullopt;
+  return cv::Point2d((a.rho * b.s - b.rho * a.s) / det, (a.c * b.rho - b.c * a.rho) / det);
+}
 
 // Smallest angle, degrees in [0, 90], between a line direction and the horizontal / vertical.
 double AngleFromHorizontalDeg(const ImageLine& line);

@@ -357,13 +357,20 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
   std::sort(order.begin(), order.end(),
             [&](int a, int b) { return geo[a].length > geo[b].length; });
   const int h = std::min<int>(static_cast<int>(order.size()), options_.hypothesis_segments);
+  // The hypothesis lines' normals, once (Intersect's arithmetic on them, not its four calls
+  // of cos and sin a pair: 1770 pairs at 60 lines).
+  hypothesis_.resize(static_cast<std::size_t>(h));
+  for (int a = 0; a < h; ++a) {
+    const ImageLine& l = lines[kept[order[a]]];
+    hypothesis_[a] = {std::cos(l.theta_rad), std::sin(l.theta_rad), l.rho_px};
+  }
   int tried = 0;
   const auto search = [&](const cv::Rect2d& where) {
     double best_score = 0;
     std::optional<cv::Point2d> best;
     for (int a = 0; a < h; ++a) {
       for (int b = a + 1; b < h; ++b) {
-        const auto p = Intersect(lines[kept[order[a]]], lines[kept[order[b]]]);
+        const auto p = Intersect(hypothesis_[a], hypothesis_[b]);
         if (!p || !Inside(where, *p)) continue;
         ++tried;
         const double score = Score(columns, *p, sin2_tol);

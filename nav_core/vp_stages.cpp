@@ -259,25 +259,4 @@ int Deviation(double vp_x, double principal_x, int image_width) {
   return static_cast<int>(std::lround(std::clamp(d, 0.0, 255.0)));
 }
 
-int DirectionSector12(double x, double y) {
-  constexpr double kTan30 = 0.57735026918962576, kTan60 = 1.7320508075688772;
-  int quarter = 0;  // Turned by quarters into x > 0, y >= 0.
-  if (y == 0 && x > 0) return 11;
-  if (x <= 0 && y > 0) {
-    quarter = 1;
-    std::swap(x, y);
-    y = -y;
-  } else if (x < 0 && y <= 0) {
-    quarter = 2;
-    x = -x;
-    y = -y;
-  } else if (x >= 0 && y < 0) {
-    quarter = 3;
-    std::swap(x, y);
-    x = -x;
-  }
-  const int third = y < x * kTan30 ? 0 : y < x * kTan60 ? 1 : 2;
-  return 3 * quarter + third;
-}
-
 }  // namespace idog::nav

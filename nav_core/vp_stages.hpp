@@ -7,6 +7,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -106,6 +107,25 @@ int Deviation(double vp_x, double principal_x, int image_width);
 // without the arc tangent (issue 14: it was 3.5 % of the robust estimator's time, in the
 // consensus's score); a direction within rounding of an edge may fall on its other side.
 // Not for (0, 0).
-int DirectionSector12(double x, double y);
+inline int DirectionSector12(double x, double y) {
+  constexpr double kTan30 = 0.57735026918962576, kTan60 = 1.7320508075688772;
+  int quarter = 0;  // Turned by quarters into x > 0, y >= 0.
+  if (y == 0 && x > 0) return 11;
+  if (x <= 0 && y > 0) {
+    quarter = 1;
+    std::swap(x, y);
+    y = -y;
+  } else if (x < 0 && y <= 0) {
+    quarter = 2;
+    x = -x;
+    y = -y;
+  } else if (x >= 0 && y < 0) {
+    quarter = 3;
+    std::swap(x, y);
+    x = -x;
+  }
+  const int third = y < x * kTan30 ? 0 : y < x * kTan60 ? 1 : 2;
+  return 3 * quarter + third;
+}
 
 }  // namespace idog::nav
