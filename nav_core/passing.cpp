@@ -17,6 +17,8 @@ constexpr double kSteerLagS = 0.5;
 constexpr double kStandingMps = 0.05;
 // Standing aside for someone coming keeps clear of what lies this near ahead (or beside).
 constexpr double kStandAsideNearM = 2.0;
+// A bearing within this of a near return is in its shadow (the laser's step is a third of it).
+constexpr double kShadowRad = 1.0 * kPi / 180.0;
 constexpr double kClosingHorizonS = 1.0;
 // The user walks beside the robot and up to this far behind its centre.
 constexpr double kUserBehindM = 0.3;
@@ -196,7 +198,17 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
 
   // The best place considering someone coming wherever they are, and what stands still as far
   // as `still_window_m` ahead.
-  auto search = [&](double still_window_m) -> std::optional<double> {
+  // Things standing still count from still_from_m (exclusive) to still_window_m ahead; `timing`:
+  // the robot must get to the place before what lies in between.
+  // `shadow`, when given: the bearings (sorted) of what is near, behind which the laser sees
+  // nothing; a place must then be seen, its edges and middle, from still_from_m to the
+  // stretch's end.
+  // `tan_reach`: the steepest the robot may go to get there; `edge_m`: how far from the robot's
+  // centre a return must be when the robot comes level with it; `lag_m`: the way lost turning
+  // to go there, when not already under way.
+  auto search = [&](double still_from_m, double still_window_m, bool timing, double tan_reach,
+                    double edge_m, double lag_m,
+                    const std::vector<double>* shadow) -> std::optional<double> {
     double best_cost = std::numeric_limits<double>::infinity();
     std::optional<double> best;
     const int steps = hi >= lo ? static_cast<int>((hi - lo) / o.resolution_m) : -1;
@@ -211,7 +223,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       double squeeze = std::max(0.0, wall_squeeze(y) - line_squeeze);
       double oncoming_penalty = 0;
       for (const Obstacle& ob : obstacles) {
-        if (!ob.oncoming && ob.near_x > still_window_m) continue;
+        if (!ob.oncoming && (ob.near_x > still_window_m || ob.near_x <= still_from_m)) continue;
         const double dy = ob.q.y - y;
         if (std::abs(dy) < r + o.pass_clearance_m) {
           possible = false;
@@ -219,22 +231,36 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
         }
         if (dy * s > 0) squeeze = std::max(squeeze, user_reach - dy * s);
         // Getting there: crossing the lanes between here and y before this return.
-        const double from = std::min(0.0, y) - reach_half, to = std::max(0.0, y) + reach_half;
-        if (ob.q.y > from && ob.q.y < to && !(ob.oncoming && committed)) {
-          const double across_m = y >= 0 ? ob.q.y + reach_half : reach_half - ob.q.y;
+        // Once on its way round (the last choice on this side), as close as any pass: the
+        // choice holds from scan to scan (a scan's noise must not stop it, then start it).
+        const double edge = committed ? std::min(edge_m, reach_half) : edge_m;
+        const double from = std::min(0.0, y) - edge, to = std::max(0.0, y) + edge;
+        if (timing && ob.q.y > from && ob.q.y < to && !(ob.oncoming && committed)) {
+          const double across_m = y >= 0 ? ob.q.y + edge : edge - ob.q.y;
           // Already on its way to that side: no time lost turning.
           const bool under_way = committed || lateral_now_mps * (y >= 0 ? 1 : -1) > 0.05;
           const bool late =
               ob.oncoming
                   ? lateral_mps * std::max(0.0, ob.meet_s - (under_way ? 0.0 : kSteerLagS)) <
                         across_m
-                  : ob.q.x < r + (under_way ? 0.0 : kSteerLagM) + across_m / tan_pass;
+                  : ob.q.x < r + (under_way ? 0.0 : lag_m) + across_m / tan_reach;
           if (across_m > 0 && late) {
             possible = false;
             break;
           }
         }
         if (ob.oncoming && (ob.track_y - y) * o.keep_side > 0) oncoming_penalty = 0.5;
+      }
+      if (possible && shadow) {
+        for (const double x : {still_from_m, o.lookahead_m}) {
+          for (const double edge : {-r, 0.0, r}) {
+            const double b = std::atan2(y + edge, x);
+            const auto it = std::lower_bound(shadow->begin(), shadow->end(), b);
+            const bool behind = (it != shadow->end() && *it - b < kShadowRad) ||
+                                (it != shadow->begin() && b - *(it - 1) < kShadowRad);
+            possible = possible && !behind;
+          }
+        }
       }
       if (!possible) continue;
       double cost = std::abs(y - in.line_m) + 10.0 * squeeze + oncoming_penalty;
@@ -250,10 +276,40 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   // Everything in the stretch at once; else, when someone is coming, what is near first (the
   // rest is planned for as it comes): passing a person with a box beyond them is one thing at
   // a time (a random world found it standing aside into the person's lane, issue 15).
-  std::optional<double> best = search(o.lookahead_m);
+  constexpr double kAll = -std::numeric_limits<double>::infinity();
+  std::optional<double> best =
+      search(kAll, o.lookahead_m, true, tan_pass, reach_half, kSteerLagM, nullptr);
   if (!best && plan.oncoming) {
     for (const double window : {2.0, 1.0}) {
-      if (!best) best = search(window);
+      if (!best) best = search(kAll, window, true, tan_pass, reach_half, kSteerLagM, nullptr);
+    }
+  } else if (!best && in.speed_mps < kStandingMps) {
+    // Held standing by things standing still: one at a time, when past what is near there is
+    // a way on past what lies beyond it as well (a slalom). Turned into a side corridor of the
+    // CSAIL floor plan, a block's corner half a metre ahead on one side and a chair four
+    // metres on on the other left no one lane free of both, and the robot, facing the corner,
+    // called the way blocked. A wall across (the corridor's end) leaves no way on beyond: no
+    // gap, as before. Only once held: on the move, what is ahead is passed whole, as before,
+    // and the speed limit brings it to a stand short of it first.
+    // Round the near thing at the passing angle, not the dodge angle a start from standing
+    // allows, and at the pass clearance from each of its returns by the time it is level with
+    // it, not only just past it (it turns on the spot first: no way is lost turning). The
+    // lane must be reached before the robot is beside it: leaving at 50 degrees, a random
+    // world had it pass a box 0.14 m off, its edge still coming across. The way on must be
+    // seen: behind what is near the laser sees nothing, and a wall across in its shadow is no
+    // way on.
+    const double tan_gentle = std::tan(o.max_pass_deg * kPi / 180.0);
+    std::vector<double> shadow;
+    for (const double window : {2.0, 1.0}) {
+      shadow.clear();
+      for (const Obstacle& ob : obstacles) {
+        if (ob.near_x <= window && ob.q.x > 0) shadow.push_back(std::atan2(ob.q.y, ob.q.x));
+      }
+      std::sort(shadow.begin(), shadow.end());
+      if (search(window, o.lookahead_m, false, tan_pass, reach_half, kSteerLagM, &shadow)) {
+        best = search(kAll, window, true, tan_gentle, r + o.pass_clearance_m, 0.0, nullptr);
+        if (best) break;
+      }
     }
   }
   // The free distance ahead, along the corridor, in its lane now and in the lane it goes to

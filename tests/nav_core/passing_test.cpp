@@ -259,6 +259,37 @@ TEST(WayPast, WithSomeoneComingWhatIsNearIsPlannedFirst) {
   EXPECT_NEAR(bins.plan.from_line_m, 0.0, 0.05);
 }
 
+TEST(WayPast, ThingsStandingStillArePassedOneAtATimeWhenThereIsAWayOnBeyond) {
+  // A bin 1.2 m ahead on the right and another 3.6 m ahead on the left of a 2.8 m corridor:
+  // no one lane passes both, but past the near one (on its left) there is a way on, seen,
+  // past the far one (on its right). CSAIL's floor plan had this just after a turn: a block's
+  // corner on one side, a chair on the other.
+  const std::vector<Disc> bins = {{{1.2, -0.45}, 0.15}, {{3.6, 0.45}, 0.2}};
+  // On the move there is no one lane: it holds its lane, and the speed limit brings it to a
+  // stand short of the near bin; held standing, it goes round one bin, then the other.
+  EXPECT_FALSE(Choose(Scan(1.4, bins)).plan.gap);
+  const Plan p = Choose(Scan(1.4, bins), {}, 0.0);
+  ASSERT_TRUE(p.plan.gap);
+  EXPECT_GT(p.plan.target_m, -0.3 + 0.17 + 0.3 - 0.02);  // Left of the near bin, with room.
+  EXPECT_EQ(p.plan.side, PassSide::kObstacleRight);
+  // Only the far one: straight past it on the right; only the near one: on its left.
+  EXPECT_LT(Choose(Scan(1.4, {bins[1]})).plan.target_m, 0.25 - 0.17 - 0.3 + 0.02);
+  EXPECT_GT(Choose(Scan(1.4, {bins[0]})).plan.target_m, 0.0);
+
+  // Too near to get round with the pass clearance at the passing angle: it waits.
+  EXPECT_FALSE(Choose(Scan(1.4, {{{0.6, -0.35}, 0.15}, bins[1]}), {}, 0.0).plan.gap);
+
+  // A near bin with a wall across 3.5 m on (the corridor's end, say): past the bin there is
+  // no way on, so there is no gap, as wall to wall. Nor is the stretch of wall hidden behind
+  // the bin a way on: the laser does not see it (here the returns it does see leave a lane
+  // past the bin's shadow that looks free).
+  std::vector<Disc> end = {{{1.5, -0.35}, 0.3}};
+  for (double y = -1.35; y <= 1.35; y += 0.1) end.push_back({{3.5, y}, 0.06});
+  EXPECT_FALSE(Choose(Scan(1.4, end), {}, 0.0).plan.gap);
+  end[0] = bins[0];
+  EXPECT_FALSE(Choose(Scan(1.4, end), {}, 0.0).plan.gap);
+}
+
 TEST(WayPast, HeldStandingItMayLeaveSteeper) {
   // A bin just ahead and a little right: moving at the guiding speed it is too late to get
   // round it at 30 degrees; standing, it turns on the spot first and leaves at 50.
