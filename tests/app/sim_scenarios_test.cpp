@@ -149,6 +149,8 @@ INSTANTIATE_TEST_SUITE_P(
         // Turns the user asks for at junctions.
         Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
         Expect{"csail_junctions.toml", false, true, {}, -1, "LR"},
+        // Where the corridor steps sideways: left, and right again at once.
+        Expect{"csail_jog.toml", false, true, {}, -1, "LR"},
         // And with people and things on the way (issue 13's route with issue 12's obstacles).
         Expect{"intel_loop_people.toml", false, true, {}, -1, "LLL"},
         // Turned round on the way (a left hold) and asked at corners: five on CSAIL, three on
@@ -170,7 +172,7 @@ TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
   }
-  EXPECT_EQ(n, 21);  // Each has its case above.
+  EXPECT_EQ(n, 22);  // Each has its case above.
 }
 
 TEST(SimPlot, DrawsAFloorPlanRun) {
