@@ -72,7 +72,12 @@ cv::Mat DrawSyntheticCorridor(const SyntheticCorridorOptions& o) {
   }
   // Clutter: segments in random places and directions.
   for (int i = 0; i < o.clutter_lines; ++i) {
-    const cv::Point2d a(u(rng) * w, u(rng) * h);
+    // Drawn one at a time: a constructor's arguments are evaluated in an unspecified order,
+    // g++ and clang drew these two the other way round, and one seed made two images (the
+    // sanitizer build's clang saw another corridor than the release build's g++). The order
+    // g++ drew them in is kept.
+    const double ay = u(rng), ax = u(rng);
+    const cv::Point2d a(ax * w, ay * h);
     const double ang = u(rng) * CV_PI, len = 40 + 120 * u(rng);
     const cv::Point2d b = a + cv::Point2d(std::cos(ang), std::sin(ang)) * len;
     const double v = u(rng) < 0.5 ? 30 : 235;

@@ -26,6 +26,19 @@ cv::Mat Corridor(cv::Point2d vp, int clutter = 0, std::uint64_t seed = 1) {
   return DrawSyntheticCorridor(o);
 }
 
+// The test corridor is one image for a seed, whatever compiler built it: its random clutter
+// was drawn in an order the language leaves open, and the sanitizer build's clang drew
+// another corridor than the release build's g++ (a test passed in one and failed in the other).
+TEST(SyntheticCorridorImage, IsTheSameWhateverTheCompiler) {
+  const cv::Mat img = Corridor({420, 260}, 8, 11);
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the pixels.
+  for (int y = 0; y < img.rows; ++y) {
+    const std::uint8_t* row = img.ptr<std::uint8_t>(y);
+    for (std::size_t x = 0; x < img.cols * img.elemSize(); ++x) h = (h ^ row[x]) * 1099511628211ull;
+  }
+  EXPECT_EQ(h, 6049923930748820895ull);
+}
+
 struct Case {
   cv::Point2d vp;
   int clutter;
