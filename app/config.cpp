@@ -225,9 +225,10 @@ void ReadGuide(TableReader& r, Config& config) {
   p.keep_side = keep_side == "left" ? 1 : -1;
   r.Number("user_width_m", p.user_width_m, 0, 1.5);
   r.Number("blocked_after_s", p.blocked_after_s, 0.5, 120);
-  // Junctions (issue 13): how wide an opening asked for must be, and whether openings are said
-  // as iDog passes them.
+  // Junctions (issue 13): how wide and how deep an opening asked for must be, and whether
+  // openings are said as iDog passes them.
   r.Number("min_turn_width_m", config.control.junctions.min_turn_width_m, 0.6, 5);
+  r.Number("min_turn_depth_m", config.control.junctions.min_turn_depth_m, 0.3, 5);
   r.Bool("announce_openings", config.control.junctions.announce_openings);
 }
 

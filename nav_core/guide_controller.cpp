@@ -88,6 +88,9 @@ Status ControlOptions::Validate() const {
   if (!(j.min_turn_width_m >= 0.6 && j.min_turn_width_m <= 5)) {
     return Status::Error("guide option 'min_turn_width_m' must be 0.6 to 5 m");
   }
+  if (!(j.min_turn_depth_m >= 0.3 && j.min_turn_depth_m <= 5)) {
+    return Status::Error("guide option 'min_turn_depth_m' must be 0.3 to 5 m");
+  }
   if (!(j.announce_every_s >= 0 && j.announce_every_s <= 60)) {
     return Status::Error("guide option 'announce_every_s' must be 0 to 60 s");
   }

@@ -34,6 +34,10 @@ namespace idog::nav {
 // as iDog passes them, the next one on a side taken when asked, and the corridor's end.
 struct JunctionOptions {
   double min_turn_width_m = 1.2;  // An opening asked for is at least this wide.
+  // ...and goes at least this far beyond the wall's line, as the laser sees it: a recess, a
+  // niche or a doorway's reveal is no way on (Freiburg 079: a 1.3 m recess 0.5 m deep, 2 m
+  // short of the side passage asked for, turned the robot into the corridor's wall).
+  double min_turn_depth_m = 1.0;
   bool announce_openings = true;  // "Opening on the left" as iDog passes one.
   double announce_every_s = 3.0;  // At most one such announcement in this time.
   // A turn begins when the middle of the opening is this far ahead (the arc's radius is

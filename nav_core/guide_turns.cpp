@@ -110,7 +110,8 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     // the CSAIL floor plan. One seen nearer is the same junction measured again, or a door.
     std::optional<double> same, beyond;
     for (const Opening& op : out.openings.openings) {
-      if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m || op.end_m < 0.3)
+      if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m ||
+          op.depth_m < o.min_turn_depth_m || op.end_m < 0.3)
         continue;
       const double at = along + op.centre_m();
       if (!turn_at_along_m_ || std::abs(at - *turn_at_along_m_) < 1.0) {

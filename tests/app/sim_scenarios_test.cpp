@@ -416,6 +416,11 @@ class Junctions : public ::testing::Test {
     Draw("tee", [](double x, double y) {
       return (x > -1 && x < 20 && std::abs(y) < 1.2) || (x > 20 && x < 21.8 && std::abs(y) < 15);
     });
+    // The crossing with a recess in the right wall 4 m before it: 1.4 m wide, 0.6 m deep.
+    Draw("niche", [](double x, double y) {
+      return (x > -1 && x < 30 && std::abs(y) < 1.2) || (x > 10 && x < 11.8 && std::abs(y) < 15) ||
+             (x > 5.5 && x < 6.9 && y > -1.8 && y < 0);
+    });
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   template <typename Free>
@@ -463,6 +468,22 @@ TEST_F(Junctions, AClickOnRightTakesTheNextRightNotTheLeftBeforeIt) {
   const auto said = Said(r);
   EXPECT_NE(std::find(said.begin(), said.end(), "Next right."), said.end());
   EXPECT_NE(std::find(said.begin(), said.end(), "Turning right."), said.end());
+  EXPECT_GE(r.min_wall_clearance_m, 0.2);
+}
+
+TEST_F(Junctions, ARecessIsNoWayOn) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
+  // A right asked for before a recess as wide as a corridor but 0.6 m deep: the turn is into
+  // the side corridor beyond it (min_turn_depth_m), as in Freiburg 079's corridor, where a
+  // recess 0.5 m deep took the turn into the wall.
+  const SimResult r = RunScenario(Load("niche",
+                                       "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = -10\n"
+                                       "[[presses]]\nt_s = 2\nbutton = \"right\"\n"));
+  EXPECT_TRUE(r.reached_goal);
+  EXPECT_EQ(r.collisions, 0);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "right");
+  EXPECT_NEAR(r.turns[0].x_m, 10.7, 0.15);
   EXPECT_GE(r.min_wall_clearance_m, 0.2);
 }
 
