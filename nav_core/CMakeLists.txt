@@ -12,6 +12,7 @@ add_library(idog_nav_core
   people_tracker.cpp
   pid.cpp
   safety_envelope.cpp
+  segment_merge.cpp
   segment_refine.cpp
   supervisor.cpp
   scan_filters.cpp

@@ -445,6 +445,12 @@ class Junctions : public ::testing::Test {
     EXPECT_TRUE(l.scenario) << (l.errors.empty() ? "" : l.errors[0]);
     return l.scenario.value_or(devices::sim::Scenario{});
   }
+  // From x = 1 on `map`'s corridor, a right asked for at 2 s, to the side corridor south.
+  SimResult RightToTheSideCorridor(const std::string& map) {
+    return RunScenario(Load(map,
+                            "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = -10\n"
+                            "[[presses]]\nt_s = 2\nbutton = \"right\"\n"));
+  }
   static std::vector<std::string> Said(const SimResult& r) {
     std::vector<std::string> out;
     for (const auto& s : r.speech) out.push_back(s.text);
@@ -455,9 +461,7 @@ class Junctions : public ::testing::Test {
 
 TEST_F(Junctions, AClickOnRightTakesTheNextRightNotTheLeftBeforeIt) {
   if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
-  const SimResult r = RunScenario(Load("plus",
-                                       "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = -10\n"
-                                       "[[presses]]\nt_s = 2\nbutton = \"right\"\n"));
+  const SimResult r = RightToTheSideCorridor("plus");
   EXPECT_TRUE(r.reached_goal);
   EXPECT_EQ(r.collisions, 0);
   ASSERT_EQ(r.turns.size(), 1u);
@@ -476,9 +480,7 @@ TEST_F(Junctions, ARecessIsNoWayOn) {
   // A right asked for before a recess as wide as a corridor but 0.6 m deep: the turn is into
   // the side corridor beyond it (min_turn_depth_m), as in Freiburg 079's corridor, where a
   // recess 0.5 m deep took the turn into the wall.
-  const SimResult r = RunScenario(Load("niche",
-                                       "[start]\nx_m = 1\n[goal]\nx_m = 10.9\ny_m = -10\n"
-                                       "[[presses]]\nt_s = 2\nbutton = \"right\"\n"));
+  const SimResult r = RightToTheSideCorridor("niche");
   EXPECT_TRUE(r.reached_goal);
   EXPECT_EQ(r.collisions, 0);
   ASSERT_EQ(r.turns.size(), 1u);

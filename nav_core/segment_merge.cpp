@@ -1,0 +1,245 @@
+// Joining the collinear pieces of one edge (MergeCollinear, edge_segments.hpp): the edge
+// detector's last stage, in a file of its own.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "nav_core/edge_segments.hpp"
+
+namespace idog::nav {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
+                                      const EdgeSegmentOptions& options) {
+  const double cos_angle = std::cos(options.merge_angle_deg * kPi / 180.0);
+  // Can b be joined to a? Both directions agree, b's ends lie on a's line and a's on b's, and
+  // the gap between them along a's direction is small.
+  auto joinable = [&](const ImageLine& a, const ImageLine& b) {
+    const cv::Point2d da = a.p1 - a.p0, db = b.p1 - b.p0;
+    const double la = std::sqrt(da.dot(da)), lb = std::sqrt(db.dot(db));
+    if (la <= 0 || lb <= 0) return false;
+    if (std::abs(da.dot(db)) < cos_angle * la * lb) return false;
+    // Distances to each line from its unit normal, without trigonometry.
+    const cv::Point2d na(-da.y / la, da.x / la), nb(-db.y / lb, db.x / lb);
+    const double tol = options.merge_offset_px;
+    if (std::abs((b.p0 - a.p0).dot(na)) > tol || std::abs((b.p1 - a.p0).dot(na)) > tol ||
+        std::abs((a.p0 - b.p0).dot(nb)) > tol || std::abs((a.p1 - b.p0).dot(nb)) > tol) {
+      return false;
+    }
+    const cv::Point2d u = da / la;
+    const double b0 = (b.p0 - a.p0).dot(u), b1 = (b.p1 - a.p0).dot(u);
+    const double gap = std::max(std::min(b0, b1) - la, -std::max(b0, b1));
+    return gap <= options.merge_gap_px;
+  };
+  // Joins b into a: the line through both pieces' end points, weighted by length, spanning
+  // the extremes of their projections.
+  auto join = [](const ImageLine& a, const ImageLine& b) {
+    const double la = a.LengthPx(), lb = b.LengthPx();
+    cv::Point2d ua = (a.p1 - a.p0) / la, ub = (b.p1 - b.p0) / lb;
+    if (ua.dot(ub) < 0) ub = -ub;
+    cv::Point2d u = ua * la + ub * lb;
+    u /= std::sqrt(u.dot(u));
+    const cv::Point2d c = (a.Midpoint() * la + b.Midpoint() * lb) / (la + lb);
+    double tmin = 0, tmax = 0;
+    for (const cv::Point2d& p : {a.p0, a.p1, b.p0, b.p1}) {
+      const double t = (p - c).dot(u);
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+    return ImageLine::FromSegment(c + u * tmin, c + u * tmax);
+  };
+  // Only pieces of nearly the same direction can join: sort by direction and compare each
+  // piece with its neighbours in that order within the angle, across the 180/0 degree seam
+  // too. Longer pieces absorb shorter ones first. Joining changes a piece's direction a
+  // little, so repeat until nothing joins.
+  const double window = options.merge_angle_deg;
+  const double reach = options.merge_gap_px + options.merge_offset_px + 1e-6;
+  auto Box = [](const ImageLine& l) {
+    return cv::Rect2d(std::min(l.p0.x, l.p1.x), std::min(l.p0.y, l.p1.y), std::abs(l.p1.x - l.p0.x),
+                      std::abs(l.p1.y - l.p0.y));
+  };
+  // Pieces that joined in the last pass: only a pair with one of them in it can join in this
+  // one (a pair neither of which has changed since was looked at then, both ways, and did not
+  // join). From the second pass on, a piece that has not changed looks only at the pieces
+  // that have (`dirty`), in the order and as far as its walk over all would reach them, so the
+  // same joins are made in the same order (issue 14: the second pass, which found 0.3 joins a
+  // York image, cost as much as the first).
+  std::vector<char> dirty;
+  bool first_pass = true;
+  bool changed = true;
+  // Each pass's working columns, kept from pass to pass. The walks go along the pieces in
+  // direction order, so what they test of each piece (its direction, whether it is gone, its
+  // box) is laid out in that order: a walk reads memory in sequence, and looks a piece up by
+  // its index only when its box is near (one step in twenty on the York images).
+  std::vector<double> dir, len, kdir, kx0, ky0, kx1, ky1;
+  std::vector<std::size_t> by_dir, by_len, pos, dirty_at;
+  std::vector<char> gone, joined, kgone;
+  while (changed && pieces.size() > 1) {
+    changed = false;
+    const std::size_t n = pieces.size();
+    dir.resize(n);
+    len.resize(n);
+    by_dir.resize(n);
+    by_len.resize(n);
+    pos.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      dir[i] = pieces[i].DirectionDeg();
+      len[i] = pieces[i].LengthPx();
+      by_dir[i] = by_len[i] = i;
+    }
+    std::sort(by_dir.begin(), by_dir.end(),
+              [&](std::size_t a, std::size_t b) { return dir[a] < dir[b]; });
+    std::stable_sort(by_len.begin(), by_len.end(),
+                     [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
+    for (std::size_t k = 0; k < n; ++k) pos[by_dir[k]] = k;
+    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
+    // A cheap necessary test first: b can only join a when their bounding boxes, grown by
+    // the gap and the offset allowed, overlap (b then has a point within gap + offset of a).
+    // Box edges as Box's rectangle gives them (x, x + width): the same test, bit for bit.
+    kdir.resize(n);
+    kx0.resize(n);
+    ky0.resize(n);
+    kx1.resize(n);
+    ky1.resize(n);
+    auto set_box = [&](std::size_t k, const ImageLine& l) {
+      const cv::Rect2d b = Box(l);
+      kx0[k] = b.x;
+      ky0[k] = b.y;
+      kx1[k] = b.x + b.width;
+      ky1[k] = b.y + b.height;
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+      kdir[k] = dir[by_dir[k]];
+      set_box(k, pieces[by_dir[k]]);
+    }
+    gone.assign(n, 0);
+    joined.assign(n, 0);
+    kgone.assign(n, 0);
+    dirty.resize(n, 0);  // All 0 in the first pass, where every piece walks over all.
+    dirty_at.clear();    // by_dir places of the dirty pieces, ascending.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (dirty[i]) dirty_at.push_back(pos[i]);
+    }
+    std::sort(dirty_at.begin(), dirty_at.end());
+    // i's direction and grown box, for its walks (the box grows as i joins others). The walks
+    // test in locals and these columns' own pointers, and leave the loop only for a piece whose
+    // box is near: the compiler keeps the whole test in registers.
+    struct Query {
+      double dir, x0, y0, x1, y1;
+    };
+    const double* const cdir = kdir.data();
+    const double *const cx0 = kx0.data(), *const cy0 = ky0.data();
+    const double *const cx1 = kx1.data(), *const cy1 = ky1.data();
+    const char* const cgone = kgone.data();
+    auto query = [&](std::size_t i) {
+      const std::size_t k = pos[i];
+      return Query{dir[i], cx0[k] - reach, cy0[k] - reach, cx1[k], cy1[k]};
+    };
+    const auto out_of_window = [cdir, window](const Query& q, std::size_t k) {
+      double d = std::abs(cdir[k] - q.dir);
+      d = std::min(d, 180.0 - d);
+      return d > window;
+    };
+    const auto near = [=](const Query& q, std::size_t k) {
+      return !cgone[k] && q.x0 <= cx1[k] && cx0[k] - reach <= q.x1 && q.y0 <= cy1[k] &&
+             cy0[k] - reach <= q.y1;
+    };
+    // Joins the piece at place k into i when it can; true when it did (q is then i's new box).
+    auto try_join = [&](std::size_t i, std::size_t k, Query& q) {
+      const std::size_t j = by_dir[k];
+      if (!joinable(pieces[i], pieces[j])) return false;
+      pieces[i] = join(pieces[i], pieces[j]);
+      set_box(pos[i], pieces[i]);
+      q = query(i);
+      gone[j] = 1;
+      kgone[k] = 1;
+      changed = true;
+      if (!joined[i]) {
+        joined[i] = 1;
+        if (!dirty[i]) {
+          dirty[i] = 1;
+          dirty_at.insert(std::lower_bound(dirty_at.begin(), dirty_at.end(), pos[i]), pos[i]);
+        }
+      }
+      return true;
+    };
+    // The walk over all, from `first` steps away on `side`, round the seam.
+    auto walk_all = [&](std::size_t i, int side, std::size_t first) {
+      Query q = query(i);
+      const std::ptrdiff_t here = static_cast<std::ptrdiff_t>(pos[i]);
+      for (std::size_t step = first; step < n; ++step) {
+        std::ptrdiff_t k = here + side * static_cast<std::ptrdiff_t>(step);
+        if (k < 0) {
+          k += count;
+        } else if (k >= count) {
+          k -= count;
+        }
+        const auto at = static_cast<std::size_t>(k);
+        if (out_of_window(q, at)) break;
+        if (near(q, at)) try_join(i, at, q);
+      }
+    };
+    // The walk over the dirty pieces only, in the walk over all's order. The pieces within
+    // the window of i's direction are one run of places round i's, so the walk over all stops
+    // at the first piece outside it and so does this. Returns the step of a join (after
+    // which i has changed and walks over all), or 0.
+    auto walk_dirty = [&](std::size_t i, int side) -> std::size_t {
+      const std::size_t here = pos[i];
+      const std::size_t m = dirty_at.size();
+      // The first dirty place beyond here on this side, then round the seam.
+      const std::size_t start =
+          side > 0
+              ? static_cast<std::size_t>(std::upper_bound(dirty_at.begin(), dirty_at.end(), here) -
+                                         dirty_at.begin())
+              : static_cast<std::size_t>(std::lower_bound(dirty_at.begin(), dirty_at.end(), here) -
+                                         dirty_at.begin());
+      Query q = query(i);
+      for (std::size_t t = 0; t < m; ++t) {
+        const std::size_t at =
+            side > 0 ? dirty_at[(start + t) % m] : dirty_at[(start + m - 1 - t) % m];
+        if (at == here) continue;
+        if (out_of_window(q, at)) break;
+        if (near(q, at) && try_join(i, at, q)) {
+          return side > 0 ? (at + n - here) % n : (here + n - at) % n;
+        }
+      }
+      return 0;
+    };
+    for (const std::size_t i : by_len) {
+      if (gone[i]) continue;
+      if (first_pass || dirty[i] || options.merge_every_pair_each_pass) {
+        walk_all(i, +1, 1);
+        walk_all(i, -1, 1);
+        continue;
+      }
+      const std::size_t up = walk_dirty(i, +1);
+      if (up) {
+        walk_all(i, +1, up + 1);
+        walk_all(i, -1, 1);
+        continue;
+      }
+      const std::size_t down = walk_dirty(i, -1);
+      if (down) walk_all(i, -1, down + 1);
+    }
+    std::vector<ImageLine> kept;
+    std::vector<char> next_dirty;
+    kept.reserve(n);
+    next_dirty.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (gone[i]) continue;
+      kept.push_back(pieces[i]);
+      next_dirty.push_back(joined[i]);
+    }
+    pieces.swap(kept);
+    dirty.swap(next_dirty);
+    first_pass = false;
+  }
+  return pieces;
+}
+
+}  // namespace idog::nav
