@@ -14,6 +14,7 @@ add_library(idog_nav_core
   safety_envelope.cpp
   segment_merge.cpp
   segment_refine.cpp
+  steady_bearing.cpp
   supervisor.cpp
   scan_filters.cpp
   vanishing_point.cpp

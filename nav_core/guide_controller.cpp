@@ -310,6 +310,7 @@ void GuideController::ResetWay() {
   last_target_from_line_m_.reset();
   from_line_m_ = 0;
   corridor_yaw_.reset();
+  seen_steady_.Clear();
   wall_across_m_[0].reset();
   wall_across_m_[1].reset();
 }
@@ -344,6 +345,16 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
                           : off < kSureHeadingRad   ? 0.02
                                                     : 0.0;
       *corridor_yaw_ += gain * std::remainder(seen - *corridor_yaw_, 2 * kPi);
+      // But where what is seen holds still while the robot goes round things, the corridor has
+      // bent, and the held direction follows it (steady_bearing.hpp: crossing the Intel lab's
+      // bend past its furniture, the direction from before the bend led on into a hall).
+      seen_steady_.Add(Seconds(now), seen);
+      if (way_ != WayState::kOnLine) {
+        if (const std::optional<double> steady = seen_steady_.Steady(Seconds(now))) {
+          const double bent = std::remainder(*steady - *corridor_yaw_, 2 * kPi);
+          if (std::abs(bent) > kSureHeadingRad) *corridor_yaw_ += kFollowGain * bent;
+        }
+      }
       // Except where both walls are fitted and run together, away from the held direction:
       // that is the corridor bending, not a short piece of wall seen askew, and the held
       // direction follows them (a pass through the Intel lab's bend steered into its corner
@@ -359,6 +370,8 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       }
     }
   }
+  // Turning, the old corridor's directions are not the new one's.
+  if (turn_target_yaw_) seen_steady_.Clear();
   const double heading = corridor_yaw_ ? std::remainder(*corridor_yaw_ - pose_.yaw_rad, 2 * kPi)
                                        : out.heading_error_rad;
   out.pass_heading_rad = heading;

@@ -26,6 +26,7 @@
 #include "nav_core/pid.hpp"
 #include "nav_core/safety_envelope.hpp"
 #include "nav_core/status.hpp"
+#include "nav_core/steady_bearing.hpp"
 #include "nav_core/wall_centering.hpp"
 
 namespace idog::nav {
@@ -203,7 +204,8 @@ class GuideController {
   std::optional<std::chrono::nanoseconds> no_gap_since_;
   bool waiting_for_person_ = false;
   bool said_waiting_ = false;
-  std::optional<double> corridor_yaw_;      // The corridor's direction, odometry frame.
+  std::optional<double> corridor_yaw_;  // The corridor's direction, odometry frame.
+  SteadyBearing seen_steady_;  // What vision and the walls say the corridor's direction is.
   std::optional<double> wall_across_m_[2];  // Left, right: across the corridor, odometry frame.
   std::chrono::nanoseconds wall_seen_[2]{};
 

@@ -164,6 +164,26 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
+// The Intel lab's bend (issue 13), where the building's loop turns south through an open hall
+// with furniture in it: crossed while going round things, the way on is what vision and the
+// walls see hold still (nav_core/steady_bearing.hpp). On these textures (what the camera sees,
+// nothing else changed) the held direction of the corridor before the bend led it on into the
+// hall, where it stopped: "The corridor ends. Left or right?".
+TEST(Bends, TheIntelLabsBendIsFollowedWhateverTheWallsLookLike) {
+  if (kSanitized) GTEST_SKIP() << "three 80 s routes; run in the release build";
+  for (const std::uint64_t seed : {103u, 105u, 112u}) {
+    auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/intel_corridor.toml");
+    ASSERT_TRUE(load.scenario);
+    devices::sim::Scenario s = *load.scenario;
+    s.world.texture_seed = seed;
+    const SimResult r = RunScenario(s);
+    EXPECT_TRUE(r.reached_goal) << "texture seed " << seed << ": ended "
+                                << (r.speech.empty() ? "" : r.speech.back().text);
+    EXPECT_EQ(r.collisions, 0);
+    EXPECT_GT(r.min_wall_clearance_m, 0.1);
+  }
+}
+
 TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
   int n = 0;
   for (const auto& f : std::filesystem::directory_iterator(IDOG_SCENARIO_DIR)) {

@@ -6,6 +6,7 @@
 #include "nav_core/drive_command.hpp"
 #include "nav_core/guide_controller.hpp"
 #include "nav_core/pid.hpp"
+#include "nav_core/steady_bearing.hpp"
 #include "nav_core/wall_centering.hpp"
 
 namespace idog::nav {
@@ -97,6 +98,64 @@ TEST(WallCentering, NoWallsNoEstimate) {
   const CorridorEstimate c = EstimateCorridor({{1.0, 0.0}, {2.0, 0.1}}, {});
   EXPECT_FALSE(c.centre_offset_m);
   EXPECT_FALSE(c.heading_rad);
+}
+
+constexpr double kDeg = 3.14159265358979323846 / 180;
+
+TEST(SteadyBearing, ADirectionThatHoldsForTheWindowIsSteadyAndItsMeanIsGiven) {
+  SteadyBearing b;  // 1.5 s, 8 degrees, 10 samples.
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.1 * k;
+    b.Add(t, (-74 + (k % 2 ? 3 : -3)) * kDeg);  // Within 6 degrees, about -74.
+    if (t < 0.9 * 1.5 - 1e-9) {
+      EXPECT_FALSE(b.Steady(t)) << "not yet held long enough, t " << t;
+    }
+  }
+  const auto steady = b.Steady(1.5);
+  ASSERT_TRUE(steady);
+  EXPECT_NEAR(*steady / kDeg, -74, 0.5);
+}
+
+TEST(SteadyBearing, ADirectionThatMovesWithTheRobotOrWandersIsNot) {
+  SteadyBearing turning, wandering, one_outlier;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.1 * k;
+    turning.Add(t, (-40 - 1.0 * k) * kDeg);  // 15 degrees over the window.
+    wandering.Add(t, (k % 3 == 0 ? -50 : -72) * kDeg);
+    one_outlier.Add(t, (k == 7 ? -60 : -74) * kDeg);
+  }
+  EXPECT_FALSE(turning.Steady(1.5));
+  EXPECT_FALSE(wandering.Steady(1.5));
+  EXPECT_FALSE(one_outlier.Steady(1.5)) << "the spread counts every sample, not most";
+}
+
+TEST(SteadyBearing, AcrossTheTurnsSeamItIsTheSameDirection) {
+  SteadyBearing b;
+  for (int k = 0; k <= 15; ++k) b.Add(0.1 * k, (k % 2 ? 178 : -178) * kDeg);  // 4 degrees apart.
+  const auto steady = b.Steady(1.5);
+  ASSERT_TRUE(steady);
+  EXPECT_NEAR(std::abs(*steady) / kDeg, 180, 1.0);
+}
+
+TEST(SteadyBearing, TooFewSamplesAGapOrAClearedPastAreNotSteady) {
+  SteadyBearing sparse, gap, cleared;
+  for (int k = 0; k <= 5; ++k) sparse.Add(0.3 * k, 0.5);  // Six over 1.5 s.
+  EXPECT_FALSE(sparse.Steady(1.5));
+  for (int k = 0; k <= 15; ++k) gap.Add(0.1 * k, 0.5);
+  ASSERT_TRUE(gap.Steady(1.5));
+  gap.Add(2.5, 0.5);  // A second without a measurement: what came before is gone.
+  EXPECT_FALSE(gap.Steady(2.5));
+  EXPECT_FALSE(gap.Steady(4.0)) << "samples older than the window are not counted";
+  for (int k = 0; k <= 15; ++k) cleared.Add(0.1 * k, 0.5);
+  cleared.Clear();
+  cleared.Add(1.6, 0.5);
+  EXPECT_FALSE(cleared.Steady(1.6));
+  // Bad input is dropped, not counted.
+  SteadyBearing nan;
+  for (int k = 0; k <= 15; ++k) nan.Add(0.1 * k, k == 3 ? std::nan("") : 0.5);
+  const auto steady = nan.Steady(1.5);
+  ASSERT_TRUE(steady);
+  EXPECT_NEAR(*steady, 0.5, 1e-12);
 }
 
 TEST(GuideState, StartStopAndEveryFaultHasAReason) {
