@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
                       "A random world from this seed (after any --scenario)");
   sim_cmd->add_option("--floor-plan", sim.floor_plan_path,
                       "With --random: draw the things on this map scenario's floor plan and route");
+  sim_cmd->add_option("--texture-seed", sim.texture_seed,
+                      "What the camera sees of the walls and floor from this seed instead of the "
+                      "scenario's (nothing else changes)");
   sim_cmd->add_option("--trace", sim.trace_path,
                       "Write the run, one row per control period (t, pose, state, speed), as CSV");
   sim_cmd->add_option("--save-scenario", sim.save_scenario_path,

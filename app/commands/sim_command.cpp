@@ -129,6 +129,12 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
     err << "idog sim: give a scenario (--scenario FILE) or a seed (--random SEED)\n";
     return 2;
   }
+  if (args.texture_seed) {
+    for (devices::sim::Scenario& w : worlds) {
+      w.world.texture_seed = *args.texture_seed;
+      w.world.Build();  // A corridor's doors follow from the seed.
+    }
+  }
   if (args.save_scenario_path) {
     if (worlds.size() != 1) {
       err << "idog sim: --save-scenario writes one scenario, not a journey\n";

@@ -18,6 +18,10 @@ struct SimCommandArgs {
   // With random_seed: the things are drawn on this map scenario's floor plan and route.
   std::optional<std::string> floor_plan_path;
   std::optional<std::string> save_scenario_path;  // Write the scenario run as a file.
+  // The worlds' texture_seed instead of the files' own: what the camera sees of the same
+  // walls and floor (and a corridor's doors, which only the camera sees), nothing else, to
+  // see how a route depends on what vision answers.
+  std::optional<std::uint64_t> texture_seed;
   std::optional<std::string> trace_path;   // Write the run's trace (one row a period) as CSV.
   std::optional<std::string> config_path;  // None: SimDefaultConfig().
   bool json = false;

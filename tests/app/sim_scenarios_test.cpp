@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -17,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/commands/sim_command.hpp"
 #include "app/commands/sim_runner.hpp"
 #include "devices/sim/random_world.hpp"
 #include "devices/sim/route.hpp"
@@ -176,12 +178,51 @@ TEST(Bends, TheIntelLabsBendIsFollowedWhateverTheWallsLookLike) {
     ASSERT_TRUE(load.scenario);
     devices::sim::Scenario s = *load.scenario;
     s.world.texture_seed = seed;
+    s.world.Build();
     const SimResult r = RunScenario(s);
     EXPECT_TRUE(r.reached_goal) << "texture seed " << seed << ": ended "
                                 << (r.speech.empty() ? "" : r.speech.back().text);
     EXPECT_EQ(r.collisions, 0);
     EXPECT_GT(r.min_wall_clearance_m, 0.1);
   }
+}
+
+// `idog sim --texture-seed N`: the same scenario with only what the camera sees changed, to see
+// how a route depends on what vision answers (the Bends test's seeds, and the closing notes'
+// seed counts, are runs of it).
+TEST(SimCommand, TheTextureSeedChangesWhatTheCameraSeesAndNothingElse) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("idog_texture_seed_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto run = [&](std::optional<std::uint64_t> seed, const std::string& saved) {
+    SimCommandArgs a;
+    a.scenario_paths = {std::string(IDOG_SCENARIO_DIR) + "/straight_offset.toml"};
+    a.texture_seed = seed;
+    a.save_scenario_path = (dir / saved).string();
+    a.json = true;
+    std::ostringstream out, err;
+    EXPECT_EQ(RunSimCommand(a, out, err), 0) << err.str();
+    return out.str();
+  };
+  const std::string as_is = run(std::nullopt, "as_is.toml"), other = run(777, "other.toml");
+  const auto lines = [&](const std::string& name) {
+    std::ifstream f(dir / name);
+    std::vector<std::string> v;
+    for (std::string l; std::getline(f, l);) v.push_back(l);
+    return v;
+  };
+  const std::vector<std::string> a = lines("as_is.toml"), b = lines("other.toml");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  int changed = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == b[i]) continue;
+    ++changed;
+    EXPECT_EQ(b[i], "texture_seed = 777") << "line " << i + 1 << " was " << a[i];
+  }
+  EXPECT_EQ(changed, 1);
+  EXPECT_NE(as_is, other) << "the camera saw the same: the seed was not used";
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
