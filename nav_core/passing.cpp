@@ -22,6 +22,12 @@ constexpr double kShadowRad = 1.0 * kPi / 180.0;
 constexpr double kClosingHorizonS = 1.0;
 // The user walks beside the robot and up to this far behind its centre.
 constexpr double kUserBehindM = 0.3;
+// What is in the way is said to be someone walking ("Waiting for someone to pass") only when
+// it is this many returns or more: a person, or one leg, within the laser's 5.6 m is 3 at
+// 0.36 degrees. A wall seen edge on gives single returns far apart whose places along it jitter
+// with the range noise, and the tracker follows them as walking (the Intel lab, standing before
+// a narrow passage with no one in it: "Waiting for someone to pass").
+constexpr int kPersonMinReturns = 3;
 
 struct Wall {
   double c = 0, b = 0, cos_a = 1;  // y = c + b x in the robot frame.
@@ -48,6 +54,7 @@ struct Obstacle {
   double meet_s = 0;       // Oncoming: how long until it meets the robot.
   double closing_mps = 0;  // Oncoming: how fast it comes toward the robot along the corridor.
   bool moving = false;
+  bool person = false;  // Moving, and as many returns as a person at least.
   bool oncoming = false;
   double track_y = 0;  // Oncoming: its track's position across.
   double near_x = 0;   // Along the corridor to the nearest return of its object.
@@ -146,6 +153,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     ob.moving = moving;
     if (moving) {
       const Track& t = (*in.tracks)[static_cast<std::size_t>(owner)];
+      ob.person = t.returns >= kPersonMinReturns;
       const double closing = -t.velocity_mps.dot(along);
       if (closing > 0.3) {
         ob.oncoming = true;
@@ -339,7 +347,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     plan.target_m = 0;  // Hold its lane; the speed limit stops it short.
     bool oncoming = false;
     for (const Obstacle& ob : obstacles) {
-      if (ob.q.x > 0 && std::abs(ob.q.y) < r + o.pass_clearance_m && ob.moving)
+      if (ob.q.x > 0 && std::abs(ob.q.y) < r + o.pass_clearance_m && ob.person)
         plan.blocker_moving = true;
       oncoming = oncoming || ob.oncoming;
     }

@@ -96,6 +96,7 @@ std::vector<int> PeopleTracker::Update(double now_s, const Pose2d& robot,
       t.position_m = objects[o].centre;
       t.last_seen_s = now_s;
       t.size_m = objects[o].size;
+      t.returns = static_cast<int>(objects[o].members.size());
       ++t.hits;
     } else {
       Track t;
@@ -104,6 +105,7 @@ std::vector<int> PeopleTracker::Update(double now_s, const Pose2d& robot,
       t.first_seen_s = t.last_seen_s = now_s;
       t.hits = 1;
       t.size_m = objects[o].size;
+      t.returns = static_cast<int>(objects[o].members.size());
       object_track[o] = static_cast<int>(tracks_.size());
       tracks_.push_back(t);
     }

@@ -38,6 +38,7 @@ struct Track {
   double first_seen_s = 0, last_seen_s = 0;
   int hits = 0;
   double size_m = 0;  // Extent of the returns last seen.
+  int returns = 0;    // How many they were.
 };
 
 class PeopleTracker {

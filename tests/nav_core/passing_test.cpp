@@ -194,6 +194,7 @@ struct Oncoming {
     person.position_m = {x_m, 0.0};
     person.velocity_mps = {-1.0, 0.0};
     person.hits = 10;
+    person.returns = static_cast<int>(std::count(owners.begin(), owners.end(), 0));
     tracks = {person};
   }
   PassPlan Choose(const PassingOptions& o = {}) const {
@@ -232,6 +233,20 @@ TEST(WayPast, SomeoneComingWithNoRoomToPassIsWaitedForStandingAside) {
   // Slowing as they come: 2 m off at 1 m/s counts as 1 m.
   EXPECT_NEAR(plan.free_ahead_m, 2.0 - 0.25 - 1.0, 0.05);
   EXPECT_LT(PlanSpeedLimit(plan, RobotShape{}, PassingOptions{}, 0.5), 0.35);
+}
+
+TEST(WayPast, WhatIsTooFewReturnsForAPersonIsNotSaidToBeSomeoneWalking) {
+  // The same no-way-past, but what the tracker follows as walking is single returns (a wall seen
+  // edge on, its returns jittering along it): "Something is in the way", not "Waiting for
+  // someone to pass".
+  Oncoming phantom(0.8, 2.0);
+  ASSERT_GE(phantom.tracks[0].returns, 3) << "the person is not seen as a person";
+  phantom.tracks[0].returns = 2;
+  const PassPlan plan = phantom.Choose();
+  EXPECT_FALSE(plan.gap);
+  EXPECT_FALSE(plan.blocker_moving);
+  phantom.tracks[0].returns = 3;
+  EXPECT_TRUE(phantom.Choose().blocker_moving);
 }
 
 TEST(WayPast, StandingAsideForSomeoneComingNeverCutsAcrossWhatIsBeside) {
