@@ -124,7 +124,16 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     // At the corridor's end (a T, or an end with the way on to that side) the turn is now:
     // there is no going further to reach the opening's middle.
     const bool at_end = out.openings.end_m && *out.openings.end_m < o.end_stop_m;
-    if (turn_now_ || (turn_at_along_m_ && (along >= *turn_at_along_m_ - o.turn_lead_m || at_end))) {
+    if (at_end && !turn_at_along_m_ && !turn_now_ && out.openings.ahead != AheadKind::kEnds) {
+      // The corridor ends before any opening on that side was wide and deep enough to take:
+      // what was asked cannot be done here. Stop and ask, as with nothing asked (below; on the
+      // CSAIL floor plan's sideways step, the left asked for measured narrower than
+      // min_turn_width_m, and it went on until the end wall filled the view and it stopped
+      // with "I cannot see the corridor"), and the answer turns at once.
+      pending_turn_.reset();
+    }
+    if (pending_turn_ && (turn_now_ || (turn_at_along_m_ &&
+                                        (along >= *turn_at_along_m_ - o.turn_lead_m || at_end)))) {
       turn_now_ = false;
       const bool left = *pending_turn_ == Side::kLeft;
       turn_target_yaw_ = std::remainder(cy + (left ? 1 : -1) * kPi / 2, 2 * kPi);
@@ -157,9 +166,10 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
   // A wall across with no way on is, to a laser, the same as things standing across the
   // corridor wall to wall: the way past (passing.hpp) waits for it and then calls the way
   // blocked.
-  if (!pending_turn_ && out.openings.end_m && out.openings.ahead != AheadKind::kEnds) {
-    events.corridor_ends = *out.openings.end_m < o.end_stop_m;
+  if (out.openings.end_m && out.openings.ahead != AheadKind::kEnds) {
+    // Near the end, the end wall fills the view whether or not a turn is asked for.
     events.corridor_end_near = *out.openings.end_m < o.end_stop_m + kEndNearMarginM;
+    if (!pending_turn_) events.corridor_ends = *out.openings.end_m < o.end_stop_m;
   }
 }
 

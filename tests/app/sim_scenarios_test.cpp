@@ -477,6 +477,10 @@ class Junctions : public ::testing::Test {
     Draw("tee", [](double x, double y) {
       return (x > -1 && x < 20 && std::abs(y) < 1.2) || (x > 20 && x < 21.8 && std::abs(y) < 15);
     });
+    // The corridor ending at x = 20 with the way on only to the right (south).
+    Draw("ell", [](double x, double y) {
+      return (x > -1 && x < 20 && std::abs(y) < 1.2) || (x > 20 && x < 21.8 && y > -15 && y < 1.2);
+    });
     // The crossing with a recess in the right wall 4 m before it: 1.4 m wide, 0.6 m deep.
     Draw("niche", [](double x, double y) {
       return (x > -1 && x < 30 && std::abs(y) < 1.2) || (x > 10 && x < 11.8 && std::abs(y) < 15) ||
@@ -656,6 +660,31 @@ TEST_F(Junctions, WhereTheCorridorEndsItAsksAndALeftClickIsTheAnswer) {
   EXPECT_EQ(r.transitions[2].to, nav::GuideState::kGuiding);
   ASSERT_EQ(r.turns.size(), 1u);
   EXPECT_EQ(r.turns[0].side, "left");
+  EXPECT_EQ(r.collisions, 0);
+}
+
+TEST_F(Junctions, AskedForASideWithNoWayThereItStopsAtTheEndAndAsks) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
+  // A left asked for where the corridor ends with the way on only to the right: at the end it
+  // stops and asks, as with nothing asked (it went on into the end wall's view and stopped with
+  // "I cannot see the corridor"); a click on right is the answer, and takes it south.
+  const SimResult r = RunScenario(Load("ell",
+                                       "[start]\nx_m = 1\n[goal]\nx_m = 20.9\ny_m = -10\n"
+                                       "[[presses]]\nt_s = 2\nbutton = \"left\"\n"
+                                       "[[presses]]\nt_s = 62\nbutton = \"right\"\n"));
+  const auto said = Said(r);
+  const auto next = std::find(said.begin(), said.end(), "Next left.");
+  ASSERT_NE(next, said.end());
+  const auto asked = std::find(next, said.end(), "The corridor ends. Left or right?");
+  EXPECT_NE(asked, said.end());
+  EXPECT_EQ(std::find(said.begin(), said.end(), "I cannot see the corridor. Stopped."), said.end());
+  EXPECT_NE(std::find(asked, said.end(), "Turning right."), said.end());
+  ASSERT_GE(r.transitions.size(), 3u);
+  EXPECT_EQ(r.transitions[1].reason, nav::GuideReason::kCorridorEnds);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "right");
+  EXPECT_GT(r.turns[0].x_m, 18.0);
+  EXPECT_TRUE(r.reached_goal);
   EXPECT_EQ(r.collisions, 0);
 }
 
