@@ -35,9 +35,11 @@ namespace idog::nav {
 // as iDog passes them, the next one on a side taken when asked, and the corridor's end.
 struct JunctionOptions {
   double min_turn_width_m = 1.2;  // An opening asked for is at least this wide.
-  // ...and goes at least this far beyond the wall's line, as the laser sees it: a recess, a
-  // niche or a doorway's reveal is no way on (Freiburg 079: a 1.3 m recess 0.5 m deep, 2 m
-  // short of the side passage asked for, turned the robot into the corridor's wall).
+  // ...and goes at least this far beyond the wall's line, as the laser sees it, all across a
+  // robot-wide stretch of its mouth (Opening::passable_depth_m): a recess, a niche or a
+  // doorway's reveal is no way on (Freiburg 079: a 1.3 m recess 0.5 m deep, 2 m short of the
+  // side passage asked for, turned the robot into the corridor's wall; and once again when one
+  // beam at its end went on through a gap into the room beyond).
   double min_turn_depth_m = 1.0;
   bool announce_openings = true;  // "Opening on the left" as iDog passes one.
   double announce_every_s = 3.0;  // At most one such announcement in this time.

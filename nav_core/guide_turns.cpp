@@ -109,17 +109,22 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     // an opening short of the real one, and holding to it turned the robot into a wall on
     // the CSAIL floor plan. One seen nearer is the same junction measured again, or a door.
     std::optional<double> same, beyond;
+    std::optional<double> locked_passable_m;  // The locked opening's, as seen now.
     for (const Opening& op : out.openings.openings) {
-      if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m ||
-          op.depth_m < o.min_turn_depth_m || op.end_m < 0.3)
+      if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m || op.end_m < 0.3)
         continue;
       const double at = along + op.centre_m();
-      if (!turn_at_along_m_ || std::abs(at - *turn_at_along_m_) < 1.0) {
+      const bool at_lock = turn_at_along_m_ && std::abs(at - *turn_at_along_m_) < 1.0;
+      if (at_lock && !locked_passable_m) locked_passable_m = op.passable_depth_m;
+      if (op.depth_m < o.min_turn_depth_m) continue;
+      if (!turn_at_along_m_ || at_lock) {
         same = at;
+        if (!turn_at_along_m_) locked_passable_m = op.passable_depth_m;
         break;
       }
       if (!beyond && at > *turn_at_along_m_) beyond = at;
     }
+    if (!same && beyond) locked_passable_m.reset();  // A new lock, not yet seen up close.
     if (same || beyond) turn_at_along_m_ = same ? same : beyond;
     // At the corridor's end (a T, or an end with the way on to that side) the turn is now:
     // there is no going further to reach the opening's middle.
@@ -132,8 +137,15 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       // with "I cannot see the corridor"), and the answer turns at once.
       pending_turn_.reset();
     }
-    if (pending_turn_ && (turn_now_ || (turn_at_along_m_ &&
-                                        (along >= *turn_at_along_m_ - o.turn_lead_m || at_end)))) {
+    bool due = turn_at_along_m_ && (along >= *turn_at_along_m_ - o.turn_lead_m || at_end);
+    if (due && locked_passable_m && *locked_passable_m < o.min_turn_depth_m) {
+      // Level with it, an opening is seen straight in: a way on goes on all across a robot-wide
+      // stretch of its mouth. One deep only somewhere (Freiburg 079's recess, 0.5 m deep, where
+      // one beam at its end went on through a gap into the room beyond) was not there.
+      turn_at_along_m_.reset();
+      due = false;
+    }
+    if (pending_turn_ && (turn_now_ || due)) {
       turn_now_ = false;
       const bool left = *pending_turn_ == Side::kLeft;
       turn_target_yaw_ = std::remainder(cy + (left ? 1 : -1) * kPi / 2, 2 * kPi);

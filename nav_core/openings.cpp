@@ -10,6 +10,10 @@ enum class Bin : unsigned char { kNone, kOpen, kClosed, kHidden };
 // A direction with no return within this of it had none: wider than half the beam spacing of
 // the URG-04LX (0.35 degrees) and of the SICK lasers of the real logs (0.5).
 constexpr double kNoReturnRad = 0.4 * 3.14159265358979323846 / 180;
+// A robot-wide stretch of an opening's mouth: the base's 0.34 m with room either side. Freiburg
+// 079's recess (0.5 m deep) looked 5 m deep through one bin at its end, where a beam went on
+// through the gap into the room beyond, and a right asked for turned into its wall.
+constexpr double kPassableWidthM = 0.6;
 
 // The lower quartile of the returns' distance beside the robot on one side (sign +1 left,
 // -1 right), in the corridor's frame: the wall, with doorways and rooms beyond it left out.
@@ -197,6 +201,18 @@ OpeningsReport FindOpenings(const std::vector<cv::Point2d>& points, double headi
                      ? lo[static_cast<std::size_t>(e)]
                      : far_x;
       op.depth_m = deepest;
+      // The deepest of the robot-wide windows, each as deep as its shallowest beam (bins between
+      // returns say nothing and are left out).
+      const int window = std::max(1, static_cast<int>(std::ceil(kPassableWidthM / o.bin_m - 1e-9)));
+      for (int k = b; k + window <= e || (k == b && e - b < window); ++k) {
+        double least = 1e9;
+        for (int j = k; j < std::min(e, k + window); ++j) {
+          if (state[static_cast<std::size_t>(j)] == Bin::kOpen) {
+            least = std::min(least, depth[static_cast<std::size_t>(j)]);
+          }
+        }
+        if (least < 1e9) op.passable_depth_m = std::max(op.passable_depth_m, least);
+      }
       if (closed_before && closed_after && op.width_m() >= o.min_width_m - 1e-9 &&
           deepest >= o.min_depth_m) {
         r.openings.push_back(op);

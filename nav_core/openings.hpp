@@ -38,6 +38,9 @@ struct Opening {
   Side side = Side::kLeft;
   double start_m = 0, end_m = 0;  // Along the corridor from the robot's centre (+ = ahead).
   double depth_m = 0;             // How far beyond the wall's line beams went (range_m: no return).
+  // How far beyond the wall's line the beams went all across some robot-wide stretch of the
+  // mouth (kPassableWidthM): one beam through a gap at an edge makes the depth, not this.
+  double passable_depth_m = 0;
   double width_m() const { return end_m - start_m; }
   double centre_m() const { return 0.5 * (start_m + end_m); }
 };

@@ -477,6 +477,13 @@ class Junctions : public ::testing::Test {
     Draw("tee", [](double x, double y) {
       return (x > -1 && x < 20 && std::abs(y) < 1.2) || (x > 20 && x < 21.8 && std::abs(y) < 15);
     });
+    // The same recess with a slot 0.1 m wide at its west end into a room behind it: a beam
+    // down the slot comes back from nothing.
+    Draw("slot", [](double x, double y) {
+      return (x > -1 && x < 30 && std::abs(y) < 1.2) || (x > 10 && x < 11.8 && std::abs(y) < 15) ||
+             (x > 5.5 && x < 6.9 && y > -1.8 && y < 0) || (x > 5.5 && x < 5.6 && y > -6 && y < 0) ||
+             (x > 2 && x < 9.5 && y > -14 && y < -6);
+    });
     // The corridor ending at x = 20 with the way on only to the right (south).
     Draw("ell", [](double x, double y) {
       return (x > -1 && x < 20 && std::abs(y) < 1.2) || (x > 20 && x < 21.8 && y > -15 && y < 1.2);
@@ -552,6 +559,19 @@ TEST_F(Junctions, ARecessIsNoWayOn) {
   EXPECT_EQ(r.turns[0].side, "right");
   EXPECT_NEAR(r.turns[0].x_m, 10.7, 0.15);
   EXPECT_GE(r.min_wall_clearance_m, 0.2);
+}
+
+TEST_F(Junctions, ARecessIsNoWayOnEvenWithABeamThroughAGapAtItsEnd) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
+  // The recess as above, but one beam at its end goes on through a slot into a room: the
+  // opening looks 5 m deep when iDog is level with it (Freiburg 079's recess, texture seed 107,
+  // turned into the wall so). Seen up close it is deep only there, not across a robot's width.
+  const SimResult r = RightToTheSideCorridor("slot");
+  EXPECT_TRUE(r.reached_goal);
+  EXPECT_EQ(r.collisions, 0);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "right");
+  EXPECT_NEAR(r.turns[0].x_m, 10.7, 0.15);
 }
 
 TEST_F(Junctions, ClickingAgainCancelsAndItGoesStraightOnToTheEnd) {

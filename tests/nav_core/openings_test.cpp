@@ -67,6 +67,35 @@ TEST(Openings, ASideCorridorOnTheLeftIsFoundWithItsEdges) {
   EXPECT_NEAR(t.openings[0].end_m, 3.5, 0.05);
 }
 
+TEST(Openings, ABeamThroughAGapMakesTheDepthButNotThePassableDepth) {
+  // On the left, beside the robot, a recess 1.4 m wide (x from -0.1 to 1.3) and 0.6 m deep
+  // with a slot 0.2 m wide at its near end going on 4 m (Freiburg 079's recess, whose beams
+  // into the room beyond made it 5 m deep).
+  const auto recess_scan = Scan({{-2, 1.2, -0.1, 1.2},
+                                 {-0.1, 1.2, -0.1, 5.8},
+                                 {0.1, 1.8, 0.1, 5.8},
+                                 {0.1, 1.8, 1.3, 1.8},
+                                 {1.3, 1.2, 1.3, 1.8},
+                                 {1.3, 1.2, 8, 1.2},
+                                 {-2, -1.2, 8, -1.2}});
+  const OpeningsReport r = FindOpenings(recess_scan, 0.0, 1.2, -1.2);
+  ASSERT_EQ(r.openings.size(), 1u);
+  const Opening& recess = r.openings[0];
+  EXPECT_EQ(recess.side, Side::kLeft);
+  EXPECT_GE(recess.depth_m, 2.0) << "the beam down the slot was not seen: the test tests nothing";
+  EXPECT_NEAR(recess.passable_depth_m, 0.6, 0.1);
+  // A side corridor 1.5 m wide and 6 m deep, beside the robot: deep all across.
+  const auto side_scan = Scan({{-2, 1.2, -0.75, 1.2},
+                               {-0.75, 1.2, -0.75, 7.2},
+                               {0.75, 1.2, 0.75, 7.2},
+                               {0.75, 1.2, 8, 1.2},
+                               {-2, -1.2, 8, -1.2}});
+  const OpeningsReport s = FindOpenings(side_scan, 0.0, 1.2, -1.2);
+  ASSERT_EQ(s.openings.size(), 1u);
+  EXPECT_GE(s.openings[0].passable_depth_m, 1.0);
+  EXPECT_LE(s.openings[0].passable_depth_m, s.openings[0].depth_m);
+}
+
 TEST(Openings, SomeoneInFrontOfTheWallIsNotAnOpeningNorIsANiche) {
   // A person (a 0.5 m square, near enough) beside the right wall at x = 2 hides the wall
   // behind them; a niche 0.3 m deep on the left is not a way on.
