@@ -108,6 +108,8 @@ OpeningsReport FindOpenings(const std::vector<cv::Point2d>& points, double headi
   std::sort(angles.begin(), angles.end());
   const int bins = static_cast<int>(std::lround((o.behind_m + o.ahead_m) / o.bin_m));
   auto bin_of = [&](double x) { return static_cast<int>(std::floor((x + o.behind_m) / o.bin_m)); };
+  // Bins in a robot-wide stretch of a mouth.
+  const int window = std::max(1, static_cast<int>(std::ceil(kPassableWidthM / o.bin_m - 1e-9)));
 
   for (const Side side : {Side::kLeft, Side::kRight}) {
     const std::optional<double> wall = side == Side::kLeft ? left_wall_m : right_wall_m;
@@ -201,20 +203,19 @@ OpeningsReport FindOpenings(const std::vector<cv::Point2d>& points, double headi
                      ? lo[static_cast<std::size_t>(e)]
                      : far_x;
       op.depth_m = deepest;
-      // The deepest of the robot-wide windows, each as deep as its shallowest beam (bins between
-      // returns say nothing and are left out).
-      const int window = std::max(1, static_cast<int>(std::ceil(kPassableWidthM / o.bin_m - 1e-9)));
-      for (int k = b; k + window <= e || (k == b && e - b < window); ++k) {
-        double least = 1e9;
-        for (int j = k; j < std::min(e, k + window); ++j) {
-          if (state[static_cast<std::size_t>(j)] == Bin::kOpen) {
-            least = std::min(least, depth[static_cast<std::size_t>(j)]);
-          }
-        }
-        if (least < 1e9) op.passable_depth_m = std::max(op.passable_depth_m, least);
-      }
       if (closed_before && closed_after && op.width_m() >= o.min_width_m - 1e-9 &&
           deepest >= o.min_depth_m) {
+        // The deepest of the robot-wide windows, each as deep as its shallowest beam (bins
+        // between returns say nothing and are left out).
+        for (int k = b; k + window <= e || (k == b && e - b < window); ++k) {
+          double least = 1e9;
+          for (int j = k; j < std::min(e, k + window); ++j) {
+            if (state[static_cast<std::size_t>(j)] == Bin::kOpen) {
+              least = std::min(least, depth[static_cast<std::size_t>(j)]);
+            }
+          }
+          if (least < 1e9) op.passable_depth_m = std::max(op.passable_depth_m, least);
+        }
         r.openings.push_back(op);
       }
       b = e;

@@ -126,7 +126,7 @@ add_dependencies(lcm_tests idog)
 gtest_discover_tests(lcm_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # Closed-loop runs of every shipped scenario.
-add_executable(sim_scenario_tests app/sim_scenarios_test.cpp)
+add_executable(sim_scenario_tests app/sim_scenarios_test.cpp app/junctions_test.cpp)
 target_link_libraries(sim_scenario_tests PRIVATE idog_app_commands idog_opencv_io GTest::gtest_main idog_warnings)
 target_compile_definitions(sim_scenario_tests PRIVATE IDOG_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/config/scenarios")
 gtest_discover_tests(sim_scenario_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
