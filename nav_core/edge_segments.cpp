@@ -257,7 +257,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
       Moments m;
       struct {
         std::size_t size = 0;  // Of the region it was fitted to (0: none yet).
-        double mx = 0, my = 0, ux = 0, uy = 0, len2 = 0;
+        double n = 0, ux = 0, uy = 0, bound = 0;
       } fit;
       while (!stack_.empty()) {
         const cv::Point p = stack_.back();
@@ -267,26 +267,28 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         const double gx = gxs[g], gy = gys[g];
         const double g2 = gx * gx + gy * gy;
         if (g2 <= 0.0) continue;
-        // cos(2a), sin(2a) of the gradient angle a.
-        const double c2 = (gx * gx - gy * gy) / g2, s2 = 2.0 * gx * gy / g2;
+        // g2 times cos(2a), sin(2a) of the gradient angle a.
+        const double gc2 = gx * gx - gy * gy, gs2 = 2.0 * gx * gy;
         bool fits = true;
         if (!region_.empty()) {
           // Within the tolerance of the region's mean orientation: in doubled angles,
-          // dot >= cos_tol * |sum| (cos_tol > 0), compared squared to avoid a root.
-          const double dot = c2 * sum_c + s2 * sum_s;
-          fits = dot >= 0.0 && dot * dot >= cos_tol2 * (sum_c * sum_c + sum_s * sum_s);
+          // dot >= cos_tol * |sum| (cos_tol > 0), compared squared to avoid a root, and
+          // both sides times g2 (so that no division stands before the branch).
+          const double dot = gc2 * sum_c + gs2 * sum_s;
+          fits = dot >= 0.0 && dot * dot >= cos_tol2 * (sum_c * sum_c + sum_s * sum_s) * (g2 * g2);
         }
         if (fits && region_.size() >= 6) {
           // Grow only along a straight line: the pixel must lie near the line fitted so far,
           // or a region leaks through corners into neighbouring parallel edges. The fit
           // changes only when a pixel joins, so the pixels refused in between share it.
+          // The fit is made from the moments times n (n^2 times the covariance), integers
+          // held exactly in doubles, so that no division stands before the branch.
           if (fit.size != region_.size()) {
             fit.size = region_.size();
-            const double n = static_cast<double>(region_.size());
-            fit.mx = m.x / n;
-            fit.my = m.y / n;
-            const double sxx = m.xx / n - fit.mx * fit.mx, syy = m.yy / n - fit.my * fit.my,
-                         sxy = m.xy / n - fit.mx * fit.my;
+            fit.n = static_cast<double>(region_.size());
+            const double n = fit.n;
+            const double sxx = n * m.xx - m.x * m.x, syy = n * m.yy - m.y * m.y,
+                         sxy = n * m.xy - m.x * m.y;
             // The major eigenvector of the covariance is the line's direction (ux, uy).
             const double half = 0.5 * (sxx - syy);
             const double root = std::sqrt(half * half + sxy * sxy);
@@ -296,11 +298,13 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
               fit.ux = sxy;
               fit.uy = root - half;
             }
-            fit.len2 = fit.ux * fit.ux + fit.uy * fit.uy;
+            // The squared distance bound, times n^2 for the scaled offset below.
+            fit.bound = max_offset * max_offset * n * n * (fit.ux * fit.ux + fit.uy * fit.uy);
           }
-          if (fit.len2 > 1e-12) {
-            const double cross = (p.x - fit.mx) * fit.uy - (p.y - fit.my) * fit.ux;
-            fits = cross * cross <= max_offset * max_offset * fit.len2;
+          if (fit.bound > 0.0) {
+            // n times the pixel's offset from the mean, across the (unnormalised) direction.
+            const double cross = (fit.n * p.x - m.x) * fit.uy - (fit.n * p.y - m.y) * fit.ux;
+            fits = cross * cross <= fit.bound;
           }
         }
         if (!fits) {
@@ -310,8 +314,8 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         }
         region_.push_back(p);
         m.Add(p);
-        sum_c += c2;
-        sum_s += s2;
+        sum_c += gc2 / g2;
+        sum_s += gs2 / g2;
         std::uint8_t* const here = &at(p);
         for (int k = 0; k < 8; ++k) {
           std::uint8_t& c = here[around[k]];
