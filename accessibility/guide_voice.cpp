@@ -151,6 +151,9 @@ Feedback ForWayEvent(nav::WayEvent event, const MessageCatalogue& m) {
       say(MessageId::kNoRoomToPass, "stop");
       f.haptic = HapticCue::kStop;
       break;
+    case nav::WayEvent::kNarrowWay:
+      say(MessageId::kNarrowWay, "obstacle");  // Words only: the handle is for turns here.
+      break;
   }
   return f;
 }

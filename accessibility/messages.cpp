@@ -31,6 +31,7 @@ const Entry kEntries[] = {
     {MessageId::kWaitingToPass, "waiting_to_pass", "Waiting for someone to pass."},
     {MessageId::kNoRoomToPass, "no_room_to_pass",
      "Something is in the way, with no room to pass. Waiting."},
+    {MessageId::kNarrowWay, "narrow_way", "A narrow way. Going slowly."},
     {MessageId::kBlocked, "blocked", "The way is blocked. Stopped."},
     {MessageId::kPathLost, "path_lost", "I cannot see the corridor. Stopped."},
     {MessageId::kPathFound, "path_found", "Corridor found again."},

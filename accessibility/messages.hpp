@@ -26,6 +26,7 @@ enum class MessageId {
   kGoingAroundRight,
   kWaitingToPass,
   kNoRoomToPass,
+  kNarrowWay,
   kBlocked,
   kPathLost,
   kPathFound,

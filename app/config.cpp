@@ -212,6 +212,8 @@ void ReadSafety(TableReader& r, Config& config) {
   r.Number("base_stale_s", c.base_stale_s, 0.05, 5);
   r.Number("handle_stale_s", c.handle_stale_s, 0.3, 10);
   r.Number("pass_clearance_m", config.control.passing.pass_clearance_m, 0.05, 1.5);
+  r.Number("narrow_clearance_m", config.control.passing.narrow_clearance_m, 0.15, 1.5);
+  r.Number("narrow_speed_mps", config.control.passing.narrow_speed_mps, 0.05, 0.5);
 }
 
 void ReadGuide(TableReader& r, Config& config) {

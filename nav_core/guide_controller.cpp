@@ -307,6 +307,8 @@ void GuideController::ResetWay() {
   no_gap_since_.reset();
   waiting_for_person_ = false;
   said_waiting_ = false;
+  said_narrow_ = false;
+  narrow_going_ = false;
   last_target_from_line_m_.reset();
   from_line_m_ = 0;
   corridor_yaw_.reset();
@@ -436,9 +438,11 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   pin.line_m = -from_line_m_;
   pin.speed_mps = speed_mps_;
   pin.previous_target_from_line_m = last_target_from_line_m_;
+  pin.narrow_going = narrow_going_;
   const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
                          options_.envelope.front_clearance_m};
   out.pass = ChooseWayPast(pin, shape, options_.passing);
+  narrow_going_ = guiding && out.pass.narrow;
   out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
   // What is beside and ahead, in the corridor's frame (issue 13).
   out.openings = FindOpenings(
@@ -492,6 +496,11 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   no_gap_since_.reset();
   last_target_from_line_m_ = out.pass.from_line_m;
   if (way_ == WayState::kWaiting) way_ = WayState::kOnLine;
+  // A narrow way is said once, when the robot goes on along it (the user falls in behind;
+  // found standing, it may be lost again as the robot turns toward it); again only after the
+  // robot is back on its line of travel with the way wide again.
+  const bool say_narrow = out.pass.narrow && speed_mps_ >= kHeldMps && !said_narrow_;
+  if (say_narrow) said_narrow_ = true;
   const bool off_line = std::abs(out.pass.from_line_m) >= kPassBeginM;
   if (off_line) {
     way_ = WayState::kPassing;
@@ -520,7 +529,9 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
     pass_side_ = PassSide::kNone;
     pending_side_ = PassSide::kNone;
     said_waiting_ = false;
+    said_narrow_ = out.pass.narrow;
   }
+  if (say_narrow) out.way_event = WayEvent::kNarrowWay;  // Before a side: it says why slow.
   out.way = way_;
 }
 

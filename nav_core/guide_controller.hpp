@@ -195,6 +195,9 @@ class GuideController {
   Pose2d pose_;             // Odometry, or dead reckoning where there is none.
   double from_line_m_ = 0;  // The robot's offset from the line (+ = left of it).
   std::optional<double> last_target_from_line_m_;
+  bool narrow_going_ = false;
+  bool said_narrow_ = false;  // kNarrowWay said for the way past now.  // The last plan was a
+                              // narrow way (PassInputs::narrow_going).
   WayState way_ = WayState::kOnLine;
   PassSide pass_side_ = PassSide::kNone;     // Said.
   PassSide pending_side_ = PassSide::kNone;  // Chosen, not yet said.

@@ -71,6 +71,8 @@ const char* ToString(WayEvent event) {
       return "waiting for someone to pass";
     case WayEvent::kWaitingNoRoom:
       return "no room to pass";
+    case WayEvent::kNarrowWay:
+      return "narrow way";
   }
   return "?";
 }

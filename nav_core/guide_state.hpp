@@ -57,6 +57,7 @@ enum class WayEvent {
   kGoingAroundRight,  // Passing something on the right.
   kWaitingForPerson,  // No room: someone walking is in the way; waiting for them.
   kWaitingNoRoom,     // No room past something standing; blocked after blocked_after_s.
+  kNarrowWay,         // A way past too narrow for the user beside: slowly (PassPlan::narrow).
 };
 const char* ToString(WayEvent event);
 

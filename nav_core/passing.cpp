@@ -83,6 +83,10 @@ Status PassingOptions::Validate() const {
     return Status::Error("guide option 'user_width_m' must be 0 to 1.5 m");
   if (!(pass_clearance_m >= 0.05 && pass_clearance_m <= 1.5))
     return Status::Error("safety option 'pass_clearance_m' must be 0.05 to 1.5 m");
+  if (!(narrow_clearance_m >= 0.15 && narrow_clearance_m <= 1.5))
+    return Status::Error("safety option 'narrow_clearance_m' must be 0.15 to 1.5 m");
+  if (!(narrow_speed_mps >= 0.05 && narrow_speed_mps <= 0.5))
+    return Status::Error("safety option 'narrow_speed_mps' must be 0.05 to 0.5 m/s");
   if (!(blocked_after_s >= 0.5 && blocked_after_s <= 120))
     return Status::Error("guide option 'blocked_after_s' must be 0.5 to 120 s");
   if (!(lookahead_m >= 1 && lookahead_m <= 10))
@@ -111,8 +115,9 @@ double PlanSpeedLimit(const PassPlan& plan, const RobotShape& robot, const Passi
   const double ahead =
       plan.free_ahead_m - (robot.radius_m + robot.front_clearance_m + o.stop_margin_m);
   const double person = plan.nearest_person_m - 0.5 * o.pass_clearance_m;
-  return std::min(StoppingSpeedLimit(ahead, o.reaction_s, decel_mps2),
-                  StoppingSpeedLimit(person, o.reaction_s, decel_mps2));
+  const double limit = std::min(StoppingSpeedLimit(ahead, o.reaction_s, decel_mps2),
+                                StoppingSpeedLimit(person, o.reaction_s, decel_mps2));
+  return plan.narrow ? std::min(limit, o.narrow_speed_mps) : limit;
 }
 
 PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const PassingOptions& o) {
@@ -214,6 +219,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   // `tan_reach`: the steepest the robot may go to get there; `edge_m`: how far from the robot's
   // centre a return must be when the robot comes level with it; `lag_m`: the way lost turning
   // to go there, when not already under way.
+  double still_clearance = o.pass_clearance_m;  // From what stands still; people: always.
   auto search = [&](double still_from_m, double still_window_m, bool timing, double tan_reach,
                     double edge_m, double lag_m,
                     const std::vector<double>* shadow) -> std::optional<double> {
@@ -233,7 +239,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       for (const Obstacle& ob : obstacles) {
         if (!ob.oncoming && (ob.near_x > still_window_m || ob.near_x <= still_from_m)) continue;
         const double dy = ob.q.y - y;
-        if (std::abs(dy) < r + o.pass_clearance_m) {
+        if (std::abs(dy) < r + (ob.moving ? o.pass_clearance_m : still_clearance)) {
           possible = false;
           break;
         }
@@ -319,6 +325,15 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
         if (best) break;
       }
     }
+  }
+  if (!best && !plan.oncoming && (in.speed_mps < kStandingMps || in.narrow_going)) {
+    // Slowly, it may turn toward it as steeply as from standing, and does, under way too (the
+    // way found standing must not be lost at the first step).
+    still_clearance = std::min(o.narrow_clearance_m, o.pass_clearance_m);
+    const double tan_dodge = std::tan(o.max_dodge_deg * kPi / 180.0);
+    best = search(kAll, o.lookahead_m, true, tan_dodge, reach_half, kSteerLagM, nullptr);
+    plan.narrow = best.has_value();
+    plan.steep = plan.steep || plan.narrow;
   }
   // The free distance ahead, along the corridor, in its lane now and in the lane it goes to
   // (the walls run alongside and are the envelope's to watch).

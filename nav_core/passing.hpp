@@ -56,6 +56,12 @@ struct PassingOptions {
   double reaction_s = 0.2;      // The speed limit's reaction time.
   double stop_margin_m = 0.15;  // Where it stops short of what it cannot pass, beyond the
                                 // envelope's standstill length.
+  // A narrow way: held standing with no way past at pass_clearance_m, a way past what stands
+  // still at this clearance (people keep pass_clearance_m) is taken at narrow_speed_mps at
+  // most, and holds while under way (a passage between a wall's end and a wall, too narrow
+  // for the user beside: they follow behind). At pass_clearance_m or more: never.
+  double narrow_clearance_m = 0.25;
+  double narrow_speed_mps = 0.2;
   Status Validate() const;
 };
 
@@ -79,6 +85,7 @@ struct PassInputs {
   double line_m = 0;       // Where the line of travel is, across the corridor (+ = left).
   double speed_mps = 0;    // The robot's forward speed now.
   std::optional<double> previous_target_from_line_m;  // The last choice, from the line.
+  bool narrow_going = false;  // The last choice was a narrow way: it holds while under way.
 };
 
 enum class PassSide { kNone, kObstacleLeft, kObstacleRight };
@@ -96,6 +103,8 @@ struct PassPlan {
   // Dodge angles apply: someone is coming, or it starts from standing (it turns on the spot
   // first, so it can leave at a steeper angle).
   bool steep = false;
+  // The way past is a narrow one (narrow_clearance_m from what stands still): slowly.
+  bool narrow = false;
   // The fitted walls, from the robot's centre across the corridor (+ = left), where seen.
   std::optional<double> left_wall_m, right_wall_m;
 };

@@ -187,6 +187,26 @@ TEST(Bends, TheIntelLabsBendIsFollowedWhateverTheWallsLookLike) {
   }
 }
 
+// The Intel loop's 1.05 m passage (issue 13): arriving off its middle after going round a box
+// (these textures), the wall's end beside the way in left no way past at the pass clearance,
+// and the way was called blocked. Held standing, the narrow way turns it toward the passage
+// (and on 110 takes it through, slowly); once facing it, both walls are seen and it goes on.
+TEST(NarrowWays, TheIntelPassageIsTakenSlowlyWhenArrivingOffItsMiddle) {
+  if (kSanitized) GTEST_SKIP() << "two 180 s routes; run in the release build";
+  for (const std::uint64_t seed : {105u, 110u}) {
+    auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/intel_loop.toml");
+    ASSERT_TRUE(load.scenario);
+    devices::sim::Scenario s = *load.scenario;
+    s.world.texture_seed = seed;
+    s.world.Build();
+    const SimResult r = RunScenario(s);
+    EXPECT_TRUE(r.reached_goal) << "texture seed " << seed << ": ended "
+                                << (r.speech.empty() ? "" : r.speech.back().text);
+    EXPECT_EQ(r.collisions, 0);
+    EXPECT_GT(r.min_wall_clearance_m, 0.15);
+  }
+}
+
 // `idog sim --texture-seed N`: the same scenario with only what the camera sees changed, to see
 // how a route depends on what vision answers (the Bends test's seeds, and the closing notes'
 // seed counts, are runs of it).

@@ -163,6 +163,66 @@ TEST(WayPast, WallToWallThereIsNoGap) {
   EXPECT_FALSE(p.plan.blocker_moving);
 }
 
+// A barrier across a 2.6 m corridor 3 m ahead with one gap in it, its edges at y = -0.24 and
+// 0.64: 0.88 m, less than the robot's 0.34 m and the pass clearance both sides (0.94 m), more
+// than with the narrow clearance (0.84 m).
+std::vector<Disc> BarrierWithAGap() {
+  std::vector<Disc> barrier;
+  for (double y = -1.25; y <= -0.29; y += 0.08) barrier.push_back({{3.0, y}, 0.06});
+  for (double y = 0.70; y <= 1.25; y += 0.08) barrier.push_back({{3.0, y}, 0.06});
+  return barrier;
+}
+
+TEST(WayPast, HeldStandingANarrowWayPastWhatStandsStillIsTakenSlowly) {
+  const std::vector<cv::Point2d> scan = Scan(1.3, BarrierWithAGap());
+  // On the move there is no way past at the pass clearance: it is brought to a stand first.
+  const Plan moving = Choose(scan, {}, 0.35);
+  EXPECT_FALSE(moving.plan.gap);
+  EXPECT_FALSE(moving.plan.narrow);
+  // Standing, the way through the gap at the narrow clearance, the robot's edge at least
+  // 0.25 m from each side of it.
+  const Plan standing = Choose(scan, {}, 0.0);
+  ASSERT_TRUE(standing.plan.gap);
+  EXPECT_TRUE(standing.plan.narrow);
+  EXPECT_GE(standing.plan.target_m - 0.17 - 0.25, -0.24 - 1e-9);
+  EXPECT_LE(standing.plan.target_m + 0.17 + 0.25, 0.64 + 1e-9);
+  const PassingOptions o;
+  EXPECT_LE(PlanSpeedLimit(standing.plan, RobotShape{}, o, 0.5), o.narrow_speed_mps);
+  // A caregiver's narrow clearance of the pass clearance: never.
+  PassingOptions never;
+  never.narrow_clearance_m = never.pass_clearance_m;
+  EXPECT_FALSE(Choose(scan, never, 0.0).plan.gap);
+}
+
+TEST(WayPast, ANarrowWayIsNeverNarrowerForSomeoneWalking) {
+  // The same gap with a person standing in it (tracked, moving): people keep the full
+  // clearance, so there is no narrow way past them.
+  std::vector<cv::Point2d> scan = Scan(1.3, BarrierWithAGap());
+  Plan p;
+  p.corridor = EstimateCorridor(scan, WallCenteringOptions{});
+  p.walls = WallReturns(scan, p.corridor, 0.08);
+  std::vector<int> owners(scan.size(), -1);
+  std::vector<Track> tracks(1);
+  tracks[0].returns = 5;
+  tracks[0].velocity_mps = {0.0, 0.5};  // Crossing, not coming.
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (scan[i].x > 2.9 && scan[i].y > 0.6 && scan[i].y < 0.8) owners[i] = 0;
+  }
+  const std::vector<bool> moving = {true};
+  PassInputs in;
+  in.points = &scan;
+  in.walls = &p.walls;
+  in.owners = &owners;
+  in.tracks = &tracks;
+  in.moving = &moving;
+  in.corridor = p.corridor;
+  in.line_m = p.corridor.centre_offset_m.value_or(0);
+  in.speed_mps = 0;
+  // The returns at the gap's left edge are that person's: 0.3 m from them leaves no way.
+  ASSERT_GT(std::count(owners.begin(), owners.end(), 0), 2);
+  EXPECT_FALSE(ChooseWayPast(in, RobotShape{}, PassingOptions{}).gap);
+}
+
 TEST(WayPast, SomethingTooCloseToGetAroundInTimeLeavesNoGap) {
   // 0.6 m ahead, in the middle: the lanes beside it cannot be reached before it.
   const Plan p = Choose(Scan(1.4, {{{0.75, 0.0}, 0.2}}));
@@ -519,6 +579,31 @@ TEST(GuideControllerWayPast, WallToWallItStopsShortWaitsAndCallsTheWayBlocked) {
   for (std::size_t i = *stood; i < w.outputs.size(); ++i) {
     EXPECT_LE(ToBodyVelocity(w.outputs[i].command).forward_mps, 0) << i;
   }
+}
+
+TEST(GuideControllerWayPast, ANarrowGapIsGoneThroughSlowlyAndSaidOnce) {
+  Walk w;
+  w.obstacles = BarrierWithAGap();
+  w.Run(40);
+  EXPECT_GT(w.xy.x, 5.0) << "it did not get through";
+  EXPECT_EQ(w.Said(WayEvent::kNarrowWay), 1);
+  bool slow_through = false;
+  for (const ControlOutput& o : w.outputs) {
+    EXPECT_NE(o.state, GuideState::kPaused) << "the way was called blocked";
+    EXPECT_FALSE(o.envelope.occupied);
+    if (o.pass.narrow) {
+      slow_through = true;
+      EXPECT_LE(ToBodyVelocity(o.command).forward_mps, 0.2 + 1e-9);
+    }
+  }
+  EXPECT_TRUE(slow_through);
+  // Without the narrow way, the same gap is the way blocked (the test can fail).
+  Walk never;
+  never.obstacles = BarrierWithAGap();
+  never.options.passing.narrow_clearance_m = never.options.passing.pass_clearance_m;
+  never.Run(20);
+  EXPECT_LT(never.xy.x, 3.0);
+  EXPECT_EQ(never.outputs.back().state, GuideState::kPaused);
 }
 
 // A corridor that bends while the robot is passing (issue 14): 2 m wide, straight along +x to
