@@ -308,6 +308,7 @@ void GuideController::ResetWay() {
   waiting_for_person_ = false;
   said_waiting_ = false;
   said_narrow_ = false;
+  one_at_a_time_going_ = false;
   narrow_going_ = false;
   last_target_from_line_m_.reset();
   from_line_m_ = 0;
@@ -439,10 +440,12 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   pin.speed_mps = speed_mps_;
   pin.previous_target_from_line_m = last_target_from_line_m_;
   pin.narrow_going = narrow_going_;
+  pin.one_at_a_time_going = one_at_a_time_going_;
   const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
                          options_.envelope.front_clearance_m};
   out.pass = ChooseWayPast(pin, shape, options_.passing);
   narrow_going_ = guiding && out.pass.narrow;
+  one_at_a_time_going_ = guiding && out.pass.one_at_a_time;
   out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
   // What is beside and ahead, in the corridor's frame (issue 13).
   out.openings = FindOpenings(

@@ -196,6 +196,7 @@ class GuideController {
   double from_line_m_ = 0;  // The robot's offset from the line (+ = left of it).
   std::optional<double> last_target_from_line_m_;
   bool narrow_going_ = false;
+  bool one_at_a_time_going_ = false;
   bool said_narrow_ = false;  // kNarrowWay said for the way past now.  // The last plan was a
                               // narrow way (PassInputs::narrow_going).
   WayState way_ = WayState::kOnLine;

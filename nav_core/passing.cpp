@@ -297,14 +297,17 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     for (const double window : {2.0, 1.0}) {
       if (!best) best = search(kAll, window, true, tan_pass, reach_half, kSteerLagM, nullptr);
     }
-  } else if (!best && in.speed_mps < kStandingMps) {
+  } else if (!best && (in.speed_mps < kStandingMps || in.one_at_a_time_going)) {
     // Held standing by things standing still: one at a time, when past what is near there is
     // a way on past what lies beyond it as well (a slalom). Turned into a side corridor of the
     // CSAIL floor plan, a block's corner half a metre ahead on one side and a chair four
     // metres on on the other left no one lane free of both, and the robot, facing the corner,
     // called the way blocked. A wall across (the corridor's end) leaves no way on beyond: no
     // gap, as before. Only once held: on the move, what is ahead is passed whole, as before,
-    // and the speed limit brings it to a stand short of it first.
+    // and the speed limit brings it to a stand short of it first; once under way past the near
+    // thing, it holds (in.one_at_a_time_going: found standing just after a turn on the CSAIL
+    // floor plan, the way was lost at the first step, and the robot went on in its lane to
+    // stand short again, nearer the corner, until the way was called blocked).
     // Round the near thing at the passing angle, not the dodge angle a start from standing
     // allows, and at the pass clearance from each of its returns by the time it is level with
     // it, not only just past it (it turns on the spot first: no way is lost turning). The
@@ -322,6 +325,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       std::sort(shadow.begin(), shadow.end());
       if (search(window, o.lookahead_m, false, tan_pass, reach_half, kSteerLagM, &shadow)) {
         best = search(kAll, window, true, tan_gentle, r + o.pass_clearance_m, 0.0, nullptr);
+        plan.one_at_a_time = best.has_value();
         if (best) break;
       }
     }

@@ -85,7 +85,10 @@ struct PassInputs {
   double line_m = 0;       // Where the line of travel is, across the corridor (+ = left).
   double speed_mps = 0;    // The robot's forward speed now.
   std::optional<double> previous_target_from_line_m;  // The last choice, from the line.
-  bool narrow_going = false;  // The last choice was a narrow way: it holds while under way.
+  // The last choice was a narrow way, or past what is near first (PassPlan): either holds
+  // while under way, as when it was found standing.
+  bool narrow_going = false;
+  bool one_at_a_time_going = false;
 };
 
 enum class PassSide { kNone, kObstacleLeft, kObstacleRight };
@@ -105,6 +108,7 @@ struct PassPlan {
   bool steep = false;
   // The way past is a narrow one (narrow_clearance_m from what stands still): slowly.
   bool narrow = false;
+  bool one_at_a_time = false;  // Past what is near first (held standing, a slalom).
   // The fitted walls, from the robot's centre across the corridor (+ = left), where seen.
   std::optional<double> left_wall_m, right_wall_m;
 };

@@ -207,6 +207,28 @@ TEST(NarrowWays, TheIntelPassageIsTakenSlowlyWhenArrivingOffItsMiddle) {
   }
 }
 
+// CSAIL's floor plan just after a turn the user asked for (csail_there_and_back, texture seed
+// 43): a corner 0.6 m ahead on the right and a box 3.5 m on on the left, no one lane past both.
+// Held standing, the way past the corner first was found, and lost at the first step (the
+// robot went on in its lane and stood short again, nearer the corner, until the way was
+// called blocked); it now holds while under way (PassInputs::one_at_a_time_going).
+TEST(NarrowWays, PastTheNearThingFirstHoldsOnceUnderWay) {
+  if (kSanitized) GTEST_SKIP() << "a 140 s route; run in the release build";
+  auto load =
+      devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/csail_there_and_back.toml");
+  ASSERT_TRUE(load.scenario);
+  devices::sim::Scenario s = *load.scenario;
+  s.world.texture_seed = 43;
+  s.world.Build();
+  const SimResult r = RunScenario(s);
+  EXPECT_TRUE(r.reached_goal) << "ended " << (r.speech.empty() ? "" : r.speech.back().text);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GT(r.min_wall_clearance_m, 0.15);
+  for (const auto& u : r.speech) {
+    EXPECT_NE(u.text, "Something is in the way, with no room to pass. Waiting.") << u.t_s;
+  }
+}
+
 // `idog sim --texture-seed N`: the same scenario with only what the camera sees changed, to see
 // how a route depends on what vision answers (the Bends test's seeds, and the closing notes'
 // seed counts, are runs of it).

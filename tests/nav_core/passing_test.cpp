@@ -31,8 +31,9 @@ struct Plan {
   PassPlan plan;
 };
 
+// `one_at_a_time_going`: the last plan went past what is near first (PassInputs).
 Plan Choose(const std::vector<cv::Point2d>& points, const PassingOptions& o = {},
-            double speed = 0.35) {
+            double speed = 0.35, bool one_at_a_time_going = false) {
   Plan p;
   p.corridor = EstimateCorridor(points, WallCenteringOptions{});
   p.walls = WallReturns(points, p.corridor, o.wall_band_m);
@@ -42,6 +43,7 @@ Plan Choose(const std::vector<cv::Point2d>& points, const PassingOptions& o = {}
   in.corridor = p.corridor;
   in.line_m = p.corridor.centre_offset_m.value_or(0);
   in.speed_mps = speed;
+  in.one_at_a_time_going = one_at_a_time_going;
   p.plan = ChooseWayPast(in, RobotShape{}, o);
   return p;
 }
@@ -300,6 +302,14 @@ TEST(WayPast, ThingsStandingStillArePassedOneAtATimeWhenThereIsAWayOnBeyond) {
   ASSERT_TRUE(p.plan.gap);
   EXPECT_GT(p.plan.target_m, -0.3 + 0.17 + 0.3 - 0.02);  // Left of the near bin, with room.
   EXPECT_EQ(p.plan.side, PassSide::kObstacleRight);
+  EXPECT_TRUE(p.plan.one_at_a_time);
+  // Under way along it, it holds: at its first step (0.1 m/s) the same way (on the CSAIL
+  // floor plan it was lost there, the robot went on in its lane and stood short again).
+  EXPECT_FALSE(Choose(Scan(1.4, bins), {}, 0.1).plan.gap);
+  const Plan going = Choose(Scan(1.4, bins), {}, 0.1, true);
+  ASSERT_TRUE(going.plan.gap);
+  EXPECT_NEAR(going.plan.target_m, p.plan.target_m, 0.05);
+  EXPECT_TRUE(going.plan.one_at_a_time);
   // Only the far one: straight past it on the right; only the near one: on its left.
   EXPECT_LT(Choose(Scan(1.4, {bins[1]})).plan.target_m, 0.25 - 0.17 - 0.3 + 0.02);
   EXPECT_GT(Choose(Scan(1.4, {bins[0]})).plan.target_m, 0.0);
