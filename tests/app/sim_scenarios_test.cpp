@@ -166,6 +166,19 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
+// A shipped scenario with only what the camera sees changed, as `idog sim --texture-seed`.
+SimResult RunWithTexture(const std::string& file, std::uint64_t seed) {
+  auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + file);
+  EXPECT_TRUE(load.scenario) << file;
+  if (!load.scenario) return {};
+  devices::sim::Scenario s = *load.scenario;
+  s.world.texture_seed = seed;
+  s.world.Build();
+  return RunScenario(s);
+}
+
+std::string LastSaid(const SimResult& r) { return r.speech.empty() ? "" : r.speech.back().text; }
+
 // The Intel lab's bend (issue 13), where the building's loop turns south through an open hall
 // with furniture in it: crossed while going round things, the way on is what vision and the
 // walls see hold still (nav_core/steady_bearing.hpp). On these textures (what the camera sees,
@@ -174,14 +187,8 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Bends, TheIntelLabsBendIsFollowedWhateverTheWallsLookLike) {
   if (kSanitized) GTEST_SKIP() << "three 80 s routes; run in the release build";
   for (const std::uint64_t seed : {103u, 105u, 112u}) {
-    auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/intel_corridor.toml");
-    ASSERT_TRUE(load.scenario);
-    devices::sim::Scenario s = *load.scenario;
-    s.world.texture_seed = seed;
-    s.world.Build();
-    const SimResult r = RunScenario(s);
-    EXPECT_TRUE(r.reached_goal) << "texture seed " << seed << ": ended "
-                                << (r.speech.empty() ? "" : r.speech.back().text);
+    const SimResult r = RunWithTexture("intel_corridor.toml", seed);
+    EXPECT_TRUE(r.reached_goal) << "texture seed " << seed << ": ended " << LastSaid(r);
     EXPECT_EQ(r.collisions, 0);
     EXPECT_GT(r.min_wall_clearance_m, 0.1);
   }
@@ -194,14 +201,8 @@ TEST(Bends, TheIntelLabsBendIsFollowedWhateverTheWallsLookLike) {
 TEST(NarrowWays, TheIntelPassageIsTakenSlowlyWhenArrivingOffItsMiddle) {
   if (kSanitized) GTEST_SKIP() << "two 180 s routes; run in the release build";
   for (const std::uint64_t seed : {105u, 110u}) {
-    auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/intel_loop.toml");
-    ASSERT_TRUE(load.scenario);
-    devices::sim::Scenario s = *load.scenario;
-    s.world.texture_seed = seed;
-    s.world.Build();
-    const SimResult r = RunScenario(s);
-    EXPECT_TRUE(r.reached_goal) << "texture seed " << seed << ": ended "
-                                << (r.speech.empty() ? "" : r.speech.back().text);
+    const SimResult r = RunWithTexture("intel_loop.toml", seed);
+    EXPECT_TRUE(r.reached_goal) << "texture seed " << seed << ": ended " << LastSaid(r);
     EXPECT_EQ(r.collisions, 0);
     EXPECT_GT(r.min_wall_clearance_m, 0.15);
   }
@@ -214,14 +215,8 @@ TEST(NarrowWays, TheIntelPassageIsTakenSlowlyWhenArrivingOffItsMiddle) {
 // called blocked); it now holds while under way (PassInputs::one_at_a_time_going).
 TEST(NarrowWays, PastTheNearThingFirstHoldsOnceUnderWay) {
   if (kSanitized) GTEST_SKIP() << "a 140 s route; run in the release build";
-  auto load =
-      devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/csail_there_and_back.toml");
-  ASSERT_TRUE(load.scenario);
-  devices::sim::Scenario s = *load.scenario;
-  s.world.texture_seed = 43;
-  s.world.Build();
-  const SimResult r = RunScenario(s);
-  EXPECT_TRUE(r.reached_goal) << "ended " << (r.speech.empty() ? "" : r.speech.back().text);
+  const SimResult r = RunWithTexture("csail_there_and_back.toml", 43);
+  EXPECT_TRUE(r.reached_goal) << "ended " << LastSaid(r);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_GT(r.min_wall_clearance_m, 0.15);
   for (const auto& u : r.speech) {
