@@ -25,8 +25,8 @@ add_library(idog_nav_core
 )
 target_include_directories(idog_nav_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_core PUBLIC idog_opencv Eigen3::Eigen PRIVATE idog_warnings)
-# The edge detector's per-pixel passes and the candidates' scores are written to be vectorised
-# (issue 14, nav_core/vector_clones.hpp); g++ -O2 only vectorises loops it is sure pay, so let
-# it weigh them.
-set_source_files_properties(edge_segments.cpp vanishing_point.cpp PROPERTIES COMPILE_OPTIONS
-  "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")
+# The edge detector's per-pixel passes, the merge's box tests and the candidates' scores are
+# written to be vectorised (issue 14, nav_core/vector_clones.hpp); g++ -O2 only vectorises loops
+# it is sure pay, so let it weigh them.
+set_source_files_properties(edge_segments.cpp segment_merge.cpp vanishing_point.cpp
+  PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")

@@ -34,7 +34,7 @@ constexpr std::uint8_t kTaken = 3;
 // Running sums of a region's pixel coordinates, for an O(1) line fit while it grows.
 struct Moments {
   double x = 0, y = 0, xx = 0, yy = 0, xy = 0;
-  void Add(cv::Point p) {
+  void Add(EdgeSegmentDetector::Pixel p) {
     x += p.x;
     y += p.y;
     xx += double(p.x) * p.x;
@@ -220,7 +220,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   if (rows < 3 || cols < 3) return pieces;
   const std::size_t stride = static_cast<std::size_t>(cols) + 2;
   std::uint8_t* const s = state_.data();
-  auto at = [&](cv::Point p) -> std::uint8_t& {
+  auto at = [&](Pixel p) -> std::uint8_t& {
     return s[(static_cast<std::size_t>(p.y) + 1) * stride + static_cast<std::size_t>(p.x) + 1];
   };
   const std::int16_t* const gxs = dx_.ptr<std::int16_t>(0);
@@ -231,8 +231,18 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   const double cos_tol2 = cos_tol * cos_tol;
   const double max_offset = 1.5 * std::max(1.0, options.max_width_px);
 
-  stack_.clear();
-  region_.clear();
+  // The stack and the region as raw arrays with local counts: a store through the state
+  // buffer (uint8_t, which may alias anything) would otherwise make the compiler reload a
+  // vector's end from memory after every neighbour marked. Neither outgrows the image: a
+  // pixel is on the stack at most once at a time (kTaken while it is), and joins one region.
+  const std::size_t capacity = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  if (capacity > pixels_capacity_) {
+    stack_ = std::make_unique_for_overwrite<Pixel[]>(capacity);
+    region_ = std::make_unique_for_overwrite<Pixel[]>(capacity);
+    pixels_capacity_ = capacity;
+  }
+  Pixel* const stk = stack_.get();
+  Pixel* const reg = region_.get();
   // The 8 neighbours in the order they are pushed (rows above, beside, below).
   static constexpr int kOx[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
   static constexpr int kOy[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
@@ -240,6 +250,8 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   // Seeds in raster order over the image's rows 1 .. rows - 2 (bordered rows 2 .. rows - 1);
   // the image's ring and the border are never kFree, so memchr can run across row ends.
   const std::size_t last = static_cast<std::size_t>(rows) * stride;
+  std::size_t row_start = 2 * stride;
+  int row_y = 1;
   for (std::size_t i = 2 * stride; i < last; ++i) {
     {
       const void* found = std::memchr(s + i, kFree, last - i);
@@ -247,11 +259,14 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
       i = static_cast<std::size_t>(static_cast<const std::uint8_t*>(found) - s);
     }
     {
-      const int y0 = static_cast<int>(i / stride) - 1, x0 = static_cast<int>(i % stride) - 1;
+      while (i >= row_start + stride) {
+        row_start += stride;
+        ++row_y;
+      }
+      const int y0 = row_y, x0 = static_cast<int>(i - row_start) - 1;
       // Grow a region from this seed. Every neighbour looked at is inside the image.
-      region_.clear();
-      stack_.clear();
-      stack_.emplace_back(x0, y0);
+      std::size_t rn = 0, top = 0;
+      stk[top++] = Pixel{x0, y0};
       at({x0, y0}) = kTaken;
       double sum_c = 0.0, sum_s = 0.0;  // Sum of the doubled-angle unit vectors.
       Moments m;
@@ -259,9 +274,8 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         std::size_t size = 0;  // Of the region it was fitted to (0: none yet).
         double n = 0, ux = 0, uy = 0, bound = 0;
       } fit;
-      while (!stack_.empty()) {
-        const cv::Point p = stack_.back();
-        stack_.pop_back();
+      while (top > 0) {
+        const Pixel p = stk[--top];
         const std::size_t g =
             static_cast<std::size_t>(p.y) * gstride + static_cast<std::size_t>(p.x);
         const double gx = gxs[g], gy = gys[g];
@@ -270,22 +284,22 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         // g2 times cos(2a), sin(2a) of the gradient angle a.
         const double gc2 = gx * gx - gy * gy, gs2 = 2.0 * gx * gy;
         bool fits = true;
-        if (!region_.empty()) {
+        if (rn > 0) {
           // Within the tolerance of the region's mean orientation: in doubled angles,
           // dot >= cos_tol * |sum| (cos_tol > 0), compared squared to avoid a root, and
           // both sides times g2 (so that no division stands before the branch).
           const double dot = gc2 * sum_c + gs2 * sum_s;
           fits = dot >= 0.0 && dot * dot >= cos_tol2 * (sum_c * sum_c + sum_s * sum_s) * (g2 * g2);
         }
-        if (fits && region_.size() >= 6) {
+        if (fits && rn >= 6) {
           // Grow only along a straight line: the pixel must lie near the line fitted so far,
           // or a region leaks through corners into neighbouring parallel edges. The fit
           // changes only when a pixel joins, so the pixels refused in between share it.
           // The fit is made from the moments times n (n^2 times the covariance), integers
           // held exactly in doubles, so that no division stands before the branch.
-          if (fit.size != region_.size()) {
-            fit.size = region_.size();
-            fit.n = static_cast<double>(region_.size());
+          if (fit.size != rn) {
+            fit.size = rn;
+            fit.n = static_cast<double>(rn);
             const double n = fit.n;
             const double sxx = n * m.xx - m.x * m.x, syy = n * m.yy - m.y * m.y,
                          sxy = n * m.xy - m.x * m.y;
@@ -312,7 +326,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
           at(p) = kFree;
           continue;
         }
-        region_.push_back(p);
+        reg[rn++] = p;
         m.Add(p);
         sum_c += gc2 / g2;
         sum_s += gs2 / g2;
@@ -321,23 +335,26 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
           std::uint8_t& c = here[around[k]];
           if (c == kFree) {
             c = kTaken;
-            stack_.emplace_back(p.x + kOx[k], p.y + kOy[k]);
+            stk[top++] = Pixel{p.x + kOx[k], p.y + kOy[k]};
           }
         }
       }
-      if (static_cast<double>(region_.size()) < options.min_piece_px * 0.7) continue;
+      if (static_cast<double>(rn) < options.min_piece_px * 0.7) continue;
+      const Pixel* const region_end = reg + rn;
 
       // Principal axis of the region's pixels.
       double mx = 0, my = 0;
-      for (const cv::Point& p : region_) {
+      for (const Pixel* q = reg; q != region_end; ++q) {
+        const Pixel& p = *q;
         mx += p.x;
         my += p.y;
       }
-      const double n = static_cast<double>(region_.size());
+      const double n = static_cast<double>(rn);
       mx /= n;
       my /= n;
       double sxx = 0, syy = 0, sxy = 0;
-      for (const cv::Point& p : region_) {
+      for (const Pixel* q = reg; q != region_end; ++q) {
+        const Pixel& p = *q;
         const double ex = p.x - mx, ey = p.y - my;
         sxx += ex * ex;
         syy += ey * ey;
@@ -353,7 +370,8 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
       const double axis = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
       const double ux = std::cos(axis), uy = std::sin(axis);
       double tmin = 0, tmax = 0;
-      for (const cv::Point& p : region_) {
+      for (const Pixel* q = reg; q != region_end; ++q) {
+        const Pixel& p = *q;
         const double t = (p.x - mx) * ux + (p.y - my) * uy;
         tmin = std::min(tmin, t);
         tmax = std::max(tmax, t);

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -62,6 +63,10 @@ void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low, doub
 // Finds segments frame after frame with the same buffers. Not thread-safe.
 class EdgeSegmentDetector {
  public:
+  struct Pixel {  // Not initialised: the growing's buffers are allocated without a pass.
+    int x, y;
+  };
+
   // Stage 1: 3x3 Sobel derivatives of `gray` (8-bit, one channel, smoothed as the caller
   // wants) and Canny's edge map from them. The map stays valid until the next call.
   const cv::Mat& Edges(const cv::Mat& gray, double low, double high);
@@ -72,10 +77,11 @@ class EdgeSegmentDetector {
   void Hysteresis(double low, double high);
 
   cv::Mat dx_, dy_, edges_;
-  std::vector<std::int32_t> mag_;    // Three rolling rows of squared magnitudes, bordered.
-  std::vector<std::uint8_t> state_;  // Per pixel, bordered by one: classes, then growing.
-  std::vector<std::int32_t> flood_;  // The flood fill's stack of bordered indices.
-  std::vector<cv::Point> stack_, region_;
+  std::vector<std::int32_t> mag_;            // Three rolling rows of squared magnitudes, bordered.
+  std::vector<std::uint8_t> state_;          // Per pixel, bordered by one: classes, then growing.
+  std::vector<std::int32_t> flood_;          // The flood fill's stack of bordered indices.
+  std::unique_ptr<Pixel[]> stack_, region_;  // The growing's, rows x cols each (not zeroed).
+  std::size_t pixels_capacity_ = 0;
 };
 
 // `gray` is 8-bit single channel, already smoothed as the caller wants. One call, one frame:

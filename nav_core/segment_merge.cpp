@@ -3,15 +3,32 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <vector>
 
 #include <opencv2/core/types.hpp>
 
 #include "nav_core/edge_segments.hpp"
+#include "nav_core/vector_clones.hpp"
 
 namespace idog::nav {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
+// A walk's box test (`near` in MergeCollinear) on every place of [lo, hi) at once: out[k] is 1
+// where the piece at place k is not gone and its box, grown by `reach`, meets the query's (qx0
+// and qy0 already grown). No branch, so that the compiler vectorises it (issue 14: the walk over
+// all, one place at a time, was half the merge's time).
+IDOG_VECTOR_CLONES void MarkNear(const double* __restrict x0, const double* __restrict y0,
+                                 const double* __restrict x1, const double* __restrict y1,
+                                 const char* __restrict gone, std::size_t lo, std::size_t hi,
+                                 double qx0, double qy0, double qx1, double qy1, double reach,
+                                 char* __restrict out) {
+  for (std::size_t k = lo; k < hi; ++k) {
+    out[k] = static_cast<char>((gone[k] == 0) & (qx0 <= x1[k]) & (x0[k] - reach <= qx1) &
+                               (qy0 <= y1[k]) & (y0[k] - reach <= qy1));
+  }
+}
 }  // namespace
 
 std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
@@ -78,7 +95,7 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
   // its index only when its box is near (one step in twenty on the York images).
   std::vector<double> dir, len, kdir, kx0, ky0, kx1, ky1;
   std::vector<std::size_t> by_dir, by_len, pos, dirty_at;
-  std::vector<char> gone, joined, kgone;
+  std::vector<char> gone, joined, kgone, knear;
   while (changed && pieces.size() > 1) {
     changed = false;
     const std::size_t n = pieces.size();
@@ -97,7 +114,6 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     std::stable_sort(by_len.begin(), by_len.end(),
                      [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
     for (std::size_t k = 0; k < n; ++k) pos[by_dir[k]] = k;
-    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(n);
     // A cheap necessary test first: b can only join a when their bounding boxes, grown by
     // the gap and the offset allowed, overlap (b then has a point within gap + offset of a).
     // Box edges as Box's rectangle gives them (x, x + width): the same test, bit for bit.
@@ -120,6 +136,7 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     gone.assign(n, 0);
     joined.assign(n, 0);
     kgone.assign(n, 0);
+    knear.resize(n);
     dirty.resize(n, 0);  // All 0 in the first pass, where every piece walks over all.
     dirty_at.clear();    // by_dir places of the dirty pieces, ascending.
     for (std::size_t i = 0; i < n; ++i) {
@@ -136,6 +153,7 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     const double *const cx0 = kx0.data(), *const cy0 = ky0.data();
     const double *const cx1 = kx1.data(), *const cy1 = ky1.data();
     const char* const cgone = kgone.data();
+    char* const cnear = knear.data();
     auto query = [&](std::size_t i) {
       const std::size_t k = pos[i];
       return Query{dir[i], cx0[k] - reach, cy0[k] - reach, cx1[k], cy1[k]};
@@ -168,20 +186,50 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
       }
       return true;
     };
-    // The walk over all, from `first` steps away on `side`, round the seam.
+    // The walk over all, from `first` steps away on `side`, round the seam, up to the first
+    // piece out of i's window (which does not change as i joins others). The places it goes
+    // over are found first, as at most two runs; then each run's box tests are made at once
+    // (MarkNear), and made again for the rest of the run after a join (i's box has grown).
+    // The same places are tried, in the same order, as one step at a time would.
     auto walk_all = [&](std::size_t i, int side, std::size_t first) {
+      if (first >= n) return;
       Query q = query(i);
-      const std::ptrdiff_t here = static_cast<std::ptrdiff_t>(pos[i]);
-      for (std::size_t step = first; step < n; ++step) {
-        std::ptrdiff_t k = here + side * static_cast<std::ptrdiff_t>(step);
-        if (k < 0) {
-          k += count;
-        } else if (k >= count) {
-          k -= count;
+      const std::size_t here = pos[i];
+      const std::size_t start = side > 0 ? (here + first) % n : (here + n - first % n) % n;
+      std::size_t steps = 0;
+      for (std::size_t k = start; steps < n - first && !out_of_window(q, k); ++steps) {
+        k = side > 0 ? (k + 1 == n ? 0 : k + 1) : (k == 0 ? n - 1 : k - 1);
+      }
+      const auto mark = [&](std::size_t lo, std::size_t hi) {
+        MarkNear(cx0, cy0, cx1, cy1, cgone, lo, hi, q.x0, q.y0, q.x1, q.y1, reach, cnear);
+      };
+      // The places [lo, hi), ascending on side +1, descending on side -1.
+      const auto run = [&](std::size_t lo, std::size_t hi) {
+        mark(lo, hi);
+        if (side > 0) {
+          for (std::size_t k = lo; k < hi; ++k) {
+            const void* found = std::memchr(cnear + k, 1, hi - k);
+            if (!found) break;
+            k = static_cast<std::size_t>(static_cast<const char*>(found) - cnear);
+            if (try_join(i, k, q)) mark(k + 1, hi);
+          }
+        } else {
+          for (std::size_t k = hi; k > lo;) {
+            const void* found = memrchr(cnear + lo, 1, k - lo);
+            if (!found) break;
+            k = static_cast<std::size_t>(static_cast<const char*>(found) - cnear);
+            if (try_join(i, k, q)) mark(lo, k);
+          }
         }
-        const auto at = static_cast<std::size_t>(k);
-        if (out_of_window(q, at)) break;
-        if (near(q, at)) try_join(i, at, q);
+      };
+      if (side > 0) {
+        const std::size_t a = std::min(steps, n - start);
+        if (a > 0) run(start, start + a);
+        if (steps > a) run(0, steps - a);
+      } else {
+        const std::size_t a = std::min(steps, start + 1);
+        if (a > 0) run(start + 1 - a, start + 1);
+        if (steps > a) run(n - (steps - a), n);
       }
     };
     // The walk over the dirty pieces only, in the walk over all's order. The pieces within
