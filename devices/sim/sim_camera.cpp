@@ -207,10 +207,21 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       if (wall == Backdrop::kCorridorWall || wall == Backdrop::kMapWall) {
         // Plain wall (most columns): one shade above the baseboard, one on it.
         const std::uint8_t face = lit(wall_shade, light), baseboard = lit(70, light);
-        for (int v = first; v <= last; ++v) {
-          const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
-          column[static_cast<std::size_t>(v) * stride] = z < 0.12 ? baseboard : face;
+        // The height a row meets falls row by row (row_up_ falls, wall_t > 0): the baseboard
+        // is the rows from the first whose height is under 0.12 m on, found by bisection with
+        // the same test (issue 13: the test on every pixel was a seventh of the frame).
+        int lo = first, hi = last + 1;
+        while (lo < hi) {
+          const int mid = lo + (hi - lo) / 2;
+          if (oz + row_up_[static_cast<std::size_t>(mid)] * wall_t < 0.12) {
+            hi = mid;
+          } else {
+            lo = mid + 1;
+          }
         }
+        std::uint8_t* p = column + static_cast<std::size_t>(first) * stride;
+        for (int v = first; v < lo; ++v, p += stride) *p = face;
+        for (int v = lo; v <= last; ++v, p += stride) *p = baseboard;
         continue;
       }
       for (int v = first; v <= last; ++v) {
