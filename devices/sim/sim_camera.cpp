@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <opencv2/imgproc.hpp>
+
+#include "nav_core/vector_clones.hpp"  // The per-row passes are written to be vectorised.
 
 namespace idog::devices::sim {
 namespace {
@@ -41,6 +44,68 @@ inline double FromGrid(double v, double period, double per) {
   return std::min(m, period - m);
 }
 inline double FromGrid(double v, double period) { return FromGrid(v, period, 1.0 / period); }
+
+// Where v lies in its cell of a grid of `period` (its cell's index, and 0 within `band` of the
+// cell's low edge, 2 within it of the high edge, else 1), by the same arithmetic as
+// FromGrid(v, period, per) < band: along a row of the floor, v grows (or falls) steadily with the
+// column, so that each (cell, phase) holds over one run of columns.
+struct GridPlace {
+  double cell;
+  int phase;
+  bool operator==(const GridPlace&) const = default;
+};
+inline GridPlace PlaceOnGrid(double v, double period, double per, double band) {
+  const double cell = Floor(v * per);
+  const double m = v - period * cell;
+  return {cell, m < band ? 0 : period - m < band ? 2 : 1};
+}
+
+// Calls shade(from, to, key) for each run of columns [from, to) of [begin, end) over which
+// key_of(column) holds one value, in order. Each value must hold over one run only (then a
+// run's end is found by galloping and bisection: a few tests a run, not one a column).
+template <typename KeyOf, typename Shade>
+void ForEachRun(int begin, int end, const KeyOf& key_of, const Shade& shade) {
+  int u = begin;
+  while (u < end) {
+    const auto key = key_of(u);
+    int same = u, differs = end;  // key_of(same) == key; the run ends at or before `differs`.
+    for (int step = 1; same + step < end; step *= 2) {
+      if (!(key_of(same + step) == key)) {
+        differs = same + step;
+        break;
+      }
+      same += step;
+    }
+    while (differs - same > 1) {
+      const int mid = same + (differs - same) / 2;
+      if (key_of(mid) == key) {
+        same = mid;
+      } else {
+        differs = mid;
+      }
+    }
+    shade(u, differs, key);
+    u = differs;
+  }
+}
+
+// Which columns of level row v show the floor or ceiling (1): no wall drawn over them there.
+IDOG_VECTOR_CLONES void OpenRow(const int* __restrict first, const int* __restrict last, int v,
+                                int cols, std::uint8_t* __restrict open) {
+  for (int u = 0; u < cols; ++u) {
+    open[u] = static_cast<std::uint8_t>((v < first[u]) | (v > last[u]));
+  }
+}
+
+// row[u] = shaded[u] where open[u] (1), for u in [from, to); without a branch.
+IDOG_VECTOR_CLONES void CopyWhereOpen(const std::uint8_t* __restrict open,
+                                      const std::uint8_t* __restrict shaded, int from, int to,
+                                      std::uint8_t* __restrict row) {
+  for (int u = from; u < to; ++u) {
+    const auto m = static_cast<std::uint8_t>(-open[u]);
+    row[u] = static_cast<std::uint8_t>((shaded[u] & m) | (row[u] & ~m));
+  }
+}
 
 // What a column's ray meets before the wall: an obstacle's side, from t on, `top` high.
 struct Slice {
@@ -145,6 +210,8 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
   };
   const std::size_t stride = out.step[0];
   const auto cols = static_cast<std::size_t>(level_cols_);
+  row_shades_.resize(cols);
+  row_open_.resize(cols);
   wall_t_.assign(cols, kInf);
   wall_first_.assign(cols, level_rows_);  // Rows first..last: none.
   wall_last_.assign(cols, -1);
@@ -286,6 +353,64 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
     std::uint8_t tile_face = 0, tile_seam = 0;
     const std::uint8_t panel_lit = lit(250, light), ceiling_lit = lit(200, light),
                        curb_lit = lit(215, light);
+    if (indoor) {
+      // Indoors the shade changes only at a seam's or a panel's edge: the row is shaded run
+      // by run (ForEachRun), the same shades the column-by-column loop below gives, then
+      // copied where no wall stands (issue 13: that loop was a third of the frame).
+      std::uint8_t* const is_open = row_open_.data();
+      OpenRow(wall_first_.data(), wall_last_.data(), v, level_cols_, is_open);
+      const void* const first_open = std::memchr(is_open, 1, cols);
+      if (!first_open) continue;
+      const int begin = static_cast<int>(static_cast<const std::uint8_t*>(first_open) - is_open);
+      const int end =
+          static_cast<int>(static_cast<const std::uint8_t*>(memrchr(is_open, 1, cols)) - is_open) +
+          1;
+      std::uint8_t* const shaded = row_shades_.data();
+      const auto fill = [&](int from, int to, std::uint8_t value) {
+        std::fill(shaded + from, shaded + to, value);
+      };
+      if (ceiling) {
+        struct PanelKey {
+          GridPlace x, y;
+          bool operator==(const PanelKey&) const = default;
+        };
+        const auto key_of = [&](int u) {
+          const double x = x0 + step_x * u, y = y0 + step_y * u;
+          const GridPlace gy = map ? PlaceOnGrid(y - 1.5, 3.0, 1 / 3.0, 0.3)
+                                   : GridPlace{0, std::abs(y) < 0.3 ? 1
+                                                  : y < 0           ? 0
+                                                                    : 2};
+          return PanelKey{PlaceOnGrid(x - 1.5, 3.0, 1 / 3.0, 0.3), gy};
+        };
+        ForEachRun(begin, end, key_of, [&](int from, int to, const PanelKey& k) {
+          const bool panel = k.x.phase != 1 && (map ? k.y.phase != 1 : k.y.phase == 1);
+          fill(from, to, panel ? panel_lit : ceiling_lit);
+        });
+      } else {
+        struct TileKey {
+          GridPlace x, y;
+          bool operator==(const TileKey&) const = default;
+        };
+        const auto key_of = [&](int u) {
+          const double x = x0 + step_x * u, y = y0 + step_y * u;
+          return TileKey{PlaceOnGrid(x, 0.6, 1 / 0.6, 0.012), PlaceOnGrid(y, 0.6, 1 / 0.6, 0.012)};
+        };
+        ForEachRun(begin, end, key_of, [&](int from, int to, const TileKey& k) {
+          const auto ix = static_cast<std::int64_t>(k.x.cell);
+          const auto iy = static_cast<std::int64_t>(k.y.cell);
+          if (ix != tile_x || iy != tile_y) {
+            const double shade = 120 + 18 * (Hash(ix, iy, seed) - 0.5);
+            tile_face = lit(shade, light);
+            tile_seam = lit(shade - 35, light);
+            tile_x = ix;
+            tile_y = iy;
+          }
+          fill(from, to, k.x.phase != 1 || k.y.phase != 1 ? tile_seam : tile_face);
+        });
+      }
+      CopyWhereOpen(is_open, shaded, begin, end, row);
+      continue;
+    }
     for (int u = 0; u < level_cols_; ++u) {
       if (!open(u)) continue;
       const double x = x0 + step_x * u, y = y0 + step_y * u;

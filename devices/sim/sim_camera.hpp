@@ -69,6 +69,8 @@ class SimCamera {
   // Per level column, the wall's distance and the rows it covers (first > last: none).
   mutable std::vector<double> wall_t_;
   mutable std::vector<int> wall_first_, wall_last_;
+  mutable std::vector<std::uint8_t> row_shades_;  // One row of the floor or ceiling, shaded,
+  mutable std::vector<std::uint8_t> row_open_;    // and where no wall stands in front of it.
 };
 
 }  // namespace idog::devices::sim
