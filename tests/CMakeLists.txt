@@ -52,7 +52,7 @@ target_compile_definitions(speech_worker_tests PRIVATE IDOG_SOUNDS_DIR="${PROJEC
 gtest_discover_tests(speech_worker_tests DISCOVERY_TIMEOUT 60)
 
 # The simulated devices and scenario files.
-add_executable(devices_tests devices/camera_test.cpp devices/mjpeg_avi_test.cpp devices/v4l2_camera_test.cpp devices/map_world_test.cpp devices/oi_codec_test.cpp devices/sim_test.cpp)
+add_executable(devices_tests devices/camera_rows_test.cpp devices/camera_test.cpp devices/mjpeg_avi_test.cpp devices/v4l2_camera_test.cpp devices/map_world_test.cpp devices/oi_codec_test.cpp devices/sim_test.cpp)
 target_link_libraries(devices_tests PRIVATE idog_sim idog_create idog_camera idog_emulators idog_test_support idog_opencv_io GTest::gtest_main idog_warnings)
 if(EXISTS "${IDOG_SHARED_DIR}/data/maps/intel.yaml")
   target_compile_definitions(devices_tests PRIVATE IDOG_MAPS_DIR="${IDOG_SHARED_DIR}/data/maps" IDOG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

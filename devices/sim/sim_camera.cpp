@@ -8,12 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#if defined(__GNUC__) && defined(__x86_64__)
-#include <immintrin.h>
-#define IDOG_RESAMPLE_AVX2 1
-#endif
-
-#include "nav_core/vector_clones.hpp"  // The per-row passes are written to be vectorised.
+#include "devices/sim/camera_rows.hpp"
 
 namespace idog::devices::sim {
 namespace {
@@ -35,132 +30,6 @@ double Hash(std::int64_t a, std::int64_t b, std::uint64_t seed) {
   h ^= h >> 32;
   return static_cast<double>(h & 0xFFFFFF) / static_cast<double>(0x1000000);
 }
-
-// floor(v) for |v| < 2^62, inline (without SSE4.1 std::floor is a library call, and the floor
-// texture takes a few per pixel).
-inline double Floor(double v) {
-  const auto i = static_cast<std::int64_t>(v);
-  return static_cast<double>(v < static_cast<double>(i) ? i - 1 : i);
-}
-
-// Distance of v from the nearest multiple of `period` (1 / period given too: no division).
-inline double FromGrid(double v, double period, double per) {
-  const double m = v - period * Floor(v * per);
-  return std::min(m, period - m);
-}
-inline double FromGrid(double v, double period) { return FromGrid(v, period, 1.0 / period); }
-
-// Where v lies in its cell of a grid of `period` (its cell's index, and 0 within `band` of the
-// cell's low edge, 2 within it of the high edge, else 1), by the same arithmetic as
-// FromGrid(v, period, per) < band: along a row of the floor, v grows (or falls) steadily with the
-// column, so that each (cell, phase) holds over one run of columns.
-struct GridPlace {
-  double cell;
-  int phase;
-  bool operator==(const GridPlace&) const = default;
-};
-inline GridPlace PlaceOnGrid(double v, double period, double per, double band) {
-  const double cell = Floor(v * per);
-  const double m = v - period * cell;
-  return {cell, m < band ? 0 : period - m < band ? 2 : 1};
-}
-
-// Calls shade(from, to, key) for each run of columns [from, to) of [begin, end) over which
-// key_of(column) holds one value, in order. Each value must hold over one run only (then a
-// run's end is found by galloping and bisection: a few tests a run, not one a column).
-template <typename KeyOf, typename Shade>
-void ForEachRun(int begin, int end, const KeyOf& key_of, const Shade& shade) {
-  int u = begin;
-  while (u < end) {
-    const auto key = key_of(u);
-    int same = u, differs = end;  // key_of(same) == key; the run ends at or before `differs`.
-    for (int step = 1; same + step < end; step *= 2) {
-      if (!(key_of(same + step) == key)) {
-        differs = same + step;
-        break;
-      }
-      same += step;
-    }
-    while (differs - same > 1) {
-      const int mid = same + (differs - same) / 2;
-      if (key_of(mid) == key) {
-        same = mid;
-      } else {
-        differs = mid;
-      }
-    }
-    shade(u, differs, key);
-    u = differs;
-  }
-}
-
-// Which columns of level row v show the floor or ceiling (1): no wall drawn over them there.
-IDOG_VECTOR_CLONES void OpenRow(const int* __restrict first, const int* __restrict last, int v,
-                                int cols, std::uint8_t* __restrict open) {
-  for (int u = 0; u < cols; ++u) {
-    open[u] = static_cast<std::uint8_t>((v < first[u]) | (v > last[u]));
-  }
-}
-
-// row[u] = shaded[u] where open[u] (1), for u in [from, to); without a branch.
-IDOG_VECTOR_CLONES void CopyWhereOpen(const std::uint8_t* __restrict open,
-                                      const std::uint8_t* __restrict shaded, int from, int to,
-                                      std::uint8_t* __restrict row) {
-  for (int u = from; u < to; ++u) {
-    const auto m = static_cast<std::uint8_t>(-open[u]);
-    row[u] = static_cast<std::uint8_t>((shaded[u] & m) | (row[u] & ~m));
-  }
-}
-
-// One row of the tilted image from a row of the level one: out[u] bilinear between in[i] and
-// in[i + 1] at x = x0 + u dx (16.16 fixed point, i = x >> 16), for u in [from, n).
-void ResampleRow(const std::uint8_t* in, std::uint8_t* out, int from, int n, std::int64_t x0,
-                 std::int64_t dx) {
-  std::int64_t x = x0 + from * dx;
-  for (int u = from; u < n; ++u, x += dx) {
-    const auto i = static_cast<std::size_t>(x >> 16);
-    const auto wt = static_cast<std::uint32_t>(x & 0xFFFF);
-    out[u] = static_cast<std::uint8_t>((in[i] * (65536u - wt) + in[i + 1] * wt + 32768u) >> 16);
-  }
-}
-
-#ifdef IDOG_RESAMPLE_AVX2
-// The same, eight pixels at a time with AVX2 (issue 13: the row's gathers were a tenth of
-// idog sim): each gather reads in[i .. i + 3], so it goes only as far as that stays in the row
-// (`in_cols` bytes); returns how many pixels it made (ResampleRow makes the rest). The same
-// integers as ResampleRow: every product and sum fits 32 bits.
-__attribute__((target("avx2"))) int ResampleRowAvx2(const std::uint8_t* in, int in_cols,
-                                                    std::uint8_t* out, int n, std::int64_t x0,
-                                                    std::int64_t dx) {
-  if (x0 < 0 || dx <= 0 || dx > (1 << 20) || x0 + n * dx >= (std::int64_t{1} << 31)) return 0;
-  const __m256i lanes = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
-                                           _mm256_set1_epi32(static_cast<int>(dx)));
-  const __m256i low16 = _mm256_set1_epi32(0xFFFF), byte = _mm256_set1_epi32(0xFF);
-  const __m256i one = _mm256_set1_epi32(65536), half = _mm256_set1_epi32(32768);
-  // Byte 0 of each 32-bit result to the front of its 128-bit half, then both halves together.
-  const __m256i pick =
-      _mm256_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 4, 8, 12, -1,
-                       -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
-  const __m256i join = _mm256_setr_epi32(0, 4, 0, 0, 0, 0, 0, 0);
-  int u = 0;
-  for (; u + 8 <= n; u += 8) {
-    const std::int64_t first = x0 + u * dx;
-    if (((first + 7 * dx) >> 16) + 3 >= in_cols) break;
-    const __m256i x = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(first)), lanes);
-    const __m256i i = _mm256_srli_epi32(x, 16);
-    const __m256i wt = _mm256_and_si256(x, low16);
-    const __m256i g = _mm256_i32gather_epi32(reinterpret_cast<const int*>(in), i, 1);
-    const __m256i a = _mm256_and_si256(g, byte);
-    const __m256i b = _mm256_and_si256(_mm256_srli_epi32(g, 8), byte);
-    __m256i r = _mm256_add_epi32(_mm256_mullo_epi32(a, _mm256_sub_epi32(one, wt)),
-                                 _mm256_mullo_epi32(b, wt));
-    r = _mm256_srli_epi32(_mm256_add_epi32(r, half), 16);
-    const __m256i packed = _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(r, pick), join);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + u), _mm256_castsi256_si128(packed));
-  }
-  return u;
-}
-#endif
 
 // What a column's ray meets before the wall: an obstacle's side, from t on, `top` high.
 struct Slice {
@@ -566,19 +435,10 @@ cv::Mat SimCamera::Render(const World& w, const RobotPose& pose, double t_s,
   } else {
     RenderLevel(w, pose, t_s, level_);
     gray_.create(model_.height, model_.width, CV_8UC1);
-#ifdef IDOG_RESAMPLE_AVX2
-    static const bool avx2 = __builtin_cpu_supports("avx2");
-#endif
     for (int v = 0; v < model_.height; ++v) {
-      const std::uint8_t* in = level_.ptr<std::uint8_t>(v);
-      std::uint8_t* out = gray_.ptr<std::uint8_t>(v);
-      const std::int64_t x0 = row_x0_[static_cast<std::size_t>(v)];
-      const std::int64_t dx = row_dx_[static_cast<std::size_t>(v)];
-      int done = 0;
-#ifdef IDOG_RESAMPLE_AVX2
-      if (avx2) done = ResampleRowAvx2(in, level_.cols, out, model_.width, x0, dx);
-#endif
-      ResampleRow(in, out, done, model_.width, x0, dx);
+      ResampleRow(level_.ptr<std::uint8_t>(v), level_.cols, gray_.ptr<std::uint8_t>(v),
+                  model_.width, row_x0_[static_cast<std::size_t>(v)],
+                  row_dx_[static_cast<std::size_t>(v)]);
     }
   }
   if (model_.blur_sigma > 0) cv::GaussianBlur(gray_, gray_, cv::Size(0, 0), model_.blur_sigma);

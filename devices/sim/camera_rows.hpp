@@ -1,0 +1,85 @@
+// The simulated camera's work along one row (issue 13), apart so that it is tested on its own:
+// the floor's grid (Floor, FromGrid, PlaceOnGrid), the runs a row is shaded in (ForEachRun), the
+// masks of where no wall stands (OpenRow, CopyWhereOpen), and the tilted camera's resampling of
+// a row (ResampleRow, eight pixels at a time with AVX2 where the CPU has it). Each gives, to the
+// bit, what a loop over the columns one at a time gives.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+namespace idog::devices::sim {
+
+// floor(v) for |v| < 2^62, inline (without SSE4.1 std::floor is a library call, and the floor
+// texture takes a few per pixel).
+inline double Floor(double v) {
+  const auto i = static_cast<std::int64_t>(v);
+  return static_cast<double>(v < static_cast<double>(i) ? i - 1 : i);
+}
+
+// Distance of v from the nearest multiple of `period` (1 / period given too: no division).
+inline double FromGrid(double v, double period, double per) {
+  const double m = v - period * Floor(v * per);
+  return std::min(m, period - m);
+}
+inline double FromGrid(double v, double period) { return FromGrid(v, period, 1.0 / period); }
+
+// Where v lies in its cell of a grid of `period` (its cell's index, and 0 within `band` of the
+// cell's low edge, 2 within it of the high edge, else 1), by the same arithmetic as
+// FromGrid(v, period, per) < band: along a row of the floor, v grows (or falls) steadily with the
+// column, so that each (cell, phase) holds over one run of columns.
+struct GridPlace {
+  double cell;
+  int phase;
+  bool operator==(const GridPlace&) const = default;
+};
+inline GridPlace PlaceOnGrid(double v, double period, double per, double band) {
+  const double cell = Floor(v * per);
+  const double m = v - period * cell;
+  return {cell, m < band ? 0 : period - m < band ? 2 : 1};
+}
+
+// Calls shade(from, to, key) for each run of columns [from, to) of [begin, end) over which
+// key_of(column) holds one value, in order. Each value must hold over one run only (then a
+// run's end is found by galloping and bisection: a few tests a run, not one a column).
+template <typename KeyOf, typename Shade>
+void ForEachRun(int begin, int end, const KeyOf& key_of, const Shade& shade) {
+  int u = begin;
+  while (u < end) {
+    const auto key = key_of(u);
+    int same = u, differs = end;  // key_of(same) == key; the run ends at or before `differs`.
+    for (int step = 1; same + step < end; step *= 2) {
+      if (!(key_of(same + step) == key)) {
+        differs = same + step;
+        break;
+      }
+      same += step;
+    }
+    while (differs - same > 1) {
+      const int mid = same + (differs - same) / 2;
+      if (key_of(mid) == key) {
+        same = mid;
+      } else {
+        differs = mid;
+      }
+    }
+    shade(u, differs, key);
+    u = differs;
+  }
+}
+
+// Which columns of level row v show the floor or ceiling (open[u] = 1): those whose wall covers
+// rows first[u] .. last[u] without v (none when first > last).
+void OpenRow(const int* first, const int* last, int v, int cols, std::uint8_t* open);
+
+// row[u] = shaded[u] where open[u] is 1 (0 elsewhere: the row's pixel stays), u in [from, to).
+void CopyWhereOpen(const std::uint8_t* open, const std::uint8_t* shaded, int from, int to,
+                   std::uint8_t* row);
+
+// One row of the tilted image from a row of the level one (`in`, in_cols pixels): out[u],
+// u in [0, n), bilinear between in[i] and in[i + 1] at x = x0 + u dx in 16.16 fixed point
+// (i = x >> 16, which must stay below in_cols - 1), rounded.
+void ResampleRow(const std::uint8_t* in, int in_cols, std::uint8_t* out, int n, std::int64_t x0,
+                 std::int64_t dx);
+
+}  // namespace idog::devices::sim
