@@ -35,7 +35,7 @@ TEST(CameraRows, ResamplingARowGivesEveryPixelTheBilinearFormulaGives) {
       // From the row's start to as far right as the last pixel may go (i + 1 < in_cols).
       const std::int64_t last_x0 = (static_cast<std::int64_t>(in_cols) - 2) * 65536 - (n - 1) * dx;
       for (const std::int64_t x0 : {std::int64_t{0}, std::int64_t{12345}, last_x0 / 2, last_x0}) {
-        if (x0 < 0) continue;
+        if (x0 < 0 || x0 > last_x0) continue;  // Past the row's end: not a row the camera makes.
         std::vector<std::uint8_t> out(static_cast<std::size_t>(n), 0);
         ResampleRow(in.data(), in_cols, out.data(), n, x0, dx);
         for (int u = 0; u < n; ++u) {
