@@ -293,33 +293,30 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       const auto fill = [&](int from, int to, std::uint8_t value) {
         std::fill(shaded + from, shaded + to, value);
       };
+      // Where a column's point lies on the grid along x and along y.
+      struct Key {
+        GridPlace x, y;
+        bool operator==(const Key&) const = default;
+      };
       if (ceiling) {
-        struct PanelKey {
-          GridPlace x, y;
-          bool operator==(const PanelKey&) const = default;
-        };
         const auto key_of = [&](int u) {
           const double x = x0 + step_x * u, y = y0 + step_y * u;
           const GridPlace gy = map ? PlaceOnGrid(y - 1.5, 3.0, 1 / 3.0, 0.3)
                                    : GridPlace{0, std::abs(y) < 0.3 ? 1
                                                   : y < 0           ? 0
                                                                     : 2};
-          return PanelKey{PlaceOnGrid(x - 1.5, 3.0, 1 / 3.0, 0.3), gy};
+          return Key{PlaceOnGrid(x - 1.5, 3.0, 1 / 3.0, 0.3), gy};
         };
-        ForEachRun(begin, end, key_of, [&](int from, int to, const PanelKey& k) {
+        ForEachRun(begin, end, key_of, [&](int from, int to, const Key& k) {
           const bool panel = k.x.phase != 1 && (map ? k.y.phase != 1 : k.y.phase == 1);
           fill(from, to, panel ? panel_lit : ceiling_lit);
         });
       } else {
-        struct TileKey {
-          GridPlace x, y;
-          bool operator==(const TileKey&) const = default;
-        };
         const auto key_of = [&](int u) {
           const double x = x0 + step_x * u, y = y0 + step_y * u;
-          return TileKey{PlaceOnGrid(x, 0.6, 1 / 0.6, 0.012), PlaceOnGrid(y, 0.6, 1 / 0.6, 0.012)};
+          return Key{PlaceOnGrid(x, 0.6, 1 / 0.6, 0.012), PlaceOnGrid(y, 0.6, 1 / 0.6, 0.012)};
         };
-        ForEachRun(begin, end, key_of, [&](int from, int to, const TileKey& k) {
+        ForEachRun(begin, end, key_of, [&](int from, int to, const Key& k) {
           const auto ix = static_cast<std::int64_t>(k.x.cell);
           const auto iy = static_cast<std::int64_t>(k.y.cell);
           if (ix != tile_x || iy != tile_y) {
@@ -335,21 +332,16 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       CopyWhereOpen(is_open, shaded, begin, end, row);
       continue;
     }
+    // Outdoors: slabs (1.5 m) with seams and a curb on the sidewalk, grass beside it.
     for (int u = 0; u < level_cols_; ++u) {
       if (!open(u)) continue;
       const double x = x0 + step_x * u, y = y0 + step_y * u;
-      if (ceiling) {
-        // Light panels: across a corridor's middle every 3 m, or on a 3 m grid in a building.
-        const bool panel = FromGrid(x - 1.5, 3.0, 1 / 3.0) < 0.3 &&
-                           (map ? FromGrid(y - 1.5, 3.0, 1 / 3.0) < 0.3 : std::abs(y) < 0.3);
-        row[u] = panel ? panel_lit : ceiling_lit;
-      } else if (indoor || std::abs(y) <= half) {
-        // Tiles (0.6 m) or slabs (1.5 m) with seams, each a slightly different shade.
-        const double period = indoor ? 0.6 : 1.5, per = indoor ? 1 / 0.6 : 1 / 1.5;
+      if (std::abs(y) <= half) {
+        const double period = 1.5, per = 1 / 1.5;
         const double fx = Floor(x * per), fy = Floor(y * per);
         const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
         if (ix != tile_x || iy != tile_y) {
-          const double shade = (indoor ? 120 : 165) + 18 * (Hash(ix, iy, seed) - 0.5);
+          const double shade = 165 + 18 * (Hash(ix, iy, seed) - 0.5);
           tile_face = lit(shade, light);
           tile_seam = lit(shade - 35, light);
           tile_x = ix;
@@ -358,7 +350,7 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
         const double mx = x - period * fx, my = y - period * fy;
         const bool seam = std::min(mx, period - mx) < 0.012 || std::min(my, period - my) < 0.012;
         row[u] = seam ? tile_seam : tile_face;
-        if (!indoor && std::abs(std::abs(y) - half) < 0.06) row[u] = curb_lit;  // Curb.
+        if (std::abs(std::abs(y) - half) < 0.06) row[u] = curb_lit;  // Curb.
       } else {
         // Grass beside the sidewalk: dark, mottled.
         const double shade = 75 + 30 * (Hash(static_cast<std::int64_t>(Floor(x * 6)),
