@@ -41,6 +41,30 @@ OccupancyGrid::OccupancyGrid(const cv::Mat& solid, double resolution_m, cv::Poin
     }
   }
   cv::distanceTransform(free_mask, coarse_, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  // The same cells inside a ring of solid ones, for Cast: a ray from inside meets the ring
+  // before it can leave, so that its steps need no bounds test.
+  const auto padded_cols = static_cast<std::size_t>(cols_) + 2;
+  padded_.assign(padded_cols * (static_cast<std::size_t>(rows_) + 2), 1);
+  for (int r = 0; r < rows_; ++r) {
+    std::copy_n(solid_.begin() + static_cast<std::ptrdiff_t>(r) * cols_, cols_,
+                padded_.begin() + static_cast<std::ptrdiff_t>((r + 1) * padded_cols + 1));
+  }
+  // The solid cells of that ring and map with a free cell beside them, row by row: the nearest
+  // point of the solid cells to a free point lies in one of them (on a face between a solid
+  // and a free cell, or at a corner of such a solid cell), so WallDistance looks at no other.
+  const auto pitch = static_cast<std::ptrdiff_t>(padded_cols);
+  edge_start_.assign(1, 0);
+  for (std::ptrdiff_t r = 0; r < rows_ + 2; ++r) {
+    for (std::ptrdiff_t c = 0; c < pitch; ++c) {
+      const std::ptrdiff_t i = r * pitch + c;
+      if (!padded_[i]) continue;
+      const bool beside_free = (c > 0 && !padded_[i - 1]) || (c + 1 < pitch && !padded_[i + 1]) ||
+                               (r > 0 && !padded_[i - pitch]) ||
+                               (r + 1 < rows_ + 2 && !padded_[i + pitch]);
+      if (beside_free) edge_x_.push_back(static_cast<int>(c) - 1);
+    }
+    edge_start_.push_back(edge_x_.size());
+  }
 
   // Wall shading from the smoothed wall direction: the gradient of the blurred solid mask
   // points into the wall; light comes from the south-west, a little from above.
@@ -98,9 +122,16 @@ double OccupancyGrid::WallDistance(cv::Point2d p, double cap_m) const {
   if (centre_to_centre - res_ > cap_m) return centre_to_centre - res_;
   const int reach = static_cast<int>(std::ceil(centre_to_centre / res_)) + 2;
   double best2 = std::numeric_limits<double>::infinity();
-  for (int y = c.y - reach; y <= c.y + reach; ++y) {
-    for (int x = c.x - reach; x <= c.x + reach; ++x) {
-      if (!Solid({x, y})) continue;
+  // Every solid cell within reach of c that has a free cell beside it (the ring outside the
+  // map included), in rows -1 to rows_.
+  const int y_first = std::max(c.y - reach, -1), y_last = std::min(c.y + reach, rows_);
+  for (int y = y_first; y <= y_last; ++y) {
+    const auto row = static_cast<std::size_t>(y + 1);
+    const auto end = edge_x_.begin() + static_cast<std::ptrdiff_t>(edge_start_[row + 1]);
+    auto it = std::lower_bound(edge_x_.begin() + static_cast<std::ptrdiff_t>(edge_start_[row]), end,
+                               c.x - reach);
+    for (; it != end && *it <= c.x + reach; ++it) {
+      const int x = *it;
       const double lx = origin_.x + x * res_, ly = origin_.y + y * res_;
       const double dx = std::max({lx - p.x, 0.0, p.x - (lx + res_)});
       const double dy = std::max({ly - p.y, 0.0, p.y - (ly + res_)});
@@ -123,22 +154,30 @@ std::optional<GridHit> OccupancyGrid::Cast(cv::Point2d o, cv::Point2d d, double 
       std::abs(dy) < 1e-12 ? kInf : (sy > 0 ? cell.y + 1 - gy : gy - cell.y) / std::abs(dy);
   const double step_x = std::abs(dx) < 1e-12 ? kInf : 1.0 / std::abs(dx);
   const double step_y = std::abs(dy) < 1e-12 ? kInf : 1.0 / std::abs(dy);
+  // The cell as an index into padded_, stepped by one along a row or by a row.
+  const std::ptrdiff_t pitch = cols_ + 2;
+  std::ptrdiff_t at = (cell.y + 1) * pitch + cell.x + 1;
+  const std::ptrdiff_t step_at_x = sx, step_at_y = sy * pitch;
+  const std::uint8_t* solid = padded_.data();
   for (;;) {
     double t;
     bool x_face;
     if (next_x < next_y) {
       t = next_x;
       next_x += step_x;
-      cell.x += sx;
+      at += step_at_x;
       x_face = true;
     } else {
       t = next_y;
       next_y += step_y;
-      cell.y += sy;
+      at += step_at_y;
       x_face = false;
     }
     if (t > max_t) return std::nullopt;
-    if (Solid(cell)) return GridHit{t, cell, x_face};
+    if (solid[at]) {
+      return GridHit{
+          t, {static_cast<int>(at % pitch) - 1, static_cast<int>(at / pitch) - 1}, x_face};
+    }
   }
 }
 

@@ -63,7 +63,12 @@ class OccupancyGrid {
   int cols_ = 0, rows_ = 0;
   double res_ = 0.05;
   cv::Point2d origin_;
-  std::vector<std::uint8_t> solid_;  // Row-major, row 0 = the bottom (smallest y).
+  std::vector<std::uint8_t> solid_;   // Row-major, row 0 = the bottom (smallest y).
+  std::vector<std::uint8_t> padded_;  // solid_ in a ring of solid cells, (cols_ + 2) a row.
+  // The solid cells (the ring's among them) with a free cell beside them: their columns, rising,
+  // row r's (r = -1 .. rows_) from edge_x_[edge_start_[r + 1]] to before edge_start_[r + 2].
+  std::vector<int> edge_x_;
+  std::vector<std::size_t> edge_start_;
   std::vector<std::uint8_t> shade_;  // Per cell, for solid cells next to free ones.
   cv::Mat coarse_;                   // CV_32F, distance in cells from a free cell's centre to
                                      // the nearest solid cell's centre (row 0 = the bottom).

@@ -1,9 +1,14 @@
 // Floor-plan worlds (issue 13): the map_server loader's errors, the grid's ray cast and
 // distances, the laser and camera in a map, and the shortest free path; on small maps written
 // here and on the real floor plans in ../shared/data/maps.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <optional>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -163,6 +168,92 @@ TEST_F(MapFiles, TheGridCastAndDistancesAreExact) {
   EXPECT_NEAR(g.WallDistance({29.9, 1.1}), 0.1, 1e-9);  // In the corner.
   EXPECT_EQ(g.WallDistance({5.0, 1.3}), 0.0);
   EXPECT_GE(g.WallDistance({5.0, 0.0}, 0.5), 0.5);  // Capped: a lower bound past the cap.
+}
+
+// The wall distance looks only at solid cells beside free ones and the ray cast steps through
+// a copy of the grid inside a ring of solid cells: both give, to the bit, what a plain search of
+// every cell and a plain traversal with bounds tests give, on a grid of random blocks with free
+// cells on its edges (outside the map is solid), from points inside, on the edges and outside.
+TEST(OccupancyGridSearch, DistancesAndCastsAreThoseOfAPlainSearch) {
+  cv::Mat solid(60, 90, CV_8UC1, cv::Scalar(0));
+  cv::RNG rng(11);
+  for (int k = 0; k < 40; ++k) {
+    const int x = rng.uniform(0, 90), y = rng.uniform(0, 60);
+    cv::rectangle(solid, {x, y, rng.uniform(1, 9), rng.uniform(1, 9)}, cv::Scalar(1), cv::FILLED);
+  }
+  const OccupancyGrid g(solid, 0.05, {-1.3, 0.7});
+  const double res = g.resolution_m();
+  auto plain_distance = [&](cv::Point2d p, double cap_m) {
+    const cv::Point2i c = g.CellOf(p);
+    if (g.Solid(c)) return 0.0;
+    const double centre_to_centre = g.CentreDistance(c);
+    if (centre_to_centre - res > cap_m) return centre_to_centre - res;
+    const int reach = static_cast<int>(std::ceil(centre_to_centre / res)) + 2;
+    double best2 = std::numeric_limits<double>::infinity();
+    for (int y = c.y - reach; y <= c.y + reach; ++y) {
+      for (int x = c.x - reach; x <= c.x + reach; ++x) {
+        if (!g.Solid({x, y})) continue;
+        const double lx = g.origin_m().x + x * res, ly = g.origin_m().y + y * res;
+        const double dx = std::max({lx - p.x, 0.0, p.x - (lx + res)});
+        const double dy = std::max({ly - p.y, 0.0, p.y - (ly + res)});
+        best2 = std::min(best2, dx * dx + dy * dy);
+      }
+    }
+    return std::sqrt(best2);
+  };
+  auto plain_cast = [&](cv::Point2d o, cv::Point2d d, double max_t) -> std::optional<GridHit> {
+    const double gx = (o.x - g.origin_m().x) / res, gy = (o.y - g.origin_m().y) / res;
+    cv::Point2i cell = g.CellOf(o);
+    if (g.Solid(cell)) return GridHit{0, cell, false};
+    const double dx = d.x / res, dy = d.y / res;
+    const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    double nx =
+        std::abs(dx) < 1e-12 ? kInf : (sx > 0 ? cell.x + 1 - gx : gx - cell.x) / std::abs(dx);
+    double ny =
+        std::abs(dy) < 1e-12 ? kInf : (sy > 0 ? cell.y + 1 - gy : gy - cell.y) / std::abs(dy);
+    const double step_x = std::abs(dx) < 1e-12 ? kInf : 1.0 / std::abs(dx);
+    const double step_y = std::abs(dy) < 1e-12 ? kInf : 1.0 / std::abs(dy);
+    for (;;) {
+      double t;
+      bool x_face = nx < ny;
+      if (x_face) {
+        t = nx;
+        nx += step_x;
+        cell.x += sx;
+      } else {
+        t = ny;
+        ny += step_y;
+        cell.y += sy;
+      }
+      if (t > max_t) return std::nullopt;
+      if (g.Solid(cell)) return GridHit{t, cell, x_face};
+    }
+  };
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> ux(g.origin_m().x - 0.3, g.max_m().x + 0.3);
+  std::uniform_real_distribution<double> uy(g.origin_m().y - 0.3, g.max_m().y + 0.3);
+  std::uniform_real_distribution<double> angle(-3.2, 3.2);
+  int free_points = 0, hits = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const cv::Point2d p(ux(gen), uy(gen));
+    free_points += g.SolidAt(p) ? 0 : 1;
+    for (const double cap : {0.3, 1.5, 6.0}) {
+      const double a = plain_distance(p, cap), b = g.WallDistance(p, cap);
+      ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << p << " cap " << cap << ": " << a << " " << b;
+    }
+    const double yaw = angle(gen);
+    const cv::Point2d d(std::cos(yaw), std::sin(yaw));
+    const auto want = plain_cast(p, d, 3.0), got = g.Cast(p, d, 3.0);
+    ASSERT_EQ(want.has_value(), got.has_value()) << p << " " << yaw;
+    if (!want) continue;
+    ++hits;
+    ASSERT_EQ(std::memcmp(&want->t, &got->t, sizeof want->t), 0) << p << " " << yaw;
+    ASSERT_EQ(want->cell, got->cell) << p << " " << yaw;
+    ASSERT_EQ(want->x_face, got->x_face) << p << " " << yaw;
+  }
+  EXPECT_GT(free_points, 10000) << "the points should be mostly free";
+  EXPECT_GT(hits, 10000);
 }
 
 TEST_F(MapFiles, TheLaserInAMapCorridorMatchesTheCorridorWorld) {
