@@ -28,6 +28,21 @@ IDOG_VECTOR_CLONES void CopyWhereOpen(const std::uint8_t* __restrict open,
   }
 }
 
+IDOG_VECTOR_CLONES void PlainWallRow(const std::int16_t* __restrict first,
+                                     const std::int16_t* __restrict split,
+                                     const std::int16_t* __restrict last,
+                                     const std::uint8_t* __restrict face,
+                                     const std::uint8_t* __restrict baseboard, int v, int cols,
+                                     std::uint8_t* __restrict row) {
+  const auto at = static_cast<std::int16_t>(v);
+  for (int u = 0; u < cols; ++u) {
+    const auto on = static_cast<std::uint8_t>(-((first[u] <= at) & (at <= last[u])));
+    const auto upper = static_cast<std::uint8_t>(-(at < split[u]));
+    const auto wall = static_cast<std::uint8_t>((face[u] & upper) | (baseboard[u] & ~upper));
+    row[u] = static_cast<std::uint8_t>((wall & on) | (row[u] & ~on));
+  }
+}
+
 namespace {
 
 // ResampleRow, one pixel at a time, for u in [from, n).

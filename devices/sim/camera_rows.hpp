@@ -1,8 +1,8 @@
 // The simulated camera's work along one row (issue 13), apart so that it is tested on its own:
 // the floor's grid (Floor, FromGrid, PlaceOnGrid), the runs a row is shaded in (ForEachRun), the
-// masks of where no wall stands (OpenRow, CopyWhereOpen), and the tilted camera's resampling of
-// a row (ResampleRow, sixteen pixels at a time with AVX2 where the CPU has it). Each gives, to the
-// bit, what a loop over the columns one at a time gives.
+// masks of where no wall stands (OpenRow, CopyWhereOpen), the plain walls (PlainWallRow), and the
+// tilted camera's resampling of a row (ResampleRow, sixteen pixels at a time with AVX2 where the
+// CPU has it). Each gives, to the bit, what a loop over the columns one at a time gives.
 #pragma once
 
 #include <algorithm>
@@ -113,6 +113,14 @@ void ForEachRun(int begin, int end, const KeyOf& key_of, const GuessEnd& guess_e
 // Which columns of level row v show the floor or ceiling (open[u] = 1): those whose wall covers
 // rows first[u] .. last[u] without v (none when first > last).
 void OpenRow(const int* first, const int* last, int v, int cols, std::uint8_t* open);
+
+// The plain walls' pixels of level row v: face[u] on rows first[u] .. split[u] - 1, baseboard[u]
+// on rows split[u] .. last[u] (none when first > last); the row's other pixels stay. Drawn a row
+// at a time (issue 13: written down each column, a byte a row apart, they were a fifteenth of
+// idog sim's time on a floor plan).
+void PlainWallRow(const std::int16_t* first, const std::int16_t* split, const std::int16_t* last,
+                  const std::uint8_t* face, const std::uint8_t* baseboard, int v, int cols,
+                  std::uint8_t* row);
 
 // row[u] = shaded[u] where open[u] is 1 (0 elsewhere: the row's pixel stays), u in [from, to).
 void CopyWhereOpen(const std::uint8_t* open, const std::uint8_t* shaded, int from, int to,

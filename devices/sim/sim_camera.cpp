@@ -140,6 +140,13 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
   wall_t_.assign(cols, kInf);
   wall_first_.assign(cols, level_rows_);  // Rows first..last: none.
   wall_last_.assign(cols, -1);
+  // Rows fit 16 bits: a frame is at most 4096 rows (app/config.cpp), its level image a few more.
+  plain_first_.assign(cols, std::numeric_limits<std::int16_t>::max());  // None.
+  plain_split_.assign(cols, 0);
+  plain_last_.assign(cols, -1);
+  plain_face_.resize(cols);
+  plain_base_.resize(cols);
+  int plain_rows_first = level_rows_, plain_rows_last = -1;  // Rows with a plain wall in them.
   for (int u = 0; u < level_cols_; ++u) {
     const double l = col_left_[static_cast<std::size_t>(u)];
     const double dx = cyaw - syaw * l, dy = syaw + cyaw * l;  // Per unit forward distance.
@@ -211,9 +218,15 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
             lo = mid + 1;
           }
         }
-        std::uint8_t* p = column + static_cast<std::size_t>(first) * stride;
-        for (int v = first; v < lo; ++v, p += stride) *p = face;
-        for (int v = lo; v <= last; ++v, p += stride) *p = baseboard;
+        // Drawn with the floor, a row at a time (2.).
+        const auto k = static_cast<std::size_t>(u);
+        plain_first_[k] = static_cast<std::int16_t>(first);
+        plain_split_[k] = static_cast<std::int16_t>(lo);
+        plain_last_[k] = static_cast<std::int16_t>(last);
+        plain_face_[k] = face;
+        plain_base_[k] = baseboard;
+        plain_rows_first = std::min(plain_rows_first, first);
+        plain_rows_last = std::max(plain_rows_last, last);
         continue;
       }
       for (int v = first; v <= last; ++v) {
@@ -247,12 +260,17 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
     }
   }
 
-  // 2. Floor and ceiling (or ground and sky), row by row, where no wall stands in front of them
-  // (the walls were drawn first, so that their pixels are not shaded twice): along a row the
-  // floor is at one distance, and its point moves linearly with the column.
+  // 2. Row by row: the plain walls' pixels (kept by 1.), then floor and ceiling (or ground and
+  // sky) where no wall stands in front of them (the walls' rows are known first, so that their
+  // pixels are not shaded twice): along a row the floor is at one distance, and its point moves
+  // linearly with the column.
   for (int v = 0; v < level_rows_; ++v) {
     const double up = row_up_[static_cast<std::size_t>(v)];
     std::uint8_t* row = out.ptr<std::uint8_t>(v);
+    if (v >= plain_rows_first && v <= plain_rows_last) {
+      PlainWallRow(plain_first_.data(), plain_split_.data(), plain_last_.data(), plain_face_.data(),
+                   plain_base_.data(), v, level_cols_, row);
+    }
     const bool floor = up < 0, ceiling = indoor && up > 0;
     auto open = [&](int u) {
       return v < wall_first_[static_cast<std::size_t>(u)] ||

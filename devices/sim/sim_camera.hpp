@@ -70,6 +70,10 @@ class SimCamera {
   // Per level column, the wall's distance and the rows it covers (first > last: none).
   mutable std::vector<double> wall_t_;
   mutable std::vector<int> wall_first_, wall_last_;
+  // Per level column, a plain wall's rows (face first..split-1, baseboard split..last; none when
+  // first > last) and its two shades, drawn a row at a time with the floor.
+  mutable std::vector<std::int16_t> plain_first_, plain_split_, plain_last_;
+  mutable std::vector<std::uint8_t> plain_face_, plain_base_;
   mutable std::vector<std::uint8_t> row_shades_;  // One row of the floor or ceiling, shaded,
   mutable std::vector<std::uint8_t> row_open_;    // and where no wall stands in front of it.
 };

@@ -132,5 +132,45 @@ TEST(CameraRows, OnlyWhereNoWallStandsIsCopied) {
   }
 }
 
+// The plain walls drawn a row at a time give the frame the walls drawn down each column gave:
+// face over rows first .. split - 1, baseboard over split .. last, nothing where first > last
+// (no plain wall there: another wall, or none), the rest of each row as it was. Columns of odd
+// counts, so that the vector loop's tail is reached.
+TEST(CameraRows, PlainWallsDrawnByRowsAreThoseDrawnByColumns) {
+  std::mt19937 rng(4);
+  for (const int cols : {1, 15, 31, 33, 700, 703}) {
+    const int rows = 480;
+    std::vector<std::int16_t> first(cols), split(cols), last(cols);
+    std::vector<std::uint8_t> face(cols), base(cols);
+    for (int u = 0; u < cols; ++u) {
+      const auto k = static_cast<std::size_t>(u);
+      int f = static_cast<int>(rng() % (rows + 1)), l = static_cast<int>(rng() % (rows + 1)) - 1;
+      if (u % 7 == 3) f = rows, l = -1;  // None.
+      const int sp = f <= l ? f + static_cast<int>(rng() % static_cast<unsigned>(l - f + 2)) : 0;
+      first[k] = static_cast<std::int16_t>(f);
+      split[k] = static_cast<std::int16_t>(sp);
+      last[k] = static_cast<std::int16_t>(l);
+      face[k] = static_cast<std::uint8_t>(rng());
+      base[k] = static_cast<std::uint8_t>(rng());
+    }
+    std::vector<std::uint8_t> background(static_cast<std::size_t>(rows * cols));
+    for (auto& b : background) b = static_cast<std::uint8_t>(rng());
+    std::vector<std::uint8_t> by_columns = background, by_rows = background;
+    for (int u = 0; u < cols; ++u) {
+      const auto k = static_cast<std::size_t>(u);
+      for (int v = first[k]; v < split[k]; ++v) by_columns[v * cols + k] = face[k];
+      for (int v = std::max<int>(split[k], first[k]); v <= last[k]; ++v) {
+        by_columns[v * cols + k] = base[k];
+      }
+    }
+    for (int v = 0; v < rows; ++v) {
+      PlainWallRow(first.data(), split.data(), last.data(), face.data(), base.data(), v, cols,
+                   by_rows.data() + static_cast<std::size_t>(v * cols));
+    }
+    EXPECT_EQ(by_rows, by_columns) << cols << " columns";
+    EXPECT_NE(by_rows, background);
+  }
+}
+
 }  // namespace
 }  // namespace idog::devices::sim
