@@ -203,19 +203,27 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       wall_first_[static_cast<std::size_t>(u)] = first;
       wall_last_[static_cast<std::size_t>(u)] = last;
       const double light = falloff(wall_t);
-      if (wall == Backdrop::kCorridorWall || wall == Backdrop::kMapWall) {
-        // Plain wall (most columns): one shade above the baseboard, one on it.
-        const std::uint8_t face = lit(wall_shade, light), baseboard = lit(70, light);
-        // The height a row meets falls row by row (row_up_ falls, wall_t > 0): the baseboard
-        // is the rows from the first whose height is under 0.12 m on, found by bisection with
-        // the same test (issue 13: the test on every pixel was a seventh of the frame).
-        int lo = first, hi = last + 1;
-        while (lo < hi) {
-          const int mid = lo + (hi - lo) / 2;
-          if (oz + row_up_[static_cast<std::size_t>(mid)] * wall_t < 0.12) {
-            hi = mid;
-          } else {
-            lo = mid + 1;
+      const bool plain_facade = wall == Backdrop::kFacade && wall_shade >= 0;  // No windows.
+      if (wall == Backdrop::kCorridorWall || wall == Backdrop::kMapWall || plain_facade) {
+        // Plain wall (most columns): one shade above the baseboard, one on it (a facade
+        // between its columns of windows: one shade, no baseboard).
+        const std::uint8_t face = lit(wall_shade, light);
+        std::uint8_t baseboard = face;
+        int lo = last + 1;
+        if (!plain_facade) {
+          baseboard = lit(70, light);
+          // The height a row meets falls row by row (row_up_ falls, wall_t > 0): the baseboard
+          // is the rows from the first whose height is under 0.12 m on, found by bisection
+          // with the same test (issue 13: the test on every pixel was a seventh of the frame).
+          lo = first;
+          int hi = last + 1;
+          while (lo < hi) {
+            const int mid = lo + (hi - lo) / 2;
+            if (oz + row_up_[static_cast<std::size_t>(mid)] * wall_t < 0.12) {
+              hi = mid;
+            } else {
+              lo = mid + 1;
+            }
           }
         }
         // Drawn with the floor, a row at a time (2.).
@@ -229,6 +237,12 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
         plain_rows_last = std::max(plain_rows_last, last);
         continue;
       }
+      // A facade's column of windows: the wall between them is one shade all the way up.
+      const int between_windows =
+          wall == Backdrop::kFacade && wall_shade < 0
+              ? static_cast<int>(150 +
+                                 10 * (Hash(static_cast<std::int64_t>(hit_x / 3), 0, seed) - 0.5))
+              : 0;
       for (int v = first; v <= last; ++v) {
         const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
         int shade = wall_shade;
@@ -244,13 +258,7 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
             shade = z > 2.06 ? 165 : 60;
             break;
           case Backdrop::kFacade:
-            if (shade < 0) {
-              shade =
-                  FromGrid(z - 0.5, 2.5) > 0.5
-                      ? 70
-                      : static_cast<int>(
-                            150 + 10 * (Hash(static_cast<std::int64_t>(hit_x / 3), 0, seed) - 0.5));
-            }
+            if (shade < 0) shade = FromGrid(z - 0.5, 2.5) > 0.5 ? 70 : between_windows;
             break;
           default:
             break;
@@ -279,9 +287,9 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
     if (!floor && !ceiling) {
       // Nothing: darkness indoors, sky outdoors.
       const std::uint8_t none = lit(indoor ? 30 : 205, falloff(1e9));
-      for (int u = 0; u < level_cols_; ++u) {
-        if (open(u)) row[u] = none;
-      }
+      OpenRow(wall_first_.data(), wall_last_.data(), v, level_cols_, row_open_.data());
+      std::fill(row_shades_.begin(), row_shades_.end(), none);
+      CopyWhereOpen(row_open_.data(), row_shades_.data(), 0, level_cols_, row);
       continue;
     }
     const double t = floor ? -oz / up : (w.wall_height_m - oz) / up;
@@ -370,6 +378,8 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       continue;
     }
     // Outdoors: slabs (1.5 m) with seams and a curb on the sidewalk, grass beside it.
+    std::int64_t grass_x = std::numeric_limits<std::int64_t>::min(), grass_y = 0;
+    std::uint8_t grass_lit = 0;
     for (int u = 0; u < level_cols_; ++u) {
       if (!open(u)) continue;
       const double x = x0 + step_x * u, y = y0 + step_y * u;
@@ -389,11 +399,16 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
         row[u] = seam ? tile_seam : tile_face;
         if (std::abs(std::abs(y) - half) < 0.06) row[u] = curb_lit;  // Curb.
       } else {
-        // Grass beside the sidewalk: dark, mottled.
-        const double shade = 75 + 30 * (Hash(static_cast<std::int64_t>(Floor(x * 6)),
-                                             static_cast<std::int64_t>(Floor(y * 6)), seed + 7) -
-                                        0.5);
-        row[u] = lit(shade, light);
+        // Grass beside the sidewalk: dark, mottled, in patches a sixth of a metre square (the
+        // next column is most often in the same one).
+        const auto gx = static_cast<std::int64_t>(Floor(x * 6));
+        const auto gy = static_cast<std::int64_t>(Floor(y * 6));
+        if (gx != grass_x || gy != grass_y) {
+          grass_lit = lit(75 + 30 * (Hash(gx, gy, seed + 7) - 0.5), light);
+          grass_x = gx;
+          grass_y = gy;
+        }
+        row[u] = grass_lit;
       }
     }
   }
