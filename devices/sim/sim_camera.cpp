@@ -203,33 +203,34 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       wall_first_[static_cast<std::size_t>(u)] = first;
       wall_last_[static_cast<std::size_t>(u)] = last;
       const double light = falloff(wall_t);
-      const bool plain_facade = wall == Backdrop::kFacade && wall_shade >= 0;  // No windows.
-      if (wall == Backdrop::kCorridorWall || wall == Backdrop::kMapWall || plain_facade) {
-        // Plain wall (most columns): one shade above the baseboard, one on it (a facade
-        // between its columns of windows: one shade, no baseboard).
-        const std::uint8_t face = lit(wall_shade, light);
-        std::uint8_t baseboard = face;
-        int lo = last + 1;
-        if (!plain_facade) {
-          baseboard = lit(70, light);
-          // The height a row meets falls row by row (row_up_ falls, wall_t > 0): the baseboard
-          // is the rows from the first whose height is under 0.12 m on, found by bisection
-          // with the same test (issue 13: the test on every pixel was a seventh of the frame).
-          lo = first;
-          int hi = last + 1;
-          while (lo < hi) {
-            const int mid = lo + (hi - lo) / 2;
-            if (oz + row_up_[static_cast<std::size_t>(mid)] * wall_t < 0.12) {
-              hi = mid;
-            } else {
-              lo = mid + 1;
-            }
+      // The height a row meets falls row by row (row_up_ falls, wall_t > 0), so where a band
+      // of one shade ends on a wall is found by bisection with the test a pixel would make
+      // (issue 13: the test on every pixel was a seventh of the frame): the first row from
+      // which `below` holds.
+      const auto first_row_where = [&](auto below) {
+        int lo = first, hi = last + 1;
+        while (lo < hi) {
+          const int mid = lo + (hi - lo) / 2;
+          if (below(oz + row_up_[static_cast<std::size_t>(mid)] * wall_t)) {
+            hi = mid;
+          } else {
+            lo = mid + 1;
           }
         }
-        // Drawn with the floor, a row at a time (2.).
+        return lo;
+      };
+      // One shade all the way up: a facade between its columns of windows, an end wall.
+      const bool one_shade =
+          (wall == Backdrop::kFacade && wall_shade >= 0) || wall == Backdrop::kEndWall;
+      if (wall == Backdrop::kCorridorWall || wall == Backdrop::kMapWall || one_shade) {
+        // Plain wall (most columns): one shade above the baseboard, one on it. Drawn with the
+        // floor, a row at a time (2.).
+        const std::uint8_t face = lit(wall_shade, light);
+        const std::uint8_t baseboard = one_shade ? face : lit(70, light);
+        const int split = one_shade ? last + 1 : first_row_where([](double z) { return z < 0.12; });
         const auto k = static_cast<std::size_t>(u);
         plain_first_[k] = static_cast<std::int16_t>(first);
-        plain_split_[k] = static_cast<std::int16_t>(lo);
+        plain_split_[k] = static_cast<std::int16_t>(split);
         plain_last_[k] = static_cast<std::int16_t>(last);
         plain_face_[k] = face;
         plain_base_[k] = baseboard;
@@ -237,32 +238,29 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
         plain_rows_last = std::max(plain_rows_last, last);
         continue;
       }
-      // A facade's column of windows: the wall between them is one shade all the way up.
+      if (first > last) continue;  // Out of sight above or below.
+      std::uint8_t* p = column + static_cast<std::size_t>(first) * stride;
+      const auto run = [&](int from, int to, std::uint8_t shade) {
+        for (int v = from; v < to; ++v, p += stride) *p = shade;
+      };
+      if (wall == Backdrop::kDoor || wall == Backdrop::kDoorFrame) {
+        // The wall above (over 2.06 m), the frame's top, and the door (2 m and under) or more
+        // frame.
+        const int frame = first_row_where([](double z) { return !(z > 2.06); });
+        const int door = wall == Backdrop::kDoor
+                             ? first_row_where([](double z) { return !(z > 2.0); })
+                             : last + 1;
+        run(first, frame, lit(165, light));
+        run(frame, door, lit(60, light));
+        run(door, last + 1, lit(105, light));
+        continue;
+      }
+      // Left: a facade's column of windows, the wall between them one shade all the way up.
       const int between_windows =
-          wall == Backdrop::kFacade && wall_shade < 0
-              ? static_cast<int>(150 +
-                                 10 * (Hash(static_cast<std::int64_t>(hit_x / 3), 0, seed) - 0.5))
-              : 0;
+          static_cast<int>(150 + 10 * (Hash(static_cast<std::int64_t>(hit_x / 3), 0, seed) - 0.5));
       for (int v = first; v <= last; ++v) {
         const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
-        int shade = wall_shade;
-        switch (wall) {
-          case Backdrop::kCorridorWall:
-          case Backdrop::kMapWall:
-            if (z < 0.12) shade = 70;  // Baseboard.
-            break;
-          case Backdrop::kDoor:
-            shade = z > 2.06 ? 165 : z > 2.0 ? 60 : 105;  // Wall above, frame, door.
-            break;
-          case Backdrop::kDoorFrame:
-            shade = z > 2.06 ? 165 : 60;
-            break;
-          case Backdrop::kFacade:
-            if (shade < 0) shade = FromGrid(z - 0.5, 2.5) > 0.5 ? 70 : between_windows;
-            break;
-          default:
-            break;
-        }
+        const int shade = FromGrid(z - 0.5, 2.5) > 0.5 ? 70 : between_windows;
         column[static_cast<std::size_t>(v) * stride] = lit(shade, light);
       }
     }
