@@ -278,10 +278,6 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
                    plain_base_.data(), v, level_cols_, row);
     }
     const bool floor = up < 0, ceiling = indoor && up > 0;
-    auto open = [&](int u) {
-      return v < wall_first_[static_cast<std::size_t>(u)] ||
-             v > wall_last_[static_cast<std::size_t>(u)];
-    };
     if (!floor && !ceiling) {
       // Nothing: darkness indoors, sky outdoors.
       const std::uint8_t none = lit(indoor ? 30 : 205, falloff(1e9));
@@ -375,16 +371,55 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       CopyWhereOpen(is_open, shaded, begin, end, row);
       continue;
     }
-    // Outdoors: slabs (1.5 m) with seams and a curb on the sidewalk, grass beside it.
-    std::int64_t grass_x = std::numeric_limits<std::int64_t>::min(), grass_y = 0;
-    std::uint8_t grass_lit = 0;
-    for (int u = 0; u < level_cols_; ++u) {
-      if (!open(u)) continue;
+    // Outdoors: slabs (1.5 m) with seams and a curb on the sidewalk, grass beside it, shaded
+    // by runs of columns as the floor is indoors (each slab, seam, curb and patch of grass is
+    // one run along a row).
+    std::uint8_t* const is_open = row_open_.data();
+    OpenRow(wall_first_.data(), wall_last_.data(), v, level_cols_, is_open);
+    const void* const first_open = std::memchr(is_open, 1, cols);
+    if (!first_open) continue;
+    const int begin = static_cast<int>(static_cast<const std::uint8_t*>(first_open) - is_open);
+    const int end =
+        static_cast<int>(static_cast<const std::uint8_t*>(memrchr(is_open, 1, cols)) - is_open) + 1;
+    std::uint8_t* const shaded = row_shades_.data();
+    constexpr double kSlabM = 1.5, kSeamM = 0.012, kCurbM = 0.06, kPatchM = 1 / 6.0;
+    enum class Ground { kGrass, kSlab, kCurbLeft, kCurbRight };
+    struct Key {
+      Ground ground;
+      GridPlace x, y;  // The slab or patch of grass (the curb: none).
+      bool operator==(const Key&) const = default;
+    };
+    const auto key_of = [&](int u) {
       const double x = x0 + step_x * u, y = y0 + step_y * u;
       if (std::abs(y) <= half) {
-        const double period = 1.5, per = 1 / 1.5;
-        const double fx = Floor(x * per), fy = Floor(y * per);
-        const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+        if (std::abs(std::abs(y) - half) < kCurbM) {
+          return Key{y > 0 ? Ground::kCurbLeft : Ground::kCurbRight, {}, {}};
+        }
+        return Key{Ground::kSlab, PlaceOnGrid(x, kSlabM, 1 / kSlabM, kSeamM),
+                   PlaceOnGrid(y, kSlabM, 1 / kSlabM, kSeamM)};
+      }
+      return Key{Ground::kGrass, {Floor(x * 6), 1}, {Floor(y * 6), 1}};
+    };
+    const auto guess = [&](int u, const Key& k) {
+      double next = 1e300;  // Where y crosses the sidewalk's or a curb's edge.
+      for (const double edge : {half, -half, half - kCurbM, kCurbM - half}) {
+        const double at = step_y == 0.0 ? 1e300 : (edge - y0) / step_y;
+        if (at > u) next = std::min(next, at);
+      }
+      if (k.ground == Ground::kSlab) {
+        next = std::min({next, GridExit(x0, step_x, k.x, kSlabM, kSeamM),
+                         GridExit(y0, step_y, k.y, kSlabM, kSeamM)});
+      } else if (k.ground == Ground::kGrass) {
+        next = std::min({next, GridExit(x0, step_x, k.x, kPatchM, 0.0),
+                         GridExit(y0, step_y, k.y, kPatchM, 0.0)});
+      }
+      return RunEnd(u, end, next);
+    };
+    ForEachRun(begin, end, key_of, guess, [&](int from, int to, const Key& k) {
+      std::uint8_t value = curb_lit;
+      if (k.ground == Ground::kSlab) {
+        const auto ix = static_cast<std::int64_t>(k.x.cell);
+        const auto iy = static_cast<std::int64_t>(k.y.cell);
         if (ix != tile_x || iy != tile_y) {
           const double shade = 165 + 18 * (Hash(ix, iy, seed) - 0.5);
           tile_face = lit(shade, light);
@@ -392,23 +427,17 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
           tile_x = ix;
           tile_y = iy;
         }
-        const double mx = x - period * fx, my = y - period * fy;
-        const bool seam = std::min(mx, period - mx) < 0.012 || std::min(my, period - my) < 0.012;
-        row[u] = seam ? tile_seam : tile_face;
-        if (std::abs(std::abs(y) - half) < 0.06) row[u] = curb_lit;  // Curb.
-      } else {
-        // Grass beside the sidewalk: dark, mottled, in patches a sixth of a metre square (the
-        // next column is most often in the same one).
-        const auto gx = static_cast<std::int64_t>(Floor(x * 6));
-        const auto gy = static_cast<std::int64_t>(Floor(y * 6));
-        if (gx != grass_x || gy != grass_y) {
-          grass_lit = lit(75 + 30 * (Hash(gx, gy, seed + 7) - 0.5), light);
-          grass_x = gx;
-          grass_y = gy;
-        }
-        row[u] = grass_lit;
+        value = k.x.phase != 1 || k.y.phase != 1 ? tile_seam : tile_face;
+      } else if (k.ground == Ground::kGrass) {
+        // Grass beside the sidewalk: dark, mottled.
+        value = lit(75 + 30 * (Hash(static_cast<std::int64_t>(k.x.cell),
+                                    static_cast<std::int64_t>(k.y.cell), seed + 7) -
+                               0.5),
+                    light);
       }
-    }
+      std::fill(shaded + from, shaded + to, value);
+    });
+    CopyWhereOpen(is_open, shaded, begin, end, row);
   }
 
   // 3. Column by column, the obstacles in front of the wall from the farthest to the nearest,
