@@ -255,14 +255,29 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
         run(door, last + 1, lit(105, light));
         continue;
       }
-      // Left: a facade's column of windows, the wall between them one shade all the way up.
-      const int between_windows =
+      // Left: a facade's column of windows, the wall between them one shade all the way up:
+      // windows where the height is more than 0.5 m from a storey's line (FromGrid(z - 0.5,
+      // 2.5)), drawn by runs of rows, one for each part of each storey (the height falls row by
+      // row).
+      const auto between_windows =
           static_cast<int>(150 + 10 * (Hash(static_cast<std::int64_t>(hit_x / 3), 0, seed) - 0.5));
-      for (int v = first; v <= last; ++v) {
-        const double z = oz + row_up_[static_cast<std::size_t>(v)] * wall_t;
-        const int shade = FromGrid(z - 0.5, 2.5) > 0.5 ? 70 : between_windows;
-        column[static_cast<std::size_t>(v) * stride] = lit(shade, light);
-      }
+      constexpr double kStoreyM = 2.5;
+      struct Storey {
+        double cell;
+        int part;  // 1: a window; 0 and 2: the wall below and above the storey's line.
+        bool operator==(const Storey&) const = default;
+      };
+      const auto storey_of = [&](int v) {
+        const double g = oz + row_up_[static_cast<std::size_t>(v)] * wall_t - 0.5;
+        const double cell = Floor(g * (1.0 / kStoreyM));
+        const double m = g - kStoreyM * cell;  // As FromGrid makes it.
+        return Storey{cell, std::min(m, kStoreyM - m) > 0.5 ? 1 : m < kStoreyM / 2 ? 0 : 2};
+      };
+      ForEachRun(
+          first, last + 1, storey_of, [](int, const Storey&) { return 0; },
+          [&](int from, int to, const Storey& k) {
+            run(from, to, lit(k.part == 1 ? 70 : between_windows, light));
+          });
     }
   }
 
