@@ -313,22 +313,22 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
     std::uint8_t tile_face = 0, tile_seam = 0;
     const std::uint8_t panel_lit = lit(250, light), ceiling_lit = lit(200, light),
                        curb_lit = lit(215, light);
+    // The shade changes only at a seam's, a panel's, a curb's or a patch's edge: the row is
+    // shaded run by run (ForEachRun) over the columns from the first to the last where no wall
+    // stands, then copied where none does (issue 13: a loop over the columns, a test each, was
+    // a third of the frame).
+    std::uint8_t* const is_open = row_open_.data();
+    OpenRow(wall_first_.data(), wall_last_.data(), v, level_cols_, is_open);
+    const void* const first_open = std::memchr(is_open, 1, cols);
+    if (!first_open) continue;
+    const int begin = static_cast<int>(static_cast<const std::uint8_t*>(first_open) - is_open);
+    const int end =
+        static_cast<int>(static_cast<const std::uint8_t*>(memrchr(is_open, 1, cols)) - is_open) + 1;
+    std::uint8_t* const shaded = row_shades_.data();
+    const auto fill = [&](int from, int to, std::uint8_t value) {
+      std::fill(shaded + from, shaded + to, value);
+    };
     if (indoor) {
-      // Indoors the shade changes only at a seam's or a panel's edge: the row is shaded run
-      // by run (ForEachRun), the same shades the column-by-column loop below gives, then
-      // copied where no wall stands (issue 13: that loop was a third of the frame).
-      std::uint8_t* const is_open = row_open_.data();
-      OpenRow(wall_first_.data(), wall_last_.data(), v, level_cols_, is_open);
-      const void* const first_open = std::memchr(is_open, 1, cols);
-      if (!first_open) continue;
-      const int begin = static_cast<int>(static_cast<const std::uint8_t*>(first_open) - is_open);
-      const int end =
-          static_cast<int>(static_cast<const std::uint8_t*>(memrchr(is_open, 1, cols)) - is_open) +
-          1;
-      std::uint8_t* const shaded = row_shades_.data();
-      const auto fill = [&](int from, int to, std::uint8_t value) {
-        std::fill(shaded + from, shaded + to, value);
-      };
       // Where a column's point lies on the grid along x and along y.
       struct Key {
         GridPlace x, y;
@@ -386,17 +386,8 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
       CopyWhereOpen(is_open, shaded, begin, end, row);
       continue;
     }
-    // Outdoors: slabs (1.5 m) with seams and a curb on the sidewalk, grass beside it, shaded
-    // by runs of columns as the floor is indoors (each slab, seam, curb and patch of grass is
-    // one run along a row).
-    std::uint8_t* const is_open = row_open_.data();
-    OpenRow(wall_first_.data(), wall_last_.data(), v, level_cols_, is_open);
-    const void* const first_open = std::memchr(is_open, 1, cols);
-    if (!first_open) continue;
-    const int begin = static_cast<int>(static_cast<const std::uint8_t*>(first_open) - is_open);
-    const int end =
-        static_cast<int>(static_cast<const std::uint8_t*>(memrchr(is_open, 1, cols)) - is_open) + 1;
-    std::uint8_t* const shaded = row_shades_.data();
+    // Outdoors: slabs (1.5 m) with seams and a curb on the sidewalk, grass beside it (each
+    // slab, seam, curb and patch of grass is one run along a row).
     constexpr double kSlabM = 1.5, kSeamM = 0.012, kCurbM = 0.06, kPatchM = 1 / 6.0;
     enum class Ground { kGrass, kSlab, kCurbLeft, kCurbRight };
     struct Key {
@@ -450,7 +441,7 @@ void SimCamera::RenderLevel(const World& w, const RobotPose& pose, double t_s, c
                                0.5),
                     light);
       }
-      std::fill(shaded + from, shaded + to, value);
+      fill(from, to, value);
     });
     CopyWhereOpen(is_open, shaded, begin, end, row);
   }
