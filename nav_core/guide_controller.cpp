@@ -232,9 +232,18 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     // Clear only when turned away from the line of travel: not a way on; keep turning.
     if (turned > options_.max_resume_turn_deg * kPi / 180.0) events.envelope_occupied = true;
   }
+  // Near the corridor's end with the way on asked for and found (issue 13), the end wall fills
+  // the camera's view before the turn is due: odometry holds the corridor's direction for the
+  // last metre or two, the laser watches the way, and the opening's middle or the end stop
+  // makes the turn (the CSAIL floor plan's sideways step: paused "The corridor ends" 0.3 s
+  // before the turn asked for was due).
+  const bool to_the_turn = out.source == HeadingSource::kNone && !turn_target_yaw_ &&
+                           pending_turn_ && turn_at_ && corridor_yaw_ && events.corridor_end_near;
+  if (to_the_turn && way_ == WayState::kOnLine) out.error_rad = out.pass_heading_rad;
   // Turning, the heading is odometry's toward the new corridor: the old one's vision and walls
   // are gone from view, the new one's not yet in it (issue 13).
-  events.heading_available = out.source != HeadingSource::kNone || turn_target_yaw_.has_value();
+  events.heading_available =
+      out.source != HeadingSource::kNone || turn_target_yaw_.has_value() || to_the_turn;
   out.transition = machine_.Update(now, events);
   out.state = machine_.state();
   if (out.transition && out.state == GuideState::kAvoiding &&
@@ -314,8 +323,8 @@ void GuideController::ResetWay() {
   from_line_m_ = 0;
   corridor_yaw_.reset();
   seen_steady_.Clear();
-  wall_across_m_[0].reset();
-  wall_across_m_[1].reset();
+  wall_at_[0].reset();
+  wall_at_[1].reset();
 }
 
 void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInputs& in, double dt,
@@ -378,10 +387,17 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   const double heading = corridor_yaw_ ? std::remainder(*corridor_yaw_ - pose_.yaw_rad, 2 * kPi)
                                        : out.heading_error_rad;
   out.pass_heading_rad = heading;
-  // The walls, remembered across the corridor where a fit is missing for a moment (turned to
-  // pass, the far wall leaves the window the fit looks in).
+  // The scan's returns where they are now, from the robot as it is now.
+  std::vector<cv::Point2d> points = in.points_in_robot_frame;
+  if (in.scan_pose && in.odometry_xy_m && in.odometry_yaw_rad) {
+    for (cv::Point2d& p : points) p = pose_.ToRobot(in.scan_pose->ToWorld(p));
+  }
+  // The walls, remembered where a fit is missing for a moment (turned to pass, the far wall
+  // leaves the window the fit looks in): a point on each and the direction it ran, in the
+  // odometry frame, measured from where the robot is now (a coordinate across the corridor
+  // from odometry's origin moved by that distance times each correction of the direction).
   const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
-  const double robot_across = -std::sin(cy) * pose_.x_m + std::cos(cy) * pose_.y_m;
+  const cv::Point2d across(-std::sin(cy), std::cos(cy));  // To the left.
   CorridorEstimate walls_seen = out.corridor;
   std::optional<WallFit>* fits[2] = {&walls_seen.left, &walls_seen.right};
   for (int side = 0; side < 2; ++side) {
@@ -392,19 +408,17 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       fits[side]->reset();
     }
     if (*fits[side]) {
-      wall_across_m_[side] = robot_across + (*fits[side])->offset_m;
+      wall_at_[side] = Here() + across * (*fits[side])->offset_m;
+      wall_yaw_[side] = cy;
       wall_seen_[side] = now;
-    } else if (wall_across_m_[side] && Seconds(now - wall_seen_[side]) < kWallMemoryS) {
+    } else if (wall_at_[side] && Seconds(now - wall_seen_[side]) < kWallMemoryS) {
+      // The wall as it was seen: through that point, along the corridor's direction then.
+      const cv::Point2d n(-std::sin(wall_yaw_[side]), std::cos(wall_yaw_[side]));
       WallFit w;
-      w.offset_m = *wall_across_m_[side] - robot_across;
-      w.angle_rad = heading;
+      w.offset_m = n.dot(*wall_at_[side] - Here());
+      w.angle_rad = std::remainder(wall_yaw_[side] - pose_.yaw_rad, 2 * kPi);
       *fits[side] = w;
     }
-  }
-  // The scan's returns where they are now, from the robot as it is now.
-  std::vector<cv::Point2d> points = in.points_in_robot_frame;
-  if (in.scan_pose && in.odometry_xy_m && in.odometry_yaw_rad) {
-    for (cv::Point2d& p : points) p = pose_.ToRobot(in.scan_pose->ToWorld(p));
   }
   const std::vector<bool> walls = WallReturns(points, walls_seen, options_.passing.wall_band_m);
   if (in.scan_count == 0 || in.scan_count != last_scan_ ||
@@ -426,6 +440,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   }
 
   const bool guiding = machine_.state() == GuideState::kGuiding;
+  shut_ahead_ = false;
   if (!guiding && machine_.state() != GuideState::kAvoiding) ResetWay();
   PassInputs pin;
   pin.points = &points;
@@ -468,6 +483,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   // from where it stops), so that the way is called blocked after looking from close by.
   const double stop_at = shape.radius_m + shape.front_clearance_m + options_.passing.stop_margin_m;
   const bool held = speed_mps_ < kHeldMps || out.pass.free_ahead_m < stop_at + kHeldNearM;
+  shut_ahead_ = held && !out.pass.gap;
   if (!out.pass.gap && !held) {
     // Not there yet: go on toward it (standing aside, if someone is coming).
     last_target_from_line_m_.reset();
@@ -517,13 +533,11 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       // once each, not at every change of mind.
       pass_side_ = out.pass.side;
       pending_side_ = PassSide::kNone;
-      const double along = Along();
-      if (pass_side_ != last_said_side_ ||
-          std::abs(along - last_said_along_m_) >= kPassSaidAgainM) {
+      if (pass_side_ != last_said_side_ || std::abs(AheadOf(last_said_at_)) >= kPassSaidAgainM) {
         out.way_event = pass_side_ == PassSide::kObstacleLeft ? WayEvent::kGoingAroundLeft
                                                               : WayEvent::kGoingAroundRight;
         last_said_side_ = pass_side_;
-        last_said_along_m_ = along;
+        last_said_at_ = Here();
       }
     }
   } else if (way_ == WayState::kPassing && std::abs(out.pass.from_line_m) < kPassEndM &&

@@ -205,25 +205,37 @@ class GuideController {
   // The last "Going around" said: its side and where along the corridor, so that a pass that
   // ends and begins again beside the same thing is not said twice.
   PassSide last_said_side_ = PassSide::kNone;
-  double last_said_along_m_ = 0;
+  cv::Point2d last_said_at_;  // Odometry frame.
   std::chrono::nanoseconds pending_since_{0};
   std::optional<std::chrono::nanoseconds> no_gap_since_;
+  bool shut_ahead_ = false;  // This period: held short by what is ahead, with no way past it.
   bool waiting_for_person_ = false;
   bool said_waiting_ = false;
   std::optional<double> corridor_yaw_;  // The corridor's direction, odometry frame.
   SteadyBearing seen_steady_;  // What vision and the walls say the corridor's direction is.
-  std::optional<double> wall_across_m_[2];  // Left, right: across the corridor, odometry frame.
+  // Left, right: a point on each wall (odometry frame), the wall taken to run along the
+  // corridor's direction through it.
+  std::optional<cv::Point2d> wall_at_[2];
+  double wall_yaw_[2]{};  // The corridor's direction, odometry frame, when each was seen.
   std::chrono::nanoseconds wall_seen_[2]{};
 
   // Junctions and turns (issue 13).
   void UpdateJunctions(std::chrono::nanoseconds now, ControlOutput& out, GuideEvents& events);
-  double Along() const;  // The robot's place along the corridor's direction, odometry frame.
+  // Places are kept in the odometry frame and measured from where the robot is now, along the
+  // corridor's direction as it is held now: a difference of places, so that nothing depends on
+  // how far odometry has run (a place kept as a coordinate along or across from odometry's
+  // origin moves by that distance times any correction of the held direction).
+  cv::Point2d Here() const { return {pose_.x_m, pose_.y_m}; }
+  cv::Point2d Forward() const;  // The corridor's direction, a unit vector, odometry frame.
+  double AheadOf(cv::Point2d place) const { return Forward().dot(place) - Forward().dot(Here()); }
   std::optional<Side> pending_turn_;
-  std::optional<double> turn_at_along_m_;  // Where the asked-for opening's middle is.
+  std::optional<cv::Point2d> turn_at_;  // The asked-for opening's middle, odometry frame.
+  double turn_width_m_ = 0;             // And its width, as last measured.
+  double asked_yaw_ = 0;  // The corridor's direction when the turn was asked, odometry frame.
   std::optional<double> turn_target_yaw_;  // Turning: toward this heading, odometry frame.
   bool turning_around_ = false;
-  bool turn_now_ = false;             // Asked while stopped at the corridor's end.
-  std::vector<double> announced_[2];  // Openings said, by their middle's place along.
+  bool turn_now_ = false;                  // Asked while stopped at the corridor's end.
+  std::vector<cv::Point2d> announced_[2];  // Openings said: their middles, odometry frame.
   std::optional<std::chrono::nanoseconds> last_announced_;
 };
 

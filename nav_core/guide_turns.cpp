@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "nav_core/guide_controller.hpp"
@@ -14,6 +15,14 @@ constexpr double kPi = std::numbers::pi;
 // Within end_stop_m + this of the corridor's end, losing the vanishing point is the end wall
 // filling the view (guide_state.hpp, corridor_end_near).
 constexpr double kEndNearMarginM = 1.5;
+// An opening asked for may measure this much under min_turn_width_m: its edges are where the
+// wall's returns within the band stop, and a corner's first return lies up to a cell of a
+// floor plan (5 cm) in from each edge (the CSAIL floor plan's way south from its sideways
+// step, 1.20 m between its walls, measured 1.10 to 1.20 m as iDog came level with it).
+constexpr double kWidthSlackM = 0.1;
+// The held corridor direction turned this far to the side asked for since it was asked: the
+// corridor has bent that way, and the turn is being made.
+constexpr double kTakenByTheBendRad = 40.0 * kPi / 180.0;
 
 double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 }  // namespace
@@ -42,21 +51,22 @@ const char* ToString(TurnEvent event) {
   return "?";
 }
 
-double GuideController::Along() const {
+cv::Point2d GuideController::Forward() const {
   const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
-  return std::cos(cy) * pose_.x_m + std::sin(cy) * pose_.y_m;
+  return {std::cos(cy), std::sin(cy)};
 }
 
 TurnEvent GuideController::RequestTurn(Side side) {
   // Asked again: straight on. A turn under way is finished either way; what is asked during
   // it is the next one.
-  turn_at_along_m_.reset();
+  turn_at_.reset();
   if (pending_turn_ == side) {
     pending_turn_.reset();
     turn_now_ = false;
     return TurnEvent::kCancelled;
   }
   pending_turn_ = side;
+  asked_yaw_ = turn_target_yaw_.value_or(corridor_yaw_.value_or(pose_.yaw_rad));
   // Stopped at the corridor's end, the way on is here: the turn begins as soon as it moves.
   const std::optional<GuideReason> why = machine_.reason();
   turn_now_ = machine_.state() == GuideState::kPaused && why == GuideReason::kCorridorEnds;
@@ -66,7 +76,7 @@ TurnEvent GuideController::RequestTurn(Side side) {
 void GuideController::RequestTurnAround() {
   const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
   pending_turn_.reset();
-  turn_at_along_m_.reset();
+  turn_at_.reset();
   turn_target_yaw_ = std::remainder(cy + kPi, 2 * kPi);
   turning_around_ = true;
 }
@@ -89,8 +99,8 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       corridor_yaw_ = *turn_target_yaw_;
       turn_target_yaw_.reset();
       turning_around_ = false;
-      wall_across_m_[0].reset();
-      wall_across_m_[1].reset();
+      wall_at_[0].reset();
+      wall_at_[1].reset();
       announced_[0].clear();
       announced_[1].clear();
       last_said_side_ = PassSide::kNone;  // Along is measured in the new corridor now.
@@ -100,36 +110,67 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     return;
   }
   if (state != GuideState::kGuiding) return;
-  const double along = Along();
   const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  if (pending_turn_ && corridor_yaw_ &&
+      (*pending_turn_ == Side::kLeft ? 1 : -1) *
+              std::remainder(*corridor_yaw_ - asked_yaw_, 2 * kPi) >
+          kTakenByTheBendRad) {
+    // The corridor's direction, held, has followed a bend round to the side asked for (going
+    // round things where the corridor opens into the way asked for, the way it now goes is
+    // what vision and the walls hold still): the turn is being made. Turning a quarter from
+    // there would turn it into the new corridor's wall (the Intel lab's north corridor, a
+    // texture where it went round the pillar at the corner and on down the east corridor,
+    // then turned right into the wall there, and was blocked).
+    out.turn_event =
+        *pending_turn_ == Side::kLeft ? TurnEvent::kTurningLeft : TurnEvent::kTurningRight;
+    pending_turn_.reset();
+    turn_at_.reset();
+    announced_[0].clear();
+    announced_[1].clear();
+    return;
+  }
   if (pending_turn_) {
     // The nearest opening on that side wide enough to turn into, not yet passed; its middle
     // is re-measured as it comes nearer. One that goes unseen as iDog comes nearer, while one
     // beyond it is seen, was not there: a wall misjudged for a moment (things along it) shows
     // an opening short of the real one, and holding to it turned the robot into a wall on
     // the CSAIL floor plan. One seen nearer is the same junction measured again, or a door.
+    // Distances are ahead of the robot along the corridor.
+    const bool have_lock = turn_at_.has_value();
+    const double locked = have_lock ? AheadOf(*turn_at_) : 0.0;
     std::optional<double> same, beyond;
-    std::optional<double> locked_passable_m;  // The locked opening's, as seen now.
+    double same_width_m = 0, beyond_width_m = 0;
+    // The locked opening's, as seen now; NaN: not seen.
+    double locked_passable_m = std::numeric_limits<double>::quiet_NaN();
     for (const Opening& op : out.openings.openings) {
-      if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m || op.end_m < 0.3)
+      if (op.side != *pending_turn_ || op.width_m() < o.min_turn_width_m - kWidthSlackM ||
+          op.end_m < 0.3)
         continue;
-      const double at = along + op.centre_m();
-      const bool at_lock = turn_at_along_m_ && std::abs(at - *turn_at_along_m_) < 1.0;
-      if (at_lock && !locked_passable_m) locked_passable_m = op.passable_depth_m;
+      const double at = op.centre_m();
+      const bool at_lock = have_lock && std::abs(at - locked) < 1.0;
+      if (at_lock && std::isnan(locked_passable_m)) locked_passable_m = op.passable_depth_m;
       if (op.depth_m < o.min_turn_depth_m) continue;
-      if (!turn_at_along_m_ || at_lock) {
+      if (!have_lock || at_lock) {
         same = at;
-        if (!turn_at_along_m_) locked_passable_m = op.passable_depth_m;
+        same_width_m = op.width_m();
+        if (!have_lock) locked_passable_m = op.passable_depth_m;
         break;
       }
-      if (!beyond && at > *turn_at_along_m_) beyond = at;
+      if (!beyond && at > locked) {
+        beyond = at;
+        beyond_width_m = op.width_m();
+      }
     }
-    if (!same && beyond) locked_passable_m.reset();  // A new lock, not yet seen up close.
-    if (same || beyond) turn_at_along_m_ = same ? same : beyond;
+    // A new lock, not yet seen up close.
+    if (!same && beyond) locked_passable_m = std::numeric_limits<double>::quiet_NaN();
+    if (same || beyond) {
+      turn_at_ = Here() + Forward() * (same ? *same : *beyond);
+      turn_width_m_ = same ? same_width_m : beyond_width_m;
+    }
     // At the corridor's end (a T, or an end with the way on to that side) the turn is now:
     // there is no going further to reach the opening's middle.
     const bool at_end = out.openings.end_m && *out.openings.end_m < o.end_stop_m;
-    if (at_end && !turn_at_along_m_ && !turn_now_ && out.openings.ahead != AheadKind::kEnds) {
+    if (at_end && !turn_at_ && !turn_now_ && out.openings.ahead != AheadKind::kEnds) {
       // The corridor ends before any opening on that side was wide and deep enough to take:
       // what was asked cannot be done here. Stop and ask, as with nothing asked (below; on the
       // CSAIL floor plan's sideways step, the left asked for measured narrower than
@@ -137,12 +178,19 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       // with "I cannot see the corridor"), and the answer turns at once.
       pending_turn_.reset();
     }
-    bool due = turn_at_along_m_ && (along >= *turn_at_along_m_ - o.turn_lead_m || at_end);
-    if (due && locked_passable_m && *locked_passable_m < o.min_turn_depth_m) {
+    // Held short in its mouth, with no way past what stands ahead (the corridor opens into a
+    // hall, something stands where it meets the way asked for), the turn is due as at an end:
+    // the way on is to that side (the Intel lab's north corridor, into its east one past a
+    // pillar at the corner: without it, stopped there, "The way is blocked"). In its mouth:
+    // the robot's side margins within the opening, so that it turns into it, not a wall.
+    const bool shut = shut_ahead_ && turn_at_ &&
+                      AheadOf(*turn_at_) < 0.5 * turn_width_m_ - options_.envelope.HalfWidthM();
+    bool due = turn_at_ && (AheadOf(*turn_at_) <= o.turn_lead_m || at_end || shut);
+    if (due && locked_passable_m < o.min_turn_depth_m) {  // False when NaN.
       // Level with it, an opening is seen straight in: a way on goes on all across a robot-wide
       // stretch of its mouth. One deep only somewhere (Freiburg 079's recess, 0.5 m deep, where
       // one beam at its end went on through a gap into the room beyond) was not there.
-      turn_at_along_m_.reset();
+      turn_at_.reset();
       due = false;
     }
     if (pending_turn_ && (turn_now_ || due)) {
@@ -150,9 +198,9 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       const bool left = *pending_turn_ == Side::kLeft;
       turn_target_yaw_ = std::remainder(cy + (left ? 1 : -1) * kPi / 2, 2 * kPi);
       pending_turn_.reset();
-      turn_at_along_m_.reset();
-      wall_across_m_[0].reset();
-      wall_across_m_[1].reset();
+      turn_at_.reset();
+      wall_at_[0].reset();
+      wall_at_[1].reset();
       out.turn_event = left ? TurnEvent::kTurningLeft : TurnEvent::kTurningRight;
       out.turning = true;
       return;
@@ -164,11 +212,11 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     for (const Opening& op : out.openings.openings) {
       if (op.centre_m() > 3.0 || op.end_m < 0) continue;
       const int k = op.side == Side::kLeft ? 0 : 1;
-      const double at = along + op.centre_m();
+      const double at = op.centre_m();
       const bool said = std::any_of(announced_[k].begin(), announced_[k].end(),
-                                    [&](double a) { return std::abs(a - at) < 1.0; });
+                                    [&](cv::Point2d a) { return std::abs(AheadOf(a) - at) < 1.0; });
       if (said || (pending_turn_ == op.side && op.width_m() >= o.min_turn_width_m)) continue;
-      announced_[k].push_back(at);
+      announced_[k].push_back(Here() + Forward() * at);
       last_announced_ = now;
       out.turn_event = op.side == Side::kLeft ? TurnEvent::kOpeningLeft : TurnEvent::kOpeningRight;
       break;

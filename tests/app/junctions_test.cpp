@@ -59,6 +59,12 @@ class Junctions : public ::testing::Test {
       return (x > -1 && x < 30 && std::abs(y) < 1.2) || (x > 10 && x < 11.8 && std::abs(y) < 15) ||
              (x > 5.5 && x < 6.9 && y > -1.8 && y < 0);
     });
+    // The corridor ending at x = 20 with the way on to the left, 2 m wide (x from 18 to 20):
+    // the end wall is 1 m beyond the way's middle, and fills the camera's view before the turn
+    // there is due.
+    Draw("wide_ell", [](double x, double y) {
+      return (x > -1 && x < 20 && std::abs(y) < 1.2) || (x > 18 && x < 20 && y > -1.2 && y < 15);
+    });
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   template <typename Free>
@@ -268,6 +274,26 @@ TEST_F(Junctions, AskedForASideWithNoWayThereItStopsAtTheEndAndAsks) {
   EXPECT_GT(r.turns[0].x_m, 18.0);
   EXPECT_TRUE(r.reached_goal);
   EXPECT_EQ(r.collisions, 0);
+}
+
+TEST_F(Junctions, ALeftAskedAtAnEndIsTakenThoughTheEndWallFillsTheView) {
+  if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
+  // Asked for at 2 s, the way on to the left is found and held; near the end the end wall
+  // fills the camera's view before the turn is due (its middle 1 m short of the end wall),
+  // and odometry holds the corridor's direction the last metre: it turns there, not stops
+  // with "The corridor ends" for a turn already asked for (the CSAIL floor plan's sideways
+  // step, with the walls remembered where they were seen).
+  const SimResult r = RunScenario(Load("wide_ell",
+                                       "[start]\nx_m = 1\n[goal]\nx_m = 19\ny_m = 10\n"
+                                       "[[presses]]\nt_s = 2\nbutton = \"left\"\n"));
+  EXPECT_TRUE(r.reached_goal);
+  ASSERT_EQ(r.transitions.size(), 1u)
+      << "stopped on the way: " << nav::ToString(r.transitions.back().reason);
+  ASSERT_EQ(r.turns.size(), 1u);
+  EXPECT_EQ(r.turns[0].side, "left");
+  EXPECT_GT(r.turns[0].x_m, 17.9);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_GE(r.min_wall_clearance_m, 0.2);
 }
 
 }  // namespace

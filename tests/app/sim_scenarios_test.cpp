@@ -141,14 +141,17 @@ INSTANTIATE_TEST_SUITE_P(
         Expect{"box_in_middle.toml", false, true, {}, 1}, Expect{"slalom.toml", false, true, {}, 3},
         Expect{"person_standing.toml", false, true, {}, 1},
         Expect{"person_oncoming.toml", false, true, {}, 1},
-        // The bin and the box against the walls leave
-        // the line clear: three things are gone round.
-        Expect{"cluttered_corridor.toml", false, true, {}, 3},
+        // The bin and the boxes against the walls leave the line clear: two things are gone
+        // round, the trolley and the box at 19 m. (Three were said while the walls remembered
+        // moved with the distance from odometry's origin: a "Going around something on the
+        // left" 1.4 m short of the box against the left wall at 12 m, moving toward it.)
+        Expect{"cluttered_corridor.toml", false, true, {}, 2},
         // Floor plans from real laser maps (issue 13).
         Expect{"freiburg_corridor.toml", false, true, {}},
-        Expect{"intel_corridor.toml", false, true, {}},
         Expect{"csail_corridor.toml", false, true, {}},
-        // Turns the user asks for at junctions.
+        // Turns the user asks for at junctions (the Intel lab's north corridor: the right where
+        // it opens into a hall, held short there by a pillar at the corner).
+        Expect{"intel_corridor.toml", false, true, {}, -1, "R"},
         Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
         Expect{"csail_junctions.toml", false, true, {}, -1, "LR"},
         // Where the corridor steps sideways: left, and right again at once.
@@ -183,7 +186,9 @@ std::string LastSaid(const SimResult& r) { return r.speech.empty() ? "" : r.spee
 // with furniture in it: crossed while going round things, the way on is what vision and the
 // walls see hold still (nav_core/steady_bearing.hpp). On these textures (what the camera sees,
 // nothing else changed) the held direction of the corridor before the bend led it on into the
-// hall, where it stopped: "The corridor ends. Left or right?".
+// hall, where it stopped: "The corridor ends. Left or right?". (The user asks for the right
+// there since the walls are remembered where they were seen; before, they moved with the
+// distance from odometry's origin, and took it round unasked.)
 TEST(Bends, TheIntelLabsBendIsFollowedWhateverTheWallsLookLike) {
   if (kSanitized) GTEST_SKIP() << "three 80 s routes; run in the release build";
   for (const std::uint64_t seed : {103u, 105u, 112u}) {

@@ -178,71 +178,112 @@ TEST(GuideControllerWayPast, ANarrowGapIsGoneThroughSlowlyAndSaidOnce) {
 // wall, every 1.5 m) that keep the way past off the line from before it to after it. The camera
 // sees the way it came (as at the Intel lab's bend, where the room beyond carries its lines on).
 // Laser returns are cast on the walls' segments and the boxes.
-TEST(GuideControllerWayPast, ABendWhilePassingIsFollowedByTheWalls) {
-  const double h = 1.0, turn = 35 * kPi / 180;
-  const cv::Point2d corner(6, 0), d2(std::cos(turn), -std::sin(turn)),
-      n2(std::sin(turn), std::cos(turn));
-  // The walls' corners, mitred: the centre line's corner offset along both normals.
-  const cv::Point2d miter = (cv::Point2d(0, 1) + n2) * (h / (1 + std::cos(turn)));
-  struct Segment {
-    cv::Point2d a, b;
-  };
-  const std::vector<Segment> walls = {
-      {{-5, h}, corner + miter},
-      {corner + miter, corner + miter + d2 * 20},
-      {{-5, -h}, corner - miter},
-      {corner - miter, corner - miter + d2 * 20},
-  };
-  std::vector<Disc> boxes;
-  for (double s = -3; s <= 4; s += 1.5) {
-    const cv::Point2d on = s < 0 ? corner + cv::Point2d(s, 0) : corner + d2 * s;
-    const cv::Point2d n = s < 0 ? cv::Point2d(0, 1) : n2;
-    boxes.push_back({on - n * (h - 0.3), 0.1});
-  }
-  ControlOptions options;
-  GuideController c(options);
-  cv::Point2d xy(0, 0);
+// A corridor that bends 35 degrees right 6 m on, with boxes along its left wall before and
+// after the bend: iDog passes them, round the bend. Odometry reads the robot's place in its own
+// frame: `odometry` maps the world's frame to it (where odometry began, and which way it faced).
+struct BendWalk {
+  static constexpr double kTurn = 35 * kPi / 180;
+  Pose2d odometry{0, 0, 0};
+  cv::Point2d corner{6, 0}, d2{std::cos(kTurn), -std::sin(kTurn)},
+      n2{std::sin(kTurn), std::cos(kTurn)};
+  cv::Point2d xy{0, 0};
   double yaw = 0;
   int passing = 0, avoiding = 0;
-  for (int k = 0; k < 400; ++k) {
-    ControlInputs in;
-    for (double a = -120; a <= 120; a += 0.5) {
-      const double ar = a * kPi / 180;
-      const cv::Point2d d(std::cos(yaw + ar), std::sin(yaw + ar));
-      double best = 5.6;
-      for (const Segment& w : walls) {
-        // xy + t d = a + u (b - a)
-        const cv::Point2d e = w.b - w.a, f = w.a - xy;
-        const double den = d.x * (-e.y) - d.y * (-e.x);
-        if (std::abs(den) < 1e-12) continue;
-        const double t = (f.x * (-e.y) - f.y * (-e.x)) / den;
-        const double u = (d.x * f.y - d.y * f.x) / den;
-        if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
-      }
-      best = NearestDisc(xy, d, boxes, best);
-      if (best < 5.6)
-        in.points_in_robot_frame.push_back(cv::Point2d(std::cos(ar), std::sin(ar)) * best);
+  std::vector<cv::Point2d> path;
+
+  void Run() {
+    const double h = 1.0;
+    // The walls' corners, mitred: the centre line's corner offset along both normals.
+    const cv::Point2d miter = (cv::Point2d(0, 1) + n2) * (h / (1 + std::cos(kTurn)));
+    struct Segment {
+      cv::Point2d a, b;
+    };
+    const std::vector<Segment> walls = {
+        {{-5, h}, corner + miter},
+        {corner + miter, corner + miter + d2 * 20},
+        {{-5, -h}, corner - miter},
+        {corner - miter, corner - miter + d2 * 20},
+    };
+    std::vector<Disc> boxes;
+    for (double s = -3; s <= 4; s += 1.5) {
+      const cv::Point2d on = s < 0 ? corner + cv::Point2d(s, 0) : corner + d2 * s;
+      const cv::Point2d n = s < 0 ? cv::Point2d(0, 1) : n2;
+      boxes.push_back({on - n * (h - 0.3), 0.1});
     }
-    // The vanishing point of the way it came, until 2 m into the new corridor.
-    in.vision_deviation = DeviationFor(yaw - ((xy - corner).dot(d2) > 2 ? -turn : 0));
-    in.odometry_yaw_rad = yaw;
-    in.odometry_xy_m = xy;
-    in.scan_pose = Pose2d{xy.x, xy.y, yaw};
-    if (k == 0) in.events.command = UserCommand::kStart;
-    const ControlOutput out = c.Update(std::chrono::milliseconds(100 * k), in);
-    passing += out.way == WayState::kPassing ? 1 : 0;
-    avoiding += out.state == GuideState::kAvoiding ? 1 : 0;
-    const BodyVelocity b = ToBodyVelocity(out.command);
-    yaw += b.yaw_rate_rps * 0.1;
-    xy += cv::Point2d(std::cos(yaw), std::sin(yaw)) * b.forward_mps * 0.1;
+    ControlOptions options;
+    GuideController c(options);
+    for (int k = 0; k < 400; ++k) {
+      ControlInputs in;
+      for (double a = -120; a <= 120; a += 0.5) {
+        const double ar = a * kPi / 180;
+        const cv::Point2d d(std::cos(yaw + ar), std::sin(yaw + ar));
+        double best = 5.6;
+        for (const Segment& w : walls) {
+          // xy + t d = a + u (b - a)
+          const cv::Point2d e = w.b - w.a, f = w.a - xy;
+          const double den = d.x * (-e.y) - d.y * (-e.x);
+          if (std::abs(den) < 1e-12) continue;
+          const double t = (f.x * (-e.y) - f.y * (-e.x)) / den;
+          const double u = (d.x * f.y - d.y * f.x) / den;
+          if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
+        }
+        best = NearestDisc(xy, d, boxes, best);
+        if (best < 5.6)
+          in.points_in_robot_frame.push_back(cv::Point2d(std::cos(ar), std::sin(ar)) * best);
+      }
+      // The vanishing point of the way it came, until 2 m into the new corridor.
+      in.vision_deviation = DeviationFor(yaw - ((xy - corner).dot(d2) > 2 ? -kTurn : 0));
+      const cv::Point2d odo = odometry.ToWorld(xy);
+      in.odometry_yaw_rad = std::remainder(yaw + odometry.yaw_rad, 2 * kPi);
+      in.odometry_xy_m = odo;
+      in.scan_pose = Pose2d{odo.x, odo.y, *in.odometry_yaw_rad};
+      if (k == 0) in.events.command = UserCommand::kStart;
+      const ControlOutput out = c.Update(std::chrono::milliseconds(100 * k), in);
+      passing += out.way == WayState::kPassing ? 1 : 0;
+      avoiding += out.state == GuideState::kAvoiding ? 1 : 0;
+      const BodyVelocity b = ToBodyVelocity(out.command);
+      yaw += b.yaw_rate_rps * 0.1;
+      xy += cv::Point2d(std::cos(yaw), std::sin(yaw)) * b.forward_mps * 0.1;
+      path.push_back(xy);
+    }
   }
-  EXPECT_GT(passing, 50) << "it never passed: the test tests nothing";
+};
+
+TEST(GuideControllerWayPast, ABendWhilePassingIsFollowedByTheWalls) {
+  BendWalk w;
+  w.Run();
+  EXPECT_GT(w.passing, 50) << "it never passed: the test tests nothing";
   // Round the bend and on down the new corridor, near its middle, never stopped by a wall.
-  const double along = (xy - corner).dot(d2), across = (xy - corner).dot(n2);
+  const double along = (w.xy - w.corner).dot(w.d2), across = (w.xy - w.corner).dot(w.n2);
   EXPECT_GT(along, 5.0);
   EXPECT_LT(std::abs(across), 0.6);
-  EXPECT_NEAR(yaw, -turn, 10 * kPi / 180);
-  EXPECT_EQ(avoiding, 0);
+  EXPECT_NEAR(w.yaw, -BendWalk::kTurn, 10 * kPi / 180);
+  EXPECT_EQ(w.avoiding, 0);
+}
+
+// Where odometry began, and which way it faced, is no business of the way past: the same walk
+// with odometry reading from far away and turned takes the same path. (The walls it remembers
+// while the far one is out of the fit's window were kept as coordinates across the corridor
+// from odometry's origin; as the held direction followed the bend, each was off by the distance
+// from that origin times the change of direction: here, with odometry begun 800 m off, metres.)
+TEST(GuideControllerWayPast, TheWayPastIsTheSameWhereverOdometryBegan) {
+  BendWalk here;
+  here.Run();
+  ASSERT_GT(here.passing, 50) << "it never passed: the test tests nothing";
+  for (const Pose2d odometry : {Pose2d{-600, 530, 0}, Pose2d{250, -40, 2.0}, Pose2d{0, 0, -2.9}}) {
+    BendWalk there;
+    there.odometry = odometry;
+    there.Run();
+    ASSERT_EQ(there.path.size(), here.path.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < here.path.size(); ++i) {
+      worst = std::max(
+          worst, std::hypot(there.path[i].x - here.path[i].x, there.path[i].y - here.path[i].y));
+    }
+    EXPECT_LT(worst, 0.001) << "odometry from " << odometry.x_m << ", " << odometry.y_m << ", "
+                            << odometry.yaw_rad << " rad";
+    EXPECT_EQ(there.avoiding, 0);
+  }
 }
 
 }  // namespace
