@@ -125,10 +125,12 @@ void GuideApp::Shutdown(const std::string& why) {
     if (std::string(m->name()) != "robot" && std::string(m->name()) != "speech") m->Stop();
   }
   std::string where;
-  if (base_.simulated) {
+  if (base_.simulated && scenario_) {
+    const devices::sim::RobotPose at =
+        devices::sim::WorldPose(*scenario_, {base_.x_m, base_.y_m, base_.yaw_rad});
     char buf[96];
-    std::snprintf(buf, sizeof buf, " (%.1f m along the corridor, %.2f m from its middle)",
-                  base_.x_m, base_.y_m);
+    std::snprintf(buf, sizeof buf, " (%.1f m along the corridor, %.2f m from its middle)", at.x_m,
+                  at.y_m);
     where = buf;
   }
   Log("stopping: " + why + where);

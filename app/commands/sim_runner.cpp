@@ -157,7 +157,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
 
   // What happened, read off the bus as any module would.
   bus.Subscribe<msg::Base>([&](const msg::Base& b) {
-    pose = {b.x_m, b.y_m, b.yaw_rad};
+    pose = devices::sim::WorldPose(current, {b.x_m, b.y_m, b.yaw_rad});
     if (!have_pose) last = pose;
     have_pose = true;
     const double t = b.sim_time_s;

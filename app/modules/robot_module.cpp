@@ -16,9 +16,11 @@ RobotModule::RobotModule(ModuleContext& context)
 
 Status RobotModule::Start() {
   if (ctx_.scenario) {
-    state_.x_m = ctx_.scenario->start.x_m;
-    state_.y_m = ctx_.scenario->start.y_m;
-    state_.yaw_rad = ctx_.scenario->start.yaw_rad;
+    const devices::sim::RobotPose start =
+        devices::sim::OdometryPose(*ctx_.scenario, ctx_.scenario->start);
+    state_.x_m = start.x_m;
+    state_.y_m = start.y_m;
+    state_.yaw_rad = start.yaw_rad;
   }
   base_ = MakeBaseDevice(ctx_);
   state_.simulated = base_->simulated();

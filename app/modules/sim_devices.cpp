@@ -30,7 +30,7 @@ class RenderedFrames : public FrameSource {
     camera_ = std::make_unique<devices::sim::SimCamera>(cam);
     pose_ = ctx_.scenario->start;
     ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) {
-      pose_ = {b.x_m, b.y_m, b.yaw_rad};
+      pose_ = devices::sim::WorldPose(*ctx_.scenario, {b.x_m, b.y_m, b.yaw_rad});
       t_ = b.sim_time_s;
     });
     timer_.expires_after(Seconds(1.0 / ctx_.config.camera.fps));
@@ -128,7 +128,7 @@ class SimulatedScans : public ScanSource {
                                                       ctx_.scenario->world.texture_seed + 11);
     pose_ = ctx_.scenario->start;
     ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) {
-      pose_ = {b.x_m, b.y_m, b.yaw_rad};
+      pose_ = devices::sim::WorldPose(*ctx_.scenario, {b.x_m, b.y_m, b.yaw_rad});
       t_ = b.sim_time_s;
     });
     timer_.expires_after(std::chrono::milliseconds(100));
@@ -187,9 +187,12 @@ class SimulatedBase : public BaseDevice {
       base_->Step(ctx_.scenario->world, t_, 0.01);
       t_ += 0.01;
       BaseReading r;
-      r.x_m = base_->pose().x_m;
-      r.y_m = base_->pose().y_m;
-      r.yaw_rad = base_->pose().yaw_rad;
+      // Odometry, in its own frame (the scenario's odometry origin).
+      const devices::sim::RobotPose odometry =
+          devices::sim::OdometryPose(*ctx_.scenario, base_->pose());
+      r.x_m = odometry.x_m;
+      r.y_m = odometry.y_m;
+      r.yaw_rad = odometry.yaw_rad;
       r.bump = base_->bumper();
       r.battery_percent = 100;
       r.time_s = t_;

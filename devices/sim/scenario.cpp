@@ -110,7 +110,29 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
       << "\noutdoor = " << (s.outdoor ? "true" : "false") << "\n";
   }
   if (s.set_speed_mps) o << "\n[control]\nset_speed_mps = " << Num(*s.set_speed_mps) << "\n";
+  if (s.odometry_origin) {
+    o << "\n[odometry]\nx_m = " << Num(s.odometry_origin->x_m)
+      << "\ny_m = " << Num(s.odometry_origin->y_m)
+      << "\nheading_deg = " << Num(s.odometry_origin->yaw_rad * 180 / kPi) << "\n";
+  }
   return o.str();
+}
+
+RobotPose OdometryPose(const Scenario& s, const RobotPose& world) {
+  if (!s.odometry_origin) return world;
+  const RobotPose& o = *s.odometry_origin;
+  const double c = std::cos(o.yaw_rad), sn = std::sin(o.yaw_rad);
+  const double dx = world.x_m - o.x_m, dy = world.y_m - o.y_m;
+  return {c * dx + sn * dy, -sn * dx + c * dy, std::remainder(world.yaw_rad - o.yaw_rad, 2 * kPi)};
+}
+
+RobotPose WorldPose(const Scenario& s, const RobotPose& odometry) {
+  if (!s.odometry_origin) return odometry;
+  const RobotPose& o = *s.odometry_origin;
+  const double c = std::cos(o.yaw_rad), sn = std::sin(o.yaw_rad);
+  return {o.x_m + c * odometry.x_m - sn * odometry.y_m,
+          o.y_m + sn * odometry.x_m + c * odometry.y_m,
+          std::remainder(odometry.yaw_rad + o.yaw_rad, 2 * kPi)};
 }
 
 ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
@@ -125,7 +147,8 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   top.Number("duration_s", s.duration_s, 1, 3600);
   top.Require("name");
   top.Require("duration_s");
-  std::vector<std::string> tables = {"world", "start", "goal", "camera", "vision", "control"};
+  std::vector<std::string> tables = {"world",  "start",   "goal",    "camera",
+                                     "vision", "control", "odometry"};
 
   if (const toml::table* w = SubTable(root, "world", source, errors)) {
     TableReader r(*w, "world", source, errors);
@@ -315,6 +338,17 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     r.OptionalNumber("set_speed_mps", s.set_speed_mps, 0.05, 0.5);
     r.RejectUnknown();
   }
+  if (const toml::table* t = SubTable(root, "odometry", source, errors)) {
+    TableReader r(*t, "odometry", source, errors);
+    RobotPose o;
+    double heading_deg = 0;
+    r.Number("x_m", o.x_m, -1e5, 1e5);
+    r.Number("y_m", o.y_m, -1e5, 1e5);
+    r.Number("heading_deg", heading_deg, -180, 180);
+    o.yaw_rad = heading_deg * kPi / 180;
+    r.RejectUnknown();
+    s.odometry_origin = o;
+  }
   // Unknown top-level keys.
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
@@ -324,7 +358,7 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     }
     errors.push_back(source + ":" + std::to_string(v.source().begin.line) + ": '" + key +
                      "' is not a known key; known: name, duration_s, world, start, obstacles, "
-                     "presses, goal, camera, vision, control");
+                     "presses, goal, camera, vision, control, odometry");
   }
   if (s.goal_x_m && *s.goal_x_m > s.world.length_m) {
     errors.push_back(source + ": 'goal.x_m' lies beyond the world's length_m");

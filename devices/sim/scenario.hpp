@@ -59,7 +59,16 @@ struct Scenario {
   bool outdoor = false;
   std::optional<double> set_speed_mps;
   std::vector<ScriptedPress> presses;  // In time order.
+  // Where the simulated base's odometry has its origin, in the world's frame (a Create's
+  // begins wherever it was switched on); none: the world's own frame. The guide sees only
+  // odometry, so that what it does must not depend on this (issue 13).
+  std::optional<RobotPose> odometry_origin;
 };
+
+// A pose in the world's frame as the simulated base's odometry reads it, and back: the
+// simulated sensors and the run's figures take the world's pose from the base's reading.
+RobotPose OdometryPose(const Scenario& s, const RobotPose& world);
+RobotPose WorldPose(const Scenario& s, const RobotPose& odometry);
 
 struct ScenarioLoad {
   std::optional<Scenario> scenario;

@@ -199,6 +199,35 @@ TEST(Bends, TheIntelLabsBendIsFollowedWhateverTheWallsLookLike) {
   }
 }
 
+// Where the base's odometry began is no business of the guide (issue 13): the floor-plan
+// routes with bends, ends and turns asked for, odometry beginning 780 m away and turned, reach
+// their goals by the same turns. (With the walls remembered kept as coordinates across the
+// corridor from odometry's origin, intel_corridor, csail_jog and csail_junctions stopped short
+// from one or both of these origins: "The way is blocked", "The corridor ends".)
+TEST(Odometry, WhereverItBeganTheRoutesAreTheSame) {
+  if (kSanitized) GTEST_SKIP() << "four routes of 1 to 3 minutes; run in the release build";
+  for (const auto& [file, turns] :
+       std::vector<std::pair<std::string, std::string>>{{"intel_corridor.toml", "R"},
+                                                        {"csail_jog.toml", "LR"},
+                                                        {"csail_junctions.toml", "LR"},
+                                                        {"freiburg_turns.toml", "UUR"}}) {
+    auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + file);
+    ASSERT_TRUE(load.scenario) << file;
+    for (const devices::sim::RobotPose origin :
+         {devices::sim::RobotPose{-600, 530, 2.0}, devices::sim::RobotPose{-100, 50, 0}}) {
+      devices::sim::Scenario s = *load.scenario;
+      s.odometry_origin = origin;
+      const SimResult r = RunScenario(s);
+      EXPECT_TRUE(r.reached_goal) << file << " from " << origin.x_m << ", " << origin.y_m
+                                  << ": ended " << LastSaid(r);
+      std::string made;
+      for (const auto& t : r.turns) made += t.side == "left" ? "L" : t.side == "right" ? "R" : "U";
+      EXPECT_EQ(made, turns) << file;
+      EXPECT_EQ(r.collisions, 0) << file;
+    }
+  }
+}
+
 // The Intel loop's 1.05 m passage (issue 13): arriving off its middle after going round a box
 // (these textures), the wall's end beside the way in left no way past at the pass clearance,
 // and the way was called blocked. Held standing, the narrow way turns it toward the passage

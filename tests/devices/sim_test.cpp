@@ -189,6 +189,52 @@ TEST(Scenario, ReadsAWholeScenario) {
   EXPECT_DOUBLE_EQ(s.camera.tilt_deg, -5.0);
 }
 
+// Issue 13: where the simulated base's odometry begins, and back and forth between its frame
+// and the world's.
+TEST(Scenario, TheOdometryOriginIsReadCheckedAndTurnedBothWays) {
+  const std::string head =
+      "name = \"o\"\nduration_s = 10\n[world]\nkind = \"corridor\"\n[start]\nx_m = 1\n";
+  const ScenarioLoad bad =
+      ParseScenario(head + "[odometry]\nx_m = 3\nheading_deg = 200\nz_m = 1\n", "o.toml");
+  EXPECT_FALSE(bad.scenario);
+  ASSERT_EQ(bad.errors.size(), 2u);
+  EXPECT_NE(bad.errors[0].find("o.toml:9:15: 'odometry.heading_deg'"), std::string::npos)
+      << bad.errors[0];
+  EXPECT_NE(bad.errors[1].find("'odometry.z_m' is not a known key"), std::string::npos)
+      << bad.errors[1];
+  const ScenarioLoad none = ParseScenario(head, "n.toml");
+  ASSERT_TRUE(none.scenario);
+  EXPECT_FALSE(none.scenario->odometry_origin);
+  const RobotPose p{12.5, -0.75, 0.3};
+  const RobotPose same = OdometryPose(*none.scenario, p);  // The world's frame: as it is.
+  EXPECT_EQ(same.x_m, p.x_m);
+  EXPECT_EQ(same.y_m, p.y_m);
+  EXPECT_EQ(same.yaw_rad, p.yaw_rad);
+  const ScenarioLoad ok = ParseScenario(
+      head + "[odometry]\nx_m = -600.0\ny_m = 530.0\nheading_deg = 120.0\n", "k.toml");
+  ASSERT_TRUE(ok.scenario) << (ok.errors.empty() ? "" : ok.errors[0]);
+  const RobotPose o = OdometryPose(*ok.scenario, p);
+  // The origin itself reads (0, 0, 0); a metre along its heading reads (1, 0).
+  const RobotPose zero = OdometryPose(*ok.scenario, {-600, 530, 120 * M_PI / 180});
+  EXPECT_NEAR(std::hypot(zero.x_m, zero.y_m), 0, 1e-9);
+  EXPECT_NEAR(zero.yaw_rad, 0, 1e-12);
+  const RobotPose ahead = OdometryPose(
+      *ok.scenario, {-600 + std::cos(120 * M_PI / 180), 530 + std::sin(120 * M_PI / 180), 0});
+  EXPECT_NEAR(ahead.x_m, 1, 1e-9);
+  EXPECT_NEAR(ahead.y_m, 0, 1e-9);
+  const RobotPose back = WorldPose(*ok.scenario, o);
+  EXPECT_NEAR(back.x_m, p.x_m, 1e-9);
+  EXPECT_NEAR(back.y_m, p.y_m, 1e-9);
+  EXPECT_NEAR(back.yaw_rad, p.yaw_rad, 1e-12);
+  const std::string text = ScenarioToml(*ok.scenario);
+  EXPECT_NE(text.find("[odometry]\nx_m = -600.0\ny_m = 530.0\nheading_deg = 120.0\n"),
+            std::string::npos)
+      << text;
+  const ScenarioLoad again = ParseScenario(text, "again.toml");
+  ASSERT_TRUE(again.scenario) << text;
+  EXPECT_EQ(ScenarioToml(*again.scenario), text);
+}
+
 // Issue 15: 10 000 obstacles ran for more than 5 minutes for 20 simulated seconds, silently.
 // The scenario is bounded, and the sensors look only at what is near: far obstacles change
 // nothing in the scan or the frame.
