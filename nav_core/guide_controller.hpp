@@ -227,7 +227,10 @@ class GuideController {
   // origin moves by that distance times any correction of the held direction).
   cv::Point2d Here() const { return {pose_.x_m, pose_.y_m}; }
   cv::Point2d Forward() const;  // The corridor's direction, a unit vector, odometry frame.
-  double AheadOf(cv::Point2d place) const { return Forward().dot(place) - Forward().dot(Here()); }
+  double AheadOf(cv::Point2d place) const {
+    const cv::Point2d f = Forward();
+    return f.dot(place) - f.dot(Here());
+  }
   std::optional<Side> pending_turn_;
   std::optional<cv::Point2d> turn_at_;  // The asked-for opening's middle, odometry frame.
   double turn_width_m_ = 0;             // And its width, as last measured.

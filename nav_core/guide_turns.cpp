@@ -138,8 +138,8 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     // Distances are ahead of the robot along the corridor.
     const bool have_lock = turn_at_.has_value();
     const double locked = have_lock ? AheadOf(*turn_at_) : 0.0;
-    std::optional<double> same, beyond;
-    double same_width_m = 0, beyond_width_m = 0;
+    const Opening* same = nullptr;
+    const Opening* beyond = nullptr;
     // The locked opening's, as seen now; NaN: not seen.
     double locked_passable_m = std::numeric_limits<double>::quiet_NaN();
     for (const Opening& op : out.openings.openings) {
@@ -151,21 +151,17 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       if (at_lock && std::isnan(locked_passable_m)) locked_passable_m = op.passable_depth_m;
       if (op.depth_m < o.min_turn_depth_m) continue;
       if (!have_lock || at_lock) {
-        same = at;
-        same_width_m = op.width_m();
+        same = &op;
         if (!have_lock) locked_passable_m = op.passable_depth_m;
         break;
       }
-      if (!beyond && at > locked) {
-        beyond = at;
-        beyond_width_m = op.width_m();
-      }
+      if (!beyond && at > locked) beyond = &op;
     }
     // A new lock, not yet seen up close.
     if (!same && beyond) locked_passable_m = std::numeric_limits<double>::quiet_NaN();
-    if (same || beyond) {
-      turn_at_ = Here() + Forward() * (same ? *same : *beyond);
-      turn_width_m_ = same ? same_width_m : beyond_width_m;
+    if (const Opening* lock = same ? same : beyond) {
+      turn_at_ = Here() + Forward() * lock->centre_m();
+      turn_width_m_ = lock->width_m();
     }
     // At the corridor's end (a T, or an end with the way on to that side) the turn is now:
     // there is no going further to reach the opening's middle.
@@ -183,9 +179,9 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     // the way on is to that side (the Intel lab's north corridor, into its east one past a
     // pillar at the corner: without it, stopped there, "The way is blocked"). In its mouth:
     // the robot's side margins within the opening, so that it turns into it, not a wall.
-    const bool shut = shut_ahead_ && turn_at_ &&
-                      AheadOf(*turn_at_) < 0.5 * turn_width_m_ - options_.envelope.HalfWidthM();
-    bool due = turn_at_ && (AheadOf(*turn_at_) <= o.turn_lead_m || at_end || shut);
+    const double ahead = turn_at_ ? AheadOf(*turn_at_) : 0.0;
+    const bool shut = shut_ahead_ && ahead < 0.5 * turn_width_m_ - options_.envelope.HalfWidthM();
+    bool due = turn_at_ && (ahead <= o.turn_lead_m || at_end || shut);
     if (due && locked_passable_m < o.min_turn_depth_m) {  // False when NaN.
       // Level with it, an opening is seen straight in: a way on goes on all across a robot-wide
       // stretch of its mouth. One deep only somewhere (Freiburg 079's recess, 0.5 m deep, where

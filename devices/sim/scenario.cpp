@@ -11,6 +11,7 @@
 
 #include "devices/common/toml_reader.hpp"
 #include "nav_core/guide_controller.hpp"
+#include "nav_core/people_tracker.hpp"
 
 namespace idog::devices::sim {
 namespace {
@@ -121,18 +122,15 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
 RobotPose OdometryPose(const Scenario& s, const RobotPose& world) {
   if (!s.odometry_origin) return world;
   const RobotPose& o = *s.odometry_origin;
-  const double c = std::cos(o.yaw_rad), sn = std::sin(o.yaw_rad);
-  const double dx = world.x_m - o.x_m, dy = world.y_m - o.y_m;
-  return {c * dx + sn * dy, -sn * dx + c * dy, std::remainder(world.yaw_rad - o.yaw_rad, 2 * kPi)};
+  const cv::Point2d p = nav::Pose2d{o.x_m, o.y_m, o.yaw_rad}.ToRobot({world.x_m, world.y_m});
+  return {p.x, p.y, std::remainder(world.yaw_rad - o.yaw_rad, 2 * kPi)};
 }
 
 RobotPose WorldPose(const Scenario& s, const RobotPose& odometry) {
   if (!s.odometry_origin) return odometry;
   const RobotPose& o = *s.odometry_origin;
-  const double c = std::cos(o.yaw_rad), sn = std::sin(o.yaw_rad);
-  return {o.x_m + c * odometry.x_m - sn * odometry.y_m,
-          o.y_m + sn * odometry.x_m + c * odometry.y_m,
-          std::remainder(odometry.yaw_rad + o.yaw_rad, 2 * kPi)};
+  const cv::Point2d p = nav::Pose2d{o.x_m, o.y_m, o.yaw_rad}.ToWorld({odometry.x_m, odometry.y_m});
+  return {p.x, p.y, std::remainder(odometry.yaw_rad + o.yaw_rad, 2 * kPi)};
 }
 
 ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
