@@ -24,7 +24,7 @@ constexpr int kFixedShift = 15;
 // Pixel classes after the first pass, then after the flood fill.
 constexpr std::uint8_t kWeak = 1;    // A local maximum above the low threshold.
 constexpr std::uint8_t kStrong = 2;  // ... and above the high one.
-constexpr std::uint8_t kEdge = 3;    // Connected to a strong pixel: on the edge map.
+constexpr std::uint8_t kEdge = 3;    // A weak one connected to a strong one: an edge too.
 
 // While growing regions the same buffer holds: 1 an edge pixel no region holds, 3 one a
 // region is looking at; 0 anything else, the image's outermost ring included.
@@ -124,6 +124,20 @@ void SuppressRow(const std::int16_t* dx, const std::int16_t* dy, const std::int3
   }
 }
 
+// 1 in `out` where a pixel of the bordered row `row` (stride `stride`, readable one pixel
+// around) is weak and one of its 8 neighbours is strong, else 0.
+IDOG_VECTOR_CLONES void WeakBesideStrongRow(const std::uint8_t* __restrict row, std::size_t stride,
+                                            int cols, std::uint8_t* __restrict out) {
+  const std::uint8_t* const up = row - stride;
+  const std::uint8_t* const down = row + stride;
+  for (int x = 0; x < cols; ++x) {
+    const bool strong = (up[x - 1] == kStrong) | (up[x] == kStrong) | (up[x + 1] == kStrong) |
+                        (row[x - 1] == kStrong) | (row[x + 1] == kStrong) |
+                        (down[x - 1] == kStrong) | (down[x] == kStrong) | (down[x + 1] == kStrong);
+    out[x] = static_cast<std::uint8_t>(strong & (row[x] == kWeak));
+  }
+}
+
 // The 8 neighbours' offsets in a buffer of row stride `stride`, in the order they are visited:
 // the row above, left and right, the row below (the growing pushes them in this order).
 std::array<std::ptrdiff_t, 8> Around(std::size_t stride) {
@@ -142,10 +156,11 @@ std::pair<std::int32_t, std::int32_t> SquaredThresholds(double low, double high)
 }
 
 // The classes of every pixel into `state` (bordered by one pixel of 0, stride cols + 2),
-// then kEdge on every weak or strong pixel 8-connected to a strong one.
+// then kEdge on every weak pixel 8-connected to a strong one.
 void CannyClasses(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, double high_threshold,
                   std::vector<std::int32_t>& mag, std::vector<std::uint8_t>& state,
-                  std::vector<std::int32_t>& flood, std::vector<std::uint8_t>& busy) {
+                  std::vector<std::int32_t>& flood, std::vector<std::uint8_t>& busy,
+                  std::vector<std::uint8_t>& seeds) {
   CV_Assert(dx.type() == CV_16SC1 && dy.type() == CV_16SC1 && dx.size() == dy.size());
   const int rows = dx.rows, cols = dx.cols;
   const std::size_t stride = static_cast<std::size_t>(cols) + 2;
@@ -169,27 +184,36 @@ void CannyClasses(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, do
     std::swap(prev, cur);
     std::swap(cur, next);
   }
-  // Hysteresis: a flood fill from each strong pixel through weak and strong ones.
+  // Hysteresis: every strong pixel is an edge pixel, and so is every weak one 8-connected to
+  // a strong one. Such a weak pixel is reached from a strong one through weak ones alone (the
+  // path's last strong pixel is next to the first weak one after it), so the flood runs only
+  // through weak pixels, from those next to a strong one: a fifth of the edge pixels of a York
+  // photograph, not all of them (issue 14). Strong pixels keep their class; both are edges.
   const std::array<std::ptrdiff_t, 8> around = Around(stride);
   std::uint8_t* s = state.data();
-  const std::ptrdiff_t w = static_cast<std::ptrdiff_t>(stride);
-  const std::ptrdiff_t end = static_cast<std::ptrdiff_t>(state.size()) - w;  // Not the border.
-  for (std::ptrdiff_t i = w; i < end; ++i) {
-    // Strong pixels are few: let memchr skip to the next.
-    const void* found = std::memchr(s + i, kStrong, static_cast<std::size_t>(end - i));
-    if (!found) break;
-    i = static_cast<const std::uint8_t*>(found) - s;
-    s[i] = kEdge;
-    flood.clear();
-    flood.push_back(static_cast<std::int32_t>(i));
-    while (!flood.empty()) {
-      const std::ptrdiff_t q = flood.back();
-      flood.pop_back();
-      for (const std::ptrdiff_t o : around) {
-        std::uint8_t& c = s[q + o];
-        if (c == kWeak || c == kStrong) {
-          c = kEdge;
-          flood.push_back(static_cast<std::int32_t>(q + o));
+  seeds.resize(stride);
+  for (int y = 0; y < rows; ++y) {
+    std::uint8_t* row = s + (static_cast<std::size_t>(y) + 1) * stride + 1;
+    WeakBesideStrongRow(row, stride, cols, seeds.data());
+    for (int x = 0; x < cols; ++x) {
+      // Seeds are few: let memchr skip to the next.
+      const void* found = std::memchr(seeds.data() + x, 1, static_cast<std::size_t>(cols - x));
+      if (!found) break;
+      x = static_cast<int>(static_cast<const std::uint8_t*>(found) - seeds.data());
+      std::uint8_t* const seed = row + x;
+      if (*seed != kWeak) continue;  // Reached from an earlier seed.
+      *seed = kEdge;
+      flood.clear();
+      flood.push_back(static_cast<std::int32_t>(seed - s));
+      while (!flood.empty()) {
+        const std::ptrdiff_t q = flood.back();
+        flood.pop_back();
+        for (const std::ptrdiff_t o : around) {
+          std::uint8_t& c = s[q + o];
+          if (c == kWeak) {
+            c = kEdge;
+            flood.push_back(static_cast<std::int32_t>(q + o));
+          }
         }
       }
     }
@@ -202,7 +226,7 @@ template <bool ForGrowing>
 IDOG_VECTOR_CLONES void EdgeRow(std::uint8_t* __restrict cls, int cols,
                                 std::uint8_t* __restrict edges) {
   for (int x = 0; x < cols; ++x) {
-    const std::uint8_t edge = static_cast<std::uint8_t>(cls[x] == kEdge);
+    const std::uint8_t edge = static_cast<std::uint8_t>(cls[x] >= kStrong);
     edges[x] = static_cast<std::uint8_t>(edge * 255);
     if constexpr (ForGrowing) cls[x] = static_cast<std::uint8_t>(edge * kFree);
   }
@@ -239,15 +263,15 @@ void CannyFromDerivatives(const cv::Mat& dx, const cv::Mat& dy, double low, doub
     CV_Assert(lo >= -23170 && hi <= 23170);
   }
   std::vector<std::int32_t> mag, flood;
-  std::vector<std::uint8_t> state, busy;
-  CannyClasses(dx, dy, low, high, mag, state, flood, busy);
+  std::vector<std::uint8_t> state, busy, seeds;
+  CannyClasses(dx, dy, low, high, mag, state, flood, busy, seeds);
   WriteEdges(state, dx.rows, dx.cols, edges, false);
 }
 
 const cv::Mat& EdgeSegmentDetector::Edges(const cv::Mat& gray, double low, double high) {
   // Both 3x3 Sobel derivatives in one pass (the same values as two cv::Sobel calls).
   cv::spatialGradient(gray, dx_, dy_, 3);
-  CannyClasses(dx_, dy_, low, high, mag_, state_, flood_, busy_);
+  CannyClasses(dx_, dy_, low, high, mag_, state_, flood_, busy_, seeds_);
   WriteEdges(state_, gray.rows, gray.cols, edges_, true);
   return edges_;
 }
