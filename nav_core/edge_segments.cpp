@@ -404,33 +404,27 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
       if (static_cast<double>(rn) < options.min_piece_px * 0.7) continue;
       const Pixel* const region_end = reg + rn;
 
-      // Principal axis of the region's pixels.
-      double mx = 0, my = 0;
-      for (const Pixel* q = reg; q != region_end; ++q) {
-        const Pixel& p = *q;
-        mx += p.x;
-        my += p.y;
-      }
+      // Principal axis of the region's pixels, from its moments (exact integer sums).
       const double n = static_cast<double>(rn);
-      mx /= n;
-      my /= n;
-      double sxx = 0, syy = 0, sxy = 0;
-      for (const Pixel* q = reg; q != region_end; ++q) {
-        const Pixel& p = *q;
-        const double ex = p.x - mx, ey = p.y - my;
-        sxx += ex * ex;
-        syy += ey * ey;
-        sxy += ex * ey;
-      }
-      sxx /= n;
-      syy /= n;
-      sxy /= n;
-      const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
-      const double disc = std::sqrt(std::max(0.0, tr * tr / 4.0 - det));
-      const double minor = tr / 2.0 - disc;
+      const double mx = m.x / n, my = m.y / n;
+      const double n2 = n * n;
+      const double sxx = (n * m.xx - m.x * m.x) / n2, syy = (n * m.yy - m.y * m.y) / n2,
+                   sxy = (n * m.xy - m.x * m.y) / n2;
+      const double half = 0.5 * (sxx - syy);
+      const double root = std::sqrt(half * half + sxy * sxy);
+      const double minor = 0.5 * (sxx + syy) - root;
       if (minor > options.max_width_px * options.max_width_px) continue;
-      const double axis = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-      const double ux = std::cos(axis), uy = std::sin(axis);
+      double ex = half + root, ey = sxy;
+      if (half < 0) {
+        ex = sxy;
+        ey = root - half;
+      }
+      if (ex < 0) {
+        ex = -ex;
+        ey = -ey;
+      }
+      const double norm = std::sqrt(ex * ex + ey * ey);
+      const double ux = norm > 0 ? ex / norm : 1.0, uy = norm > 0 ? ey / norm : 0.0;
       double tmin = 0, tmax = 0;
       for (const Pixel* q = reg; q != region_end; ++q) {
         const Pixel& p = *q;
