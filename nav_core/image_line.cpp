@@ -16,10 +16,15 @@ ImageLine ImageLine::FromSegment(cv::Point2d a, cv::Point2d b) {
   line.p1 = b;
   line.is_segment = true;
   const cv::Point2d d = b - a;
-  line.strength = std::hypot(d.x, d.y);
+  // The length as a square root, not std::hypot (whose care for overflow no pixel coordinate
+  // needs, and which was 1.6 % of the robust estimator's time, issue 14); the normal's cosine
+  // and sine from the direction itself rather than from its angle.
+  const double length = std::sqrt(d.x * d.x + d.y * d.y);
+  line.strength = length;
   // The normal is the direction turned by +90 degrees; fold theta into [0, pi).
   double theta = std::atan2(d.x, -d.y);
-  double rho = a.x * std::cos(theta) + a.y * std::sin(theta);
+  double rho =
+      length > 0 ? (a.y * d.x - a.x * d.y) / length : a.x * std::cos(theta) + a.y * std::sin(theta);
   if (theta < 0) {
     theta += kPi;
     rho = -rho;
@@ -75,7 +80,10 @@ double ImageLine::DirectionDeg() const {
   return d;
 }
 
-double ImageLine::LengthPx() const { return std::hypot(p1.x - p0.x, p1.y - p0.y); }
+double ImageLine::LengthPx() const {
+  const double dx = p1.x - p0.x, dy = p1.y - p0.y;
+  return std::sqrt(dx * dx + dy * dy);
+}
 
 std::optional<cv::Point2d> Intersect(const ImageLine& a, const ImageLine& b) {
   return Intersect(LineNormal{std::cos(a.theta_rad), std::sin(a.theta_rad), a.rho_px},

@@ -29,7 +29,7 @@ struct Moments {
 bool RefineSegment(const cv::Mat& gray, ImageLine& line, const SegmentRefineOptions& options) {
   if (gray.empty() || gray.type() != CV_8UC1) return false;
   const cv::Point2d ab = line.p1 - line.p0;
-  const double len = std::hypot(ab.x, ab.y);
+  const double len = std::sqrt(ab.x * ab.x + ab.y * ab.y);
   if (!(len >= 4.0)) return false;
   // Profiles are read along the image axis closer to the segment's normal (columns for a
   // segment nearer horizontal, rows otherwise): whole pixels, no interpolation. u runs along
@@ -100,7 +100,7 @@ bool RefineSegment(const cv::Mat& gray, ImageLine& line, const SegmentRefineOpti
   };
   // The old end points projected on the refined line.
   const cv::Point2d q0 = at(u0, dv0), q1 = at(u1, dv1);
-  const cv::Point2d e = (q1 - q0) / std::hypot(q1.x - q0.x, q1.y - q0.y);
+  const cv::Point2d e = (q1 - q0) / std::sqrt((q1 - q0).dot(q1 - q0));
   ImageLine refined =
       ImageLine::FromSegment(q0 + e * (line.p0 - q0).dot(e), q0 + e * (line.p1 - q0).dot(e));
   refined.strength = line.strength;
