@@ -3,6 +3,7 @@ add_library(idog_nav_core
   drive_command.cpp
   edge_segments.cpp
   gaussian_blur.cpp
+  gray_bgr.cpp
   guide_controller.cpp
   guide_state.cpp
   guide_turns.cpp

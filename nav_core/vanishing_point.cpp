@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "nav_core/edge_segments.hpp"
+#include "nav_core/gray_bgr.hpp"
 #include "nav_core/segment_refine.hpp"
 #include "nav_core/vector_clones.hpp"
 
@@ -172,7 +173,14 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
                                                " on each side is needed");
   }
   std::string error;
-  cv::Mat gray = ToGray8(image, gray_, &error);
+  cv::Mat gray;
+  if (options_.method == VpMethod::kRobust && image.type() == CV_8UC3) {
+    // OpenCV's pixels, faster (issue 14); the paper preset stays plain OpenCV throughout.
+    BgrToGray8(image, gray_);
+    gray = gray_;
+  } else {
+    gray = ToGray8(image, gray_, &error);
+  }
   if (gray.empty()) return fail(VpFailure::kUnsupportedImage, error);
 
   // Large frames are shrunk: the VP does not need more pixels, and the stages scale with them.

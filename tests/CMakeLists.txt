@@ -19,6 +19,7 @@ add_executable(nav_core_tests
   nav_core/control_test.cpp
   nav_core/edge_segments_test.cpp
   nav_core/gaussian_blur_test.cpp
+  nav_core/gray_bgr_test.cpp
   nav_core/laser_test.cpp
   nav_core/openings_test.cpp
   nav_core/passing_test.cpp
