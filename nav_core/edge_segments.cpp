@@ -299,15 +299,24 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   // pixel is on the stack at most once at a time (kTaken while it is), and joins one region.
   const std::size_t capacity = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
   if (capacity > pixels_capacity_) {
-    stack_ = std::make_unique_for_overwrite<Pixel[]>(capacity);
+    stack_ = std::make_unique_for_overwrite<std::uint64_t[]>(capacity);
     region_ = std::make_unique_for_overwrite<Pixel[]>(capacity);
     pixels_capacity_ = capacity;
   }
-  Pixel* const stk = stack_.get();
+  // The stack holds each pixel as one 64-bit word (y high, x low): the pixel pushed last is
+  // the next popped, and a load of both halves written by two 32-bit stores is not forwarded
+  // from them but waits for them to reach the cache (issue 14: a tenth of the growing's time).
+  std::uint64_t* const stk = stack_.get();
+  const auto pack = [](int x, int y) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(y)) << 32) |
+           static_cast<std::uint32_t>(x);
+  };
   Pixel* const reg = region_.get();
-  // The 8 neighbours in the order they are pushed (rows above, beside, below).
-  static constexpr int kOx[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
-  static constexpr int kOy[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+  // The 8 neighbours in the order they are pushed (rows above, beside, below), as steps of
+  // the stack's words: a pixel looked at is never in column 0, so x - 1 borrows nothing.
+  constexpr std::uint64_t kRow = std::uint64_t{1} << 32;
+  static constexpr std::uint64_t kStep[8] = {
+      0 - kRow - 1, 0 - kRow, 0 - kRow + 1, 0 - std::uint64_t{1}, 1, kRow - 1, kRow, kRow + 1};
   const std::array<std::ptrdiff_t, 8> around = Around(stride);
   // Seeds in raster order over the image's rows 1 .. rows - 2 (bordered rows 2 .. rows - 1);
   // the image's ring and the border are never kFree, so memchr can run across row ends.
@@ -328,7 +337,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
       const int y0 = row_y, x0 = static_cast<int>(i - row_start) - 1;
       // Grow a region from this seed. Every neighbour looked at is inside the image.
       std::size_t rn = 0, top = 0;
-      stk[top++] = Pixel{x0, y0};
+      stk[top++] = pack(x0, y0);
       at({x0, y0}) = kTaken;
       double sum_c = 0.0, sum_s = 0.0;  // Sum of the doubled-angle unit vectors.
       Moments m;
@@ -337,7 +346,9 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         double n = 0, ux = 0, uy = 0, bound = 0;
       } fit;
       while (top > 0) {
-        const Pixel p = stk[--top];
+        const std::uint64_t word = stk[--top];
+        const Pixel p{static_cast<int>(static_cast<std::uint32_t>(word)),
+                      static_cast<int>(word >> 32)};
         const std::size_t g =
             static_cast<std::size_t>(p.y) * gstride + static_cast<std::size_t>(p.x);
         const double gx = gxs[g], gy = gys[g];
@@ -397,7 +408,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
           std::uint8_t& c = here[around[k]];
           if (c == kFree) {
             c = kTaken;
-            stk[top++] = Pixel{p.x + kOx[k], p.y + kOy[k]};
+            stk[top++] = word + kStep[k];
           }
         }
       }

@@ -75,12 +75,15 @@ class EdgeSegmentDetector {
 
  private:
   cv::Mat dx_, dy_, edges_;
-  std::vector<std::int32_t> mag_;            // Three rolling rows of squared magnitudes, bordered.
-  std::vector<std::uint8_t> state_;          // Per pixel, bordered by one: classes, then growing.
-  std::vector<std::int32_t> flood_;          // The flood fill's stack of bordered indices.
-  std::vector<std::uint8_t> busy_;           // Per 16 pixels of a row: any above the low threshold.
-  std::vector<std::uint8_t> seeds_;          // Per pixel of a row: weak beside a strong one.
-  std::unique_ptr<Pixel[]> stack_, region_;  // The growing's, rows x cols each (not zeroed).
+  std::vector<std::int32_t> mag_;    // Three rolling rows of squared magnitudes, bordered.
+  std::vector<std::uint8_t> state_;  // Per pixel, bordered by one: classes, then growing.
+  std::vector<std::int32_t> flood_;  // The flood fill's stack of bordered indices.
+  std::vector<std::uint8_t> busy_;   // Per 16 pixels of a row: any above the low threshold.
+  std::vector<std::uint8_t> seeds_;  // Per pixel of a row: weak beside a strong one.
+  // The growing's, rows x cols each (not zeroed): its stack, a pixel a word (y high, x low),
+  // and the region's pixels.
+  std::unique_ptr<std::uint64_t[]> stack_;
+  std::unique_ptr<Pixel[]> region_;
   std::size_t pixels_capacity_ = 0;
 };
 
