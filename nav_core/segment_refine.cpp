@@ -1,8 +1,14 @@
 #include "nav_core/segment_refine.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#define IDOG_REFINE_SSE2 1
+#endif
 
 namespace idog::nav {
 namespace {
@@ -24,7 +30,64 @@ struct Moments {
   }
 };
 
+ProfilePeak PeakScalar(const std::uint8_t* p, std::ptrdiff_t v_step, int m) {
+  int profile[2 * kMaxReach + 3];
+  for (int k = 0; k < m; ++k) profile[k] = p[k * v_step];
+  ProfilePeak peak{-1, 0};
+  for (int j = 1; j < m - 1; ++j) {
+    const int g = std::abs(profile[j + 1] - profile[j - 1]);
+    if (g > peak.step) peak = {j, g};
+  }
+  return peak;
+}
+
+#ifdef IDOG_REFINE_SSE2
+// PeakScalar's answer for m <= 16, the profile in one vector (issue 14: the scalar search's chain
+// of comparisons was a quarter of the refinement's time). `end` is the image's last byte + 1.
+ProfilePeak PeakSse2(const std::uint8_t* p, std::ptrdiff_t v_step, int m, const std::uint8_t* end) {
+  __m128i bytes;
+  if (v_step == 1 && p + 16 <= end) {
+    bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));  // Along a row: at once.
+  } else {
+    // Down a column, built in two registers: bytes stored one by one and loaded as a vector
+    // would wait for the stores to reach the cache.
+    std::uint64_t lo = 0, hi = 0;
+    const int m_lo = std::min(m, 8);
+    for (int k = 0; k < m_lo; ++k) lo |= std::uint64_t{p[k * v_step]} << (8 * k);
+    for (int k = 8; k < m; ++k) hi |= std::uint64_t{p[k * v_step]} << (8 * (k - 8));
+    bytes = _mm_set_epi64x(static_cast<long long>(hi), static_cast<long long>(lo));
+  }
+  // Lane j - 1: |profile[j + 1] - profile[j - 1]| for j = 1 .. m - 2; the other lanes 0.
+  const __m128i keep =
+      _mm_cmpgt_epi8(_mm_set1_epi8(static_cast<char>(m - 2)),
+                     _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  const __m128i ahead = _mm_srli_si128(bytes, 2);
+  const __m128i steps =
+      _mm_and_si128(_mm_or_si128(_mm_subs_epu8(ahead, bytes), _mm_subs_epu8(bytes, ahead)), keep);
+  // The largest in the low lane, then the first lane holding it.
+  __m128i most = _mm_max_epu8(steps, _mm_srli_si128(steps, 8));
+  most = _mm_max_epu8(most, _mm_srli_si128(most, 4));
+  most = _mm_max_epu8(most, _mm_srli_si128(most, 2));
+  most = _mm_max_epu8(most, _mm_srli_si128(most, 1));
+  const int step = _mm_cvtsi128_si32(most) & 0xff;
+  if (step == 0) return {-1, 0};
+  const int equal =
+      _mm_movemask_epi8(_mm_cmpeq_epi8(steps, _mm_set1_epi8(static_cast<char>(step))));
+  return {1 + std::countr_zero(static_cast<unsigned>(equal)), step};
+}
+#endif
+
 }  // namespace
+
+ProfilePeak StrongestStep(const std::uint8_t* p, std::ptrdiff_t stride, int m,
+                          const std::uint8_t* end) {
+#ifdef IDOG_REFINE_SSE2
+  if (m <= 16) return PeakSse2(p, stride, m, end);
+#else
+  (void)end;
+#endif
+  return PeakScalar(p, stride, m);
+}
 
 bool RefineSegment(const cv::Mat& gray, ImageLine& line, const SegmentRefineOptions& options) {
   if (gray.empty() || gray.type() != CV_8UC1) return false;
@@ -53,6 +116,8 @@ bool RefineSegment(const cv::Mat& gray, ImageLine& line, const SegmentRefineOpti
   Moments pos, neg;
   int samples = 0;
   const std::uint8_t* base = gray.ptr<std::uint8_t>(0);
+  const std::uint8_t* const end = base + gray.step[0] * static_cast<std::size_t>(gray.rows - 1) +
+                                  static_cast<std::size_t>(gray.cols);
   for (int u = u_first; u <= u_last; ++u) {
     ++samples;
     const double v_line = v0 + slope * (u - u0);
@@ -60,26 +125,19 @@ bool RefineSegment(const cv::Mat& gray, ImageLine& line, const SegmentRefineOpti
     // Profile from vc - reach - 1 to vc + reach + 1; the derivative from -reach to reach.
     if (vc - reach - 1 < 0 || vc + reach + 1 >= v_size) continue;
     const std::uint8_t* p = base + u * u_step + (vc - reach - 1) * v_step;
-    int profile[2 * kMaxReach + 3];
     const int m = 2 * reach + 3;
-    for (int k = 0; k < m; ++k) profile[k] = p[k * v_step];
-    int best = -1, best_abs = 0;
-    for (int j = 1; j < m - 1; ++j) {
-      const int g = std::abs(profile[j + 1] - profile[j - 1]);
-      if (g > best_abs) {
-        best_abs = g;
-        best = j;
-      }
-    }
+    const ProfilePeak peak = StrongestStep(p, v_step, m, end);
+    const int best = peak.at, best_abs = peak.step;
+    const auto profile = [&](int k) { return static_cast<int>(p[k * v_step]); };
     // A peak counts only strictly inside the profile, where it is a local maximum.
     if (best <= 1 || best >= m - 2 || best_abs < options.min_contrast) continue;
-    const int g0 = std::abs(profile[best] - profile[best - 2]);
-    const int g2 = std::abs(profile[best + 2] - profile[best]);
+    const int g0 = std::abs(profile(best) - profile(best - 2));
+    const int g2 = std::abs(profile(best + 2) - profile(best));
     const int curve = g0 - 2 * best_abs + g2;
     const double delta =
         curve < 0 ? std::clamp(0.5 * static_cast<double>(g0 - g2) / curve, -0.5, 0.5) : 0.0;
     const double dv = vc - reach - 1 + best + delta - v_line;  // Off the coarse line.
-    const bool rising = profile[best + 1] > profile[best - 1];
+    const bool rising = profile(best + 1) > profile(best - 1);
     (rising ? pos : neg).Add(u - u0, dv, best_abs);
   }
   const Moments& fit = pos.w >= neg.w ? pos : neg;

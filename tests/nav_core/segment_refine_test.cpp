@@ -123,5 +123,48 @@ TEST(RefineSegment, RefusesWhatItCannotRead) {
   SUCCEED();
 }
 
+TEST(StrongestStep, IsTheFirstLargestStepForEveryLengthBothWaysAndAtTheImagesEnd) {
+  // Against the search written out: profiles of every length the refinement uses (5 to 19
+  // bytes), along a row and down a column, with few grey levels so that steps tie, and along a
+  // row ending at the image's last byte (where the vector's read of 16 would run past it).
+  std::mt19937 rng(14);
+  cv::Mat img(40, 48, CV_8UC1);
+  const std::uint8_t* const end = img.ptr<std::uint8_t>(39) + img.cols;
+  int ties = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const int levels = trial % 2 == 0 ? 4 : 256;
+    for (int y = 0; y < img.rows; ++y) {
+      for (int x = 0; x < img.cols; ++x) {
+        img.at<std::uint8_t>(y, x) =
+            static_cast<std::uint8_t>(rng() % levels * (255 / (levels - 1)));
+      }
+    }
+    if (trial % 7 == 0) img.setTo(cv::Scalar(9));  // No step at all.
+    const int m = 5 + trial % 15;
+    const bool down = trial % 3 == 0;
+    const std::ptrdiff_t stride = down ? static_cast<std::ptrdiff_t>(img.step[0]) : 1;
+    const int y0 = down ? static_cast<int>(rng() % (img.rows - m + 1)) : img.rows - 1 - trial % 2;
+    const int x0 =
+        down ? static_cast<int>(rng() % img.cols) : img.cols - m - static_cast<int>(rng() % 4);
+    const std::uint8_t* p = img.ptr<std::uint8_t>(y0) + x0;
+    ProfilePeak expected{-1, 0};
+    int count_best = 0;
+    for (int j = 1; j < m - 1; ++j) {
+      const int g = std::abs(int{p[(j + 1) * stride]} - int{p[(j - 1) * stride]});
+      if (g > expected.step) {
+        expected = {j, g};
+        count_best = 1;
+      } else if (g == expected.step && g > 0) {
+        ++count_best;
+      }
+    }
+    ties += count_best > 1;
+    const ProfilePeak got = StrongestStep(p, stride, m, end);
+    ASSERT_EQ(got.at, expected.at) << "trial " << trial << ", m " << m << (down ? ", down" : "");
+    ASSERT_EQ(got.step, expected.step) << "trial " << trial;
+  }
+  EXPECT_GT(ties, 500);  // The first of equal steps was tested, not only a lone largest.
+}
+
 }  // namespace
 }  // namespace idog::nav
