@@ -77,16 +77,19 @@ ProfilePeak PeakSse2(const std::uint8_t* p, std::ptrdiff_t v_step, int m, const 
 }
 #endif
 
+inline ProfilePeak Strongest(const std::uint8_t* p, std::ptrdiff_t stride, int m,
+                             [[maybe_unused]] const std::uint8_t* end) {
+#ifdef IDOG_REFINE_SSE2
+  if (m <= 16) return PeakSse2(p, stride, m, end);
+#endif
+  return PeakScalar(p, stride, m);
+}
+
 }  // namespace
 
 ProfilePeak StrongestStep(const std::uint8_t* p, std::ptrdiff_t stride, int m,
                           const std::uint8_t* end) {
-#ifdef IDOG_REFINE_SSE2
-  if (m <= 16) return PeakSse2(p, stride, m, end);
-#else
-  (void)end;
-#endif
-  return PeakScalar(p, stride, m);
+  return Strongest(p, stride, m, end);
 }
 
 bool RefineSegment(const cv::Mat& gray, ImageLine& line, const SegmentRefineOptions& options) {
@@ -121,12 +124,14 @@ bool RefineSegment(const cv::Mat& gray, ImageLine& line, const SegmentRefineOpti
   for (int u = u_first; u <= u_last; ++u) {
     ++samples;
     const double v_line = v0 + slope * (u - u0);
-    const int vc = static_cast<int>(std::lround(v_line));
-    // Profile from vc - reach - 1 to vc + reach + 1; the derivative from -reach to reach.
-    if (vc - reach - 1 < 0 || vc + reach + 1 >= v_size) continue;
+    // Profile from vc - reach - 1 to vc + reach + 1 (vc: v_line rounded, halves away from 0),
+    // the derivative from -reach to reach: skipped unless it lies inside the image.
+    if (!(v_line >= reach + 0.5 && v_line < v_size - reach - 1.5)) continue;
+    // std::lround's answer for such a v_line, without a call (a tenth of this loop's time).
+    const int vc = static_cast<int>(v_line + 0.5);
     const std::uint8_t* p = base + u * u_step + (vc - reach - 1) * v_step;
     const int m = 2 * reach + 3;
-    const ProfilePeak peak = StrongestStep(p, v_step, m, end);
+    const ProfilePeak peak = Strongest(p, v_step, m, end);
     const int best = peak.at, best_abs = peak.step;
     const auto profile = [&](int k) { return static_cast<int>(p[k * v_step]); };
     // A peak counts only strictly inside the profile, where it is a local maximum.
