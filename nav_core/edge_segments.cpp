@@ -317,7 +317,6 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   constexpr std::uint64_t kRow = std::uint64_t{1} << 32;
   static constexpr std::uint64_t kStep[8] = {
       0 - kRow - 1, 0 - kRow, 0 - kRow + 1, 0 - std::uint64_t{1}, 1, kRow - 1, kRow, kRow + 1};
-  const std::array<std::ptrdiff_t, 8> around = Around(stride);
   // Seeds in raster order over the image's rows 1 .. rows - 2 (bordered rows 2 .. rows - 1);
   // the image's ring and the border are never kFree, so memchr can run across row ends.
   const std::size_t last = static_cast<std::size_t>(rows) * stride;
@@ -404,13 +403,25 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         sum_c += gc2 / g2;
         sum_s += gs2 / g2;
         std::uint8_t* const here = &at(p);
-        for (int k = 0; k < 8; ++k) {
-          std::uint8_t& c = here[around[k]];
-          if (c == kFree) {
-            c = kTaken;
-            stk[top++] = word + kStep[k];
+        std::uint8_t* const up = here - stride;
+        std::uint8_t* const down = here + stride;
+        // The eight neighbours written out, in kStep's order: each address is a register and
+        // a constant, where a loop loaded its offset from a table (issue 14: 8 % of the
+        // growing's time).
+        const auto visit = [&](std::uint8_t* c, std::uint64_t step) {
+          if (*c == kFree) {
+            *c = kTaken;
+            stk[top++] = word + step;
           }
-        }
+        };
+        visit(up - 1, kStep[0]);
+        visit(up, kStep[1]);
+        visit(up + 1, kStep[2]);
+        visit(here - 1, kStep[3]);
+        visit(here + 1, kStep[4]);
+        visit(down - 1, kStep[5]);
+        visit(down, kStep[6]);
+        visit(down + 1, kStep[7]);
       }
       if (static_cast<double>(rn) < options.min_piece_px * 0.7) continue;
       const Pixel* const region_end = reg + rn;
