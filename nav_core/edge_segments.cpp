@@ -277,9 +277,12 @@ const cv::Mat& EdgeSegmentDetector::Edges(const cv::Mat& gray, double low, doubl
 }
 
 std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& options) {
-  std::vector<ImageLine> pieces;
   const int rows = edges_.rows, cols = edges_.cols;
-  if (rows < 3 || cols < 3) return pieces;
+  if (rows < 3 || cols < 3) return {};
+  // The pieces and the merge's columns are kept from frame to frame (issue 14: no allocation
+  // but the list returned, once they have the sizes).
+  std::vector<ImageLine>& pieces = pieces_;
+  pieces.clear();
   const std::size_t stride = static_cast<std::size_t>(cols) + 2;
   std::uint8_t* const s = state_.data();
   auto at = [&](Pixel p) -> std::uint8_t& {
@@ -459,10 +462,10 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
                                               {mx + tmax * ux, my + tmax * uy}));
     }
   }
-  std::vector<ImageLine> merged = MergeCollinear(std::move(pieces), options);
+  MergeCollinear(pieces, options, merge_);
   std::vector<ImageLine> segments;
-  segments.reserve(merged.size());
-  for (ImageLine& l : merged) {
+  segments.reserve(pieces.size());
+  for (const ImageLine& l : pieces) {
     if (l.LengthPx() >= options.min_length_px) segments.push_back(l);
   }
   return segments;

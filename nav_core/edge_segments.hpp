@@ -47,6 +47,23 @@ struct EdgeSegmentOptions {
 std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
                                       const EdgeSegmentOptions& options);
 
+// The merge's working columns, kept by a caller that merges frame after frame.
+struct MergeScratch {
+  std::vector<double> dir, len, kdir, kx0, ky0, kx1, ky1;
+  std::vector<std::size_t> by_dir, by_len, pos, dirty_at, sort_buffer;
+  std::vector<char> gone, joined, kgone, knear, dirty, next_dirty;
+  std::vector<ImageLine> kept;
+};
+// The same, in place, with no allocation once `scratch` and `pieces` have the sizes.
+void MergeCollinear(std::vector<ImageLine>& pieces, const EdgeSegmentOptions& options,
+                    MergeScratch& scratch);
+
+// The merge's order of pieces, exposed for its test: `order` (indices into `len`) sorted by
+// length, longest first, equal lengths keeping their order (std::stable_sort's answer), through
+// `buffer` kept by the caller instead of a buffer of its own each call.
+void StableSortByLength(std::vector<std::size_t>& order, const std::vector<double>& len,
+                        std::vector<std::size_t>& buffer);
+
 struct EdgeSegmentResult {
   std::vector<ImageLine> segments;  // is_segment = true, strength = length in px.
   cv::Mat edges;                    // The Canny edge map (CV_8U, 0 or 255).
@@ -80,6 +97,8 @@ class EdgeSegmentDetector {
   std::vector<std::int32_t> flood_;  // The flood fill's stack of bordered indices.
   std::vector<std::uint8_t> busy_;   // Per 16 pixels of a row: any above the low threshold.
   std::vector<std::uint8_t> seeds_;  // Per pixel of a row: weak beside a strong one.
+  std::vector<ImageLine> pieces_;    // The regions' segments, before merging.
+  MergeScratch merge_;               // The merge's columns.
   // The growing's, rows x cols each (not zeroed): its stack, a pixel a word (y high, x low),
   // and the region's pixels.
   std::unique_ptr<std::uint64_t[]> stack_;

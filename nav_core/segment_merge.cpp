@@ -31,8 +31,47 @@ IDOG_VECTOR_CLONES void MarkNear(const double* __restrict x0, const double* __re
 }
 }  // namespace
 
+// By insertion into runs of 8, then merges of runs through `buffer`.
+void StableSortByLength(std::vector<std::size_t>& order, const std::vector<double>& len,
+                        std::vector<std::size_t>& buffer) {
+  const std::size_t n = order.size();
+  const auto before = [&](std::size_t a, std::size_t b) { return len[a] > len[b]; };
+  constexpr std::size_t kRun = 8;
+  for (std::size_t lo = 0; lo < n; lo += kRun) {
+    const std::size_t hi = std::min(n, lo + kRun);
+    for (std::size_t i = lo + 1; i < hi; ++i) {
+      const std::size_t v = order[i];
+      std::size_t j = i;
+      for (; j > lo && before(v, order[j - 1]); --j) order[j] = order[j - 1];
+      order[j] = v;
+    }
+  }
+  buffer.resize(n);
+  std::size_t* from = order.data();
+  std::size_t* to = buffer.data();
+  for (std::size_t width = kRun; width < n; width *= 2) {
+    for (std::size_t lo = 0; lo < n; lo += 2 * width) {
+      const std::size_t mid = std::min(n, lo + width), hi = std::min(n, lo + 2 * width);
+      std::size_t a = lo, b = mid, k = lo;
+      // From the right run only when strictly before: equal lengths keep their order.
+      while (a < mid && b < hi) to[k++] = before(from[b], from[a]) ? from[b++] : from[a++];
+      while (a < mid) to[k++] = from[a++];
+      while (b < hi) to[k++] = from[b++];
+    }
+    std::swap(from, to);
+  }
+  if (from != order.data()) std::copy(from, from + n, order.data());
+}
+
 std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
                                       const EdgeSegmentOptions& options) {
+  MergeScratch scratch;
+  MergeCollinear(pieces, options, scratch);
+  return pieces;
+}
+
+void MergeCollinear(std::vector<ImageLine>& pieces, const EdgeSegmentOptions& options,
+                    MergeScratch& scratch) {
   const double cos_angle = std::cos(options.merge_angle_deg * kPi / 180.0);
   // Can b be joined to a? Both directions agree, b's ends lie on a's line and a's on b's, and
   // the gap between them along a's direction is small.
@@ -86,16 +125,32 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
   // that have (`dirty`), in the order and as far as its walk over all would reach them, so the
   // same joins are made in the same order (issue 14: the second pass, which found 0.3 joins a
   // York image, cost as much as the first).
-  std::vector<char> dirty;
+  std::vector<char>& dirty = scratch.dirty;
+  dirty.clear();
   bool first_pass = true;
   bool changed = true;
   // Each pass's working columns, kept from pass to pass. The walks go along the pieces in
   // direction order, so what they test of each piece (its direction, whether it is gone, its
   // box) is laid out in that order: a walk reads memory in sequence, and looks a piece up by
   // its index only when its box is near (one step in twenty on the York images).
-  std::vector<double> dir, len, kdir, kx0, ky0, kx1, ky1;
-  std::vector<std::size_t> by_dir, by_len, pos, dirty_at;
-  std::vector<char> gone, joined, kgone, knear;
+  // They live in `scratch`, so that a caller merging frame after frame allocates nothing once
+  // it has the sizes (issue 14).
+  auto& dir = scratch.dir;
+  auto& len = scratch.len;
+  auto& kdir = scratch.kdir;
+  auto& kx0 = scratch.kx0;
+  auto& ky0 = scratch.ky0;
+  auto& kx1 = scratch.kx1;
+  auto& ky1 = scratch.ky1;
+  auto& by_dir = scratch.by_dir;
+  auto& by_len = scratch.by_len;
+  auto& pos = scratch.pos;
+  auto& dirty_at = scratch.dirty_at;
+  auto& sort_buffer = scratch.sort_buffer;
+  auto& gone = scratch.gone;
+  auto& joined = scratch.joined;
+  auto& kgone = scratch.kgone;
+  auto& knear = scratch.knear;
   while (changed && pieces.size() > 1) {
     changed = false;
     const std::size_t n = pieces.size();
@@ -111,8 +166,9 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     }
     std::sort(by_dir.begin(), by_dir.end(),
               [&](std::size_t a, std::size_t b) { return dir[a] < dir[b]; });
-    std::stable_sort(by_len.begin(), by_len.end(),
-                     [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
+    // Longest first, ties in index order (stable_sort's order), merging through a kept buffer
+    // where stable_sort would take one of its own each pass.
+    StableSortByLength(by_len, len, sort_buffer);
     for (std::size_t k = 0; k < n; ++k) pos[by_dir[k]] = k;
     // A cheap necessary test first: b can only join a when their bounding boxes, grown by
     // the gap and the offset allowed, overlap (b then has a point within gap + offset of a).
@@ -274,10 +330,10 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
       const std::size_t down = walk_dirty(i, -1);
       if (down) walk_all(i, -1, down + 1);
     }
-    std::vector<ImageLine> kept;
-    std::vector<char> next_dirty;
-    kept.reserve(n);
-    next_dirty.reserve(n);
+    std::vector<ImageLine>& kept = scratch.kept;
+    std::vector<char>& next_dirty = scratch.next_dirty;
+    kept.clear();
+    next_dirty.clear();
     for (std::size_t i = 0; i < n; ++i) {
       if (gone[i]) continue;
       kept.push_back(pieces[i]);
@@ -287,7 +343,6 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
     dirty.swap(next_dirty);
     first_pass = false;
   }
-  return pieces;
 }
 
 }  // namespace idog::nav

@@ -33,12 +33,7 @@ void ToInputFrame(ImageLine& line, double dy, double s) {
 // How much a segment supports a vanishing point at `vp`: its length, tapered by how far off it
 // points, and nothing when it points elsewhere or when `vp` lies on the segment itself (two
 // pieces of one edge always meet there, which is the Hough pipeline's favourite mistake).
-struct SegmentGeometry {
-  cv::Point2d mid;
-  cv::Point2d dir;  // Unit.
-  double half_length;
-  double length;
-};
+using vp_detail::SegmentGeometry;
 
 double Support(const SegmentGeometry& g, cv::Point2d vp, double sin2_tol, double* sin2_out) {
   const double wx = vp.x - g.mid.x, wy = vp.y - g.mid.y;
@@ -338,12 +333,14 @@ void VanishingPointEstimator::EstimatePaper(std::vector<ImageLine>& lines, cv::R
 void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::Rect2d region,
                                              const StageClock& clock, VpReport& report) {
   const auto t0 = clock();
-  std::vector<int> kept;
+  // The lists are the estimator's, kept from frame to frame (issue 14).
+  std::vector<int>& kept = kept_;
+  kept.clear();
   for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
     if (lines[i].use == LineUse::kKept) kept.push_back(i);
   }
-  std::vector<SegmentGeometry> geo;
-  geo.reserve(kept.size());
+  std::vector<SegmentGeometry>& geo = geo_;
+  geo.clear();
   double total_length = 0;
   for (int i : kept) {
     const ImageLine& l = lines[i];
@@ -361,7 +358,8 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
 
   // Candidates: every pair among the longest segments (deterministic, no sampling needed),
   // those meeting inside `where`; the best-scoring one.
-  std::vector<int> order(kept.size());
+  std::vector<int>& order = order_;
+  order.resize(kept.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(),
             [&](int a, int b) { return geo[a].length > geo[b].length; });
@@ -419,8 +417,10 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
     Settled r;
     r.candidate = r.vp = candidate;
     for (int k = 0; k < options_.refine_iterations; ++k) {
-      std::vector<ImageLine> in;
-      std::vector<double> w;
+      std::vector<ImageLine>& in = settle_lines_;
+      std::vector<double>& w = settle_weights_;
+      in.clear();
+      w.clear();
       collect(r.vp, &in, &w);
       const auto ls = LeastSquaresVp(in, w);
       // The refined point may move, but not out of the region the candidates came from.

@@ -73,6 +73,16 @@ struct VpReport {
   double edges_scale = 1.0;      // Edge-map pixels per input pixel.
 };
 
+namespace vp_detail {
+// A kept segment as the robust consensus scores it.
+struct SegmentGeometry {
+  cv::Point2d mid;
+  cv::Point2d dir;  // Unit.
+  double half_length;
+  double length;
+};
+}  // namespace vp_detail
+
 class VanishingPointEstimator {
  public:
   // `options` must pass Validate() (the config loader checks it before anything starts).
@@ -109,6 +119,12 @@ class VanishingPointEstimator {
   std::vector<std::uint16_t> blur_rows_;  // Step 1's Gaussian's scratch.
   std::vector<double> columns_;           // The segments' geometry in columns, for the scores.
   std::vector<LineNormal> hypothesis_;    // The candidates' lines.
+  // The robust consensus's lists: the kept lines, their geometry, by length, and the
+  // supporting lines and weights of a reweighted fit.
+  std::vector<int> kept_, order_;
+  std::vector<vp_detail::SegmentGeometry> geo_;
+  std::vector<ImageLine> settle_lines_;
+  std::vector<double> settle_weights_;
   // The robust method's temporal reuse: the last frame's point (processed pixels), how many
   // frames in a row were found near it, and the confidence of the last full search.
   std::optional<cv::Point2d> track_;

@@ -1,5 +1,6 @@
 #include "nav_core/edge_segments.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -175,6 +176,54 @@ TEST(EdgeSegments, LaterMergingPassesMakeTheJoinsOfPassesOverEveryPair) {
     joined_sets += merged.size() < pieces.size() ? 1 : 0;
   }
   EXPECT_EQ(joined_sets, 60) << "some sets had nothing to join: the test tests less";
+}
+
+TEST(EdgeSegments, StableSortByLengthIsStableSortsOrder) {
+  // Against std::stable_sort, with lengths drawn from few values so that most tie, for every
+  // size from 0 to 300 (runs of 8 and their merges), one buffer kept throughout.
+  std::mt19937 rng(14);
+  std::vector<std::size_t> buffer;
+  for (std::size_t n = 0; n <= 300; ++n) {
+    std::vector<double> len(n);
+    for (double& l : len) l = static_cast<double>(rng() % (n % 3 == 0 ? 4 : 1000));
+    std::vector<std::size_t> order(n), expected(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = expected[i] = (i * 7919) % n;  // Not sorted.
+    std::stable_sort(expected.begin(), expected.end(),
+                     [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
+    StableSortByLength(order, len, buffer);
+    ASSERT_EQ(order, expected) << n;
+  }
+}
+
+TEST(EdgeSegments, AMergeWithItsColumnsKeptIsAFreshMergeCallAfterCall) {
+  // The detector keeps the merge's columns from frame to frame: large sets, small ones and
+  // none in turn through one scratch give what a merge of its own gives each.
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> at(0, 300), angle(0, 3.14159), length(4, 40),
+      jitter(-1, 1);
+  MergeScratch scratch;
+  for (int t = 0; t < 40; ++t) {
+    std::vector<ImageLine> pieces;
+    const int chains = t % 4 == 3 ? 0 : (t % 2 == 0 ? 60 : 5);
+    for (int c = 0; c < chains; ++c) {
+      const double a = angle(rng);
+      cv::Point2d p(at(rng), at(rng));
+      for (int k = 0; k < 5; ++k) {
+        const double ak = a + jitter(rng) * 1.5 * 3.14159 / 180;
+        const cv::Point2d u(std::cos(ak), std::sin(ak));
+        const double l = length(rng);
+        pieces.push_back(ImageLine::FromSegment(p, p + u * l));
+        p = p + u * (l + 3.0);
+      }
+    }
+    const std::vector<ImageLine> fresh = MergeCollinear(pieces, EdgeSegmentOptions{});
+    MergeCollinear(pieces, EdgeSegmentOptions{}, scratch);
+    ASSERT_EQ(pieces.size(), fresh.size()) << t;
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      ASSERT_EQ(pieces[i].p0, fresh[i].p0) << t << " " << i;
+      ASSERT_EQ(pieces[i].p1, fresh[i].p1) << t << " " << i;
+    }
+  }
 }
 
 TEST(EdgeSegments, NoiseGivesAlmostNothing) {
