@@ -7,13 +7,12 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "tests/support/image_compare.hpp"
+
 namespace idog::nav {
 namespace {
 
-int Differing(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type()) return -1;
-  return cv::countNonZero(a != b);
-}
+using idog::test::DifferingPixels;
 
 TEST(GaussianKernelFixed8, IsOpenCvsKernelInEightFractionalBits) {
   // Sigma 1 over +-2 sigma, the shipped kernel: 256 x (0.0545, 0.2442, 0.4026) with the
@@ -40,7 +39,7 @@ TEST(GaussianBlur8, GivesOpenCvsPixelsToTheBit) {
     cv::Mat expected, got;
     cv::GaussianBlur(src, expected, cv::Size(taps, taps), sigma, sigma);
     GaussianBlur8(src, got, taps, sigma, rows);
-    ASSERT_EQ(Differing(expected, got), 0)
+    ASSERT_EQ(DifferingPixels(expected, got), 0)
         << cols << "x" << height << ", " << taps << " taps, sigma " << sigma;
   }
 }
@@ -57,7 +56,7 @@ TEST(GaussianBlur8, GivesOpenCvsPixelsOnACameraSizedFrame) {
   cv::Mat expected, got;
   cv::GaussianBlur(src, expected, cv::Size(5, 5), 1.0);
   GaussianBlur8(src, got, 5, 1.0, rows);
-  EXPECT_EQ(Differing(expected, got), 0);
+  EXPECT_EQ(DifferingPixels(expected, got), 0);
   // Frame after frame: the scratch and the output keep their memory.
   const void* scratch = rows.data();
   const void* pixels = got.data;
@@ -76,9 +75,9 @@ TEST(GaussianBlur8, LeavesAViewIntoALargerImageToOpenCv) {
   cv::Mat expected, got, of_copy;
   cv::GaussianBlur(view, expected, cv::Size(5, 5), 1.0);
   GaussianBlur8(view, got, 5, 1.0, rows);
-  EXPECT_EQ(Differing(expected, got), 0);
+  EXPECT_EQ(DifferingPixels(expected, got), 0);
   GaussianBlur8(view.clone(), of_copy, 5, 1.0, rows);
-  EXPECT_GT(Differing(expected, of_copy), 0);  // The two borders do differ.
+  EXPECT_GT(DifferingPixels(expected, of_copy), 0);  // The two borders do differ.
 }
 
 }  // namespace

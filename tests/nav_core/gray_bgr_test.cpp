@@ -8,13 +8,12 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "tests/support/image_compare.hpp"
+
 namespace idog::nav {
 namespace {
 
-int Differing(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type()) return -1;
-  return cv::countNonZero(a != b);
-}
+using idog::test::DifferingPixels;
 
 TEST(BgrToGray8, GivesOpenCvsPixelForEveryColour) {
   // All 2^24 colours, one a pixel, in one 4096x4096 frame.
@@ -28,7 +27,7 @@ TEST(BgrToGray8, GivesOpenCvsPixelForEveryColour) {
   cv::Mat expected, got;
   cv::cvtColor(all, expected, cv::COLOR_BGR2GRAY);
   BgrToGray8(all, got);
-  EXPECT_EQ(Differing(expected, got), 0);
+  EXPECT_EQ(DifferingPixels(expected, got), 0);
 }
 
 TEST(BgrToGray8, GivesOpenCvsPixelsForAnyWidthAndForAViewIntoAFrame) {
@@ -41,7 +40,7 @@ TEST(BgrToGray8, GivesOpenCvsPixelsForAnyWidthAndForAViewIntoAFrame) {
       cv::Mat expected;
       cv::cvtColor(frame, expected, cv::COLOR_BGR2GRAY);
       BgrToGray8(frame, got);
-      ASSERT_EQ(Differing(expected, got), 0) << rows << "x" << cols;
+      ASSERT_EQ(DifferingPixels(expected, got), 0) << rows << "x" << cols;
     }
   }
   // The camera's frame, and views into it whose rows are not contiguous.
@@ -52,7 +51,7 @@ TEST(BgrToGray8, GivesOpenCvsPixelsForAnyWidthAndForAViewIntoAFrame) {
     cv::Mat expected;
     cv::cvtColor(view, expected, cv::COLOR_BGR2GRAY);
     BgrToGray8(view, got);
-    ASSERT_EQ(Differing(expected, got), 0) << view.cols << "x" << view.rows;
+    ASSERT_EQ(DifferingPixels(expected, got), 0) << view.cols << "x" << view.rows;
   }
 }
 

@@ -7,13 +7,12 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "tests/support/image_compare.hpp"
+
 namespace idog::nav {
 namespace {
 
-int Differing(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type()) return -1;
-  return cv::countNonZero(a != b);
-}
+using idog::test::DifferingPixels;
 
 cv::Mat Random(int rows, int cols, std::mt19937& rng, int trial) {
   cv::Mat m(rows, cols, CV_8UC1);
@@ -36,7 +35,8 @@ TEST(ResizeLinear8, GivesOpenCvsPixelsForTheCameraFrame) {
       cv::Mat expected, got;
       cv::resize(src, expected, size, 0, 0, cv::INTER_LINEAR);
       ResizeLinear8(src, got, size, buffers);
-      ASSERT_EQ(Differing(expected, got), 0) << "trial " << trial << ", " << src.rows << " rows";
+      ASSERT_EQ(DifferingPixels(expected, got), 0)
+          << "trial " << trial << ", " << src.rows << " rows";
     }
   }
 }
@@ -59,7 +59,7 @@ TEST(ResizeLinear8, GivesOpenCvsPixelsForAnyShrinkAndLeavesTheRestToIt) {
     cv::Mat expected, got;
     cv::resize(src, expected, size, 0, 0, cv::INTER_LINEAR);
     ResizeLinear8(src, got, size, buffers);
-    ASSERT_EQ(Differing(expected, got), 0)
+    ASSERT_EQ(DifferingPixels(expected, got), 0)
         << cols << "x" << rows << " to " << size.width << "x" << size.height;
   }
 }
