@@ -7,7 +7,7 @@ target_include_directories(idog_view_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_view_protocol PUBLIC nlohmann_json::nlohmann_json PRIVATE idog_warnings)
 
 add_library(idog_app_commands
-            allocator_tuning.cpp clock.cpp config.cpp tunables.cpp
+            allocator_tuning.cpp clock.cpp config.cpp guardian.cpp tunables.cpp
             # The plumbing: the bus, its messages, the recorder (LCM in lcm/).
             bus/json.cpp bus/messages.cpp bus/recorder.cpp
             # The modules and the devices they drive.

@@ -9,6 +9,7 @@
 
 #include "accessibility/button_map.hpp"
 #include "accessibility/command_map.hpp"
+#include "app/lcm/udpm.hpp"
 #include "app/tunables.hpp"
 #include "devices/common/toml_reader.hpp"
 
@@ -99,6 +100,7 @@ void ReadRobot(TableReader& r, Config& config) {
   r.String("model", c.model, {"create"});
   r.Number("max_speed_mps", c.max_speed_mps, 0.05, 0.5);
   r.Bool("full_mode", c.full_mode);
+  r.String("stop_mode", c.stop_mode, {"passive", "safe"});
 }
 
 void ReadHandleKeys(TableReader& k, const toml::table& keys, HandleConfig& c) {
@@ -243,9 +245,9 @@ void ReadLcm(TableReader& r, Config& config) {
   r.NonEmptyString("url", c.url, "\"udpm://GROUP:PORT?ttl=N\"");
   r.String("key_file", c.key_file, {});
   r.Number("max_age_s", c.max_age_s, 0.05, 10);
-  if (c.url.rfind("udpm://", 0) != 0 && c.url.rfind("memq://", 0) != 0) {
-    r.Error("url", "is \"" + c.url +
-                       "\"; allowed: \"udpm://GROUP:PORT?ttl=N\" (or \"memq://\" for one process)");
+  std::string why;
+  if (!lcmbus::ParseUdpmUrl(c.url, &why)) {
+    r.Error("url", "is \"" + c.url + "\": " + why + "; allowed: \"udpm://GROUP:PORT?ttl=N\"");
   }
 }
 

@@ -35,6 +35,9 @@ struct RobotConfig {
   std::string model = "create";
   double max_speed_mps = 0.5;
   bool full_mode = false;
+  // The OI mode the base guardian leaves the base in when iDog ends abnormally: "passive"
+  // (motors released, it can be pushed) or "safe" (ready for the next start).
+  std::string stop_mode = "passive";
 };
 
 struct HandleConfig {

@@ -100,6 +100,16 @@ int main(int argc, char** argv) {
   selftest_cmd->add_flag("--json", selftest_json,
                          "One JSON object: {passed, checks: [{name, passed, detail, ms}]}");
 
+  std::string stop_port, stop_config, stop_module, stop_mode;
+  CLI::App* stop_cmd = app.add_subcommand(
+      "base-stop", "Stop the robot base now, from outside any running idog (systemd's ExecStopPost)");
+  stop_cmd->add_option("--port", stop_port, "The Create's serial port");
+  stop_cmd->add_option("--config", stop_config, "Take the port and the stop mode from this config");
+  stop_cmd->add_option("--module", stop_module,
+                       "Only when this module drives the base (the daemon unit's instance)");
+  stop_cmd->add_option("--mode", stop_mode, "The OI mode to leave it in: passive or safe")
+      ->check(CLI::IsMember({"passive", "safe"}));
+
   std::string config_file;
   CLI::App* config_cmd = app.add_subcommand("config", "Work with config files");
   config_cmd->require_subcommand(1);
@@ -146,6 +156,10 @@ int main(int argc, char** argv) {
   }
   if (selftest_cmd->parsed())
     return idog::app::RunSelftest(selftest_config, selftest_json, std::cout, std::cerr);
+  if (stop_cmd->parsed()) {
+    return idog::app::RunBaseStop({stop_port, stop_config, stop_module, stop_mode}, std::cout,
+                                  std::cerr);
+  }
   if (check_cmd->parsed()) return idog::app::RunConfigCheck(config_file, std::cout, std::cerr);
   return idog::app::kExitUsage;
 }

@@ -79,8 +79,8 @@ elseif(DEFINED ENV{CI})
 endif()
 
 # idog run end to end (the simulated world; the real drivers on the emulators).
-add_executable(run_tests app/run_test.cpp)
-target_link_libraries(run_tests PRIVATE idog_emulators idog_sim idog_test_support idog_opencv_io ${IDOG_OPENCV_videoio}
+add_executable(run_tests app/run_test.cpp app/guardian_test.cpp)
+target_link_libraries(run_tests PRIVATE idog_emulators idog_sim idog_create idog_test_support idog_opencv_io ${IDOG_OPENCV_videoio}
                                         PkgConfig::IDOG_SNDFILE nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
 target_compile_definitions(run_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>"
                            IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"
@@ -115,7 +115,7 @@ else()
 endif()
 
 # Bytes from the LCM bus checked before any decoder sees them (pure, no sockets).
-add_executable(lcm_wire_tests app/lcm_wire_test.cpp)
+add_executable(lcm_wire_tests app/lcm_wire_test.cpp app/lcm_udpm_test.cpp)
 target_link_libraries(lcm_wire_tests PRIVATE idog_lcm idog_app_commands GTest::gtest_main idog_warnings)
 gtest_discover_tests(lcm_wire_tests DISCOVERY_TIMEOUT 60)
 

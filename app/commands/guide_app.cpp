@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 
 #include "accessibility/guide_voice.hpp"
 #include "app/bus/json.hpp"
+#include "app/guardian.hpp"
 #include "app/lcm/lcm_transport.hpp"
 #include "app/modules/speech_module.hpp"
 #include "app/modules/vision_module.hpp"
@@ -158,10 +160,27 @@ static int ExplainInvalid(const std::string& path, const ConfigLoad& load, std::
   return 2;
 }
 
+// A real base driven from this process: the base guardian first (app/guardian.hpp); false when
+// it could not be started and nothing may drive.
+static bool GuardTheBase(const Config& config, const std::string& tag, std::ostream& log) {
+  if (config.robot.port == "sim") return true;
+  GuardianOptions g;
+  g.port = config.robot.port;
+  g.stop_mode = config.robot.stop_mode == "safe" ? devices::create::StopMode::kSafe
+                                                 : devices::create::StopMode::kPassive;
+  g.log_tag = tag;
+  if (const Status s = StartBaseGuardian(g, log); !s.ok()) {
+    log << tag << ": " << s.message() << "; the robot will not move\n";
+    return false;
+  }
+  return true;
+}
+
 int RunGuide(const std::string& config_path, const RunOptions& options, std::ostream& out,
              std::ostream& log) {
   const ConfigLoad load = LoadConfig(config_path);
   if (!load.config) return ExplainInvalid(config_path, load, log);
+  if (!GuardTheBase(*load.config, options.log_tag, log)) return 1;
   asio::io_context io;
   GuideApp app(io, *load.config, options, log);
   if (const Status s = app.Start(); !s.ok()) {
@@ -176,6 +195,41 @@ int RunGuide(const std::string& config_path, const RunOptions& options, std::ost
     return 1;
   }
   out << "idog: ended in state " << nav::ToString(app.state()) << "\n";
+  return 0;
+}
+
+int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log) {
+  if (!args.module.empty() && args.module != "robot") return 0;  // It drives no base.
+  std::string port = args.port, mode = args.mode;
+  if (!args.config_path.empty()) {
+    const ConfigLoad load = LoadConfig(args.config_path);
+    if (!load.config && port.empty()) {
+      log << "idog base-stop: the config " << args.config_path
+          << " has errors and no --port was given; the base's port is unknown\n";
+      return 2;
+    }
+    if (load.config) {
+      if (port.empty()) port = load.config->robot.port;
+      if (mode.empty()) mode = load.config->robot.stop_mode;
+    }
+  }
+  if (port.empty()) {
+    log << "idog base-stop: say which port (--port) or which config (--config)\n";
+    return kExitUsage;
+  }
+  if (port == "sim") {
+    out << "idog base-stop: the config drives the simulated base; nothing to stop\n";
+    return 0;
+  }
+  const auto stop_mode =
+      mode == "safe" ? devices::create::StopMode::kSafe : devices::create::StopMode::kPassive;
+  if (const int err = devices::create::WriteBaseStop(port.c_str(), stop_mode); err != 0) {
+    log << "idog base-stop: cannot stop the base on " << port << ": " << std::strerror(err)
+        << "\n";
+    return 1;
+  }
+  out << "idog base-stop: the base on " << port << " was told to stop (Drive 0, "
+      << (stop_mode == devices::create::StopMode::kSafe ? "Safe" : "Passive") << " mode)\n";
   return 0;
 }
 
@@ -197,6 +251,7 @@ int RunDaemon(const std::string& config_path, const DaemonOptions& options, std:
     log << "idog: the robot module never takes a replayed session\n";
     return kExitUsage;
   }
+  if (options.module == "robot" && !GuardTheBase(*load.config, "idog robot", log)) return 1;
   asio::io_context io;
   RunOptions run;
   run.duration_s = options.duration_s;

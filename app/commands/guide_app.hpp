@@ -81,6 +81,15 @@ struct DaemonOptions {
   std::optional<double> duration_s;
   bool replay = false;  // Accept a recorded session (lcm-logplayer); never with a robot.
 };
+struct BaseStopArgs {
+  std::string port;         // "" = the config's [robot] port.
+  std::string config_path;  // "" = none: --port is needed.
+  std::string module;       // "" or "robot": stop; another module does not drive the base.
+  std::string mode;         // "passive", "safe", or "" = the config's stop_mode (passive).
+};
+// `idog base-stop`: the stop sequence to the base's port, from outside (ExecStopPost=).
+int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log);
+
 // `idog keygen FILE`.
 Status MakeKeyFile(const std::string& path);
 // `idog daemon MODULE`: one module in this process, the others reached over LCM.

@@ -23,7 +23,7 @@ find_path(IDOG_LCM_INCLUDE lcm/lcm-cpp.hpp REQUIRED)
 find_library(IDOG_SODIUM_LIB sodium REQUIRED)
 find_path(IDOG_SODIUM_INCLUDE sodium.h REQUIRED)
 
-add_library(idog_lcm auth.cpp convert.cpp lcm_transport.cpp receive.cpp wire.cpp)
+add_library(idog_lcm auth.cpp convert.cpp lcm_transport.cpp receive.cpp udpm.cpp wire.cpp)
 target_include_directories(idog_lcm PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(idog_lcm SYSTEM PUBLIC ${IDOG_LCM_INCLUDE} ${IDOG_SODIUM_INCLUDE})
 target_link_libraries(idog_lcm PUBLIC idog_lcm_types idog_nav_core idog_access idog_opencv

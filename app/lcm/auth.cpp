@@ -131,8 +131,22 @@ const char* ToString(Verdict v) {
       return "too old";
     case Verdict::kFromTheFuture:
       return "from the future";
+    case Verdict::kNotLocal:
+      return "from another computer";
+    case Verdict::kOtherChannel:
+      return "other channels";
   }
   return "?";
+}
+
+Verdict ReplayGuard::Precheck(std::int64_t seq, std::int64_t t_us, std::int64_t now_us) const {
+  __extension__ typedef __int128 Wide;
+  if (seq < 0) return Verdict::kMalformed;
+  if (options_.follow_sender_clock) return Verdict::kAccepted;  // Aged against the sender's clock.
+  const Wide age = Wide{now_us} - t_us;
+  if (age > options_.max_age_us) return Verdict::kTooOld;
+  if (age < -Wide{options_.max_age_us}) return Verdict::kFromTheFuture;
+  return Verdict::kAccepted;
 }
 
 Verdict ReplayGuard::Check(const std::string& sender, const std::string& channel, std::int64_t seq,
@@ -179,7 +193,7 @@ Verdict ReplayGuard::Check(const std::string& sender, const std::string& channel
 long AuthCounters::dropped() const {
   long n = 0;
   for (const auto& [v, c] : by_verdict)
-    if (v != Verdict::kAccepted && v != Verdict::kOwn) n += c;
+    if (v != Verdict::kAccepted && v != Verdict::kOwn && v != Verdict::kOtherChannel) n += c;
   return n;
 }
 

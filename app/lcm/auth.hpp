@@ -45,6 +45,8 @@ enum class Verdict {
   kOutOfOrder,       // Older than the last accepted, not seen before (or too old to tell).
   kTooOld,           // Older than the allowed age.
   kFromTheFuture,    // Stamped later than now by more than the allowed age (clocks apart).
+  kNotLocal,         // From another computer on a bus for this one only (ttl 0).
+  kOtherChannel,     // Another program's channel on the same bus (lcm-spy, a logger): not a fault.
 };
 const char* ToString(Verdict verdict);
 
@@ -59,6 +61,10 @@ struct FreshnessOptions {
 class ReplayGuard {
  public:
   explicit ReplayGuard(FreshnessOptions options = {}) : options_(options) {}
+  // What the envelope's claimed number and time alone say, remembering nothing: kAccepted when
+  // Check may still accept it. Cheap, so it runs before the MAC: a stale or negative claim is
+  // refused whatever its MAC, and a flood of them costs no MAC each.
+  Verdict Precheck(std::int64_t seq, std::int64_t t_us, std::int64_t now_us) const;
   // Accepts (and remembers) or says why not.
   Verdict Check(const std::string& sender, const std::string& channel, std::int64_t seq,
                 std::int64_t t_us, std::int64_t now_us);

@@ -1,9 +1,15 @@
 // The bus carried over LCM (paper 3.1: modules as daemons exchanging UDP packets; here on LCM's
 // UDP multicast with lcm-gen types). Every message published on the local bus is converted,
-// encoded, signed (app/lcm/auth.hpp) and published on its channel; every message received is
-// checked (MAC, sequence, age), decoded, converted and injected into the local bus. LCM's
-// socket is waited on by the io_context (a dup() of its file descriptor), so everything stays
-// on the loop thread. Dropped messages are counted and, when the count changes, logged.
+// encoded, signed (app/lcm/auth.hpp) and published on its channel by liblcm; every datagram
+// received is read by iDog's own receive path (app/lcm/udpm.hpp: liblcm's crashes on a short
+// fragment, so it is never given a received byte) on a socket of the io_context's, so everything
+// stays on the loop thread: the datagram's header and channel, the reassembly of long messages,
+// then the envelope (MAC, sequence, age), the payload's bounds, lcm-gen's decoder and the
+// conversion, and only then the local bus. Cheap checks come first and every datagram waiting
+// is read at each wake, up to a bound, into a large socket buffer: a flood of forged datagrams
+// costs a MAC each and does not crowd out the genuine ones. On a bus for this computer only
+// (ttl 0) a datagram from another computer's address is dropped unread. Dropped messages are
+// counted and, when the count changes, logged (the first at once, then totals once a second).
 #pragma once
 
 #include <utility>
@@ -18,6 +24,7 @@
 
 #include "app/bus/bus.hpp"
 #include "app/lcm/auth.hpp"
+#include "app/lcm/receive.hpp"
 #include "nav_core/status.hpp"
 
 namespace lcm {
@@ -49,30 +56,31 @@ class LcmTransport {
  private:
   template <class M>
   void Carry();
+  Status OpenSocket(const UdpmUrl& url);
   void Wait();
-  void Receive(const std::string& channel, const std::uint8_t* data, std::size_t size,
-               const std::function<bool(const std::uint8_t*, std::size_t)>& deliver);
-  void Count(Verdict v, const std::string& channel);
-
-  struct Receiver {
-    LcmTransport* self;
-    std::string channel;
-    std::function<bool(const std::uint8_t*, std::size_t)> deliver;  // False: malformed.
-  };
+  void Drain();
+  // One datagram from `address`:`port`, as it came off the socket.
+  void Take(const std::uint8_t* data, std::size_t size, const boost::asio::ip::address_v4& address,
+            std::uint16_t port);
+  // `channel`: where it was dropped, or "" before any channel was known (then `why` says what
+  // was wrong with the datagram).
+  void Count(Verdict v, std::string_view channel, const char* why = nullptr);
 
   boost::asio::io_context& io_;
   Bus& bus_;
   LcmOptions options_;
-  std::unique_ptr<lcm::LCM> lcm_;
-  boost::asio::posix::stream_descriptor fd_;
+  std::unique_ptr<lcm::LCM> lcm_;  // Publishing only.
+  boost::asio::ip::udp::socket socket_;
   boost::asio::steady_timer report_timer_;
+  std::unique_ptr<ReceivePath> receive_;
+  std::vector<std::uint8_t> datagram_;
+  bool local_only_ = true;
+  std::vector<boost::asio::ip::address_v4> local_addresses_;
   Key key_{};
   std::string sender_;
   std::map<std::string, std::int64_t> next_seq_;
-  ReplayGuard guard_;
   AuthCounters counters_;
   long reported_dropped_ = 0;
-  std::vector<std::unique_ptr<Receiver>> receivers_;
 };
 
 }  // namespace idog::app::lcmbus

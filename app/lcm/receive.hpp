@@ -1,9 +1,12 @@
-// The LCM receive path without the socket (issue 15): what the transport does with each
-// datagram, as pure functions, so that the fuzzer runs exactly the code a module runs. Bounds
-// first (wire.hpp), then the MAC over the bytes in place, then the replay guard, then the
-// payload's own bounds, and only then lcm-gen's decoder and the conversion.
+// The LCM receive path without the socket: what the transport does with each datagram, pure, so
+// that the fuzzer runs exactly the code a module runs. The UDP layer first (udpm.hpp: header,
+// channel, reassembly, all bounded, nothing allocated), then the envelope's bounds (wire.hpp),
+// the MAC over the bytes in place, the replay guard, the payload's own bounds, and only then
+// lcm-gen's decoder and the conversion.
 #pragma once
 
+#include <functional>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -11,6 +14,7 @@
 
 #include "app/lcm/auth.hpp"
 #include "app/lcm/convert.hpp"
+#include "app/lcm/udpm.hpp"
 #include "app/lcm/wire.hpp"
 
 namespace idog::app::lcmbus {
@@ -24,6 +28,34 @@ struct CheckedEnvelope {
 CheckedEnvelope CheckEnvelope(const Key& key, std::string_view own_sender,
                               const std::string& channel, ReplayGuard& guard,
                               const std::uint8_t* data, std::size_t size, std::int64_t now_us);
+
+// Every datagram a module receives, from its bytes to the local bus.
+class ReceivePath {
+ public:
+  // Decodes a checked payload and hands it on; false when it is malformed.
+  using Deliver = std::function<bool(const std::uint8_t*, std::size_t)>;
+  ReceivePath(const Key& key, std::string own_sender, FreshnessOptions freshness);
+
+  // The channels taken, each with what is done with its payloads; others are dropped unread.
+  void Carry(const std::string& channel, Deliver deliver);
+
+  struct Outcome {
+    Verdict verdict = Verdict::kMalformed;
+    bool partial = false;          // A fragment kept: nothing to count yet.
+    std::string_view channel;      // "" when the datagram named none this module takes.
+    const char* why = nullptr;     // What was wrong below the envelope, if that was it.
+  };
+  // One datagram from `source` (its address and port as one number).
+  Outcome Take(const std::uint8_t* data, std::size_t size, std::uint64_t source,
+               std::int64_t now_us);
+
+ private:
+  const Key& key_;
+  std::string own_sender_;
+  ReplayGuard guard_;
+  std::map<std::string, Deliver, std::less<>> receivers_;
+  UdpmAssembler assembler_;
+};
 
 // A payload of M's lcm-gen type, checked and converted; nullopt when malformed.
 template <class M>

@@ -40,9 +40,35 @@ std::vector<std::uint8_t> Encode(const L& l) {
   return b;
 }
 
+// fuzz_udpm's records: a sender byte, a 16-bit length, the bytes (fuzz_udpm.cpp).
+void Record(std::vector<std::uint8_t>& out, std::uint8_t who, const std::vector<std::uint8_t>& b) {
+  out.push_back(who);
+  out.push_back(static_cast<std::uint8_t>(b.size() >> 8));
+  out.push_back(static_cast<std::uint8_t>(b.size()));
+  out.insert(out.end(), b.begin(), b.end());
+}
+
+std::vector<std::uint8_t> Be32(std::initializer_list<std::uint32_t> xs) {
+  std::vector<std::uint8_t> v;
+  for (std::uint32_t x : xs) {
+    for (int s = 24; s >= 0; s -= 8) v.push_back(static_cast<std::uint8_t>(x >> s));
+  }
+  return v;
+}
+
 template <class M>
 void Lcm(const fs::path& dir, int channel, const M& m) {
   auto payload = Encode(app::lcmbus::ToLcm(m));
+  // The raw UDP path: the message signed by a key holder, whole (fragment code 0) and cut into
+  // fragments of 97 and 291 bytes, in order and in reverse with a duplicate.
+  for (const auto& [code, order] : std::vector<std::pair<int, int>>{{0, 0}, {1, 0}, {3, 3}}) {
+    std::vector<std::uint8_t> record, body = payload;
+    body.insert(body.begin(), static_cast<std::uint8_t>(channel | code << 4));
+    Record(record, static_cast<std::uint8_t>(0x80 | order << 3), body);
+    Write(dir.parent_path() / "fuzz_udpm",
+          std::string(M::kChannel) + "_" + std::to_string(code) + "_" + std::to_string(order),
+          record);
+  }
   auto signed_seed = payload;
   signed_seed.insert(signed_seed.begin(), static_cast<std::uint8_t>(channel << 1 | 1));
   Write(dir, std::string("signed_") + M::kChannel, signed_seed);
@@ -112,6 +138,20 @@ int main(int argc, char** argv) {
   Lcm(lcm, 9, msg::Handle{1, true, "/dev/input/idog-handle"});
   Lcm(lcm, 10, msg::Tune{1, "control.kp", 2.5, "web page"});
   Lcm(lcm, 11, msg::Event{1, "robot", "ready"});
+  // The two datagrams that ended any daemon through liblcm 1.3.1: a first fragment, then a
+  // fragment shorter than the long header.
+  {
+    std::vector<std::uint8_t> first = Be32({0x4c433033, 1, 1000, 12});
+    const std::uint8_t fragment_0_of_2[] = {0, 0, 0, 2};
+  first.insert(first.end(), std::begin(fragment_0_of_2), std::end(fragment_0_of_2));
+    for (char c : std::string("IDOG_DRIVE")) first.push_back(static_cast<std::uint8_t>(c));
+    first.push_back(0);
+    first.insert(first.end(), 100, 'x');
+    std::vector<std::uint8_t> record;
+    Record(record, 1, first);
+    Record(record, 1, Be32({0x4c433033, 1, 1000, 4}));
+    Write(root / "fuzz_udpm", "liblcm_short_fragment", record);
+  }
 
   std::vector<std::uint8_t> events = {0x80};
   for (const auto& [code, value] :
