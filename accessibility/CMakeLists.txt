@@ -7,4 +7,4 @@ add_library(idog_access announcer.cpp button_map.cpp command_map.cpp guide_voice
                         speech_synth.cpp speech_worker.cpp)
 target_include_directories(idog_access PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_access PUBLIC idog_nav_core idog_audio idog_handle
-                                  PRIVATE tomlplusplus::tomlplusplus PkgConfig::IDOG_ESPEAK idog_warnings)
+                                  PRIVATE tomlplusplus::tomlplusplus idog_toml_reader PkgConfig::IDOG_ESPEAK idog_warnings)

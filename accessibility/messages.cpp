@@ -1,5 +1,7 @@
 #include "accessibility/messages.hpp"
 
+#include "devices/common/small_file.hpp"
+
 #include <fstream>
 #include <sstream>
 
@@ -129,11 +131,10 @@ std::vector<std::string> MessageCatalogue::ParseOverrides(const std::string& tex
 }
 
 std::vector<std::string> MessageCatalogue::LoadOverrides(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return {path + ": cannot open the message file"};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseOverrides(ss.str(), path);
+  std::string why;
+  const auto text = devices::ReadSmallFile(path, kMaxMessageFileBytes, "message file", &why);
+  if (!text) return {why};
+  return ParseOverrides(*text, path);
 }
 
 std::string MessageCatalogue::Format(MessageId id,

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <optional>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,8 @@ class MessageCatalogue {
  public:
   static MessageCatalogue English();
   // Replaces texts from a TOML file; returns the errors ("FILE:LINE: ..."), empty when all is well.
+  // A message file is a page of sentences; anything larger than this is not one.
+  static constexpr std::uintmax_t kMaxMessageFileBytes = 256 * 1024;
   std::vector<std::string> LoadOverrides(const std::string& path);
   std::vector<std::string> ParseOverrides(const std::string& toml_text, const std::string& source);
 

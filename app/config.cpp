@@ -9,9 +9,13 @@
 
 #include "accessibility/button_map.hpp"
 #include "accessibility/command_map.hpp"
+#include "accessibility/messages.hpp"
 #include "app/lcm/udpm.hpp"
 #include "app/tunables.hpp"
+#include "app/view/view_protocol.hpp"
+#include "devices/common/small_file.hpp"
 #include "devices/common/toml_reader.hpp"
+#include "devices/sim/scenario.hpp"
 
 namespace idog::app {
 namespace {
@@ -32,21 +36,6 @@ void ReadTunables(TableReader& r, const std::string& section, nav::ControlOption
       t.set(c, v);
     }
   }
-}
-
-// "HOST:PORT" for the live view; true when it is one.
-bool ParseListen(const std::string& text, std::string& host, int& port) {
-  const auto colon = text.rfind(':');
-  if (colon == std::string::npos || colon == 0) return false;
-  host = text.substr(0, colon);
-  const std::string p = text.substr(colon + 1);
-  if (p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string::npos)
-    return false;
-  port = std::stoi(p);
-  if (port > 65535) return false;
-  boost::system::error_code ec;
-  boost::asio::ip::make_address(host, ec);
-  return !ec;
 }
 
 std::string Num(double v) {
@@ -257,13 +246,14 @@ void ReadView(TableReader& r, Config& config) {
   r.String("token_file", c.token_file, {});
   r.Integer("max_viewers", c.max_viewers, 1, 64);
   r.Number("frames_per_s", c.frames_per_s, 0.5, 15);
+  r.StringList("hosts", c.hosts, 16);
   std::string host;
   int port = 0;
   if (!c.listen.empty() && !c.Parse(host, port)) {
     r.Error("listen",
             "is \"" + c.listen +
-                "\"; allowed: \"ADDRESS:PORT\" with a numeric address (\"127.0.0.1:8080\"; "
-                "port 0 picks a free one), or \"\" for no live view");
+                "\"; allowed: \"ADDRESS:PORT\" with a numeric address (\"127.0.0.1:8080\", "
+                "\"[::]:8080\"; port 0 picks a free one), or \"\" for no live view");
   }
 }
 
@@ -283,7 +273,11 @@ constexpr Section kSections[] = {
 }  // namespace
 
 bool ViewConfig::Parse(std::string& host, int& port) const {
-  return ParseListen(listen, host, port);
+  const auto a = view::ParseListen(listen);
+  if (!a) return false;
+  host = a->host;
+  port = a->port;
+  return true;
 }
 
 ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
@@ -302,6 +296,37 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
   }
   top.RejectUnknown();
   // Rules between sections.
+  // Files the config names: each a regular file of its kind's size, when it exists (a missing
+  // one is said where it is used); and the live view's token is never the bus's key, which
+  // would then travel to every browser that authenticates.
+  const struct {
+    const std::string& path;
+    const char* key;
+    const char* what;
+    std::uintmax_t max_bytes;
+  } files[] = {
+      {c.sim.scenario, "sim.scenario", "scenario file", devices::sim::kMaxScenarioBytes},
+      {c.audio.messages, "audio.messages", "message file",
+       access::MessageCatalogue::kMaxMessageFileBytes},
+      {c.lcm.key_file, "lcm.key_file", "key file", 4096},
+      {c.view.token_file, "view.token_file", "token file", 4096},
+  };
+  for (const auto& f : files) {
+    if (f.path.empty()) continue;
+    if (const std::string p = devices::SmallFileProblem(f.path, f.max_bytes, f.what, true);
+        !p.empty()) {
+      errors.push_back(At(*parsed, source, {f.key}) + "'" + f.key + "': " + p);
+    }
+  }
+  if (!c.view.token_file.empty() && !c.lcm.key_file.empty()) {
+    std::error_code ec;
+    if (c.view.token_file == c.lcm.key_file ||
+        std::filesystem::equivalent(c.view.token_file, c.lcm.key_file, ec)) {
+      errors.push_back(At(*parsed, source, {"view.token_file"}) +
+                       "'view.token_file' is the LCM bus's key file; the page's token must be "
+                       "a key of its own (make one with `idog keygen FILE`)");
+    }
+  }
   // The robot's limit caps the guiding speed.
   c.control.max_speed_mps = c.robot.max_speed_mps;
   if (c.control.set_speed_mps > c.control.max_speed_mps) {

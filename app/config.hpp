@@ -83,9 +83,13 @@ struct LcmConfig {
 struct ViewConfig {
   std::string listen;      // "ADDRESS:PORT" ("127.0.0.1:8080"; port 0 = any free one); "" = off.
   std::string token_file;  // Start, pause, speed and tuning need this token; "" = only Stop.
+  // Names the page may be asked for under, beyond the loopback names and (listening on 0.0.0.0
+  // or ::) the machine's own hostname and addresses: "idog.local", a DNS name of the robot.
+  std::vector<std::string> hosts;
   int max_viewers = 8;
   double frames_per_s = 4;  // Camera pictures a second, only while someone watches them.
-  // The address and port of `listen`; false when it is not "ADDRESS:PORT".
+  // The address and port of `listen` (app/view/view_protocol.hpp's ParseListen); false when it
+  // is not "ADDRESS:PORT".
   bool Parse(std::string& host, int& port) const;
 };
 

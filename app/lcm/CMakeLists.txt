@@ -28,4 +28,4 @@ target_include_directories(idog_lcm PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(idog_lcm SYSTEM PUBLIC ${IDOG_LCM_INCLUDE} ${IDOG_SODIUM_INCLUDE})
 target_link_libraries(idog_lcm PUBLIC idog_lcm_types idog_nav_core idog_access idog_opencv
                                       ${IDOG_LCM_LIB} ${IDOG_SODIUM_LIB} Boost::headers
-                               PRIVATE idog_warnings)
+                               PRIVATE idog_toml_reader idog_warnings)

@@ -1,5 +1,7 @@
 #include "app/lcm/auth.hpp"
 
+#include "devices/common/small_file.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -42,11 +44,12 @@ std::optional<Key> LoadKey(const std::string& path, std::string* error) {
              path + ")";
     return std::nullopt;
   }
-  std::ifstream in(path, std::ios::binary);
+  std::string why;
+  const auto text = devices::ReadSmallFile(path, 4096, "key file", &why);
   std::stringstream ss;
-  ss << in.rdbuf();
-  if (!in) {
-    *error = "the key file " + path + " cannot be read";
+  if (text) ss << *text;
+  if (!text) {
+    *error = why;
     return std::nullopt;
   }
   const std::string raw = ss.str();

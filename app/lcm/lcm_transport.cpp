@@ -51,8 +51,7 @@ std::vector<asio::ip::address_v4> LocalAddresses() {
 }  // namespace
 
 LcmTransport::LcmTransport(boost::asio::io_context& io, Bus& bus, LcmOptions options)
-    : io_(io),
-      bus_(bus),
+    : bus_(bus),
       options_(std::move(options)),
       socket_(io),
       report_timer_(io),

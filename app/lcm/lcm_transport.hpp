@@ -66,7 +66,6 @@ class LcmTransport {
   // was wrong with the datagram).
   void Count(Verdict v, std::string_view channel, const char* why = nullptr);
 
-  boost::asio::io_context& io_;
   Bus& bus_;
   LcmOptions options_;
   std::unique_ptr<lcm::LCM> lcm_;  // Publishing only.

@@ -107,6 +107,7 @@ Status ViewModule::Start() {
   o.address = host;
   o.port = static_cast<unsigned short>(port);
   o.max_viewers = static_cast<std::size_t>(vc.max_viewers);
+  o.hosts = vc.hosts;
   if (!vc.token_file.empty()) {
     std::string error;
     const auto key = lcmbus::LoadKey(vc.token_file, &error);
@@ -348,7 +349,7 @@ view::Outcome ViewModule::OnRequest(const view::Request& r) {
     t->set(next, r.value);
     if (const Status st = next.Validate(); !st.ok()) return {false, st.message()};
     s_->tuned = next;
-    ctx_.Log("view", r.viewer + ": " + t->name() + " set to " + TunableLine(*t, r.value));
+    s_->server->Log(r.viewer + ": " + t->name() + " set to " + TunableLine(*t, r.value));
     ctx_.bus.Publish(msg::Tune{msg::NowMicros(), t->name(), r.value, "web page"});
     SayLater(MessageId::kWebTuned);
     return {};
@@ -364,7 +365,7 @@ view::Outcome ViewModule::OnRequest(const view::Request& r) {
     action = r.command == "faster" ? UserAction::kFaster : UserAction::kSlower;
     said = MessageId::kWebSpeed;
   }
-  ctx_.Log("view", r.viewer + ": " + r.command);
+  s_->server->Log(r.viewer + ": " + r.command);
   msg::User u;
   u.t_us = msg::NowMicros();
   u.kind = msg::User::Kind::kAction;

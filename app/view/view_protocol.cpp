@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 
 #include <utility>
@@ -14,12 +16,6 @@ namespace idog::app::view {
 using nlohmann::json;
 
 namespace {
-
-bool IsLoopback(const std::string& address) {
-  boost::system::error_code ec;
-  const auto a = boost::asio::ip::make_address(address, ec);
-  return !ec && a.is_loopback();
-}
 
 bool IsUnspecified(const std::string& address) {
   boost::system::error_code ec;
@@ -39,20 +35,66 @@ json Counters::ToJson() const {
           {"dropped_slow", dropped_slow}};
 }
 
-bool HostAllowed(const std::string& host, const std::string& address, unsigned short port) {
+std::optional<ListenAddress> ParseListen(std::string_view text) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string_view::npos || colon == 0) return std::nullopt;
+  std::string_view host = text.substr(0, colon);
+  const std::string_view p = text.substr(colon + 1);
+  if (p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string_view::npos) {
+    return std::nullopt;
+  }
+  const int port = std::stoi(std::string(p));
+  if (port > 65535) return std::nullopt;
+  const bool bracketed = host.size() >= 2 && host.front() == '[' && host.back() == ']';
+  if (bracketed) host = host.substr(1, host.size() - 2);
+  boost::system::error_code ec;
+  const auto a = boost::asio::ip::make_address(std::string(host), ec);
+  if (ec || a.is_v6() != bracketed) return std::nullopt;
+  return ListenAddress{a.to_string(), static_cast<unsigned short>(port)};
+}
+
+std::vector<std::string> AllowedHostNames(const std::string& address,
+                                          const std::vector<std::string>& machine_names,
+                                          const std::vector<std::string>& extra) {
+  std::vector<std::string> names = {"127.0.0.1", "localhost", "[::1]"};
+  auto add = [&](std::string n) {
+    std::transform(n.begin(), n.end(), n.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    boost::system::error_code ec;
+    const auto a = boost::asio::ip::make_address(n, ec);
+    if (!ec && a.is_v6()) n = "[" + a.to_string() + "]";
+    if (!n.empty() && std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  };
+  add(address);
+  if (IsUnspecified(address)) {
+    for (const auto& n : machine_names) add(n);
+  }
+  for (const auto& n : extra) add(n);
+  return names;
+}
+
+bool HostAllowed(const std::string& host, const std::vector<std::string>& names,
+                 unsigned short port) {
   if (host.empty() || host.size() > 255) return false;
+  std::string lower;
   for (const char c : host) {
     const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ||
                     c == ':' || c == '[' || c == ']';
     if (!ok) return false;
+    lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   }
-  const std::string p = ":" + std::to_string(port);
-  if (IsLoopback(address)) {
-    return host == "127.0.0.1" + p || host == "localhost" + p || host == "[::1]" + p ||
-           host == address + p;
+  const std::string suffix = ":" + std::to_string(port);
+  std::string name;
+  if (lower.size() > suffix.size() && lower.ends_with(suffix)) {
+    name = lower.substr(0, lower.size() - suffix.size());
+  } else if (port == 80 && lower.find(':') == std::string::npos) {
+    name = lower;
+  } else if (port == 80 && lower.front() == '[' && lower.back() == ']') {
+    name = lower;
+  } else {
+    return false;
   }
-  if (IsUnspecified(address)) return true;  // Any of the machine's names; Origin still checked.
-  return host == address + p || host == "[" + address + "]" + p;
+  return std::find(names.begin(), names.end(), name) != names.end();
 }
 
 bool OriginAllowed(const std::string& origin, const std::string& host) {
@@ -70,7 +112,11 @@ ViewerMessage ParseViewerMessage(std::string_view text) {
   const json j = json::parse(text.begin(), text.end(), nullptr, false);
   if (j.is_discarded() || !j.is_object()) return bad("not a JSON object");
   if (const auto it = j.find("id"); it != j.end()) {
-    if (!it->is_number_integer()) return bad("\"id\" must be a whole number");
+    // A whole number that fits 64 signed bits (18446744073709551615 would come back as -1).
+    if (!it->is_number_integer() ||
+        (it->is_number_unsigned() && it->get<std::uint64_t>() > INT64_MAX)) {
+      return bad("\"id\" must be a whole number");
+    }
     m.id = it->get<std::int64_t>();
   }
   const auto type_it = j.find("type");

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <optional>
+#include <vector>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -60,10 +62,27 @@ struct Outcome {
   std::string error;  // For the viewer, when not ok.
 };
 
-// Whether a request's Host header names this server (`address`:`port` as listened on): on a
-// loopback address only loopback names, so that another site's page cannot reach the robot
-// through a name of its own pointing at 127.0.0.1 (DNS rebinding). Pure, for tests.
-bool HostAllowed(const std::string& host, const std::string& address, unsigned short port);
+// "ADDRESS:PORT" for the live view's [view] listen: a numeric IPv4 address, or an IPv6 one in
+// brackets ("[::]:8080"; a bare "::" would make the port ambiguous); port 0 to 65535. The one
+// reader of it, for config check and the server.
+struct ListenAddress {
+  std::string host;  // Without brackets.
+  unsigned short port = 0;
+};
+std::optional<ListenAddress> ParseListen(std::string_view text);
+
+// The names a request's Host header may give for a server listening on `address`: the loopback
+// names always; the address itself; for 0.0.0.0 or :: also `machine_names` (the machine's own
+// hostname and addresses, found by the server); and the caregiver's `extra` ([view] hosts).
+// Lower case; IPv6 addresses in brackets.
+std::vector<std::string> AllowedHostNames(const std::string& address,
+                                          const std::vector<std::string>& machine_names,
+                                          const std::vector<std::string>& extra);
+// Whether a request's Host header names this server: one of `names`, with `port` (or no port
+// when it is 80). Any other name is refused, on every listen address, so that another site's
+// page cannot reach the robot through a name of its own pointing at it (DNS rebinding). Pure.
+bool HostAllowed(const std::string& host, const std::vector<std::string>& names,
+                 unsigned short port);
 // Whether a WebSocket's Origin header is this page's own: empty (not a browser) or
 // "http://" + the Host header.
 bool OriginAllowed(const std::string& origin, const std::string& host);

@@ -2,8 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <climits>
+#include <cstdint>
 #include <deque>
+#include <map>
 #include <optional>
+
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <unistd.h>
 
 #include <sodium.h>
 #include <boost/beast/core.hpp>
@@ -32,6 +40,38 @@ std::string Endpoint(const tcp::socket& s) {
   return e.address().to_string() + ":" + std::to_string(e.port());
 }
 
+std::string Address(const tcp::socket& s) {
+  boost::system::error_code ec;
+  const auto e = s.remote_endpoint(ec);
+  return ec ? "?" : e.address().to_string();
+}
+
+// The machine's hostname and every address of its interfaces: the names the page may be asked
+// for under when it listens on every address.
+std::vector<std::string> MachineNames() {
+  std::vector<std::string> names;
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) == 0 && host[0]) names.emplace_back(host);
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) == 0) {
+    for (const ifaddrs* i = list; i; i = i->ifa_next) {
+      if (!i->ifa_addr) continue;
+      char text[INET6_ADDRSTRLEN] = {};
+      if (i->ifa_addr->sa_family == AF_INET) {
+        inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr, text,
+                  sizeof text);
+      } else if (i->ifa_addr->sa_family == AF_INET6) {
+        const auto* in6 = reinterpret_cast<const sockaddr_in6*>(i->ifa_addr);
+        if (in6->sin6_scope_id != 0) continue;  // Link-local: a browser cannot name it anyway.
+        inet_ntop(AF_INET6, &in6->sin6_addr, text, sizeof text);
+      }
+      if (text[0]) names.emplace_back(text);
+    }
+    freeifaddrs(list);
+  }
+  return names;
+}
+
 }  // namespace
 
 class WsSession;
@@ -42,9 +82,29 @@ struct ViewServer::Core : std::enable_shared_from_this<ViewServer::Core> {
       : io(context), options(std::move(o)), now(std::move(n)), acceptor(context) {}
 
   void Accept();
-  void Log(const std::string& line) const {
-    if (log && !stopped) log(line);
+  // Every log line of the server, all viewers together, through one bucket: past it lines are
+  // counted, and the count is said with the next line that goes.
+  void Log(const std::string& line) {
+    if (!log || stopped) return;
+    const double t = now();
+    log_tokens = std::min(options.log_burst, log_tokens + (t - log_refill_s) * options.log_lines_per_s);
+    log_refill_s = t;
+    if (log_tokens < 1) {
+      ++log_suppressed;
+      return;
+    }
+    log_tokens -= 1;
+    if (log_suppressed > 0) {
+      log("view: " + std::to_string(log_suppressed) + " more lines not logged (too many at once)");
+      log_suppressed = 0;
+    }
+    log(line);
   }
+  // Room for one more socket from `address`: closes the oldest connection of that address when
+  // it is at its limit, or the oldest of the address holding the most when all are in use.
+  void MakeRoomForConnection(const std::string& address);
+  // Room for one more viewer from `address`, likewise among the viewers.
+  void MakeRoomForViewer(const std::string& address);
   void OnText(const std::shared_ptr<WsSession>& s, const std::string& text);
   void Reply(const std::shared_ptr<WsSession>& s, const json& id, bool ok,
              const std::string& error);
@@ -70,6 +130,9 @@ struct ViewServer::Core : std::enable_shared_from_this<ViewServer::Core> {
   long next_id = 1;
   Counters counters;
   bool stopped = false;
+  std::vector<std::string> host_names;  // What a Host header may name (AllowedHostNames).
+  double log_tokens = 0, log_refill_s = 0;
+  long log_suppressed = 0;
 };
 
 // One viewer on the WebSocket.
@@ -79,6 +142,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       : core_(std::move(core)), ws_(std::move(socket)), id_(id) {
     name_ = "viewer " + std::to_string(id_) + " (" +
             Endpoint(beast::get_lowest_layer(ws_).socket()) + ")";
+    address_ = Address(beast::get_lowest_layer(ws_).socket());
     tokens_ = core_->options.command_burst;
     last_refill_ = core_->now();
   }
@@ -128,6 +192,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   const std::string& name() const { return name_; }
+  const std::string& address() const { return address_; }
+  long id() const { return id_; }
   bool authorized = false;
   int bad_messages = 0, auth_failures = 0;
   double rate_logged_s = -1;  // When "commands refused" was last logged for this viewer.
@@ -234,7 +300,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   websocket::stream<beast::tcp_stream> ws_;
   beast::flat_buffer buffer_;
   long id_;
-  std::string name_;
+  std::string name_, address_;
   std::deque<Out> queue_;
   std::size_t queued_bytes_ = 0;
   bool writing_ = false, closed_ = false, pictures_ = false, picture_pending_ = false;
@@ -247,8 +313,13 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 // One HTTP connection: the page's files, /state.json, or the upgrade to /ws.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(std::shared_ptr<ViewServer::Core> core, tcp::socket socket)
-      : core_(std::move(core)), stream_(std::move(socket)) {}
+  HttpSession(std::shared_ptr<ViewServer::Core> core, tcp::socket socket, long order)
+      : core_(std::move(core)), stream_(std::move(socket)), order_(order) {
+    address_ = Address(stream_.socket());
+  }
+  const std::string& address() const { return address_; }
+  long order() const { return order_; }
+  bool open() const { return !handed_over_ && !closed_; }
   ~HttpSession() {
     if (!handed_over_) --core_->open_sockets;
   }
@@ -257,12 +328,14 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_.emplace();
     parser_->header_limit(kMaxHeaderBytes);
     parser_->body_limit(kMaxBodyBytes);
-    stream_.expires_after(std::chrono::seconds(15));
+    // A request not whole within idle_s (an idle keep-alive, a slow sender) closes it.
+    stream_.expires_after(std::chrono::milliseconds(static_cast<long>(core_->options.idle_s * 1000)));
     http::async_read(
         stream_, buffer_, *parser_,
         [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
   }
   void Close() {
+    closed_ = true;
     beast::error_code ec;
     stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
     stream_.socket().close(ec);
@@ -284,7 +357,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     http::request<http::string_body> req = parser_->release();
     const std::string host(req[http::field::host]);
-    if (!HostAllowed(host, core_->options.address, core_->acceptor.local_endpoint().port())) {
+    if (!HostAllowed(host, core_->host_names, core_->acceptor.local_endpoint().port())) {
       ++core_->counters.bad_host;
       core_->Log("view: refused a request for host \"" + host.substr(0, 60) + "\"");
       Respond(http::status::misdirected_request, "text/plain; charset=utf-8",
@@ -306,16 +379,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
                 "Only iDog's own page may connect.\n", false);
         return;
       }
-      std::size_t live = 0;
-      for (const auto& w : core_->viewers)
-        if (auto v = w.lock(); v && !v->closed()) ++live;
-      if (live >= core_->options.max_viewers) {
-        ++core_->counters.viewers_refused;
-        core_->Log("view: refused a viewer: " + std::to_string(live) + " are watching already");
-        Respond(http::status::service_unavailable, "text/plain; charset=utf-8",
-                "Too many viewers at once.\n", false);
-        return;
-      }
+      core_->MakeRoomForViewer(address_);
       handed_over_ = true;
       auto ws = std::make_shared<WsSession>(core_, stream_.release_socket(), core_->next_id++);
       ws->Accept(std::move(req));
@@ -377,7 +441,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_{kMaxHeaderBytes + kMaxBodyBytes};
   std::optional<http::request_parser<http::string_body>> parser_;
-  bool handed_over_ = false;
+  bool handed_over_ = false, closed_ = false;
+  long order_;
+  std::string address_;
 };
 
 void ViewServer::Core::Accept() {
@@ -385,22 +451,91 @@ void ViewServer::Core::Accept() {
     if (self->stopped) return;
     if (!ec) {
       ++self->counters.connections;
-      if (self->open_sockets >= self->options.max_connections) {
-        ++self->counters.viewers_refused;
-        beast::error_code ignored;
-        s.close(ignored);
-      } else {
-        ++self->open_sockets;
-        auto page = std::make_shared<HttpSession>(self, std::move(s));
-        self->pages.push_back(page);
-        self->pages.erase(std::remove_if(self->pages.begin(), self->pages.end(),
-                                         [](const auto& w) { return w.expired(); }),
-                          self->pages.end());
-        page->Read();
-      }
+      self->pages.erase(std::remove_if(self->pages.begin(), self->pages.end(),
+                                       [](const auto& w) {
+                                         auto p = w.lock();
+                                         return !p || !p->open();
+                                       }),
+                        self->pages.end());
+      self->MakeRoomForConnection(Address(s));
+      ++self->open_sockets;
+      auto page = std::make_shared<HttpSession>(self, std::move(s), self->next_id++);
+      self->pages.push_back(page);
+      page->Read();
     }
     self->Accept();
   });
+}
+
+namespace {
+
+// Whose socket gives way when a limit is reached: `address` itself when it holds `per_address`
+// already, else (all `total` taken) the address holding the most; "" when there is room.
+std::string WhoGivesWay(const std::map<std::string, std::size_t>& held, std::size_t all,
+                        const std::string& address, std::size_t per_address, std::size_t total) {
+  const auto it = held.find(address);
+  if (it != held.end() && it->second >= per_address) return address;
+  if (all < total) return "";
+  std::string most;
+  std::size_t n = 0;
+  for (const auto& [a, k] : held) {
+    if (k > n) n = k, most = a;
+  }
+  return most;
+}
+
+// The oldest (lowest order) of `items` from `address`.
+template <class T, class Order>
+std::shared_ptr<T> OldestFrom(const std::vector<std::shared_ptr<T>>& items,
+                              const std::string& address, Order order) {
+  std::shared_ptr<T> oldest;
+  for (const auto& i : items) {
+    if (i->address() == address && (!oldest || order(*i) < order(*oldest))) oldest = i;
+  }
+  return oldest;
+}
+
+}  // namespace
+
+void ViewServer::Core::MakeRoomForConnection(const std::string& address) {
+  std::vector<std::shared_ptr<HttpSession>> open_pages;
+  for (const auto& w : pages)
+    if (auto p = w.lock(); p && p->open()) open_pages.push_back(p);
+  std::vector<std::shared_ptr<WsSession>> live;
+  for (const auto& w : viewers)
+    if (auto v = w.lock(); v && !v->closed()) live.push_back(v);
+  std::map<std::string, std::size_t> held;
+  for (const auto& p : open_pages) ++held[p->address()];
+  for (const auto& v : live) ++held[v->address()];
+  const std::string from =
+      WhoGivesWay(held, open_pages.size() + live.size(), address,
+                  options.max_connections_per_address, options.max_connections);
+  if (from.empty()) return;
+  ++counters.viewers_refused;
+  // A page connection gives way before a viewer: it is idle or about to be.
+  if (auto page = OldestFrom(open_pages, from, [](const HttpSession& p) { return p.order(); })) {
+    Log("view: closed the oldest connection from " + from + " to make room for another");
+    page->Close();
+  } else if (auto v = OldestFrom(live, from, [](const WsSession& w) { return w.id(); })) {
+    Log("view: closed " + v->name() + " to make room for another connection");
+    v->Close(websocket::close_code::try_again_later, "room needed for another connection");
+  }
+}
+
+void ViewServer::Core::MakeRoomForViewer(const std::string& address) {
+  std::vector<std::shared_ptr<WsSession>> live;
+  for (const auto& w : viewers)
+    if (auto v = w.lock(); v && !v->closed()) live.push_back(v);
+  std::map<std::string, std::size_t> held;
+  for (const auto& v : live) ++held[v->address()];
+  const std::string from = WhoGivesWay(held, live.size(), address,
+                                       options.max_viewers_per_address, options.max_viewers);
+  if (from.empty()) return;
+  if (auto v = OldestFrom(live, from, [](const WsSession& w) { return w.id(); })) {
+    ++counters.viewers_refused;
+    Log("view: closed " + v->name() + ", the oldest, to make room for a new viewer");
+    v->Close(websocket::close_code::try_again_later, "another viewer took this place");
+  }
 }
 
 void ViewServer::Core::Reply(const std::shared_ptr<WsSession>& s, const json& id, bool ok,
@@ -503,6 +638,10 @@ Status ViewServer::Start() {
     return Status::Error("cannot listen on " + core_->options.address + ":" +
                          std::to_string(core_->options.port) + ": " + ec.message());
   }
+  core_->host_names =
+      AllowedHostNames(address.to_string(), MachineNames(), core_->options.hosts);
+  core_->log_tokens = core_->options.log_burst;
+  core_->log_refill_s = core_->now();
   core_->Accept();
   return Status::Ok();
 }
@@ -533,6 +672,7 @@ void ViewServer::set_on_request(std::function<Outcome(const Request&)> f) {
   core_->on_request = std::move(f);
 }
 void ViewServer::set_log(std::function<void(const std::string&)> f) { core_->log = std::move(f); }
+void ViewServer::Log(const std::string& line) { core_->Log(line); }
 
 void ViewServer::Broadcast(const std::string& json_text) {
   if (core_->stopped || core_->viewers.empty()) return;

@@ -36,8 +36,17 @@ namespace idog::app::view {
 struct ServerOptions {
   std::string address = "127.0.0.1";
   unsigned short port = 8080;              // 0: any free port (port() tells which).
-  std::size_t max_viewers = 8;             // WebSocket viewers at once; more are refused.
-  std::size_t max_connections = 32;        // Open sockets of any kind.
+  // Limits that make room rather than refuse: a new connection (or viewer) past a limit closes
+  // the oldest one of the same address, or else the oldest of the address holding the most, so
+  // that a Stop from anyone always finds a socket.
+  std::size_t max_viewers = 8;                // WebSocket viewers at once.
+  std::size_t max_viewers_per_address = 4;    // ... from one address.
+  std::size_t max_connections = 32;           // Open sockets of any kind.
+  std::size_t max_connections_per_address = 8;
+  double idle_s = 5;                       // An HTTP connection without a whole request: closed.
+  double log_lines_per_s = 2;              // The server's log lines, all viewers together ...
+  double log_burst = 20;                   // ... and at once; the rest are counted, then said.
+  std::vector<std::string> hosts;          // Host names beyond the loopback and machine's own.
   std::size_t max_message_bytes = 4096;    // From a viewer; a bigger message closes it.
   std::size_t max_queued_bytes = 1 << 20;  // To a viewer; beyond, it has stopped reading.
   double max_write_s = 5;                  // One message taking longer: the viewer is dropped.
@@ -69,6 +78,8 @@ class ViewServer {
   void set_on_request(std::function<Outcome(const Request&)> f);
   // A line for the program's log.
   void set_log(std::function<void(const std::string&)> f);
+  // A line through the server's one log bucket (the module's lines about viewers' requests).
+  void Log(const std::string& line);
 
   // To every viewer.
   void Broadcast(const std::string& json_text);

@@ -1,6 +1,6 @@
 # devices/common: reading typed TOML tables with line numbers (config and scenarios).
 find_package(tomlplusplus REQUIRED)
-add_library(idog_toml_reader toml_reader.cpp)
+add_library(idog_toml_reader small_file.cpp toml_reader.cpp)
 target_include_directories(idog_toml_reader PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_toml_reader PUBLIC tomlplusplus::tomlplusplus idog_opencv PRIVATE idog_warnings)
 

@@ -101,6 +101,26 @@ void TableReader::String(const std::string& key, std::string& out,
   out = s->get();
 }
 
+void TableReader::StringList(const std::string& key, std::vector<std::string>& out,
+                             std::size_t max_items) {
+  seen_.push_back(key);
+  const toml::node* n = table_.get(key);
+  if (!n) return;
+  const auto* a = n->as_array();
+  const std::string what = "must be a list of at most " + std::to_string(max_items) +
+                           " texts, such as [\"idog.local\", \"192.168.1.20\"]";
+  if (!a || a->size() > max_items) return Error(*n, key, what);
+  std::vector<std::string> items;
+  for (const toml::node& item : *a) {
+    const auto* s = item.as_string();
+    if (!s || s->get().empty() || s->get().find('\0') != std::string::npos) {
+      return Error(item, key, what);
+    }
+    items.push_back(s->get());
+  }
+  out = std::move(items);
+}
+
 void TableReader::NonEmptyString(const std::string& key, std::string& out,
                                  const std::string& what) {
   const std::size_t before = errors_.size();

@@ -29,6 +29,8 @@ class TableReader {
   // A string that must not be empty (a device path, a file): `what` says what is allowed.
   void NonEmptyString(const std::string& key, std::string& out, const std::string& what);
   void Bool(const std::string& key, bool& out);
+  // An array of at most `max_items` non-empty strings.
+  void StringList(const std::string& key, std::vector<std::string>& out, std::size_t max_items);
   void Pair(const std::string& key, std::optional<cv::Point2d>& out, double lo, double hi);
   // A sub-table; null (and an error if present but not a table).
   const toml::table* Table(const std::string& key);

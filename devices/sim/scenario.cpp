@@ -1,5 +1,7 @@
 #include "devices/sim/scenario.hpp"
 
+#include "devices/common/small_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -381,15 +383,14 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
 }
 
 ScenarioLoad LoadScenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
+  std::string why;
+  const auto text = ReadSmallFile(path, kMaxScenarioBytes, "scenario file", &why);
+  if (!text) {
     ScenarioLoad load;
-    load.errors.push_back(path + ": cannot open the scenario file");
+    load.errors.push_back(why);
     return load;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseScenario(ss.str(), path);
+  return ParseScenario(*text, path);
 }
 
 }  // namespace idog::devices::sim

@@ -22,6 +22,7 @@
 //   who stops while the robot is in their way).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,6 +78,8 @@ struct ScenarioLoad {
 
 // A map world's `map` is read relative to the folder of `path` (ParseScenario: of
 // `source_name`).
+// A scenario file is a page of settings: anything larger is not one.
+inline constexpr std::uintmax_t kMaxScenarioBytes = 1 << 20;
 ScenarioLoad LoadScenario(const std::string& path);
 // The scenario as a file ParseScenario reads back to the same scenario (numbers to the
 // millimetre and the millisecond), with `comment` as its opening lines (a generated world

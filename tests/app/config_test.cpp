@@ -2,12 +2,16 @@
 
 #include <sys/wait.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "app/commands/config_command.hpp"
+#include "devices/sim/scenario.hpp"
 
 namespace idog::app {
 namespace {
@@ -217,6 +221,49 @@ TEST(Config, EmptyDevicePathsAndNulsAreRefused) {
   EXPECT_EQ(load.errors.size(), 6u) << all;
   // What may be empty still may: no message file, no fallback, no LCM key.
   EXPECT_TRUE(ParseConfig("[audio]\nmessages = \"\"\nfallback = \"\"\n", "ok.toml").config);
+}
+
+}  // namespace
+}  // namespace idog::app
+
+namespace idog::app {
+namespace {
+
+// A device, a folder or an oversized file where a file is named is refused before anything
+// reads it ("/dev/zero" as the scenario used to be read until memory ran out), and the live
+// view's token may not be the bus's key (it would go to every browser that authenticates).
+TEST(Config, FilesMustBeFilesAndTheTokenIsNotTheBusKey) {
+  const auto dir = std::filesystem::temp_directory_path() / ("idog_cfg_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string key = (dir / "lcm.key").string();
+  std::ofstream(key) << std::string(64, 'a') << "\n";
+  const std::string big = (dir / "big.toml").string();
+  std::ofstream(big) << std::string(2 << 20, '#');
+  const ConfigLoad bad = ParseConfig(
+      "[sim]\nscenario = \"/dev/zero\"\n[audio]\nmessages = \"" + dir.string() +
+          "\"\n[lcm]\nkey_file = \"" + key + "\"\n[view]\ntoken_file = \"" + key + "\"\n",
+      "c.toml");
+  ASSERT_FALSE(bad.config);
+  std::string all;
+  for (const auto& e : bad.errors) all += e + "\n";
+  EXPECT_NE(all.find("c.toml:2:12: 'sim.scenario': /dev/zero: the scenario file must be a file; "
+                     "this is a device, a pipe or a socket"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("'audio.messages': " + dir.string() + ": the message file must be a file; "
+                     "this is a folder"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("'view.token_file' is the LCM bus's key file"), std::string::npos) << all;
+  const ConfigLoad large = ParseConfig("[sim]\nscenario = \"" + big + "\"\n", "c.toml");
+  ASSERT_FALSE(large.config);
+  EXPECT_NE(large.errors[0].find("bytes; at most 1048576 are allowed"), std::string::npos)
+      << large.errors[0];
+  // The scenario loader itself refuses them too, for `idog sim --scenario /dev/zero`.
+  const auto z = devices::sim::LoadScenario("/dev/zero");
+  ASSERT_FALSE(z.errors.empty());
+  EXPECT_NE(z.errors[0].find("must be a file"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

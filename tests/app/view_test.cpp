@@ -294,17 +294,23 @@ TEST_F(LiveView, AFloodOfCommandsIsRateLimitedThenClosed) {
   EXPECT_NE(log_.find("messages in a second: closed"), std::string::npos) << log_;
 }
 
-TEST_F(LiveView, NoMoreViewersThanAllowed) {
+// A viewer past the limits is never turned away (a Stop may be what it brings): the oldest
+// viewer of the same computer gives way, with a reason its page can show.
+TEST_F(LiveView, ANewViewerPastTheLimitTakesTheOldestPlace) {
   std::vector<std::unique_ptr<Viewer>> viewers;
-  for (int i = 0; i < config_.view.max_viewers; ++i) {
+  const std::size_t per_address = view::ServerOptions{}.max_viewers_per_address;
+  for (std::size_t i = 0; i < per_address; ++i) {
     viewers.push_back(Connect());
     ASSERT_TRUE(viewers.back()->open);
   }
-  Viewer extra(io_, port_);
-  extra.Connect();
-  ASSERT_TRUE(RunUntil(io_, [&] { return extra.failed || extra.open; }));
-  EXPECT_TRUE(extra.failed);
-  EXPECT_EQ(extra.response_.result_int(), 503u);
+  for (int later = 0; later < 3; ++later) {
+    viewers.push_back(Connect());
+    ASSERT_TRUE(viewers.back()->open) << later;
+    ASSERT_TRUE(RunUntil(io_, [&] { return viewers[static_cast<std::size_t>(later)]->closed; }))
+        << later;
+  }
+  EXPECT_NE(log_.find("the oldest, to make room for a new viewer"), std::string::npos) << log_;
+  viewers.erase(viewers.begin(), viewers.begin() + 3);
   // Every one of them sees the same state.
   msg::Status s;
   s.state = nav::GuideState::kPaused;
@@ -316,6 +322,81 @@ TEST_F(LiveView, NoMoreViewersThanAllowed) {
       const json* c = v->Find("change");
       return c && (*c)["to"] == "paused";
     }));
+}
+
+// 40 sockets opened and left idle (as keep-alive connections are), from this computer, then a
+// Stop from a new viewer: it gets a socket and the robot stops. Idle sockets are closed after
+// idle_s. (Before: the 32-socket cap closed every new connection, the Stop's included.)
+TEST_F(LiveView, FortyIdleSocketsNeverKeepAStopOut) {
+  std::vector<std::unique_ptr<tcp::socket>> idle;
+  for (int i = 0; i < 40; ++i) {
+    auto sock = std::make_unique<tcp::socket>(io_);
+    boost::system::error_code ec;
+    sock->connect({asio::ip::make_address("127.0.0.1"), port_}, ec);
+    ASSERT_FALSE(ec);
+    idle.push_back(std::move(sock));
+    RunUntil(io_, [] { return false; }, 5ms);
+  }
+  auto v = Connect();
+  ASSERT_TRUE(v->open) << log_;
+  v->Send({{"type", "command"}, {"command", "stop"}, {"id", 1}});
+  ASSERT_TRUE(WaitReply(*v, 1));
+  EXPECT_TRUE((*v->Reply(1))["ok"].get<bool>());
+  EXPECT_EQ(Count(access::UserAction::kStop), 1);
+  // The log says what it closed, but not forty times.
+  EXPECT_NE(log_.find("to make room for another"), std::string::npos) << log_;
+  EXPECT_LT(std::count(log_.begin(), log_.end(), '\n'), 30) << log_;
+}
+
+// Listening on every address, a name that is not the machine's nor the caregiver's is refused
+// for the page, /state.json and the WebSocket alike (DNS rebinding: attacker.example pointed at
+// the robot, its page's Origin matching its Host).
+TEST(ViewServer, OnEveryAddressAnotherSitesNameIsRefused) {
+  for (const char* any : {"0.0.0.0", "::"}) {
+    asio::io_context io;
+    view::ServerOptions o;
+    o.address = any;
+    o.port = 0;
+    o.hosts = {"idog.example"};
+    view::ViewServer server(io, o, [] { return 0.0; });
+    server.set_hello([] { return std::string("{\"type\":\"hello\"}"); });
+    ASSERT_TRUE(server.Start().ok()) << any;
+    const unsigned short port = server.port();
+    const std::string p = ":" + std::to_string(port);
+    EXPECT_EQ(Get(io, port, "/", "attacker.example" + p).first, 421) << any;
+    EXPECT_EQ(Get(io, port, "/state.json", "attacker.example" + p).first, 421) << any;
+    Viewer rebound(io, port, "http://attacker.example" + p, "attacker.example" + p);
+    rebound.Connect();
+    ASSERT_TRUE(RunUntil(io, [&] { return rebound.failed || rebound.open; }));
+    EXPECT_TRUE(rebound.failed) << any;
+    EXPECT_EQ(rebound.response_.result_int(), 421u) << any;
+    // The loopback names, the machine's own name and the caregiver's name are this robot.
+    EXPECT_EQ(Get(io, port, "/state.json", "localhost" + p).first, 200) << any;
+    EXPECT_EQ(Get(io, port, "/state.json", "idog.example" + p).first, 200) << any;
+    char host[256] = {};
+    ASSERT_EQ(gethostname(host, sizeof host - 1), 0);
+    EXPECT_EQ(Get(io, port, "/state.json", std::string(host) + p).first, 200) << any << host;
+    server.Stop();
+  }
+}
+
+// Seven viewers sending 45 stops a second between them for two seconds: every stop taken, the
+// log bounded across all of them.
+TEST_F(LiveView, StopsFromManyViewersAreAllTakenAndTheLogStaysShort) {
+  std::vector<std::unique_ptr<Viewer>> viewers;
+  for (int i = 0; i < 4; ++i) viewers.push_back(Connect());
+  const std::size_t lines_before = std::count(log_.begin(), log_.end(), '\n');
+  int id = 1;
+  for (int tick = 0; tick < 90; ++tick) {
+    viewers[static_cast<std::size_t>(tick % 4)]->Send(
+        {{"type", "command"}, {"command", "stop"}, {"id", id++}});
+    RunUntil(io_, [] { return false; }, 22ms);
+  }
+  RunUntil(io_, [&] { return Count(access::UserAction::kStop) == 90; }, 2000ms);
+  EXPECT_EQ(Count(access::UserAction::kStop), 90);
+  const std::size_t lines = std::count(log_.begin(), log_.end(), '\n') - lines_before;
+  EXPECT_LT(lines, 40u) << log_;
+  std::printf("90 stops in 2 s from 4 viewers: %zu log lines\n", lines);
 }
 
 TEST(ViewServer, AViewerThatStopsReadingIsDroppedAndTheOthersGoOn) {
@@ -357,15 +438,41 @@ TEST(ViewServer, AViewerThatStopsReadingIsDroppedAndTheOthersGoOn) {
 }
 
 TEST(ViewServer, HostAndOriginRules) {
-  EXPECT_TRUE(view::HostAllowed("127.0.0.1:8080", "127.0.0.1", 8080));
-  EXPECT_TRUE(view::HostAllowed("localhost:8080", "127.0.0.1", 8080));
-  EXPECT_FALSE(view::HostAllowed("localhost:8081", "127.0.0.1", 8080));
-  EXPECT_FALSE(view::HostAllowed("evil.example:8080", "127.0.0.1", 8080));
-  EXPECT_FALSE(view::HostAllowed("", "127.0.0.1", 8080));
-  EXPECT_FALSE(view::HostAllowed("a b:8080", "0.0.0.0", 8080));
-  EXPECT_TRUE(view::HostAllowed("idog.local:8080", "0.0.0.0", 8080));
-  EXPECT_TRUE(view::HostAllowed("192.168.1.7:8080", "192.168.1.7", 8080));
-  EXPECT_FALSE(view::HostAllowed("192.168.1.8:8080", "192.168.1.7", 8080));
+  const auto loopback = view::AllowedHostNames("127.0.0.1", {"idog-robot"}, {});
+  EXPECT_TRUE(view::HostAllowed("127.0.0.1:8080", loopback, 8080));
+  EXPECT_TRUE(view::HostAllowed("LocalHost:8080", loopback, 8080));
+  EXPECT_TRUE(view::HostAllowed("[::1]:8080", loopback, 8080));
+  EXPECT_FALSE(view::HostAllowed("idog-robot:8080", loopback, 8080));  // Only for 0.0.0.0 and ::.
+  EXPECT_FALSE(view::HostAllowed("localhost:8081", loopback, 8080));
+  EXPECT_FALSE(view::HostAllowed("localhost", loopback, 8080));
+  EXPECT_FALSE(view::HostAllowed("evil.example:8080", loopback, 8080));
+  EXPECT_FALSE(view::HostAllowed("", loopback, 8080));
+  // Listening on every address: the machine's own names and the caregiver's, nothing else
+  // (DNS rebinding: a page of attacker.example with that name pointed at the robot).
+  for (const char* any : {"0.0.0.0", "::"}) {
+    const auto names =
+        view::AllowedHostNames(any, {"idog-robot", "192.168.1.7", "fe80::1"}, {"Idog.local"});
+    EXPECT_TRUE(view::HostAllowed("idog-robot:8080", names, 8080)) << any;
+    EXPECT_TRUE(view::HostAllowed("192.168.1.7:8080", names, 8080)) << any;
+    EXPECT_TRUE(view::HostAllowed("[fe80::1]:8080", names, 8080)) << any;
+    EXPECT_TRUE(view::HostAllowed("idog.local:8080", names, 8080)) << any;
+    EXPECT_FALSE(view::HostAllowed("attacker.example:8080", names, 8080)) << any;
+    EXPECT_FALSE(view::HostAllowed("a b:8080", names, 8080)) << any;
+  }
+  const auto one = view::AllowedHostNames("192.168.1.7", {"idog-robot"}, {});
+  EXPECT_TRUE(view::HostAllowed("192.168.1.7:8080", one, 8080));
+  EXPECT_FALSE(view::HostAllowed("192.168.1.8:8080", one, 8080));
+  EXPECT_TRUE(view::HostAllowed("192.168.1.7", one, 80));
+  // The one reader of [view] listen.
+  EXPECT_EQ(view::ParseListen("127.0.0.1:8080")->host, "127.0.0.1");
+  EXPECT_EQ(view::ParseListen("[::]:8080")->host, "::");
+  EXPECT_EQ(view::ParseListen("[::]:8080")->port, 8080);
+  EXPECT_FALSE(view::ParseListen(":::8080"));
+  EXPECT_FALSE(view::ParseListen("::1:8080"));
+  EXPECT_FALSE(view::ParseListen("[127.0.0.1]:8080"));
+  EXPECT_FALSE(view::ParseListen("localhost:8080"));
+  EXPECT_FALSE(view::ParseListen("127.0.0.1:65536"));
+  EXPECT_FALSE(view::ParseListen("127.0.0.1"));
   EXPECT_TRUE(view::OriginAllowed("", "127.0.0.1:8080"));
   EXPECT_TRUE(view::OriginAllowed("http://127.0.0.1:8080", "127.0.0.1:8080"));
   EXPECT_FALSE(view::OriginAllowed("http://127.0.0.1:8080.evil", "127.0.0.1:8080"));

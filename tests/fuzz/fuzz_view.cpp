@@ -37,9 +37,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const auto split = text.find('\n');
       const std::string a(text.substr(0, split));
       const std::string b(split == std::string_view::npos ? "" : text.substr(split + 1));
-      (void)view::HostAllowed(a, "127.0.0.1", 8080);
-      (void)view::HostAllowed(a, "0.0.0.0", 8080);
-      (void)view::HostAllowed(a, b, 8080);
+      (void)view::HostAllowed(a, view::AllowedHostNames("127.0.0.1", {b}, {}), 8080);
+      (void)view::HostAllowed(a, view::AllowedHostNames("0.0.0.0", {b}, {b}), 80);
+      (void)view::HostAllowed(a, view::AllowedHostNames(b, {}, {}), 8080);
+      (void)view::ParseListen(a);
       if (view::OriginAllowed(a, b) && !a.empty() && a != "http://" + b) std::abort();
       break;
     }
