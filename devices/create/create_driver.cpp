@@ -79,10 +79,12 @@ void CreateDriver::Start() {
 
 void CreateDriver::Open() {
   if (stopped_) return;
-  const boost::system::error_code ec = OpenSerial(port_, options_.port, options_.baud);
+  std::string holder;
+  const boost::system::error_code ec = OpenSerial(port_, options_.port, options_.baud, &holder);
   if (ec) {
     Fail(EventKind::kOpenFailed,
-         "cannot open the robot base at " + options_.port + ": " + ec.message());
+         "cannot open the robot base at " + options_.port + ": " +
+             (holder.empty() ? ec.message() : "it is in use by " + holder));
     return;
   }
   RegisterCrashStopFd(port_.native_handle());

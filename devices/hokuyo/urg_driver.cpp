@@ -72,10 +72,12 @@ void UrgDriver::Emit(EventKind kind, std::string message) {
 
 void UrgDriver::Open() {
   if (stopped_) return;
-  const boost::system::error_code ec = OpenSerial(port_, options_.port, options_.baud);
+  std::string holder;
+  const boost::system::error_code ec = OpenSerial(port_, options_.port, options_.baud, &holder);
   if (ec) {
     Fail(EventKind::kOpenFailed,
-         "cannot open the laser scanner at " + options_.port + ": " + ec.message());
+         "cannot open the laser scanner at " + options_.port + ": " +
+             (holder.empty() ? ec.message() : "it is in use by " + holder));
     return;
   }
   parser_.Clear();

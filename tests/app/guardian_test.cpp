@@ -251,6 +251,36 @@ TEST_F(Guardian, BaseStopStopsADrivingBaseFromOutside) {
   close(fd);
 }
 
+// Each serial port is held by one program (devices/common/serial.hpp): a self-test started
+// beside a guiding run is refused the base's and the laser's ports, told who holds them, and the
+// run goes on unharmed. (Before: the self-test said "ok base" and the run's base "stopped
+// answering".)
+using ExclusivePorts = Guardian;
+
+TEST_F(ExclusivePorts, ASelftestBesideARunningGuideIsRefusedThePortsAndTheRunGoesOn) {
+  StartDriving();
+  std::this_thread::sleep_for(300ms);
+  const std::string cmd = std::string(IDOG_BINARY) + " selftest --config " + Config() + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = pclose(p);
+  EXPECT_NE(rc, 0) << out;
+  EXPECT_NE(out.find("robot base at " + (dir_ / "create").string() + ": it is in use by idog (pid"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("laser scanner at " + (dir_ / "urg").string() + ": it is in use by idog (pid"),
+            std::string::npos)
+      << out;
+  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(Moving()) << Log();
+  const std::string log = Log();
+  EXPECT_EQ(log.find("-> fault"), std::string::npos) << log;
+  EXPECT_EQ(log.find("stopped answering"), std::string::npos) << log;
+}
+
 TEST(StopSequence, ResynchronisesThenStopsTwiceAndSetsTheMode) {
   using devices::create::StopMode;
   const auto s = devices::create::StopSequence(StopMode::kPassive);
