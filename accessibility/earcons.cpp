@@ -1,5 +1,6 @@
 #include "accessibility/earcons.hpp"
 
+#include <numbers>
 #include <algorithm>
 #include <cmath>
 
@@ -8,7 +9,6 @@
 namespace idog::access {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Tone {
   double start_s, length_s, f0_hz, f1_hz, gain;  // A sweep from f0 to f1.
@@ -52,11 +52,11 @@ std::vector<std::int16_t> MakeEarcon(const std::string& name, int rate_hz) {
     double phase = 0;
     for (std::size_t i = 0; i < n && first + i < mix.size(); ++i) {
       const double u = static_cast<double>(i) / static_cast<double>(n);
-      phase += 2 * kPi * (t.f0_hz + (t.f1_hz - t.f0_hz) * u) / rate_hz;
+      phase += 2 * std::numbers::pi * (t.f0_hz + (t.f1_hz - t.f0_hz) * u) / rate_hz;
       double env = 1.0;
       const double di = static_cast<double>(i), dn = static_cast<double>(n);
-      if (di < fade) env = 0.5 - 0.5 * std::cos(kPi * di / fade);
-      if (dn - di < fade) env = std::min(env, 0.5 - 0.5 * std::cos(kPi * (dn - di) / fade));
+      if (di < fade) env = 0.5 - 0.5 * std::cos(std::numbers::pi * di / fade);
+      if (dn - di < fade) env = std::min(env, 0.5 - 0.5 * std::cos(std::numbers::pi * (dn - di) / fade));
       // A little of the third harmonic makes small speakers carry the tone.
       mix[first + i] += t.gain * env * (0.85 * std::sin(phase) + 0.15 * std::sin(3 * phase));
     }

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::access {
 

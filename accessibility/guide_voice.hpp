@@ -9,8 +9,8 @@
 #include "accessibility/announcer.hpp"
 #include "accessibility/haptics.hpp"
 #include "accessibility/messages.hpp"
-#include "nav_core/guide_controller.hpp"
-#include "nav_core/guide_state.hpp"
+#include "nav_core/guide/guide_controller.hpp"
+#include "nav_core/guide/guide_state.hpp"
 
 namespace idog::access {
 

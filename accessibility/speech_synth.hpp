@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::access {
 

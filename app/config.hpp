@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "accessibility/speech_synth.hpp"
-#include "nav_core/guide_controller.hpp"
-#include "nav_core/vanishing_point_options.hpp"
+#include "nav_core/guide/guide_controller.hpp"
+#include "nav_core/vision/vanishing_point_options.hpp"
 
 namespace idog::app {
 

@@ -23,7 +23,7 @@
 #include <string>
 
 #include "devices/create/crash_stop.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::app {
 

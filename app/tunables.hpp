@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "nav_core/guide_controller.hpp"
+#include "nav_core/guide/guide_controller.hpp"
 
 namespace idog::app {
 

@@ -24,7 +24,7 @@
 #include "app/bus/messages.hpp"
 #include "app/lcm/auth.hpp"
 #include "app/lcm/lcm_transport.hpp"
-#include "nav_core/guide_controller.hpp"
+#include "nav_core/guide/guide_controller.hpp"
 
 namespace {
 

@@ -10,9 +10,9 @@
 
 #include "app/allocator_tuning.hpp"
 #include "devices/sim/synthetic_corridor.hpp"
-#include "nav_core/edge_segments.hpp"
-#include "nav_core/vanishing_point.hpp"
-#include "nav_core/vp_stages.hpp"
+#include "nav_core/vision/edge_segments.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
+#include "nav_core/vision/vp_stages.hpp"
 
 namespace {
 

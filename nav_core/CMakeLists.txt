@@ -1,36 +1,68 @@
-# nav_core: the pure algorithms (DESIGN.md). OpenCV core/imgproc and Eigen only.
-add_library(idog_nav_core
-  drive_command.cpp
-  edge_segments.cpp
-  gaussian_blur.cpp
-  gray_bgr.cpp
-  guide_controller.cpp
-  guide_state.cpp
-  guide_turns.cpp
-  image_line.cpp
-  laser_scan.cpp
-  openings.cpp
-  passing.cpp
-  people_tracker.cpp
-  pid.cpp
-  resize_linear.cpp
-  safety_envelope.cpp
-  segment_merge.cpp
-  segment_refine.cpp
-  steady_bearing.cpp
-  supervisor.cpp
-  scan_filters.cpp
-  vanishing_point.cpp
-  vanishing_point_options.cpp
-  vp_overlay.cpp
-  vp_stages.cpp
-  wall_centering.cpp
+# nav_core: the pure algorithms (DESIGN.md), one library per part, each with the dependencies it
+# really has. No I/O, no threads, no clock reads. The arrows: vision and laser need only common;
+# the guide's state machine needs common; safety needs the state machine's events; the guide
+# needs laser and safety. idog_nav_core is all of them, for the program and the devices.
+
+# common/: the commands and the results every part speaks (drive command, Status).
+add_library(idog_nav_common common/drive_command.cpp)
+target_include_directories(idog_nav_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_common PRIVATE idog_warnings)
+
+# vision/kernels/: the image passes, OpenCV's pixels to the bit (OpenCV core and imgproc for
+# what they do not take).
+add_library(idog_nav_kernels vision/kernels/gaussian_blur.cpp vision/kernels/gray_bgr.cpp
+                             vision/kernels/resize_linear.cpp)
+target_include_directories(idog_nav_kernels PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_kernels PUBLIC idog_opencv PRIVATE idog_warnings)
+
+# vision/: the vanishing point (paper 3.2).
+add_library(idog_nav_vision
+  vision/edge_segments.cpp
+  vision/image_line.cpp
+  vision/segment_merge.cpp
+  vision/segment_refine.cpp
+  vision/vanishing_point.cpp
+  vision/vanishing_point_options.cpp
+  vision/vp_overlay.cpp
+  vision/vp_stages.cpp
 )
-target_include_directories(idog_nav_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(idog_nav_core PUBLIC idog_opencv Eigen3::Eigen PRIVATE idog_warnings)
+target_include_directories(idog_nav_vision PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_vision PUBLIC idog_nav_common idog_nav_kernels idog_opencv
+                                      PRIVATE Eigen3::Eigen idog_warnings)
+
+# laser/: what one scan says (paper 3.3): filters, walls, openings, people.
+add_library(idog_nav_laser laser/laser_scan.cpp laser/openings.cpp laser/people_tracker.cpp
+                           laser/scan_filters.cpp laser/wall_centering.cpp)
+target_include_directories(idog_nav_laser PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_laser PUBLIC idog_nav_common idog_opencv PRIVATE idog_warnings)
+
+# guide/guide_state: the state machine alone (safety's supervisor feeds it events).
+add_library(idog_nav_guide_state guide/guide_state.cpp)
+target_include_directories(idog_nav_guide_state PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_guide_state PUBLIC idog_nav_common PRIVATE idog_warnings)
+
+# safety/: the envelope and the supervisor that holds every stop rule.
+add_library(idog_nav_safety safety/safety_envelope.cpp safety/supervisor.cpp)
+target_include_directories(idog_nav_safety PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_safety PUBLIC idog_nav_common idog_nav_guide_state idog_opencv
+                                      PRIVATE idog_warnings)
+
+# guide/: the line of travel, the way past, turns and control (paper 3.4).
+add_library(idog_nav_guide guide/guide_controller.cpp guide/guide_turns.cpp guide/passing.cpp
+                           guide/pid.cpp guide/steady_bearing.cpp)
+target_include_directories(idog_nav_guide PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_guide PUBLIC idog_nav_common idog_nav_laser idog_nav_safety
+                                            idog_nav_guide_state idog_opencv
+                                     PRIVATE idog_warnings)
+
+add_library(idog_nav_core INTERFACE)
+target_link_libraries(idog_nav_core INTERFACE idog_nav_common idog_nav_kernels idog_nav_vision
+                                              idog_nav_laser idog_nav_guide_state idog_nav_safety
+                                              idog_nav_guide Eigen3::Eigen)
+
 # The edge detector's per-pixel passes, the merge's box tests and the candidates' scores are
-# written to be vectorised (issue 14, nav_core/vector_clones.hpp); g++ -O2 only vectorises loops
-# it is sure pay, so let it weigh them.
-set_source_files_properties(edge_segments.cpp gaussian_blur.cpp resize_linear.cpp segment_merge.cpp
-  vanishing_point.cpp
+# written to be vectorised (vision/kernels/vector_clones.hpp); g++ -O2 only vectorises loops it
+# is sure pay, so let it weigh them.
+set_source_files_properties(vision/edge_segments.cpp vision/kernels/gaussian_blur.cpp
+  vision/kernels/resize_linear.cpp vision/segment_merge.cpp vision/vanishing_point.cpp
   PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-ftree-vectorize;-fvect-cost-model=dynamic>")

@@ -14,29 +14,35 @@ target_link_libraries(create_emulator PRIVATE idog_emulators idog_warnings)
 add_executable(urg_emulator emulators/urg_emulator_main.cpp)
 target_link_libraries(urg_emulator PRIVATE idog_emulators idog_warnings)
 
-# Pure algorithm tests: numbers and images made in the test.
-add_executable(nav_core_tests
-  nav_core/control_test.cpp
-  nav_core/edge_segments_test.cpp
-  nav_core/gaussian_blur_test.cpp
-  nav_core/gray_bgr_test.cpp
-  nav_core/laser_test.cpp
-  nav_core/openings_test.cpp
-  nav_core/passing_test.cpp
-  nav_core/passing_controller_test.cpp
-  nav_core/resize_linear_test.cpp
-  nav_core/segment_refine_test.cpp
-  nav_core/supervisor_test.cpp
-  nav_core/image_line_test.cpp
-  nav_core/vanishing_point_test.cpp
-  nav_core/vp_stages_test.cpp
+# Pure algorithm tests, one program per part of nav_core, each linking only its part (and the
+# simulator's drawn corridors or the test support where a test draws its images with them).
+add_executable(nav_vision_tests
+  nav_core/vision/edge_segments_test.cpp
+  nav_core/vision/image_line_test.cpp
+  nav_core/vision/segment_refine_test.cpp
+  nav_core/vision/vanishing_point_test.cpp
+  nav_core/vision/vp_stages_test.cpp
+  nav_core/vision/kernels/gaussian_blur_test.cpp
+  nav_core/vision/kernels/gray_bgr_test.cpp
+  nav_core/vision/kernels/resize_linear_test.cpp
 )
-target_link_libraries(nav_core_tests PRIVATE idog_nav_core idog_sim idog_test_support GTest::gtest_main
-                                             idog_warnings)
+target_link_libraries(nav_vision_tests PRIVATE idog_nav_vision idog_sim idog_test_support
+                                               GTest::gtest_main idog_warnings)
+gtest_discover_tests(nav_vision_tests DISCOVERY_TIMEOUT 60)
+add_executable(nav_laser_tests nav_core/laser/laser_test.cpp nav_core/laser/openings_test.cpp)
+target_link_libraries(nav_laser_tests PRIVATE idog_nav_laser idog_test_support GTest::gtest_main
+                                              idog_warnings)
 if(EXISTS "${IDOG_SHARED_DIR}/data/lidar/freiburg-079/freiburg-079-corrected.log")
-  target_compile_definitions(nav_core_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar")
+  target_compile_definitions(nav_laser_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar")
 endif()
-gtest_discover_tests(nav_core_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(nav_laser_tests DISCOVERY_TIMEOUT 60)
+add_executable(nav_guide_tests nav_core/guide/control_test.cpp nav_core/guide/passing_test.cpp
+                               nav_core/guide/passing_controller_test.cpp)
+target_link_libraries(nav_guide_tests PRIVATE idog_nav_guide GTest::gtest_main idog_warnings)
+gtest_discover_tests(nav_guide_tests DISCOVERY_TIMEOUT 60)
+add_executable(nav_safety_tests nav_core/safety/envelope_test.cpp nav_core/safety/supervisor_test.cpp)
+target_link_libraries(nav_safety_tests PRIVATE idog_nav_safety GTest::gtest_main idog_warnings)
+gtest_discover_tests(nav_safety_tests DISCOVERY_TIMEOUT 60)
 
 # Gestures, commands, messages, announcements, haptics.
 add_executable(access_tests accessibility/announcer_test.cpp accessibility/gestures_test.cpp accessibility/guide_voice_test.cpp accessibility/handle_test.cpp)
@@ -146,7 +152,7 @@ gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60)
 # Accuracy on real photographs, read from ../shared/data (never copied into the repository).
 set(IDOG_YORK_URBAN_DIR "${IDOG_SHARED_DIR}/data/vp/york_urban")
 if(EXISTS "${IDOG_YORK_URBAN_DIR}/gt.csv")
-  add_executable(york_urban_tests nav_core/york_urban_accuracy_test.cpp)
+  add_executable(york_urban_tests nav_core/vision/york_urban_accuracy_test.cpp)
   target_link_libraries(york_urban_tests PRIVATE idog_nav_core idog_test_support idog_opencv_io
                                                  GTest::gtest_main idog_warnings)
   target_compile_definitions(york_urban_tests PRIVATE IDOG_YORK_URBAN_DIR="${IDOG_YORK_URBAN_DIR}")

@@ -14,7 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/allocator_tuning.hpp"
-#include "nav_core/vanishing_point.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
 #include "tests/support/york_urban.hpp"
 
 int main(int argc, char** argv) {

@@ -16,8 +16,8 @@
 #include "accessibility/announcer.hpp"
 #include "accessibility/command_map.hpp"
 #include "accessibility/haptics.hpp"
-#include "nav_core/drive_command.hpp"
-#include "nav_core/guide_state.hpp"
+#include "nav_core/common/drive_command.hpp"
+#include "nav_core/guide/guide_state.hpp"
 
 namespace idog::app::msg {
 

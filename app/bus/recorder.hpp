@@ -22,7 +22,7 @@
 #include "app/bus/bus.hpp"
 #include "app/clock.hpp"
 #include "devices/camera/mjpeg_avi_writer.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::app {
 

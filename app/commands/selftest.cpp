@@ -27,7 +27,7 @@
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/sim_lidar.hpp"
 #include "devices/sim/synthetic_corridor.hpp"
-#include "nav_core/vanishing_point.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
 
 namespace idog::app {
 namespace {

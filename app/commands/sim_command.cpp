@@ -12,7 +12,7 @@
 #include "devices/camera/mjpeg_avi_writer.hpp"
 #include "devices/media/media.hpp"
 #include "devices/sim/random_world.hpp"
-#include "nav_core/vp_overlay.hpp"
+#include "nav_core/vision/vp_overlay.hpp"
 
 namespace idog::app {
 namespace {

@@ -24,7 +24,6 @@ namespace {
 
 namespace asio = boost::asio;
 using devices::sim::Scenario;
-constexpr double kPi = std::numbers::pi;
 
 // Tracks when a condition first holds continuously for `hold_s`.
 struct HeldSince {
@@ -212,7 +211,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     }
     if (options.keep_trace) res.trace.push_back({t, pose, s.state, s.speed_mps});
     if (on_map) return;  // Heading and lateral place are a straight corridor's measures.
-    const double heading_deg = pose.yaw_rad * 180 / kPi;
+    const double heading_deg = pose.yaw_rad * 180 / std::numbers::pi;
     if (!parallel_s && std::abs(heading_deg) < 2.0) parallel_s = t;
     settled.Update(t, std::abs(heading_deg) < 2.0 && std::abs(pose.y_m) < 0.10, 1.0);
     if (settled.done) {

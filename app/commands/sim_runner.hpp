@@ -18,8 +18,8 @@
 
 #include "app/config.hpp"
 #include "devices/sim/scenario.hpp"
-#include "nav_core/guide_controller.hpp"
-#include "nav_core/vanishing_point.hpp"
+#include "nav_core/guide/guide_controller.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
 
 namespace idog::app {
 

@@ -12,8 +12,8 @@
 #include <opencv2/imgcodecs.hpp>  // The IMREAD_ flags only: the media plugin reads.
 
 #include "devices/media/media.hpp"
-#include "nav_core/vanishing_point.hpp"
-#include "nav_core/vp_overlay.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
+#include "nav_core/vision/vp_overlay.hpp"
 
 namespace idog::app {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "nav_core/vanishing_point_options.hpp"
+#include "nav_core/vision/vanishing_point_options.hpp"
 
 namespace idog::app {
 

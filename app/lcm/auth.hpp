@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::app::lcmbus {
 

@@ -25,7 +25,7 @@
 #include "app/bus/bus.hpp"
 #include "app/lcm/auth.hpp"
 #include "app/lcm/receive.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace lcm {
 class LCM;

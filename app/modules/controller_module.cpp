@@ -1,14 +1,14 @@
 // Controller (paper 3.4) as a module. Every control period it gathers the latest messages into
 // nav::ControlInputs, lets the guide controller decide, and publishes the drive command and the
 // status; transitions become speech and vibration (accessibility/guide_voice). What may be sent
-// is the supervisor's to say (nav_core/supervisor.hpp): every command, the guide's and the
+// is the supervisor's to say (nav_core/safety/supervisor.hpp): every command, the guide's and the
 // arrow keys', passes its Gate(), at every period, on every scan and at every stream's
 // deadline, so that a stop is at once and held for as long as its cause lasts. This file only
 // gathers the facts, arms the timers and says what the supervisor reports.
 #include "app/modules/controller_module.hpp"
 #include "app/bus/json.hpp"
 #include "app/tunables.hpp"
-#include "nav_core/safety_envelope.hpp"
+#include "nav_core/safety/safety_envelope.hpp"
 
 namespace idog::app {
 namespace {

@@ -8,8 +8,8 @@
 #include <optional>
 
 #include "app/modules/module.hpp"
-#include "nav_core/guide_controller.hpp"
-#include "nav_core/supervisor.hpp"
+#include "nav_core/guide/guide_controller.hpp"
+#include "nav_core/safety/supervisor.hpp"
 
 namespace idog::app {
 

@@ -17,9 +17,9 @@
 #include <opencv2/core/mat.hpp>
 
 #include "app/modules/module.hpp"
-#include "nav_core/drive_command.hpp"
-#include "nav_core/laser_scan.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/drive_command.hpp"
+#include "nav_core/laser/laser_scan.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::app {
 

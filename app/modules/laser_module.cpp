@@ -1,7 +1,7 @@
 // Laser (paper 3.3) as a module: scans from its ScanSource (the URG-04LX or the simulated
 // scanner), the spatial median filter, the returns in the robot's frame.
 #include "app/modules/laser_module.hpp"
-#include "nav_core/scan_filters.hpp"
+#include "nav_core/laser/scan_filters.hpp"
 
 namespace idog::app {
 

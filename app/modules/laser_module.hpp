@@ -8,7 +8,7 @@
 
 #include "app/modules/devices.hpp"
 #include "app/modules/module.hpp"
-#include "nav_core/laser_scan.hpp"
+#include "nav_core/laser/laser_scan.hpp"
 
 namespace idog::app {
 

@@ -28,7 +28,7 @@
 #include "app/clock.hpp"
 #include "app/config.hpp"
 #include "devices/sim/scenario.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::app {
 

@@ -1,6 +1,7 @@
 // The real devices behind the modules' interfaces (app/modules/devices.hpp): the camera, the
 // Hokuyo URG-04LX (SCIP 2.0) and the iRobot Create (Open Interface), each driver's events
 // logged under its module's name.
+#include <numbers>
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
@@ -15,7 +16,6 @@
 namespace idog::app {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // A camera (a V4L2 device, a video file or an image sequence): Read() blocks until a frame
 // comes, so the thread reads as fast as frames come and hands each over.
@@ -170,7 +170,7 @@ class CreateBase : public BaseDevice {
     // Create 1 rounds its angle badly (../shared/specs/create_oi.md, section 7), so this heading
     // drifts on a real base: the guide steers by vision and the walls, and uses it only to
     // limit an escape turn and to place a simulated camera and laser.
-    const double d = s.distance_mm / 1000.0, a = s.angle_deg * kPi / 180.0;
+    const double d = s.distance_mm / 1000.0, a = s.angle_deg * std::numbers::pi / 180.0;
     reading_.x_m += d * std::cos(reading_.yaw_rad + a / 2);
     reading_.y_m += d * std::sin(reading_.yaw_rad + a / 2);
     reading_.yaw_rad += a;

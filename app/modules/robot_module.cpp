@@ -1,7 +1,7 @@
 // Robot (paper 3.5) as a module: drive commands in to its BaseDevice (the Create or the
 // simulated base, app/modules/devices.hpp), the base's sensors and pose out, and the base's own
 // layer of the safety rules (DESIGN.md), decided by the supervisor's BaseGuard
-// (nav_core/supervisor.hpp): no drive command for the watchdog time stops it; a bumper, cliff or
+// (nav_core/safety/supervisor.hpp): no drive command for the watchdog time stops it; a bumper, cliff or
 // wheel drop stops it at once, before the controller has heard of it, and moving commands are
 // refused while one is active.
 #include "app/modules/robot_module.hpp"

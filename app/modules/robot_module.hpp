@@ -7,7 +7,7 @@
 
 #include "app/modules/devices.hpp"
 #include "app/modules/module.hpp"
-#include "nav_core/supervisor.hpp"
+#include "nav_core/safety/supervisor.hpp"
 
 namespace idog::app {
 

@@ -5,8 +5,8 @@
 
 #include "app/modules/vision_module.hpp"
 #include "devices/media/media.hpp"
-#include "nav_core/vanishing_point.hpp"
-#include "nav_core/vp_overlay.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
+#include "nav_core/vision/vp_overlay.hpp"
 
 namespace idog::app {
 VisionModule::VisionModule(ModuleContext& context) : Module(context) {}

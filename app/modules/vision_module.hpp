@@ -12,7 +12,7 @@
 
 #include "app/modules/devices.hpp"
 #include "app/modules/module.hpp"
-#include "nav_core/vanishing_point.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
 
 namespace idog::app {
 

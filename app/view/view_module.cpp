@@ -16,7 +16,7 @@
 #include "app/view/view_module.hpp"
 #include "app/tunables.hpp"
 #include "app/view/view_server.hpp"
-#include "nav_core/safety_envelope.hpp"
+#include "nav_core/safety/safety_envelope.hpp"
 
 namespace idog::app {
 namespace {

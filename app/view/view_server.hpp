@@ -29,7 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/view/view_protocol.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::app::view {
 

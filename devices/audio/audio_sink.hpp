@@ -11,7 +11,7 @@
 #include <memory>
 #include <string>
 
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::devices::audio {
 

@@ -20,7 +20,7 @@
 
 #include "devices/camera/v4l2_camera.hpp"
 #include "devices/media/media.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::devices::camera {
 

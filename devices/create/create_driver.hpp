@@ -24,7 +24,7 @@
 #include "devices/common/write_queue.hpp"
 
 #include "devices/create/oi_codec.hpp"
-#include "nav_core/drive_command.hpp"
+#include "nav_core/common/drive_command.hpp"
 
 namespace idog::devices::create {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "nav_core/drive_command.hpp"
+#include "nav_core/common/drive_command.hpp"
 
 namespace idog::devices::create {
 

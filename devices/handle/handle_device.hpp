@@ -21,7 +21,7 @@
 #include <boost/asio.hpp>
 
 #include "devices/handle/input_events.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/common/status.hpp"
 
 struct libevdev;
 

@@ -10,8 +10,8 @@
 #include <string_view>
 #include <vector>
 
-#include "nav_core/laser_scan.hpp"
-#include "nav_core/status.hpp"
+#include "nav_core/laser/laser_scan.hpp"
+#include "nav_core/common/status.hpp"
 
 namespace idog::devices::hokuyo {
 

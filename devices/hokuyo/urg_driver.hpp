@@ -25,7 +25,7 @@
 #include "devices/common/write_queue.hpp"
 
 #include "devices/hokuyo/scip_codec.hpp"
-#include "nav_core/laser_scan.hpp"
+#include "nav_core/laser/laser_scan.hpp"
 
 namespace idog::devices::hokuyo {
 

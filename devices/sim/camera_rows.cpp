@@ -7,7 +7,7 @@
 #define IDOG_RESAMPLE_AVX2 1
 #endif
 
-#include "nav_core/vector_clones.hpp"  // The per-row passes are written to be vectorised.
+#include "nav_core/vision/kernels/vector_clones.hpp"  // The per-row passes are written to be vectorised.
 
 namespace idog::devices::sim {
 

@@ -2,6 +2,7 @@
 
 #include "devices/common/small_file.hpp"
 
+#include <numbers>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,14 +13,13 @@
 #include <toml++/toml.h>
 
 #include "devices/common/toml_reader.hpp"
-#include "nav_core/guide_controller.hpp"
-#include "nav_core/people_tracker.hpp"
+#include "nav_core/guide/guide_controller.hpp"
+#include "nav_core/laser/people_tracker.hpp"
 
 namespace idog::devices::sim {
 namespace {
 
 using devices::TableReader;
-constexpr double kPi = 3.14159265358979323846;
 
 const toml::table* SubTable(const toml::table& root, const std::string& key,
                             const std::string& source, std::vector<std::string>& errors) {
@@ -71,7 +71,7 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
       << "\nlighting = " << Num(w.lighting) << "\ntexture_seed = " << w.texture_seed << "\n";
   }
   o << "\n[start]\nx_m = " << Num(s.start.x_m) << "\ny_m = " << Num(s.start.y_m)
-    << "\nheading_deg = " << Num(s.start.yaw_rad * 180 / kPi) << "\n";
+    << "\nheading_deg = " << Num(s.start.yaw_rad * 180 / std::numbers::pi) << "\n";
   for (const Obstacle& ob : w.obstacles) {
     o << "\n[[obstacles]]\nx_m = " << Num(ob.centre_m.x) << "\ny_m = " << Num(ob.centre_m.y)
       << "\n";
@@ -116,7 +116,7 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
   if (s.odometry_origin) {
     o << "\n[odometry]\nx_m = " << Num(s.odometry_origin->x_m)
       << "\ny_m = " << Num(s.odometry_origin->y_m)
-      << "\nheading_deg = " << Num(s.odometry_origin->yaw_rad * 180 / kPi) << "\n";
+      << "\nheading_deg = " << Num(s.odometry_origin->yaw_rad * 180 / std::numbers::pi) << "\n";
   }
   return o.str();
 }
@@ -125,14 +125,14 @@ RobotPose OdometryPose(const Scenario& s, const RobotPose& world) {
   if (!s.odometry_origin) return world;
   const RobotPose& o = *s.odometry_origin;
   const cv::Point2d p = nav::Pose2d{o.x_m, o.y_m, o.yaw_rad}.ToRobot({world.x_m, world.y_m});
-  return {p.x, p.y, std::remainder(world.yaw_rad - o.yaw_rad, 2 * kPi)};
+  return {p.x, p.y, std::remainder(world.yaw_rad - o.yaw_rad, 2 * std::numbers::pi)};
 }
 
 RobotPose WorldPose(const Scenario& s, const RobotPose& odometry) {
   if (!s.odometry_origin) return odometry;
   const RobotPose& o = *s.odometry_origin;
   const cv::Point2d p = nav::Pose2d{o.x_m, o.y_m, o.yaw_rad}.ToWorld({odometry.x_m, odometry.y_m});
-  return {p.x, p.y, std::remainder(odometry.yaw_rad + o.yaw_rad, 2 * kPi)};
+  return {p.x, p.y, std::remainder(odometry.yaw_rad + o.yaw_rad, 2 * std::numbers::pi)};
 }
 
 ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
@@ -191,7 +191,7 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     r.Number("x_m", s.start.x_m, on_map ? -1e4 : -1, on_map ? 1e4 : 2000);
     r.Number("y_m", s.start.y_m, on_map ? -1e4 : -10, on_map ? 1e4 : 10);
     r.Number("heading_deg", heading_deg, -180, 180);
-    s.start.yaw_rad = heading_deg * kPi / 180;
+    s.start.yaw_rad = heading_deg * std::numbers::pi / 180;
     r.RejectUnknown();
   }
   if (const toml::node* n = root.get("obstacles")) {
@@ -345,7 +345,7 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     r.Number("x_m", o.x_m, -1e5, 1e5);
     r.Number("y_m", o.y_m, -1e5, 1e5);
     r.Number("heading_deg", heading_deg, -180, 180);
-    o.yaw_rad = heading_deg * kPi / 180;
+    o.yaw_rad = heading_deg * std::numbers::pi / 180;
     r.RejectUnknown();
     s.odometry_origin = o;
   }

@@ -6,7 +6,7 @@
 
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/world.hpp"
-#include "nav_core/drive_command.hpp"
+#include "nav_core/common/drive_command.hpp"
 
 namespace idog::devices::sim {
 

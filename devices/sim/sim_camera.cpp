@@ -1,5 +1,6 @@
 #include "devices/sim/sim_camera.hpp"
 
+#include <numbers>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,12 +10,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "devices/sim/camera_rows.hpp"
-#include "nav_core/gaussian_blur.hpp"
+#include "nav_core/vision/kernels/gaussian_blur.hpp"
 
 namespace idog::devices::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kCameraRangeM = 40.0;  // Metres; a 0.5 m box there is 8 pixels wide.
 constexpr double kFacadeHeightM = 9.0;
 constexpr int kNoiseImages = 8;
@@ -47,11 +47,11 @@ enum class Backdrop { kNone, kCorridorWall, kDoor, kDoorFrame, kEndWall, kFacade
 
 }  // namespace
 
-double CameraModel::FocalPx() const { return width / 2.0 / std::tan(hfov_deg * kPi / 360.0); }
+double CameraModel::FocalPx() const { return width / 2.0 / std::tan(hfov_deg * std::numbers::pi / 360.0); }
 
 SimCamera::SimCamera(const CameraModel& model) : model_(model) {
   const double f = model.FocalPx(), cx = model.width / 2.0, cy = model.height / 2.0;
-  const double th = model.tilt_deg * kPi / 180.0, c = std::cos(th), s = std::sin(th);
+  const double th = model.tilt_deg * std::numbers::pi / 180.0, c = std::cos(th), s = std::sin(th);
   // A pixel (u, v) of the tilted camera looks along (forward, left, up) = R(tilt) (1, l, up)
   // with l = -(u + 0.5 - cx) / f, up = -(v + 0.5 - cy) / f: forward c + up s, up -s + up c,
   // both of v alone. So each row of the tilted image is one row of a level camera, looking up
@@ -522,7 +522,7 @@ cv::Mat SimCamera::Render(const World& w, const RobotPose& pose, double t_s,
   cv::Mat frame;
   if (model_.blur_sigma > 0) {
     // cv::GaussianBlur(gray_, gray_, cv::Size(0, 0), sigma)'s pixels: OpenCV's kernel size for
-    // 8-bit images at that sigma and its fixed-point arithmetic (nav_core/gaussian_blur.hpp),
+    // 8-bit images at that sigma and its fixed-point arithmetic (nav_core/vision/kernels/gaussian_blur.hpp),
     // straight into the frame (in place, OpenCV would copy the image first, and the frame
     // would be a third copy).
     const int taps = cvRound(model_.blur_sigma * 6.0 + 1.0) | 1;

@@ -8,7 +8,7 @@
 
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/world.hpp"
-#include "nav_core/laser_scan.hpp"
+#include "nav_core/laser/laser_scan.hpp"
 
 namespace idog::devices::sim {
 

@@ -184,7 +184,7 @@ std::string LastSaid(const SimResult& r) { return r.speech.empty() ? "" : r.spee
 
 // The Intel lab's bend (issue 13), where the building's loop turns south through an open hall
 // with furniture in it: crossed while going round things, the way on is what vision and the
-// walls see hold still (nav_core/steady_bearing.hpp). On these textures (what the camera sees,
+// walls see hold still (nav_core/guide/steady_bearing.hpp). On these textures (what the camera sees,
 // nothing else changed) the held direction of the corridor before the bend led it on into the
 // hall, where it stopped: "The corridor ends. Left or right?". (The user asks for the right
 // there since the walls are remembered where they were seen; before, they moved with the

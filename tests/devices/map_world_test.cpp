@@ -20,7 +20,7 @@
 #include "devices/sim/scenario.hpp"
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/sim_lidar.hpp"
-#include "nav_core/vanishing_point.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
 #include "tests/support/test_dir.hpp"
 
 namespace idog::devices::sim {

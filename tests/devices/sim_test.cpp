@@ -9,7 +9,7 @@
 #include "devices/sim/sim_base.hpp"
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/sim_lidar.hpp"
-#include "nav_core/vanishing_point.hpp"
+#include "nav_core/vision/vanishing_point.hpp"
 
 namespace idog::devices::sim {
 namespace {

@@ -1,5 +1,6 @@
 #include "tests/emulators/create_emulator.hpp"
 
+#include <numbers>
 #include <cmath>
 
 namespace idog::testing {
@@ -221,7 +222,7 @@ void CreateEmulator::Tick() {
 }
 
 void CreateEmulator::Integrate(double dt_s) {
-  constexpr double kWheelBaseMm = 258, kPi = 3.14159265358979323846;
+  constexpr double kWheelBaseMm = 258;
   const auto mode = state_.oi_mode;
   if (mode != devices::create::OiMode::kSafe && mode != devices::create::OiMode::kFull) return;
   double forward = 0, yaw_rate = 0;  // mm/s, rad/s.
@@ -237,7 +238,7 @@ void CreateEmulator::Integrate(double dt_s) {
     yaw_rate = velocity_ / static_cast<double>(radius_);
   }
   odometry_mm_ += forward * dt_s;
-  odometry_deg_ += yaw_rate * dt_s * 180 / kPi;
+  odometry_deg_ += yaw_rate * dt_s * 180 / std::numbers::pi;
   const double mm = std::trunc(odometry_mm_), deg = std::trunc(odometry_deg_);
   odometry_mm_ -= mm;
   odometry_deg_ -= deg;

@@ -4,6 +4,7 @@
 // It prints the path to give as the LIDAR port and serves until interrupted. --data replays real
 // URG-04LX scans; --corridor serves the scan of a straight corridor that wide, the robot in its
 // middle facing along it (the walls' returns within the URG-04LX's 5.6 m, nothing beyond).
+#include <numbers>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -43,11 +44,10 @@ int main(int argc, char** argv) {
     o.scans = real.ranges;
   }
   if (corridor_m > 0) {
-    constexpr double kPi = 3.14159265358979323846;
     // Steps 44..725, 1024 to the revolution, step 384 straight ahead (../shared/specs/scip2.md).
     std::vector<std::uint16_t> ranges;
     for (int step = 44; step <= 725; ++step) {
-      const double a = (step - 384) * 2 * kPi / 1024;
+      const double a = (step - 384) * 2 * std::numbers::pi / 1024;
       const double s = std::abs(std::sin(a));
       const double r = s > 1e-6 ? corridor_m / 2 / s : 1e9;
       ranges.push_back(r <= 5.6 ? static_cast<std::uint16_t>(std::lround(r * 1000)) : 0);

@@ -1,0 +1,556 @@
+#include "nav_core/guide/guide_controller.hpp"
+#include "nav_core/common/geometry.hpp"
+
+#include <numbers>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace idog::nav {
+namespace {
+// Passing steers for its target across the corridor over this distance ahead.
+constexpr double kPassLookaheadM = 0.6;
+// Kept between the envelope's corner and a wall when turning toward it while passing.
+constexpr double kWallAngleMarginM = 0.10;
+constexpr double kDodgeLookaheadM = 0.4;  // Getting out of someone's way: sooner.
+// Passing begins when the way past lies this far from the line, and ends back within the
+// second of it; no room for this long is waiting (debounced, so that nothing is said twice).
+constexpr double kPassBeginM = 0.15;
+constexpr double kPassEndM = 0.08;
+constexpr double kNoGapWaitS = 0.3;
+// A way past on a new side is said when it has been the choice this long.
+constexpr double kAnnounceHoldS = 0.6;
+// A pass on the side last said, begun again within this distance along of where that was said,
+// is the same thing: not said again.
+constexpr double kPassSaidAgainM = 1.5;
+// Held below this speed and turned more than kAlignRad from the way to go: turn on the spot.
+constexpr double kCreepMps = 0.02;
+// Held short: slower than this, or within kHeldNearM of where it would stop.
+constexpr double kHeldMps = 0.05;
+constexpr double kHeldNearM = 0.3;
+constexpr double kAlignRad = 10.0 * std::numbers::pi / 180.0;
+// A wall not fitted for a moment is remembered this long.
+constexpr double kWallMemoryS = 5.0;
+// A wall fit is the corridor's only when it runs within this of the corridor's direction.
+constexpr double kWallAgreeRad = 6.0 * std::numbers::pi / 180.0;
+// Vision and the walls correct the held corridor direction only while the robot is turned
+// less than this from it.
+constexpr double kSureHeadingRad = 15.0 * std::numbers::pi / 180.0;
+// The held corridor direction moves this share of the way to what is seen each period, on the
+// line (and at a bend while passing).
+constexpr double kFollowGain = 0.2;
+
+double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+}  // namespace
+
+Status ControlOptions::Validate() const {
+  if (!(period_s >= kPeriodRangeS.min && period_s <= kPeriodRangeS.max)) {
+    return Status::Error("control option 'period_s' must be from " + Num(kPeriodRangeS.min) +
+                         " to " + Num(kPeriodRangeS.max) + " s");
+  }
+  if (!(max_speed_mps > 0 && max_speed_mps <= 0.5)) {
+    return Status::Error("control option 'max_speed_mps' must be more than 0 and at most 0.5");
+  }
+  if (!(set_speed_mps > 0 && set_speed_mps <= max_speed_mps)) {
+    return Status::Error(
+        "control option 'set_speed_mps' must be more than 0 and at most "
+        "max_speed_mps");
+  }
+  if (!(accel_mps2 > 0 && accel_mps2 <= 2)) {
+    return Status::Error("control option 'accel_mps2' must be more than 0 and at most 2");
+  }
+  if (!(camera_hfov_deg >= kCameraHfovRangeDeg.min && camera_hfov_deg <= kCameraHfovRangeDeg.max)) {
+    return Status::Error("control option 'camera_hfov_deg' must be from " +
+                         Num(kCameraHfovRangeDeg.min) + " to " + Num(kCameraHfovRangeDeg.max));
+  }
+  if (!(vision_weight >= 0 && vision_weight <= 1)) {
+    return Status::Error("control option 'vision_weight' must be 0 to 1");
+  }
+  if (!(lookahead_m > 0.1)) return Status::Error("control option 'lookahead_m' must be > 0.1 m");
+  if (!(max_curvature_per_m > 0)) {
+    return Status::Error("control option 'max_curvature_per_m' must be more than 0");
+  }
+  if (!(spin_speed_mps > 0 && spin_speed_mps <= 0.5)) {
+    return Status::Error("control option 'spin_speed_mps' must be more than 0 and at most 0.5");
+  }
+  if (!(max_resume_turn_deg > 0 && max_resume_turn_deg <= max_escape_turn_deg)) {
+    return Status::Error(
+        "control option 'max_resume_turn_deg' must be more than 0 and at most "
+        "max_escape_turn_deg");
+  }
+  const JunctionOptions& j = junctions;
+  if (!(j.min_turn_width_m >= 0.6 && j.min_turn_width_m <= 5)) {
+    return Status::Error("guide option 'min_turn_width_m' must be 0.6 to 5 m");
+  }
+  if (!(j.min_turn_depth_m >= 0.3 && j.min_turn_depth_m <= 5)) {
+    return Status::Error("guide option 'min_turn_depth_m' must be 0.3 to 5 m");
+  }
+  if (!(j.announce_every_s >= 0 && j.announce_every_s <= 60)) {
+    return Status::Error("guide option 'announce_every_s' must be 0 to 60 s");
+  }
+  if (!(j.turn_lead_m >= -1 && j.turn_lead_m <= 2) || !(j.end_stop_m >= 0.6 && j.end_stop_m <= 4) ||
+      !(j.turned_deg > 1 && j.turned_deg <= 45)) {
+    return Status::Error(
+        "guide options: turn_lead_m must be -1 to 2 m, end_stop_m 0.6 to 4 m, turned_deg 1 to 45");
+  }
+  if (const Status s = pid.Validate(); !s.ok()) return s;
+  if (const Status s = passing.Validate(); !s.ok()) return s;
+  return envelope.Validate();
+}
+
+const char* ToString(HeadingSource source) {
+  switch (source) {
+    case HeadingSource::kNone:
+      return "none";
+    case HeadingSource::kVision:
+      return "vision";
+    case HeadingSource::kWalls:
+      return "walls";
+    case HeadingSource::kFused:
+      return "vision+walls";
+  }
+  return "?";
+}
+
+GuideController::GuideController(const ControlOptions& options)
+    : options_(options), machine_(options.state), pid_([&] {
+        PidOptions p = options.pid;
+        p.output_min = -options.max_curvature_per_m;
+        p.output_max = options.max_curvature_per_m;
+        return p;
+      }()) {}
+
+Status GuideController::Retune(const ControlOptions& o) {
+  ControlOptions next = options_;
+  next.pid.kp = o.pid.kp;
+  next.pid.ki = o.pid.ki;
+  next.pid.kd = o.pid.kd;
+  next.centering_gain = o.centering_gain;
+  next.envelope = o.envelope;
+  if (Status s = next.Validate(); !s.ok()) return s;
+  options_ = next;
+  pid_.set_gains(next.pid.kp, next.pid.ki, next.pid.kd);
+  return Status::Ok();
+}
+
+ControlOutput GuideController::Update(std::chrono::nanoseconds now, const ControlInputs& in) {
+  ControlOutput out;
+  const double dt = last_
+                        ? std::clamp(std::chrono::duration<double>(now - *last_).count(), 0.0, 1.0)
+                        : options_.period_s;
+  last_ = now;
+
+  // The envelope at the speed it moves at; while avoiding (stopped), at the speed it would
+  // resume at, so that it resumes only when it can go on, not to creep in and stop again.
+  const double envelope_speed = machine_.state() == GuideState::kAvoiding
+                                    ? std::min(options_.set_speed_mps, options_.max_speed_mps)
+                                    : speed_mps_;
+  out.envelope = EvaluateEnvelope(in.points_in_robot_frame, envelope_speed, options_.envelope);
+  out.corridor = EstimateCorridor(in.points_in_robot_frame, options_.walls);
+
+  // The corridor's direction relative to the robot (+ = to the left). A VP right of the
+  // principal point (deviation > 128) means the corridor runs to the right.
+  std::optional<double> vision;
+  if (in.vision_deviation) {
+    const double t = std::tan(options_.camera_hfov_deg * std::numbers::pi / 360.0);
+    vision = -std::atan((*in.vision_deviation - 127.5) / 127.5 * t);
+  }
+  const std::optional<double> walls = out.corridor.heading_rad;
+  if (vision && walls) {
+    out.source = HeadingSource::kFused;
+    out.heading_error_rad =
+        options_.vision_weight * *vision + (1 - options_.vision_weight) * *walls;
+  } else if (vision) {
+    out.source = HeadingSource::kVision;
+    out.heading_error_rad = *vision;
+  } else if (walls) {
+    out.source = HeadingSource::kWalls;
+    out.heading_error_rad = *walls;
+  }
+  double lateral = 0;
+  if (out.corridor.centre_offset_m) {
+    const double max_lateral = options_.max_lateral_deg * std::numbers::pi / 180.0;
+    lateral = std::clamp(
+        std::atan(options_.centering_gain * *out.corridor.centre_offset_m / options_.lookahead_m),
+        -max_lateral, max_lateral);
+    const double align = options_.align_first_deg * std::numbers::pi / 180.0;
+    lateral *= std::clamp(1.0 - std::abs(out.heading_error_rad) / align, 0.0, 1.0);
+  }
+  out.error_rad = out.heading_error_rad + lateral;
+
+  GuideEvents events = in.events;
+  events.envelope_occupied = out.envelope.occupied;
+  UpdateWay(now, in, dt, out, events);
+  UpdateJunctions(now, out, events);
+  if (turning_around_ && turn_target_yaw_) {
+    // All the way round on the spot (issue 13): the round base turns within its own footprint
+    // and nothing moves forward, so what the envelope holds ahead is not in the turn's way.
+    // Avoiding it would spin away, back against the turn, again and again (in a corridor of
+    // the CSAIL floor plan, with something 1.3 m off at 45 degrees: blocked after four
+    // tries). The gate still refuses any forward command into it, and what stands ahead
+    // once it faces the new way is met as ever.
+    events.envelope_occupied = false;
+  }
+  if (way_ != WayState::kOnLine) {
+    // Passing (or holding its lane while waiting): steer for the chosen place across the corridor,
+    // at up to max_pass_deg to the corridor's direction, which stays the reference (the line of
+    // travel is kept).
+    const double max_pass =
+        (out.pass.steep ? options_.passing.max_dodge_deg : options_.passing.max_pass_deg) * std::numbers::pi /
+        180.0;
+    // Never pointing the envelope into a wall: toward a wall d away, at most the angle at
+    // which the envelope's far corner (its length L at this speed, its half width w) stays
+    // inside it, L sin(a) + w <= d - margin; parallel when there is no room at all (a random
+    // world had it turn into a narrow gap so steeply that the envelope met the wall and it
+    // spun there, issue 15).
+    const double reach = options_.envelope.LengthM(speed_mps_);
+    const double half = options_.envelope.HalfWidthM();
+    auto toward_wall = [&](const std::optional<double>& wall) {
+      if (!wall) return max_pass;
+      const double room = (std::abs(*wall) - half - kWallAngleMarginM) / reach;
+      return std::clamp(std::asin(std::clamp(room, 0.0, 1.0)), 0.0, max_pass);
+    };
+    lateral = std::clamp(
+        std::atan(out.pass.target_m / (out.pass.oncoming ? kDodgeLookaheadM : kPassLookaheadM)),
+        -toward_wall(out.pass.right_wall_m), toward_wall(out.pass.left_wall_m));
+    out.error_rad = out.pass_heading_rad + lateral;
+  }
+  if (turn_target_yaw_) {
+    // Turning (issue 13): toward the new corridor's direction by odometry, nothing else.
+    out.error_rad = WrapAngle(*turn_target_yaw_ - pose_.yaw_rad);
+  }
+  if (machine_.state() == GuideState::kAvoiding && avoid_start_yaw_ && in.odometry_yaw_rad) {
+    const double turned =
+        std::abs(WrapAngle(*in.odometry_yaw_rad - *avoid_start_yaw_));
+    events.escape_turn_exhausted = turned > options_.max_escape_turn_deg * std::numbers::pi / 180.0;
+    // Clear only when turned away from the line of travel: not a way on; keep turning.
+    if (turned > options_.max_resume_turn_deg * std::numbers::pi / 180.0) events.envelope_occupied = true;
+  }
+  // Near the corridor's end with the way on asked for and found (issue 13), the end wall fills
+  // the camera's view before the turn is due: odometry holds the corridor's direction for the
+  // last metre or two, the laser watches the way, and the opening's middle or the end stop
+  // makes the turn (the CSAIL floor plan's sideways step: paused "The corridor ends" 0.3 s
+  // before the turn asked for was due).
+  const bool to_the_turn = out.source == HeadingSource::kNone && !turn_target_yaw_ &&
+                           pending_turn_ && turn_at_ && corridor_yaw_ && events.corridor_end_near;
+  if (to_the_turn && way_ == WayState::kOnLine) out.error_rad = out.pass_heading_rad;
+  // Turning, the heading is odometry's toward the new corridor: the old one's vision and walls
+  // are gone from view, the new one's not yet in it (issue 13).
+  events.heading_available =
+      out.source != HeadingSource::kNone || turn_target_yaw_.has_value() || to_the_turn;
+  out.transition = machine_.Update(now, events);
+  out.state = machine_.state();
+  if (out.transition && out.state == GuideState::kAvoiding &&
+      out.envelope.centroid_in_robot_frame) {
+    // Turn away from the obstacle: spin right when it is on the left.
+    spin_left_ = out.envelope.centroid_in_robot_frame->y <= 0;
+  }
+  if (out.transition && out.state == GuideState::kAvoiding) avoid_start_yaw_ = in.odometry_yaw_rad;
+
+  switch (out.state) {
+    case GuideState::kGuiding: {
+      out.curvature_per_m = pid_.Update(now, out.error_rad);
+      // Slower while turning onto the corridor's line; not while passing, whose turns are
+      // chosen and bounded (max_pass_deg, max_curvature_per_m), and must be quick to get out
+      // of someone's way.
+      const double slow =
+          way_ == WayState::kPassing
+              ? 1.0
+              : std::clamp(1.0 - 0.7 * std::abs(out.error_rad) / options_.slow_turn_error_rad, 0.3,
+                           1.0);
+      const double target = std::min(
+          std::min(options_.set_speed_mps, options_.max_speed_mps) * slow, out.speed_limit_mps);
+      const double step = options_.accel_mps2 * dt;
+      speed_mps_ = std::clamp(target, speed_mps_ - step, speed_mps_ + step);
+      out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
+      if (turning_around_) {
+        // All the way round on the spot (no forward motion), the user beside the handle.
+        speed_mps_ = 0;
+        out.command = Spin(options_.spin_speed_mps, out.error_rad > 0);
+      } else if (speed_mps_ < kCreepMps && target < kCreepMps &&
+                 std::abs(out.error_rad) > kAlignRad) {
+        // Held short by what is ahead while turned from the way it must go: turn on the
+        // spot (no forward motion) to face it, rather than stand turned forever.
+        speed_mps_ = 0;
+        out.command = Spin(options_.spin_speed_mps, out.error_rad > 0);
+      }
+      break;
+    }
+    case GuideState::kAvoiding: {
+      // Paper 3.4: the error is pushed to its bound, away from the centroid, and the forward
+      // speed is bang-bang: zero while the envelope is occupied. The brake is at once and held
+      // (issue 11: a ramp down from the guiding speed sent forward arcs into the obstacle for
+      // half a second after the first stop); the robot spins in place until it clears.
+      pid_.Reset();
+      speed_mps_ = 0;
+      out.curvature_per_m = (spin_left_ ? 1 : -1) * options_.max_curvature_per_m;
+      out.error_rad = (spin_left_ ? 1 : -1) * std::numbers::pi / 2;
+      out.command = Spin(options_.spin_speed_mps, spin_left_);
+      break;
+    }
+    case GuideState::kIdle:
+    case GuideState::kPaused:
+    case GuideState::kFault:
+      // A stop is a stop: velocity 0 at once (DESIGN.md, safety rules).
+      pid_.Reset();
+      speed_mps_ = 0;
+      out.command = DriveCommand::Stop();
+      break;
+  }
+  out.speed_mps = speed_mps_;
+  last_curvature_per_m_ = out.command.IsStop() ? 0 : out.curvature_per_m;
+  return out;
+}
+
+void GuideController::ResetWay() {
+  way_ = WayState::kOnLine;
+  pass_side_ = PassSide::kNone;
+  pending_side_ = PassSide::kNone;
+  last_said_side_ = PassSide::kNone;
+  no_gap_since_.reset();
+  waiting_for_person_ = false;
+  said_waiting_ = false;
+  said_narrow_ = false;
+  one_at_a_time_going_ = false;
+  narrow_going_ = false;
+  last_target_from_line_m_.reset();
+  from_line_m_ = 0;
+  corridor_yaw_.reset();
+  seen_steady_.Clear();
+  wall_at_[0].reset();
+  wall_at_[1].reset();
+}
+
+void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInputs& in, double dt,
+                                ControlOutput& out, GuideEvents& events) {
+  // Where the robot is: the base's odometry, or dead reckoning from what was commanded.
+  if (in.odometry_yaw_rad) {
+    pose_.yaw_rad = *in.odometry_yaw_rad;
+  } else {
+    pose_.yaw_rad += speed_mps_ * last_curvature_per_m_ * dt;
+  }
+  if (in.odometry_xy_m) {
+    pose_.x_m = in.odometry_xy_m->x;
+    pose_.y_m = in.odometry_xy_m->y;
+  } else {
+    pose_.x_m += speed_mps_ * std::cos(pose_.yaw_rad) * dt;
+    pose_.y_m += speed_mps_ * std::sin(pose_.yaw_rad) * dt;
+  }
+  // The corridor's direction in the odometry frame: followed while on the line, held (only
+  // slowly corrected) while passing, so that the way past is planned and steered by odometry,
+  // which has no lag, against a reference that turning does not disturb.
+  const bool measured = out.source != HeadingSource::kNone;
+  if (measured && !turn_target_yaw_) {
+    const double seen = pose_.yaw_rad + out.heading_error_rad;
+    if (!corridor_yaw_) {
+      corridor_yaw_ = seen;
+    } else {
+      // Turned far from the corridor (passing), vision and the wall fits are least sure.
+      const double off = std::abs(WrapAngle(*corridor_yaw_ - pose_.yaw_rad));
+      const double gain = way_ == WayState::kOnLine ? kFollowGain
+                          : off < kSureHeadingRad   ? 0.02
+                                                    : 0.0;
+      *corridor_yaw_ += gain * WrapAngle(seen - *corridor_yaw_);
+      // But where what is seen holds still while the robot goes round things, the corridor has
+      // bent, and the held direction follows it (steady_bearing.hpp: crossing the Intel lab's
+      // bend past its furniture, the direction from before the bend led on into a hall).
+      seen_steady_.Add(Seconds(now), seen);
+      if (way_ != WayState::kOnLine) {
+        if (const std::optional<double> steady = seen_steady_.Steady(Seconds(now))) {
+          const double bent = WrapAngle(*steady - *corridor_yaw_);
+          if (std::abs(bent) > kSureHeadingRad) *corridor_yaw_ += kFollowGain * bent;
+        }
+      }
+      // Except where both walls are fitted and run together, away from the held direction:
+      // that is the corridor bending, not a short piece of wall seen askew, and the held
+      // direction follows them (a pass through the Intel lab's bend steered into its corner
+      // by the direction from before it, issue 14).
+      const std::optional<WallFit>& l = out.corridor.left;
+      const std::optional<WallFit>& r = out.corridor.right;
+      if (way_ != WayState::kOnLine && l && r &&
+          std::abs(l->angle_rad - r->angle_rad) < kWallAgreeRad) {
+        const double walls = pose_.yaw_rad + *out.corridor.heading_rad;  // Their mean.
+        if (std::abs(WrapAngle(walls - *corridor_yaw_)) > kWallAgreeRad) {
+          *corridor_yaw_ += kFollowGain * WrapAngle(walls - *corridor_yaw_);
+        }
+      }
+    }
+  }
+  // Turning, the old corridor's directions are not the new one's.
+  if (turn_target_yaw_) seen_steady_.Clear();
+  const double heading = corridor_yaw_ ? WrapAngle(*corridor_yaw_ - pose_.yaw_rad)
+                                       : out.heading_error_rad;
+  out.pass_heading_rad = heading;
+  // The scan's returns where they are now, from the robot as it is now.
+  std::vector<cv::Point2d> points = in.points_in_robot_frame;
+  if (in.scan_pose && in.odometry_xy_m && in.odometry_yaw_rad) {
+    for (cv::Point2d& p : points) p = pose_.ToRobot(in.scan_pose->ToWorld(p));
+  }
+  // The walls, remembered where a fit is missing for a moment (turned to pass, the far wall
+  // leaves the window the fit looks in): a point on each and the direction it ran, in the
+  // odometry frame, measured from where the robot is now (a coordinate across the corridor
+  // from odometry's origin moved by that distance times each correction of the direction).
+  const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  const cv::Point2d across(-std::sin(cy), std::cos(cy));  // To the left.
+  CorridorEstimate walls_seen = out.corridor;
+  std::optional<WallFit>* fits[2] = {&walls_seen.left, &walls_seen.right};
+  for (int side = 0; side < 2; ++side) {
+    // A fit that does not run along the corridor is not its wall (turned to pass, the fit
+    // window holds only a short piece of it, or an obstacle's side).
+    if (*fits[side] && corridor_yaw_ &&
+        std::abs(WrapAngle((*fits[side])->angle_rad - heading)) > kWallAgreeRad) {
+      fits[side]->reset();
+    }
+    if (*fits[side]) {
+      wall_at_[side] = Here() + across * (*fits[side])->offset_m;
+      wall_yaw_[side] = cy;
+      wall_seen_[side] = now;
+    } else if (wall_at_[side] && Seconds(now - wall_seen_[side]) < kWallMemoryS) {
+      // The wall as it was seen: through that point, along the corridor's direction then.
+      const cv::Point2d n(-std::sin(wall_yaw_[side]), std::cos(wall_yaw_[side]));
+      WallFit w;
+      w.offset_m = n.dot(*wall_at_[side] - Here());
+      w.angle_rad = WrapAngle(wall_yaw_[side] - pose_.yaw_rad);
+      *fits[side] = w;
+    }
+  }
+  const std::vector<bool> walls = WallReturns(points, walls_seen, options_.passing.wall_band_m);
+  if (in.scan_count == 0 || in.scan_count != last_scan_ ||
+      owners_.size() != in.points_in_robot_frame.size()) {
+    owners_ = tracker_.Update(Seconds(now), pose_, points, walls);
+    last_scan_ = in.scan_count;
+  }
+  const std::vector<int>& owners = owners_;
+  std::vector<bool> moving;
+  for (const Track& t : tracker_.tracks()) moving.push_back(tracker_.Moving(t));
+
+  // The line of travel: the corridor's middle when both walls are known; else where the robot
+  // was when it left the line, by dead reckoning across the corridor's direction.
+  if (measured || corridor_yaw_) from_line_m_ += speed_mps_ * std::sin(-heading) * dt;
+  if (walls_seen.left && walls_seen.right) {
+    from_line_m_ = -0.5 * (walls_seen.left->offset_m + walls_seen.right->offset_m);
+  } else if (way_ == WayState::kOnLine) {
+    from_line_m_ = 0;
+  }
+
+  const bool guiding = machine_.state() == GuideState::kGuiding;
+  shut_ahead_ = false;
+  if (!guiding && machine_.state() != GuideState::kAvoiding) ResetWay();
+  PassInputs pin;
+  pin.points = &points;
+  pin.walls = &walls;
+  pin.owners = &owners;
+  pin.tracks = &tracker_.tracks();
+  pin.moving = &moving;
+  pin.pose = pose_;
+  pin.corridor = walls_seen;
+  pin.heading_rad = heading;
+  pin.line_m = -from_line_m_;
+  pin.speed_mps = speed_mps_;
+  pin.previous_target_from_line_m = last_target_from_line_m_;
+  pin.narrow_going = narrow_going_;
+  pin.one_at_a_time_going = one_at_a_time_going_;
+  const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
+                         options_.envelope.front_clearance_m};
+  out.pass = ChooseWayPast(pin, shape, options_.passing);
+  narrow_going_ = guiding && out.pass.narrow;
+  one_at_a_time_going_ = guiding && out.pass.one_at_a_time;
+  out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
+  // What is beside and ahead, in the corridor's frame (issue 13).
+  out.openings = FindOpenings(
+      points, heading,
+      walls_seen.left ? std::optional<double>(walls_seen.left->offset_m) : std::nullopt,
+      walls_seen.right ? std::optional<double>(walls_seen.right->offset_m) : std::nullopt,
+      options_.junctions.openings);
+  if (turn_target_yaw_) {
+    // Turning: the corner is no obstacle to pass; the envelope and the speed limit still hold.
+    way_ = WayState::kOnLine;
+    out.way = way_;
+    return;
+  }
+  if (!guiding) {
+    out.way = way_;
+    return;
+  }
+
+  // No gap counts from when the robot is held short by what is ahead (at most a little way
+  // from where it stops), so that the way is called blocked after looking from close by.
+  const double stop_at = shape.radius_m + shape.front_clearance_m + options_.passing.stop_margin_m;
+  const bool held = speed_mps_ < kHeldMps || out.pass.free_ahead_m < stop_at + kHeldNearM;
+  shut_ahead_ = held && !out.pass.gap;
+  if (!out.pass.gap && !held) {
+    // Not there yet: go on toward it (standing aside, if someone is coming).
+    last_target_from_line_m_.reset();
+    no_gap_since_.reset();
+    if (way_ == WayState::kOnLine && std::abs(out.pass.from_line_m) >= kPassBeginM)
+      way_ = WayState::kPassing;
+    out.way = way_;
+    return;
+  }
+  if (!out.pass.gap) {
+    last_target_from_line_m_.reset();
+    if (!no_gap_since_) no_gap_since_ = now;
+    const double waited = Seconds(now - *no_gap_since_);
+    if (way_ != WayState::kWaiting && waited >= kNoGapWaitS) {
+      way_ = WayState::kWaiting;
+      waiting_for_person_ = out.pass.blocker_moving;
+      // Said once until the way is clear again, not at every flicker of the gap.
+      if (!said_waiting_) {
+        out.way_event =
+            waiting_for_person_ ? WayEvent::kWaitingForPerson : WayEvent::kWaitingNoRoom;
+      }
+      said_waiting_ = true;
+    }
+    // Someone walking will pass; something standing, with no way round, is the way blocked.
+    events.no_way_past = waited >= options_.passing.blocked_after_s;
+    out.way = way_;
+    return;
+  }
+  no_gap_since_.reset();
+  last_target_from_line_m_ = out.pass.from_line_m;
+  if (way_ == WayState::kWaiting) way_ = WayState::kOnLine;
+  // A narrow way is said once, when the robot goes on along it (the user falls in behind;
+  // found standing, it may be lost again as the robot turns toward it); again only after the
+  // robot is back on its line of travel with the way wide again.
+  const bool say_narrow = out.pass.narrow && speed_mps_ >= kHeldMps && !said_narrow_;
+  if (say_narrow) said_narrow_ = true;
+  const bool off_line = std::abs(out.pass.from_line_m) >= kPassBeginM;
+  if (off_line) {
+    way_ = WayState::kPassing;
+    if (out.pass.side == pass_side_ || out.pass.side == PassSide::kNone) {
+      pending_side_ = PassSide::kNone;
+    } else if (pending_side_ != out.pass.side) {
+      pending_side_ = out.pass.side;
+      pending_since_ = now;
+    } else if (Seconds(now - pending_since_) >= kAnnounceHoldS) {
+      // A new obstacle, or the next one on the other side, once the choice has held: said
+      // once each, not at every change of mind.
+      pass_side_ = out.pass.side;
+      pending_side_ = PassSide::kNone;
+      if (pass_side_ != last_said_side_ || std::abs(AheadOf(last_said_at_)) >= kPassSaidAgainM) {
+        out.way_event = pass_side_ == PassSide::kObstacleLeft ? WayEvent::kGoingAroundLeft
+                                                              : WayEvent::kGoingAroundRight;
+        last_said_side_ = pass_side_;
+        last_said_at_ = Here();
+      }
+    }
+  } else if (way_ == WayState::kPassing && std::abs(out.pass.from_line_m) < kPassEndM &&
+             std::abs(from_line_m_) < kPassBeginM) {
+    way_ = WayState::kOnLine;  // Back on the line of travel.
+    pass_side_ = PassSide::kNone;
+    pending_side_ = PassSide::kNone;
+    said_waiting_ = false;
+    said_narrow_ = out.pass.narrow;
+  }
+  if (say_narrow) out.way_event = WayEvent::kNarrowWay;  // Before a side: it says why slow.
+  out.way = way_;
+}
+
+}  // namespace idog::nav

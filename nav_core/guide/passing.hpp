@@ -1,0 +1,133 @@
+// Getting past what is in the way (issue 12, beyond the paper, whose only answer to an obstacle
+// is to brake and spin away from it, section 3.4). As a guide dog does: keep the line of travel,
+// take the user around what is in the way with room to spare, come back to the line, wait when
+// there is no room, and call the way blocked only when no way past has been found for a while.
+//
+// Everything is worked out in the corridor's frame at the robot: x along the corridor's
+// direction (the heading the controller steers by), y across it (+ = left), the robot at the
+// origin. The laser's returns are split into walls (within `wall_band_m` of a fitted wall, or
+// beyond it: a doorway) and obstacles. Each lateral position y the robot could take (every
+// `resolution_m` between the walls, or within `max_offset_m` of the line where no wall is seen)
+// is a candidate way past:
+//  - it is possible when the robot there is at least `pass_clearance_m` from every obstacle in the
+//    stretch ahead (from just behind it to `lookahead_m`, and farther for people coming toward
+//    it), its side margin from the walls, and the robot can get there before what lies in
+//    between (each lane crossed on the way is free farther than it takes to reach it at
+//    `max_pass_deg` to the corridor);
+//  - of the possible ones, the one chosen costs least: the distance from the line of travel, the
+//    user's room (`user_width_m` on the `user_side`, free of obstacles, and of walls as far as the
+//    line itself allows) weighed heavily, a little for changing one's mind, and, when someone
+//    comes toward the robot, for passing them on the side other than `keep_side`.
+// No possible way is "no gap": the robot holds its lane and the speed limit stops it short of
+// what is ahead; after `blocked_after_s` of no gap the way is blocked.
+//
+// The speed limit (the CaBot form): the robot may go at v only while it can stop within the
+// clearance it has, v * reaction_s + v^2 / (2 decel) <= clearance, for the free distance along
+// its own path ahead and for the nearest person near it.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "nav_core/laser/people_tracker.hpp"
+#include "nav_core/common/status.hpp"
+#include "nav_core/laser/wall_centering.hpp"
+
+namespace idog::nav {
+
+struct PassingOptions {
+  int user_side = -1;             // The side the user walks on: +1 left, -1 right (default).
+  double user_width_m = 0.5;      // The room the user needs beside the robot, margins included.
+  int keep_side = -1;             // The side to keep to when someone comes toward the robot.
+  double pass_clearance_m = 0.3;  // From the robot to what it passes, at least.
+  double blocked_after_s = 5.0;   // No way past for this long: blocked.
+  double lookahead_m = 4.0;       // Obstacles this far ahead are planned around.
+  double max_pass_deg = 30.0;     // Steepest angle to the corridor while passing.
+  double max_dodge_deg = 50.0;    // Steepest, getting out of the way of someone coming.
+  double max_offset_m = 0.8;      // Farthest from the line where no wall bounds the way.
+  double resolution_m = 0.02;     // Between candidate lateral positions.
+  double wall_band_m = 0.08;      // Returns this close to a fitted wall are the wall.
+  // A place to pass from is this much farther from a wall than the side margin: arriving
+  // there a little turned (13 degrees), the envelope ahead must stay clear of the wall, or
+  // it stops the robot and spins it in the gap (a random world found it, issue 15).
+  double wall_standoff_m = 0.15;
+  double reaction_s = 0.2;      // The speed limit's reaction time.
+  double stop_margin_m = 0.15;  // Where it stops short of what it cannot pass, beyond the
+                                // envelope's standstill length.
+  // A narrow way: held standing with no way past at pass_clearance_m, a way past what stands
+  // still at this clearance (people keep pass_clearance_m) is taken at narrow_speed_mps at
+  // most, and holds while under way (a passage between a wall's end and a wall, too narrow
+  // for the user beside: they follow behind). At pass_clearance_m or more: never.
+  double narrow_clearance_m = 0.25;
+  double narrow_speed_mps = 0.2;
+  Status Validate() const;
+};
+
+// The robot's shape and margins, from the safety envelope.
+struct RobotShape {
+  double radius_m = 0.17;
+  double side_margin_m = 0.12;
+  double front_clearance_m = 0.35;
+};
+
+struct PassInputs {
+  const std::vector<cv::Point2d>* points = nullptr;  // Robot frame.
+  const std::vector<bool>* walls = nullptr;          // Per point: a wall's (WallReturns).
+  // Per point: the index of its track among `tracks`, or -1.
+  const std::vector<int>* owners = nullptr;
+  const std::vector<Track>* tracks = nullptr;
+  const std::vector<bool>* moving = nullptr;  // Per track: a moving one (a person walking).
+  Pose2d pose;                                // For the tracks' velocities.
+  CorridorEstimate corridor;
+  double heading_rad = 0;  // The corridor's direction relative to the robot (+ = left).
+  double line_m = 0;       // Where the line of travel is, across the corridor (+ = left).
+  double speed_mps = 0;    // The robot's forward speed now.
+  std::optional<double> previous_target_from_line_m;  // The last choice, from the line.
+  // The last choice was a narrow way, or past what is near first (PassPlan): either holds
+  // while under way, as when it was found standing.
+  bool narrow_going = false;
+  bool one_at_a_time_going = false;
+};
+
+enum class PassSide { kNone, kObstacleLeft, kObstacleRight };
+
+struct PassPlan {
+  bool gap = true;                  // A way past exists (also when nothing is in the way).
+  double target_m = 0;              // Where to be across the corridor, from the robot (+ = left).
+  double from_line_m = 0;           // The same, from the line of travel.
+  PassSide side = PassSide::kNone;  // Where what is passed lies, when passing.
+  bool blocker_moving = false;      // With no gap: what is in the way is a person walking.
+  double free_ahead_m = 1e9;        // Free distance along its own lane, from its centre.
+  double nearest_person_m = 1e9;    // From its surface to the nearest moving return ahead.
+  int obstacle_points = 0;          // Returns in the stretch planned over that are not walls.
+  bool oncoming = false;            // Someone is coming toward the robot: dodge angles apply.
+  // Dodge angles apply: someone is coming, or it starts from standing (it turns on the spot
+  // first, so it can leave at a steeper angle).
+  bool steep = false;
+  // The way past is a narrow one (narrow_clearance_m from what stands still): slowly.
+  bool narrow = false;
+  bool one_at_a_time = false;  // Past what is near first (held standing, a slalom).
+  // The fitted walls, from the robot's centre across the corridor (+ = left), where seen.
+  std::optional<double> left_wall_m, right_wall_m;
+};
+
+// Which returns are the corridor's walls: within band_m of a fitted wall, or beyond it (an open
+// door, a side corridor).
+std::vector<bool> WallReturns(const std::vector<cv::Point2d>& points,
+                              const CorridorEstimate& corridor, double band_m);
+
+// The gap choice, one scan: pure.
+PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const PassingOptions& o);
+
+// The fastest speed at which the robot can still stop within clearance_m, reacting after
+// reaction_s and braking at decel_mps2: v * t + v^2 / (2 a) = clearance. 0 when there is none.
+double StoppingSpeedLimit(double clearance_m, double reaction_s, double decel_mps2);
+
+// The speed limit a plan sets: from the free distance ahead in the robot's lane, short of the
+// envelope's standstill length and the stop margin, and from the nearest person.
+double PlanSpeedLimit(const PassPlan& plan, const RobotShape& robot, const PassingOptions& o,
+                      double decel_mps2);
+
+}  // namespace idog::nav
