@@ -190,11 +190,10 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   UpdateWay(now, in, dt, out, events);
   UpdateJunctions(now, out, events);
   if (turning_around_ && turn_target_yaw_) {
-    // All the way round on the spot (issue 13): the round base turns within its own footprint
+    // All the way round on the spot: the round base turns within its own footprint
     // and nothing moves forward, so what the envelope holds ahead is not in the turn's way.
-    // Avoiding it would spin away, back against the turn, again and again (in a corridor of
-    // the CSAIL floor plan, with something 1.3 m off at 45 degrees: blocked after four
-    // tries). The gate still refuses any forward command into it, and what stands ahead
+    // Avoiding it would spin away, back against the turn, again and again (something a metre
+    // or so off to one side ahead would make it give up as blocked). The gate still refuses any forward command into it, and what stands ahead
     // once it faces the new way is met as ever.
     events.envelope_occupied = false;
   }
@@ -209,7 +208,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     // which the envelope's far corner (its length L at this speed, its half width w) stays
     // inside it, L sin(a) + w <= d - margin; parallel when there is no room at all (a random
     // world had it turn into a narrow gap so steeply that the envelope met the wall and it
-    // spun there, issue 15).
+    // spun there).
     const double reach = options_.envelope.LengthM(speed_mps_);
     const double half = options_.envelope.HalfWidthM();
     auto toward_wall = [&](const std::optional<double>& wall) {
@@ -223,7 +222,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     out.error_rad = out.pass_heading_rad + lateral;
   }
   if (turn_target_yaw_) {
-    // Turning (issue 13): toward the new corridor's direction by odometry, nothing else.
+    // Turning: toward the new corridor's direction by odometry, nothing else.
     out.error_rad = WrapAngle(*turn_target_yaw_ - pose_.yaw_rad);
   }
   if (machine_.state() == GuideState::kAvoiding && avoid_start_yaw_ && in.odometry_yaw_rad) {
@@ -233,16 +232,16 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     // Clear only when turned away from the line of travel: not a way on; keep turning.
     if (turned > options_.max_resume_turn_deg * std::numbers::pi / 180.0) events.envelope_occupied = true;
   }
-  // Near the corridor's end with the way on asked for and found (issue 13), the end wall fills
+  // Near the corridor's end with the way on asked for and found, the end wall fills
   // the camera's view before the turn is due: odometry holds the corridor's direction for the
   // last metre or two, the laser watches the way, and the opening's middle or the end stop
-  // makes the turn (the CSAIL floor plan's sideways step: paused "The corridor ends" 0.3 s
-  // before the turn asked for was due).
+  // makes the turn (at a sideways step in a corridor it would otherwise pause at "The corridor
+  // ends" just before the turn asked for is due).
   const bool to_the_turn = out.source == HeadingSource::kNone && !turn_target_yaw_ &&
                            pending_turn_ && turn_at_ && corridor_yaw_ && events.corridor_end_near;
   if (to_the_turn && way_ == WayState::kOnLine) out.error_rad = out.pass_heading_rad;
   // Turning, the heading is odometry's toward the new corridor: the old one's vision and walls
-  // are gone from view, the new one's not yet in it (issue 13).
+  // are gone from view, the new one's not yet in it.
   events.heading_available =
       out.source != HeadingSource::kNone || turn_target_yaw_.has_value() || to_the_turn;
   out.transition = machine_.Update(now, events);
@@ -286,7 +285,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     case GuideState::kAvoiding: {
       // Paper 3.4: the error is pushed to its bound, away from the centroid, and the forward
       // speed is bang-bang: zero while the envelope is occupied. The brake is at once and held
-      // (issue 11: a ramp down from the guiding speed sent forward arcs into the obstacle for
+      // (a ramp down from the guiding speed sent forward arcs into the obstacle for
       // half a second after the first stop); the robot spins in place until it clears.
       pid_.Reset();
       speed_mps_ = 0;
@@ -359,8 +358,8 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
                                                     : 0.0;
       *corridor_yaw_ += gain * WrapAngle(seen - *corridor_yaw_);
       // But where what is seen holds still while the robot goes round things, the corridor has
-      // bent, and the held direction follows it (steady_bearing.hpp: crossing the Intel lab's
-      // bend past its furniture, the direction from before the bend led on into a hall).
+      // bent, and the held direction follows it (steady_bearing.hpp: crossing a bend while
+      // going round furniture, the direction from before the bend would lead on past it).
       seen_steady_.Add(Seconds(now), seen);
       if (way_ != WayState::kOnLine) {
         if (const std::optional<double> steady = seen_steady_.Steady(Seconds(now))) {
@@ -370,8 +369,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       }
       // Except where both walls are fitted and run together, away from the held direction:
       // that is the corridor bending, not a short piece of wall seen askew, and the held
-      // direction follows them (a pass through the Intel lab's bend steered into its corner
-      // by the direction from before it, issue 14).
+      // direction follows them (the direction from before a bend steers into its corner).
       const std::optional<WallFit>& l = out.corridor.left;
       const std::optional<WallFit>& r = out.corridor.right;
       if (way_ != WayState::kOnLine && l && r &&
@@ -463,7 +461,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   narrow_going_ = guiding && out.pass.narrow;
   one_at_a_time_going_ = guiding && out.pass.one_at_a_time;
   out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
-  // What is beside and ahead, in the corridor's frame (issue 13).
+  // What is beside and ahead, in the corridor's frame.
   out.openings = FindOpenings(
       points, heading,
       walls_seen.left ? std::optional<double>(walls_seen.left->offset_m) : std::nullopt,

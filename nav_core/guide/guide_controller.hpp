@@ -31,15 +31,15 @@
 
 namespace idog::nav {
 
-// Junctions and the turns the user asks for (issue 13): the laser's openings (openings.hpp)
+// Junctions and the turns the user asks for: the laser's openings (openings.hpp)
 // as iDog passes them, the next one on a side taken when asked, and the corridor's end.
 struct JunctionOptions {
   double min_turn_width_m = 1.2;  // An opening asked for is at least this wide.
   // ...and goes at least this far beyond the wall's line, as the laser sees it, all across a
   // robot-wide stretch of its mouth (Opening::passable_depth_m): a recess, a niche or a
-  // doorway's reveal is no way on (Freiburg 079: a 1.3 m recess 0.5 m deep, 2 m short of the
-  // side passage asked for, turned the robot into the corridor's wall; and once again when one
-  // beam at its end went on through a gap into the room beyond).
+  // doorway's reveal is no way on (a recess half a metre deep short of the side passage asked
+  // for would turn the robot into the corridor's wall, and so would one beam at its end that
+  // goes on through a gap into a room beyond).
   double min_turn_depth_m = 1.0;
   bool announce_openings = true;  // "Opening on the left" as iDog passes one.
   double announce_every_s = 3.0;  // At most one such announcement in this time.
@@ -52,7 +52,7 @@ struct JunctionOptions {
   OpeningOptions openings;
 };
 
-// What a junction or a turn tells the user (issue 13).
+// What a junction or a turn tells the user.
 enum class TurnEvent {
   kOpeningLeft,
   kOpeningRight,
@@ -97,7 +97,7 @@ struct ControlOptions {
   double max_resume_turn_deg = 60;
   PidOptions pid{5.0, 0.3, 0.2, 2.0, -2.0, 2.0};
   EnvelopeOptions envelope;
-  PassingOptions passing;  // Getting past what is in the way (issue 12).
+  PassingOptions passing;  // Getting past what is in the way.
   TrackerOptions tracker;
   WallCenteringOptions walls;
   GuideStateOptions state;
@@ -140,7 +140,7 @@ struct ControlOutput {
   double pass_heading_rad = 0;  // The corridor's direction it is planned and steered by.
   WayState way = WayState::kOnLine;
   std::optional<WayEvent> way_event;  // Once, when the way past changes.
-  OpeningsReport openings;            // What the laser sees beside and ahead (issue 13).
+  OpeningsReport openings;            // What the laser sees beside and ahead.
   std::optional<TurnEvent> turn_event;
   bool turning = false;          // Turning into an opening, or on the spot.
   double speed_limit_mps = 1e9;  // From what is near (PlanSpeedLimit).
@@ -158,7 +158,7 @@ class GuideController {
   bool waiting_for_person() const { return waiting_for_person_; }
   std::optional<GuideReason> reason() const { return machine_.reason(); }
   const ControlOptions& options() const { return options_; }
-  // The user asks for the next opening on a side (issue 13): kNextLeft or kNextRight, or
+  // The user asks for the next opening on a side: kNextLeft or kNextRight, or
   // kCancelled when that side was asked already (or a turn is under way). Asked while stopped
   // at the corridor's end, it takes the way on at once when guiding resumes.
   TurnEvent RequestTurn(Side side);
@@ -184,7 +184,7 @@ class GuideController {
   bool spin_left_ = true;
   std::optional<double> avoid_start_yaw_;
 
-  // The way past (issue 12).
+  // The way past.
   void UpdateWay(std::chrono::nanoseconds now, const ControlInputs& in, double dt,
                  ControlOutput& out, GuideEvents& events);
   void ResetWay();
@@ -219,7 +219,7 @@ class GuideController {
   double wall_yaw_[2]{};  // The corridor's direction, odometry frame, when each was seen.
   std::chrono::nanoseconds wall_seen_[2]{};
 
-  // Junctions and turns (issue 13).
+  // Junctions and turns.
   void UpdateJunctions(std::chrono::nanoseconds now, ControlOutput& out, GuideEvents& events);
   // Places are kept in the odometry frame and measured from where the robot is now, along the
   // corridor's direction as it is held now: a difference of places, so that nothing depends on

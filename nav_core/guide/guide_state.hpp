@@ -38,7 +38,7 @@ enum class GuideReason {
   kLidarStale,
   kBaseStale,
   kRecovered,  // The fault's cause is gone; waiting for the user to start.
-  // The corridor ends ahead, with a way on to a side: waiting to be told which (issue 13).
+  // The corridor ends ahead, with a way on to a side: waiting to be told which.
   kCorridorEnds,
 };
 const char* ToString(GuideState state);
@@ -51,7 +51,7 @@ struct GuideTransition {
   GuideReason reason = GuideReason::kUserStop;
 };
 
-// What the way past is doing, for the user to hear and feel (issue 12).
+// What the way past is doing, for the user to hear and feel.
 enum class WayEvent {
   kGoingAroundLeft,   // Passing something on the left (the robot moves right).
   kGoingAroundRight,  // Passing something on the right.
@@ -70,8 +70,8 @@ struct GuideEvents {
   bool envelope_occupied = false;
   bool escape_turn_exhausted = false;  // Avoiding has turned as far as it may (odometry).
   bool heading_available = true;       // Vision or walls give the corridor's direction.
-  bool no_way_past = false;            // No gap past what is ahead for blocked_after_s (issue 12).
-  // The corridor's end is just ahead, a way on to a side, and nothing asked (issue 13).
+  bool no_way_past = false;            // No gap past what is ahead for blocked_after_s.
+  // The corridor's end is just ahead, a way on to a side, and nothing asked.
   bool corridor_ends = false;
   // The same end within a couple of metres: where the vanishing point is lost there, the wall
   // across has filled the camera's view, and the user is asked the way, not told the path is lost.

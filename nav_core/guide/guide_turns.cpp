@@ -1,4 +1,4 @@
-// The turns the user asks for and the junctions iDog passes (issue 13): the next opening on a
+// The turns the user asks for and the junctions iDog passes: the next opening on a
 // side taken when it comes, a turn on the spot, the openings said as they pass, and the
 // corridor's end. Part of GuideController (guide_controller.hpp), in its own file.
 #include <algorithm>
@@ -17,8 +17,8 @@ namespace {
 constexpr double kEndNearMarginM = 1.5;
 // An opening asked for may measure this much under min_turn_width_m: its edges are where the
 // wall's returns within the band stop, and a corner's first return lies up to a cell of a
-// floor plan (5 cm) in from each edge (the CSAIL floor plan's way south from its sideways
-// step, 1.20 m between its walls, measured 1.10 to 1.20 m as iDog came level with it).
+// floor plan (5 cm) in from each edge (a way 1.20 m between its walls measures 1.10 to 1.20 m
+// as iDog comes level with it).
 constexpr double kWidthSlackM = 0.1;
 // The held corridor direction turned this far to the side asked for since it was asked: the
 // corridor has bent that way, and the turn is being made.
@@ -118,9 +118,8 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     // The corridor's direction, held, has followed a bend round to the side asked for (going
     // round things where the corridor opens into the way asked for, the way it now goes is
     // what vision and the walls hold still): the turn is being made. Turning a quarter from
-    // there would turn it into the new corridor's wall (the Intel lab's north corridor, a
-    // texture where it went round the pillar at the corner and on down the east corridor,
-    // then turned right into the wall there, and was blocked).
+    // there would turn it into the new corridor's wall (going round a pillar at the corner and
+    // on down the new corridor, then a quarter turn more: into its wall, and blocked).
     out.turn_event =
         *pending_turn_ == Side::kLeft ? TurnEvent::kTurningLeft : TurnEvent::kTurningRight;
     pending_turn_.reset();
@@ -133,8 +132,8 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     // The nearest opening on that side wide enough to turn into, not yet passed; its middle
     // is re-measured as it comes nearer. One that goes unseen as iDog comes nearer, while one
     // beyond it is seen, was not there: a wall misjudged for a moment (things along it) shows
-    // an opening short of the real one, and holding to it turned the robot into a wall on
-    // the CSAIL floor plan. One seen nearer is the same junction measured again, or a door.
+    // an opening short of the real one, and holding to it would turn the robot into a wall.
+    // One seen nearer is the same junction measured again, or a door.
     // Distances are ahead of the robot along the corridor.
     const bool have_lock = turn_at_.has_value();
     const double locked = have_lock ? AheadOf(*turn_at_) : 0.0;
@@ -168,24 +167,23 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     const bool at_end = out.openings.end_m && *out.openings.end_m < o.end_stop_m;
     if (at_end && !turn_at_ && !turn_now_ && out.openings.ahead != AheadKind::kEnds) {
       // The corridor ends before any opening on that side was wide and deep enough to take:
-      // what was asked cannot be done here. Stop and ask, as with nothing asked (below; on the
-      // CSAIL floor plan's sideways step, the left asked for measured narrower than
-      // min_turn_width_m, and it went on until the end wall filled the view and it stopped
-      // with "I cannot see the corridor"), and the answer turns at once.
+      // what was asked cannot be done here. Stop and ask, as with nothing asked (below; else it
+      // would go on until the end wall filled the view and stop with "I cannot see the
+      // corridor"), and the answer turns at once.
       pending_turn_.reset();
     }
     // Held short in its mouth, with no way past what stands ahead (the corridor opens into a
     // hall, something stands where it meets the way asked for), the turn is due as at an end:
-    // the way on is to that side (the Intel lab's north corridor, into its east one past a
-    // pillar at the corner: without it, stopped there, "The way is blocked"). In its mouth:
+    // the way on is to that side (a pillar at the corner where a corridor opens into a hall:
+    // without this, "The way is blocked" there). In its mouth:
     // the robot's side margins within the opening, so that it turns into it, not a wall.
     const double ahead = turn_at_ ? AheadOf(*turn_at_) : 0.0;
     const bool shut = shut_ahead_ && ahead < 0.5 * turn_width_m_ - options_.envelope.HalfWidthM();
     bool due = turn_at_ && (ahead <= o.turn_lead_m || at_end || shut);
     if (due && locked_passable_m < o.min_turn_depth_m) {  // False when NaN.
       // Level with it, an opening is seen straight in: a way on goes on all across a robot-wide
-      // stretch of its mouth. One deep only somewhere (Freiburg 079's recess, 0.5 m deep, where
-      // one beam at its end went on through a gap into the room beyond) was not there.
+      // stretch of its mouth. One deep only somewhere (a shallow recess where one beam at its
+      // end goes on through a gap into a room beyond) was not there.
       turn_at_.reset();
       due = false;
     }

@@ -25,8 +25,8 @@ constexpr double kUserBehindM = 0.3;
 // What is in the way is said to be someone walking ("Waiting for someone to pass") only when
 // it is this many returns or more: a person, or one leg, within the laser's 5.6 m is 3 at
 // 0.36 degrees. A wall seen edge on gives single returns far apart whose places along it jitter
-// with the range noise, and the tracker follows them as walking (the Intel lab, standing before
-// a narrow passage with no one in it: "Waiting for someone to pass").
+// with the range noise, and the tracker follows them as walking (standing before a narrow
+// passage with no one in it, it would say "Waiting for someone to pass").
 constexpr int kPersonMinReturns = 3;
 
 struct Wall {
@@ -196,8 +196,8 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     return std::max(0.0, user_reach - (w->offset_m - y) * s);
   };
   const double line_squeeze = wall_squeeze(in.line_m);
-  // Held standing, it turns on the spot before it goes, and may leave at the dodge angle (a
-  // random world had it stand short of a box forever, late for a place it could turn to).
+  // Held standing, it turns on the spot before it goes, and may leave at the dodge angle
+  // (else it can stand short of a box for ever, too late for any place it could turn to).
   plan.steep = plan.oncoming || in.speed_mps < kStandingMps;
   const double tan_pass =
       std::tan((in.speed_mps < kStandingMps ? o.max_dodge_deg : o.max_pass_deg) * std::numbers::pi / 180.0);
@@ -289,7 +289,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   };
   // Everything in the stretch at once; else, when someone is coming, what is near first (the
   // rest is planned for as it comes): passing a person with a box beyond them is one thing at
-  // a time (a random world found it standing aside into the person's lane, issue 15).
+  // a time (else it can stand aside into the person's lane).
   constexpr double kAll = -std::numeric_limits<double>::infinity();
   std::optional<double> best =
       search(kAll, o.lookahead_m, true, tan_pass, reach_half, kSteerLagM, nullptr);
@@ -299,15 +299,14 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     }
   } else if (!best && (in.speed_mps < kStandingMps || in.one_at_a_time_going)) {
     // Held standing by things standing still: one at a time, when past what is near there is
-    // a way on past what lies beyond it as well (a slalom). Turned into a side corridor of the
-    // CSAIL floor plan, a block's corner half a metre ahead on one side and a chair four
-    // metres on on the other left no one lane free of both, and the robot, facing the corner,
-    // called the way blocked. A wall across (the corridor's end) leaves no way on beyond: no
+    // a way on past what lies beyond it as well (a slalom: a corner half a metre ahead on one
+    // side and a chair four metres on on the other leave no one lane free of both, and the
+    // robot, facing the corner, would call the way blocked). A wall across (the corridor's end) leaves no way on beyond: no
     // gap, as before. Only once held: on the move, what is ahead is passed whole, as before,
     // and the speed limit brings it to a stand short of it first; once under way past the near
-    // thing, it holds (in.one_at_a_time_going: found standing just after a turn on the CSAIL
-    // floor plan, the way was lost at the first step, and the robot went on in its lane to
-    // stand short again, nearer the corner, until the way was called blocked).
+    // thing, it holds (in.one_at_a_time_going: else the way is lost at the first step, and the
+    // robot goes on in its lane to stand short again, nearer the corner, until it calls the
+    // way blocked).
     // Round the near thing at the passing angle, not the dodge angle a start from standing
     // allows, and at the pass clearance from each of its returns by the time it is level with
     // it, not only just past it (it turns on the spot first: no way is lost turning). The
@@ -351,9 +350,9 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     }
     return free;
   };
-  // Its own lane is the way it faces (turned to pass, it moves off the corridor's lane: a
-  // random world held it forever with a box's corner in the corridor's lane beside it, issue
-  // 15); the lane it goes to is along the corridor.
+  // Its own lane is the way it faces (turned to pass, it moves off the corridor's lane, and a
+  // box's corner in the corridor's lane beside it would hold it for ever); the lane it goes to
+  // is along the corridor.
   plan.free_ahead_m = 1e9;
   for (const Obstacle& ob : obstacles) {
     const double px = ch * ob.q.x - sh * ob.q.y, py = sh * ob.q.x + ch * ob.q.y;
@@ -381,7 +380,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
                                 : std::max(lo, w->offset_m + user_reach);
       }
       // Never across what it is beside or about to pass: stand aside only as far as the
-      // things near it allow (a random world had it cut back across a box's corner, issue 15).
+      // things near it allow (else it can cut back across a box's corner).
       for (const Obstacle& ob : obstacles) {
         if (ob.oncoming || ob.q.x > kStandAsideNearM) continue;
         if (o.keep_side < 0 && ob.q.y < reach_half && ob.q.y > aside - r - o.pass_clearance_m) {

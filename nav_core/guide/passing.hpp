@@ -1,4 +1,4 @@
-// Getting past what is in the way (issue 12, beyond the paper, whose only answer to an obstacle
+// Getting past what is in the way (beyond the paper, whose only answer to an obstacle
 // is to brake and spin away from it, section 3.4). As a guide dog does: keep the line of travel,
 // take the user around what is in the way with room to spare, come back to the line, wait when
 // there is no room, and call the way blocked only when no way past has been found for a while.
@@ -51,7 +51,7 @@ struct PassingOptions {
   double wall_band_m = 0.08;      // Returns this close to a fitted wall are the wall.
   // A place to pass from is this much farther from a wall than the side margin: arriving
   // there a little turned (13 degrees), the envelope ahead must stay clear of the wall, or
-  // it stops the robot and spins it in the gap (a random world found it, issue 15).
+  // it stops the robot and spins it in the gap.
   double wall_standoff_m = 0.15;
   double reaction_s = 0.2;      // The speed limit's reaction time.
   double stop_margin_m = 0.15;  // Where it stops short of what it cannot pass, beyond the

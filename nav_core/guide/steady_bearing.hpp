@@ -1,8 +1,8 @@
-// Whether a direction measured again and again holds still (issue 13). While the guide goes
+// Whether a direction measured again and again holds still. While the guide goes
 // round things, the corridor's direction it steers by is held, and what vision and the walls
 // say is let in only slowly or not at all: turned to pass, they are least sure. At a bend passed
-// that way (the Intel lab's, where the corridor turns south through an open hall full of
-// furniture) the held direction then stays the old corridor's and leads into the hall. What
+// that way (a corridor that turns through an open hall full of furniture) the held direction
+// then stays the old corridor's and leads into the hall. What
 // tells a bend from a doubtful sight is that a corridor's direction stays put in the odometry
 // frame as the robot turns and moves, and noise and things glimpsed do not: a measured
 // direction that holds within a few degrees for a second and a half is the corridor's.

@@ -1,11 +1,12 @@
 #include "nav_core/laser/laser_scan.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace idog::nav {
 
 double ScanGeometry::StepAngleRad() const {
-  return 2.0 * 3.14159265358979323846 / steps_per_revolution;
+  return 2.0 * std::numbers::pi / steps_per_revolution;
 }
 
 double ScanGeometry::BeamAngleRad(int index) const {

@@ -1,5 +1,7 @@
 #include "nav_core/laser/openings.hpp"
 
+#include "nav_core/common/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -9,10 +11,10 @@ namespace {
 enum class Bin : unsigned char { kNone, kOpen, kClosed, kHidden };
 // A direction with no return within this of it had none: wider than half the beam spacing of
 // the URG-04LX (0.35 degrees) and of the SICK lasers of the real logs (0.5).
-constexpr double kNoReturnRad = 0.4 * 3.14159265358979323846 / 180;
-// A robot-wide stretch of an opening's mouth: the base's 0.34 m with room either side. Freiburg
-// 079's recess (0.5 m deep) looked 5 m deep through one bin at its end, where a beam went on
-// through the gap into the room beyond, and a right asked for turned into its wall.
+constexpr double kNoReturnRad = DegToRad(0.4);
+// A robot-wide stretch of an opening's mouth: the base's 0.34 m with room either side. A
+// recess half a metre deep looks 5 m deep through one bin at its end where a beam goes on
+// through a gap into a room beyond, and a turn asked for there would go into its wall.
 constexpr double kPassableWidthM = 0.6;
 
 // The lower quartile of the returns' distance beside the robot on one side (sign +1 left,

@@ -1,4 +1,4 @@
-// Openings beside and ahead (issue 13): side corridors and doorways the laser sees as iDog
+// Openings beside and ahead: side corridors and doorways the laser sees as iDog
 // passes them, and whether the corridor ahead goes on or ends. Pure: the returns in the robot's
 // frame (as the envelope and the wall fits take them), the corridor's direction and, where the
 // walls are fitted, how far they are.

@@ -1,4 +1,4 @@
-// Moving returns (issue 12, beyond the paper): the laser's returns that are not walls are grouped
+// Moving returns (beyond the paper): the laser's returns that are not walls are grouped
 // into objects, scan by scan, and followed across scans in the odometry frame, so that a person
 // walking is told from a box the robot walks past, and their velocity is known. One object is a
 // run of returns, in bearing order, with no gap wider than `cluster_gap_m` between neighbours and

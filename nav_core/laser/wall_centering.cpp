@@ -1,5 +1,7 @@
 #include "nav_core/laser/wall_centering.hpp"
 
+#include "nav_core/common/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -33,7 +35,7 @@ std::optional<WallFit> FitWall(std::vector<cv::Point2d> pts, const WallCentering
     const double rms = std::sqrt(ss / n);
     if (round == 2 || rms <= o.max_residual_m * 0.5) {
       if (rms > o.max_residual_m) return std::nullopt;
-      if (std::abs(std::atan(b)) > o.max_wall_angle_deg * 3.14159265358979 / 180)
+      if (std::abs(std::atan(b)) > DegToRad(o.max_wall_angle_deg))
         return std::nullopt;
       WallFit w;
       w.offset_m = a / std::sqrt(1 + b * b);

@@ -1,5 +1,5 @@
 // The supervisor: every rule that stops the robot or lets it start, in one place (DESIGN.md,
-// run time and safety rules; issue 11). The shape of PX4's failsafe and nav2's collision
+// run time and safety rules). The shape of PX4's failsafe and nav2's collision
 // monitor: the latest facts and the time come in, a decision goes out, the most restrictive
 // rule wins, and changes are reported once. Pure: no clock, no I/O; times are seconds on the
 // clock of whoever calls (the real one in `idog run`, a virtual one in a test).

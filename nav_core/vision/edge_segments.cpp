@@ -100,7 +100,7 @@ IDOG_VECTOR_CLONES void BusyBlocks(const std::int32_t* __restrict a, int blocks,
 
 // The whole row: where a block has no pixel above the low threshold, none of it is an edge
 // pixel whatever its neighbours, and the tests are made only over the runs of other blocks
-// (issue 14: a quarter of the blocks of a York photograph are such, two thirds of a simulated
+// (a quarter of the blocks of a real corridor photograph are such, two thirds of a simulated
 // corridor's frame).
 void SuppressRow(const std::int16_t* dx, const std::int16_t* dy, const std::int32_t* p,
                  const std::int32_t* a, const std::int32_t* n, int cols, std::int32_t low,
@@ -187,8 +187,8 @@ void CannyClasses(const cv::Mat& dx, const cv::Mat& dy, double low_threshold, do
   // Hysteresis: every strong pixel is an edge pixel, and so is every weak one 8-connected to
   // a strong one. Such a weak pixel is reached from a strong one through weak ones alone (the
   // path's last strong pixel is next to the first weak one after it), so the flood runs only
-  // through weak pixels, from those next to a strong one: a fifth of the edge pixels of a York
-  // photograph, not all of them (issue 14). Strong pixels keep their class; both are edges.
+  // through weak pixels, from those next to a strong one: a fifth of the edge pixels of a
+  // real photograph, not all of them. Strong pixels keep their class; both are edges.
   const std::array<std::ptrdiff_t, 8> around = Around(stride);
   std::uint8_t* s = state.data();
   seeds.resize(stride);
@@ -279,7 +279,7 @@ const cv::Mat& EdgeSegmentDetector::Edges(const cv::Mat& gray, double low, doubl
 std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& options) {
   const int rows = edges_.rows, cols = edges_.cols;
   if (rows < 3 || cols < 3) return {};
-  // The pieces and the merge's columns are kept from frame to frame (issue 14: no allocation
+  // The pieces and the merge's columns are kept from frame to frame (no allocation
   // but the list returned, once they have the sizes).
   std::vector<ImageLine>& pieces = pieces_;
   pieces.clear();
@@ -308,7 +308,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   }
   // The stack holds each pixel as one 64-bit word (y high, x low): the pixel pushed last is
   // the next popped, and a load of both halves written by two 32-bit stores is not forwarded
-  // from them but waits for them to reach the cache (issue 14: a tenth of the growing's time).
+  // from them but waits for them to reach the cache (a tenth of the growing's time).
   std::uint64_t* const stk = stack_.get();
   const auto pack = [](int x, int y) {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(y)) << 32) |
@@ -409,7 +409,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
         std::uint8_t* const up = here - stride;
         std::uint8_t* const down = here + stride;
         // The eight neighbours written out, in kStep's order: each address is a register and
-        // a constant, where a loop loaded its offset from a table (issue 14: 8 % of the
+        // a constant, where a loop loaded its offset from a table (8 % of the
         // growing's time).
         const auto visit = [&](std::uint8_t* c, std::uint64_t step) {
           if (*c == kFree) {

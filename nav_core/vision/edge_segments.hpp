@@ -8,7 +8,7 @@
 // its pixels lie close to their principal axis; its end points are the extreme projections.
 // Pieces of one edge broken at junctions are then joined (MergeCollinear).
 //
-// Speed (issue 14): the edge map is Canny's (the same pixels as OpenCV's cv::Canny on the
+// Speed: the edge map is Canny's (the same pixels as OpenCV's cv::Canny on the
 // same derivatives, L2 magnitude; tested on every York photograph), computed here without
 // OpenCV's deque-based hysteresis: non-maximum suppression and both thresholds in one
 // branch-free pass per row, then one flood fill from the strong pixels. A detector keeps its

@@ -17,7 +17,7 @@ ImageLine ImageLine::FromSegment(cv::Point2d a, cv::Point2d b) {
   line.is_segment = true;
   const cv::Point2d d = b - a;
   // The length as a square root, not std::hypot (whose care for overflow no pixel coordinate
-  // needs, and which was 1.6 % of the robust estimator's time, issue 14); the normal's cosine
+  // needs, and which was 1.6 % of the robust estimator's time); the normal's cosine
   // and sine from the direction itself rather than from its angle.
   const double length = std::sqrt(d.x * d.x + d.y * d.y);
   line.strength = length;

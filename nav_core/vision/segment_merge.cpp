@@ -17,7 +17,7 @@ namespace {
 
 // A walk's box test (`near` in MergeCollinear) on every place of [lo, hi) at once: out[k] is 1
 // where the piece at place k is not gone and its box, grown by `reach`, meets the query's (qx0
-// and qy0 already grown). No branch, so that the compiler vectorises it (issue 14: the walk over
+// and qy0 already grown). No branch, so that the compiler vectorises it (the walk over
 // all, one place at a time, was half the merge's time).
 IDOG_VECTOR_CLONES void MarkNear(const double* __restrict x0, const double* __restrict y0,
                                  const double* __restrict x1, const double* __restrict y1,
@@ -123,7 +123,7 @@ void MergeCollinear(std::vector<ImageLine>& pieces, const EdgeSegmentOptions& op
   // one (a pair neither of which has changed since was looked at then, both ways, and did not
   // join). From the second pass on, a piece that has not changed looks only at the pieces
   // that have (`dirty`), in the order and as far as its walk over all would reach them, so the
-  // same joins are made in the same order (issue 14: the second pass, which found 0.3 joins a
+  // same joins are made in the same order (the second pass, which found 0.3 joins a
   // York image, cost as much as the first).
   std::vector<char>& dirty = scratch.dirty;
   dirty.clear();
@@ -134,7 +134,7 @@ void MergeCollinear(std::vector<ImageLine>& pieces, const EdgeSegmentOptions& op
   // box) is laid out in that order: a walk reads memory in sequence, and looks a piece up by
   // its index only when its box is near (one step in twenty on the York images).
   // They live in `scratch`, so that a caller merging frame after frame allocates nothing once
-  // it has the sizes (issue 14).
+  // it has the sizes.
   auto& dir = scratch.dir;
   auto& len = scratch.len;
   auto& kdir = scratch.kdir;

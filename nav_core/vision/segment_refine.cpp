@@ -42,7 +42,7 @@ ProfilePeak PeakScalar(const std::uint8_t* p, std::ptrdiff_t v_step, int m) {
 }
 
 #ifdef IDOG_REFINE_SSE2
-// PeakScalar's answer for m <= 16, the profile in one vector (issue 14: the scalar search's chain
+// PeakScalar's answer for m <= 16, the profile in one vector (the scalar search's chain
 // of comparisons was a quarter of the refinement's time). `end` is the image's last byte + 1.
 ProfilePeak PeakSse2(const std::uint8_t* p, std::ptrdiff_t v_step, int m, const std::uint8_t* end) {
   __m128i bytes;

@@ -1,4 +1,4 @@
-// Segments found on a reduced image, put back on the full-resolution one (issue 14: "a reduced
+// Segments found on a reduced image, put back on the full-resolution one ("a reduced
 // image for finding segments, refinement at full resolution"). Finding segments costs per
 // pixel, so the robust estimator finds them on an image half as wide (a quarter of the
 // pixels); a segment found there is off by up to a reduced pixel, and a short one's direction

@@ -56,7 +56,7 @@ constexpr int kScoreSectors = 12;  // DirectionSector12's.
 
 // The segments' geometry in columns, for the candidates' scores: a score is a pass over every
 // segment, a thousand times a frame, and in columns the support test (Support's, the same
-// arithmetic) vectorises (issue 14). The columns live in the estimator's buffer, kept from
+// arithmetic) vectorises. The columns live in the estimator's buffer, kept from
 // frame to frame.
 struct SegmentColumns {
   double *mx, *my, *dx, *dy, *half, *length;
@@ -170,7 +170,7 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
   std::string error;
   cv::Mat gray;
   if (options_.method == VpMethod::kRobust && image.type() == CV_8UC3) {
-    // OpenCV's pixels, faster (issue 14); the paper preset stays plain OpenCV throughout.
+    // OpenCV's pixels, faster; the paper preset stays plain OpenCV throughout.
     BgrToGray8(image, gray_);
     gray = gray_;
   } else {
@@ -194,7 +194,7 @@ VpReport VanishingPointEstimator::Estimate(const cv::Mat& image, const StageCloc
   const int roi_top = options_.scene == VpScene::kOutdoor ? gray.rows / 2 : 0;
   const cv::Mat roi = gray.rowRange(roi_top, gray.rows);
 
-  // The robust method finds its segments on a reduced copy (issue 14) and refines them on `roi`.
+  // The robust method finds its segments on a reduced copy and refines them on `roi`.
   const int detect_width =
       options_.method == VpMethod::kRobust ? options_.segment_detection_width_px : 0;
   const bool reduce = detect_width > 0 && detect_width < roi.cols;
@@ -333,7 +333,7 @@ void VanishingPointEstimator::EstimatePaper(std::vector<ImageLine>& lines, cv::R
 void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::Rect2d region,
                                              const StageClock& clock, VpReport& report) {
   const auto t0 = clock();
-  // The lists are the estimator's, kept from frame to frame (issue 14).
+  // The lists are the estimator's, kept from frame to frame.
   std::vector<int>& kept = kept_;
   kept.clear();
   for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
@@ -436,7 +436,7 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
     return r;
   };
 
-  // Temporal reuse (issue 14): in a stream, the point moves little from frame to frame, so the
+  // Temporal reuse: in a stream, the point moves little from frame to frame, so the
   // candidates are first looked for only near the last frame's point. That answer is taken when
   // it is as well supported as the last full search's (track_keep_fraction of its confidence);
   // otherwise, and every track_full_every frames, the whole region is searched again, so a

@@ -83,9 +83,9 @@ struct VpOptions {
   int refine_iterations = 3;      // Reweighted least-squares rounds after the best candidate.
   // Segments are found on the frame shrunk to this width (Robust(): 400, 39% of a 640x480
   // frame's pixels, twice as fast, the same York accuracy) and each is then measured again on
-  // the full-resolution frame (issue 14); 0 finds them at the processing width.
+  // the full-resolution frame; 0 finds them at the processing width.
   int segment_detection_width_px = 0;
-  // Temporal reuse in a stream (issue 14): candidates are first looked for within this many
+  // Temporal reuse in a stream: candidates are first looked for within this many
   // pixels (at 640 wide) of the last frame's point; that answer stands when its confidence is
   // at least track_keep_fraction of the last full search's, and the whole region is searched
   // again otherwise, after a frame without a point, and every track_full_every frames.

@@ -108,7 +108,7 @@ int Deviation(double vp_x, double principal_x, int image_width);
 
 // Which of 12 sectors of 30 degrees, counter-clockwise from +x, the direction (x, y) lies in,
 // as min(11, floor((atan2(0 - y, 0 - x) + pi) / 30 deg)) puts it (so +x itself is sector 11),
-// without the arc tangent (issue 14: it was 3.5 % of the robust estimator's time, in the
+// without the arc tangent (it was 3.5 % of the robust estimator's time, in the
 // consensus's score); a direction within rounding of an edge may fall on its other side.
 // Not for (0, 0).
 inline int DirectionSector12(double x, double y) {

@@ -1,5 +1,5 @@
 // Step 1's Gaussian smoothing of an 8-bit gray image (paper 3.2), giving the pixels of OpenCV's
-// cv::GaussianBlur on 8-bit images to the bit, faster (issue 14: 0.075 ms at 400x300 through
+// cv::GaussianBlur on 8-bit images to the bit, faster (0.075 ms at 400x300 through
 // OpenCV, for 120 thousand pixels).
 //
 // OpenCV smooths 8-bit images in fixed point: the kernel in 8 fractional bits (the rounding

@@ -1,4 +1,4 @@
-// The robust estimator's gray frame from a camera's 8-bit BGR frame (issue 14), giving the
+// The robust estimator's gray frame from a camera's 8-bit BGR frame, giving the
 // pixels of OpenCV's cv::cvtColor with COLOR_BGR2GRAY to the bit, about twice as fast (0.067 ms a
 // 640x480 frame through OpenCV, 0.030 ms here, one core).
 //

@@ -1,4 +1,4 @@
-// The robust estimator's reduction of the frame before its segments are found (issue 14: 640 to
+// The robust estimator's reduction of the frame before its segments are found (640 to
 // 400 wide, bilinear), giving the pixels of OpenCV's cv::resize with INTER_LINEAR on 8-bit gray
 // images to the bit, faster (0.065 ms a 640x480 frame through OpenCV, 0.040 ms here).
 //
