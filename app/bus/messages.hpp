@@ -17,6 +17,7 @@
 #include "accessibility/command_map.hpp"
 #include "accessibility/haptics.hpp"
 #include "nav_core/common/drive_command.hpp"
+#include "app/clock.hpp"
 #include "nav_core/guide/guide_state.hpp"
 
 namespace idog::app::msg {
@@ -26,6 +27,12 @@ namespace idog::app::msg {
 // processes, the live view times its link by it). In virtual time (`idog sim`): the virtual
 // clock's, the same in every run of a scenario.
 std::int64_t NowMicros();
+// The stamp of a moment on the app's clock (a frame's capture, a scan's): now's stamp less how
+// long ago it was.
+std::int64_t MicrosAt(AppClock::time_point t);
+// How old a stamp is, in seconds; never below 0 (a stamp a little ahead of this clock, another
+// computer's over LCM, counts as now: the LCM bus refuses any further ahead than its max age).
+double AgeS(std::int64_t t_us);
 
 // One camera frame's vision result (paper 3.2).
 struct Vision {

@@ -142,6 +142,12 @@ const char* ToString(Verdict v) {
   return "?";
 }
 
+std::int64_t ReplayGuard::ClockShiftUs(const std::string& sender) const {
+  if (!options_.follow_sender_clock) return 0;
+  const auto it = offsets_.find(sender);
+  return it == offsets_.end() ? 0 : it->second;
+}
+
 Verdict ReplayGuard::Precheck(std::int64_t seq, std::int64_t t_us, std::int64_t now_us) const {
   __extension__ typedef __int128 Wide;
   if (seq < 0) return Verdict::kMalformed;

@@ -65,6 +65,9 @@ class ReplayGuard {
   // Check may still accept it. Cheap, so it runs before the MAC: a stale or negative claim is
   // refused whatever its MAC, and a flood of them costs no MAC each.
   Verdict Precheck(std::int64_t seq, std::int64_t t_us, std::int64_t now_us) const;
+  // How far to move a sender's stamps onto this clock: the offset of its first message when
+  // following the sender's clock (a replay: its recorded stamps then read as now), else 0.
+  std::int64_t ClockShiftUs(const std::string& sender) const;
   // Accepts (and remembers) or says why not.
   Verdict Check(const std::string& sender, const std::string& channel, std::int64_t seq,
                 std::int64_t t_us, std::int64_t now_us);

@@ -157,9 +157,11 @@ void LcmTransport::Carry() {
     lcm_->publish(channel, &s);
   });
   // In: decode the payload and hand it to the local bus.
-  receive_->Carry(channel, [this](const std::uint8_t* data, std::size_t n) {
+  receive_->Carry(channel, [this](const std::uint8_t* data, std::size_t n, std::int64_t shift_us) {
     auto m = DecodePayload<M>({data, n});
     if (!m) return false;
+    // A replay's stamps, as of now: staleness is judged by them. (A sum past int64: malformed.)
+    if (__builtin_add_overflow(m->t_us, shift_us, &m->t_us)) return false;
     bus_.Inject(std::move(*m));
     return true;
   });

@@ -56,7 +56,8 @@ ReceivePath::Outcome ReceivePath::Take(const std::uint8_t* data, std::size_t siz
   out.verdict = c.verdict;
   if (c.verdict != Verdict::kAccepted) return out;
   const EnvelopeView& e = *c.envelope;
-  if (!it->second(e.payload.data(), e.payload.size())) out.verdict = Verdict::kMalformed;
+  const std::int64_t shift = guard_.ClockShiftUs(std::string(e.sender));
+  if (!it->second(e.payload.data(), e.payload.size(), shift)) out.verdict = Verdict::kMalformed;
   return out;
 }
 

@@ -32,8 +32,9 @@ CheckedEnvelope CheckEnvelope(const Key& key, std::string_view own_sender,
 // Every datagram a module receives, from its bytes to the local bus.
 class ReceivePath {
  public:
-  // Decodes a checked payload and hands it on; false when it is malformed.
-  using Deliver = std::function<bool(const std::uint8_t*, std::size_t)>;
+  // Decodes a checked payload and hands it on, its stamp moved by `shift_us` (a replay's
+  // recorded stamps onto this clock; 0 otherwise); false when it is malformed.
+  using Deliver = std::function<bool(const std::uint8_t*, std::size_t, std::int64_t shift_us)>;
   ReceivePath(const Key& key, std::string own_sender, FreshnessOptions freshness);
 
   // The channels taken, each with what is done with its payloads; others are dropped unread.

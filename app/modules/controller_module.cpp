@@ -44,6 +44,12 @@ nav::Supervisor::Direction ToDirection(msg::User::Direction d) {
 // stale strictly after it, finds it so.
 constexpr double kDeadlineSlackS = 0.001;
 
+// A stream's time after a message of time `t`: the newer of the two (one that arrives late,
+// after a newer one, makes it no older).
+double Latest(const std::optional<double>& known, double t) {
+  return known ? std::max(*known, t) : t;
+}
+
 }  // namespace
 
 ControllerModule::ControllerModule(ModuleContext& context)
@@ -60,10 +66,13 @@ ControllerModule::ControllerModule(ModuleContext& context)
 Status ControllerModule::Start() {
   speed_.emplace(ctx_.config.control.set_speed_mps, 0.1, ctx_.config.control.max_speed_mps);
   const SafetyConfig& safety = ctx_.config.safety;
+  // Each stream's facts are as old as its sensor's stamp says (a frame that waited in a queue,
+  // or crossed the network, is that much older), and its deadline falls that much sooner.
   ctx_.bus.Subscribe<msg::Vision>([this, &safety](const msg::Vision& v) {
     deviation_ = v.deviation;
-    facts_.camera_s = ctx_.Now();
-    Arm(camera_deadline_, safety.camera_stale_s);
+    const double age = msg::AgeS(v.t_us);
+    facts_.camera_s = Latest(facts_.camera_s, ctx_.Now() - age);
+    Arm(camera_deadline_, safety.camera_stale_s - age);
   });
   ctx_.bus.Subscribe<msg::Obstacles>([this, &safety](const msg::Obstacles& o) {
     facts_.points_in_robot_frame = o.points;
@@ -72,8 +81,9 @@ Status ControllerModule::Start() {
     // the pose at the next control period (turning, the difference is tens of centimetres
     // at a few metres).
     if (facts_.base_s) scan_pose_ = nav::Pose2d{base_.x_m, base_.y_m, base_.yaw_rad};
-    facts_.laser_s = ctx_.Now();
-    Arm(lidar_deadline_, safety.lidar_stale_s);
+    const double age = msg::AgeS(o.t_us);
+    facts_.laser_s = Latest(facts_.laser_s, ctx_.Now() - age);
+    Arm(lidar_deadline_, safety.lidar_stale_s - age);
     // The brake on the very scan that fills the envelope, not at the next period (paper 3.3);
     // the next period decides where to turn, and its command passes the same gate.
     Enforce();
@@ -81,9 +91,10 @@ Status ControllerModule::Start() {
   ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) { OnBase(b); });
   ctx_.bus.Subscribe<msg::User>([this](const msg::User& u) { OnUser(u); });
   ctx_.bus.Subscribe<msg::Tune>([this](const msg::Tune& t) { OnTune(t); });
-  ctx_.bus.Subscribe<msg::Handle>([this, &safety](const msg::Handle&) {
-    facts_.handle_s = ctx_.Now();
-    Arm(handle_deadline_, safety.handle_stale_s);
+  ctx_.bus.Subscribe<msg::Handle>([this, &safety](const msg::Handle& h) {
+    const double age = msg::AgeS(h.t_us);
+    facts_.handle_s = Latest(facts_.handle_s, ctx_.Now() - age);
+    Arm(handle_deadline_, safety.handle_stale_s - age);
   });
   timer_.expires_after(Seconds(ctx_.config.control.period_s));
   Tick();
@@ -98,7 +109,7 @@ void ControllerModule::Stop() {
 }
 
 void ControllerModule::Arm(Timer& deadline, double seconds) {
-  deadline.expires_after(Seconds(seconds + kDeadlineSlackS));
+  deadline.expires_after(Seconds(std::max(0.0, seconds) + kDeadlineSlackS));
   deadline.async_wait([this](const boost::system::error_code& e) {
     if (e || stopped_) return;
     Report(supervisor_.Update(ctx_.Now(), facts_));
@@ -185,13 +196,14 @@ void ControllerModule::Say(const access::Announcement& a) { ctx_.Say(a); }
 
 void ControllerModule::OnBase(const msg::Base& b) {
   base_ = b;
-  facts_.base_s = ctx_.Now();
+  const double age = msg::AgeS(b.t_us);
+  facts_.base_s = Latest(facts_.base_s, ctx_.Now() - age);
   facts_.base_ready = b.ready;
   facts_.bump = b.bump;
   facts_.cliff = b.cliff;
   facts_.wheel_drop = b.wheel_drop;
   facts_.battery_percent = b.battery_percent;
-  Arm(base_deadline_, ctx_.config.safety.base_stale_s);
+  Arm(base_deadline_, ctx_.config.safety.base_stale_s - age);
   // A hazard stops at once, not at the next period (the robot module has already stopped the
   // wheels; this keeps the controller's own command a stop too).
   Enforce();

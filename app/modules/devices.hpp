@@ -16,6 +16,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "app/clock.hpp"
 #include "app/modules/module.hpp"
 #include "nav_core/common/drive_command.hpp"
 #include "nav_core/laser/laser_scan.hpp"
@@ -29,7 +30,9 @@ namespace idog::app {
 // comes due meanwhile is skipped, as a slow computer would skip it).
 class FrameSource {
  public:
-  using Handler = std::function<void(const cv::Mat& frame)>;
+  // `taken`: when the frame was captured (or, simulated, rendered), on the app's clock: the
+  // sensor's time, which staleness is judged by, not when the result arrives.
+  using Handler = std::function<void(const cv::Mat& frame, AppClock::time_point taken)>;
   virtual ~FrameSource() = default;
   // Starts the source's thread; an error means nothing started.
   virtual Status Start(Handler on_frame) = 0;
@@ -48,7 +51,9 @@ class FrameSource {
 // mounting on the robot.
 class ScanSource {
  public:
-  using Handler = std::function<void(const nav::LaserScan& scan, const nav::LaserMount& mount)>;
+  // `taken`: when the scan was taken, on the app's clock.
+  using Handler = std::function<void(const nav::LaserScan& scan, const nav::LaserMount& mount,
+                                     AppClock::time_point taken)>;
   virtual ~ScanSource() = default;
   virtual Status Start(Handler on_scan) = 0;
   // Stops scanning (the URG: QT, the laser off). Idempotent.

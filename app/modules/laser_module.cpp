@@ -9,8 +9,9 @@ LaserModule::LaserModule(ModuleContext& context) : Module(context) {}
 
 Status LaserModule::Start() {
   source_ = MakeScanSource(ctx_);
-  if (Status s = source_->Start([this](const nav::LaserScan& scan, const nav::LaserMount& mount) {
-        Publish(scan, mount);
+  if (Status s = source_->Start([this](const nav::LaserScan& scan, const nav::LaserMount& mount,
+                                       AppClock::time_point taken) {
+        Publish(scan, mount, taken);
       });
       !s.ok()) {
     source_.reset();
@@ -23,8 +24,9 @@ void LaserModule::Stop() {
   if (source_) source_->Stop();
 }
 
-void LaserModule::Publish(const nav::LaserScan& scan, const nav::LaserMount& mount) {
-  const std::int64_t t_us = msg::NowMicros();
+void LaserModule::Publish(const nav::LaserScan& scan, const nav::LaserMount& mount,
+                          AppClock::time_point taken) {
+  const std::int64_t t_us = msg::MicrosAt(taken);  // The scan's time.
   msg::Scan raw;
   raw.t_us = t_us;
   raw.seq = seq_;

@@ -23,7 +23,8 @@ class LaserModule : public Module {
   void Stop() override;
 
  private:
-  void Publish(const nav::LaserScan& scan, const nav::LaserMount& mount);
+  void Publish(const nav::LaserScan& scan, const nav::LaserMount& mount,
+               AppClock::time_point taken);
 
   std::unique_ptr<ScanSource> source_;
   std::int64_t seq_ = 0;

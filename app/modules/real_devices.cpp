@@ -77,7 +77,9 @@ class CameraFrames : public FrameSource {
         std::lock_guard<std::mutex> lock(mu_);
         busy_ = true;
       }
-      on_frame_(r.frame->image);
+      // The capture's stamp is the steady clock's, which is the app's clock in real time.
+      on_frame_(r.frame->image,
+                AppClock::time_point(std::chrono::duration_cast<AppClock::duration>(r.frame->stamp)));
       {
         std::lock_guard<std::mutex> lock(mu_);
         busy_ = false;
@@ -106,7 +108,10 @@ class UrgScans : public ScanSource {
         std::chrono::milliseconds(static_cast<int>(ctx_.config.safety.lidar_stale_s * 1000));
     urg_ = std::make_unique<devices::hokuyo::UrgDriver>(
         ctx_.io.get_executor(), u,
-        [on_scan = std::move(on_scan)](const nav::LaserScan& s) { on_scan(s, nav::LaserMount{}); },
+        [on_scan = std::move(on_scan)](const nav::LaserScan& s) {
+          on_scan(s, nav::LaserMount{},
+                  AppClock::time_point(std::chrono::duration_cast<AppClock::duration>(s.stamp)));
+        },
         [this](const devices::hokuyo::UrgDriver::Event& e) {
           ctx_.Log("laser", std::string("laser scanner: ") + devices::hokuyo::ToString(e.kind) +
                                 ": " + e.message);

@@ -73,6 +73,7 @@ class RenderedFrames : public FrameSource {
         const devices::sim::RobotPose pose = pose_;
         const double t = t_;
         const auto n = static_cast<std::uint64_t>(frames_++);
+        taken_ = AppClock::now();
         job_ = [this, pose, t, n] { return camera_->Render(ctx_.scenario->world, pose, t, n); };
         cv_.notify_one();
       }
@@ -82,6 +83,7 @@ class RenderedFrames : public FrameSource {
   void Loop() {
     while (true) {
       std::function<cv::Mat()> job;
+      AppClock::time_point taken;
       {
         std::unique_lock<std::mutex> lock(mu_);
         // In real time a frame goes as soon as it is rendered; in virtual time only while the
@@ -92,8 +94,9 @@ class RenderedFrames : public FrameSource {
         if (stop_) return;
         job = std::move(job_);
         job_ = nullptr;
+        taken = taken_;
       }
-      on_frame_(job());
+      on_frame_(job(), taken);
       {
         std::lock_guard<std::mutex> lock(mu_);
         busy_ = false;
@@ -112,6 +115,7 @@ class RenderedFrames : public FrameSource {
   std::mutex mu_;
   std::condition_variable cv_;
   std::function<cv::Mat()> job_;
+  AppClock::time_point taken_;  // When job_'s frame is for.
   std::int64_t frames_ = 0;
   bool stop_ = false, busy_ = false;
   bool released_ = false;  // Virtual time: the job may run (WaitIdle is waiting for it).
@@ -142,7 +146,8 @@ class SimulatedScans : public ScanSource {
     timer_.async_wait([this](const boost::system::error_code& e) {
       if (e) return;
       timer_.expires_at(timer_.expiry() + std::chrono::milliseconds(100));
-      on_scan_(lidar_->Scan(ctx_.scenario->world, pose_, t_), lidar_->model().mount);
+      on_scan_(lidar_->Scan(ctx_.scenario->world, pose_, t_), lidar_->model().mount,
+               AppClock::now());
       Tick();
     });
   }

@@ -24,7 +24,10 @@ Status VisionModule::Start() {
     pictures_until_s_.store(ctx_.Now() + 3.0);
   });
   source_ = MakeFrameSource(ctx_);
-  if (Status s = source_->Start([this](const cv::Mat& frame) { Process(frame); }); !s.ok()) {
+  if (Status s = source_->Start([this](const cv::Mat& frame, AppClock::time_point taken) {
+        Process(frame, taken);
+      });
+      !s.ok()) {
     source_.reset();
     return s;
   }
@@ -63,8 +66,8 @@ void VisionModule::MaybePicture(const cv::Mat& frame, const nav::VpReport& repor
   }
 }
 
-void VisionModule::Process(const cv::Mat& frame) {
-  const std::int64_t t_us = msg::NowMicros();
+void VisionModule::Process(const cv::Mat& frame, AppClock::time_point taken) {
+  const std::int64_t t_us = msg::MicrosAt(taken);  // The frame's time, not the result's.
   const std::int64_t n = frames_++;
   const auto t0 = std::chrono::steady_clock::now();  // The work's own duration: real time.
   nav::VpReport report;

@@ -48,7 +48,7 @@ class VisionModule : public Module {
 
  private:
   // On the source's thread: estimate, publish, and hand the frame to the taps.
-  void Process(const cv::Mat& frame);
+  void Process(const cv::Mat& frame, AppClock::time_point taken);
   // A picture with the overlay for the live view, when one is wanted and due (vision thread).
   void MaybePicture(const cv::Mat& frame, const nav::VpReport& report, std::int64_t n,
                     std::int64_t t_us);

@@ -264,7 +264,7 @@ TEST_F(SimulatedDevices, ASimulatedDeviceWithoutAScenarioSaysSo) {
   context_.scenario = nullptr;
   EXPECT_EQ(RobotModule(context_).Start().message(), "the simulated base needs a scenario");
   EXPECT_EQ(LaserModule(context_).Start().message(), "the simulated laser needs a scenario");
-  EXPECT_EQ(MakeFrameSource(context_)->Start([](const cv::Mat&) {}).message(),
+  EXPECT_EQ(MakeFrameSource(context_)->Start([](const cv::Mat&, AppClock::time_point) {}).message(),
             "the simulated camera needs a scenario");
 }
 
@@ -309,10 +309,12 @@ class ControllerAlone : public ::testing::Test {
             std::function<void()> each = {}) {
     for (auto t = 0ms; t < ms; t += 30ms) {
       msg::Base b;
+      b.t_us = msg::NowMicros();
       b.ready = true;
       b.battery_percent = 90;
       bus_.Publish(b);
       msg::Vision v;
+      v.t_us = msg::NowMicros() - camera_delay_us_;
       v.found = true;
       v.deviation = 128;
       bus_.Publish(v);
@@ -340,6 +342,7 @@ class ControllerAlone : public ::testing::Test {
   msg::Status status_;
   std::string events_;
   double last_scan_s_ = 0;
+  std::int64_t camera_delay_us_ = 0;  // How old each vision result's frame is when it arrives.
 };
 
 TEST_F(ControllerAlone, ArrowKeysDriveSlowlyWhenStoppedAndOnlyWhileHeld) {
@@ -425,6 +428,7 @@ TEST_F(ControllerAlone, ArrowKeysNeverDriveForwardBlind) {
   // turning in place still works.
   for (int i = 0; i < 20; ++i) {
     msg::Base b;
+    b.t_us = msg::NowMicros();
     b.ready = true;
     bus_.Publish(b);
     Manual(msg::User::Direction::kForward);
@@ -446,9 +450,11 @@ TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
   double stopped_s = -1;
   for (int i = 0; i < 60; ++i) {
     msg::Base b;
+    b.t_us = msg::NowMicros();
     b.ready = true;
     bus_.Publish(b);
     msg::Vision v;
+    v.t_us = msg::NowMicros();
     v.found = true;
     v.deviation = 128;
     bus_.Publish(v);
@@ -464,6 +470,38 @@ TEST_F(ControllerAlone, ASilentLaserStopsTheBaseAtItsDeadline) {
   EXPECT_LE(after_ms, config_.safety.lidar_stale_s * 1000 + 2) << after_ms;
   EXPECT_EQ(status_.state, nav::GuideState::kFault);
   EXPECT_NE(events_.find("no data from the laser: stopped the base"), std::string::npos) << events_;
+}
+
+// Staleness is judged by the sensor's stamp, not by arrival: vision results that arrive every
+// 30 ms, on time, for frames taken 0.6 s before (a queue, a slow link), are a stale camera. The
+// base stops at once and stays stopped while they come so; fresh frames let it go again only
+// when the user starts it.
+TEST_F(ControllerAlone, FramesThatArriveOnTimeButWereTakenLongAgoAreStale) {
+  Action(access::UserAction::kStart);
+  Feed(600ms);
+  ASSERT_EQ(status_.state, nav::GuideState::kGuiding);
+  ASSERT_FALSE(drives_.back().command.IsStop());
+  camera_delay_us_ = 600000;  // Past the camera's 0.5 s.
+  const std::size_t before = drives_.size();
+  Feed(900ms);
+  ASSERT_GT(drives_.size(), before);
+  // Stopped within the first period of old frames, and nothing but stops after.
+  bool moved_after_stop = false, stopped = false;
+  for (std::size_t i = before; i < drives_.size(); ++i) {
+    if (drives_[i].command.IsStop()) stopped = true;
+    else if (stopped && drives_[i].command.velocity_mm_s > 0 && !drives_[i].command.IsSpin())
+      moved_after_stop = true;
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_FALSE(moved_after_stop);
+  EXPECT_TRUE(drives_.back().command.IsStop());
+  EXPECT_EQ(status_.state, nav::GuideState::kFault);
+  EXPECT_NE(events_.find("no data from the camera: stopped the base"), std::string::npos)
+      << events_;
+  // A frame a little old (0.2 s) is within the deadline: not stale.
+  camera_delay_us_ = 200000;
+  Feed(600ms);
+  EXPECT_NE(status_.state, nav::GuideState::kFault);
 }
 
 TEST_F(ControllerAlone, AHandleModuleThatGoesSilentStopsGuiding) {

@@ -26,7 +26,7 @@ const char* const kChannels[] = {"IDOG_VISION", "IDOG_SCAN",   "IDOG_OBSTACLES",
 
 template <class M>
 ReceivePath::Deliver Decoder() {
-  return [](const std::uint8_t* d, std::size_t n) {
+  return [](const std::uint8_t* d, std::size_t n, std::int64_t) {
     return DecodePayload<M>({d, n}).has_value();
   };
 }
