@@ -437,6 +437,23 @@ TEST(ViewServer, AViewerThatStopsReadingIsDroppedAndTheOthersGoOn) {
   EXPECT_FALSE(good.closed);
 }
 
+// A viewer's "id" is echoed in the reply: a whole number that fits 64 signed bits, or refused
+// (18446744073709551615 came back as -1).
+TEST(ViewProtocol, AnIdPastSixtyFourSignedBitsIsRefusedNotWrapped) {
+  const auto ok = view::ParseViewerMessage(R"({"type":"command","command":"stop","id":9223372036854775807})");
+  ASSERT_EQ(ok.kind, view::ViewerMessage::Kind::kRequest);
+  EXPECT_EQ(*ok.id, INT64_MAX);
+  const auto neg = view::ParseViewerMessage(R"({"type":"command","command":"stop","id":-3})");
+  EXPECT_EQ(*neg.id, -3);
+  for (const char* bad : {R"({"type":"command","command":"stop","id":18446744073709551615})",
+                          R"({"type":"command","command":"stop","id":9223372036854775808})",
+                          R"({"type":"command","command":"stop","id":1.5})"}) {
+    const auto m = view::ParseViewerMessage(bad);
+    EXPECT_EQ(m.kind, view::ViewerMessage::Kind::kBad) << bad;
+    EXPECT_EQ(m.error, "\"id\" must be a whole number") << bad;
+  }
+}
+
 TEST(ViewServer, HostAndOriginRules) {
   const auto loopback = view::AllowedHostNames("127.0.0.1", {"idog-robot"}, {});
   EXPECT_TRUE(view::HostAllowed("127.0.0.1:8080", loopback, 8080));
