@@ -33,9 +33,24 @@ target_include_directories(idog_app_commands PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_app_commands PUBLIC idog_view_protocol idog_nav_core idog_sim idog_hokuyo idog_create idog_camera idog_access idog_audio idog_media_loader
                                          PRIVATE nlohmann_json::nlohmann_json idog_lcm idog_access idog_handle idog_toml_reader idog_warnings)
 
+# `idog --version`: the release, and the commit it was built from when built from a git checkout.
+find_package(Git QUIET)
+set(IDOG_DESCRIBE "")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE IDOG_DESCRIBE
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+if(IDOG_DESCRIBE)
+  set(IDOG_VERSION_TEXT "${PROJECT_VERSION} (${IDOG_DESCRIBE})")
+else()
+  set(IDOG_VERSION_TEXT "${PROJECT_VERSION}")
+endif()
 add_executable(idog main.cpp)
+set_source_files_properties(main.cpp PROPERTIES COMPILE_DEFINITIONS "IDOG_VERSION=\"${IDOG_VERSION_TEXT}\"")
 target_link_libraries(idog PRIVATE idog_app_commands CLI11::CLI11 idog_warnings)
 
 include(GNUInstallDirs)
 install(TARGETS idog RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sounds ${PROJECT_SOURCE_DIR}/config DESTINATION ${CMAKE_INSTALL_DATADIR}/idog)

@@ -17,6 +17,9 @@
 int main(int argc, char** argv) {
   using idog::app::VpCommandArgs;
   CLI::App app{"iDog: a guide robot for blind and low-vision people"};
+  app.set_version_flag("--version", std::string("idog ") + IDOG_VERSION +
+                                        "\nCopyright the iDog authors. GNU GPL version 3 or later "
+                                        "(LICENSE); no warranty.");
   app.require_subcommand(1);
 
   VpCommandArgs vp;

@@ -165,6 +165,17 @@ TEST_F(Run, ABrokenMediaPluginIsAClearErrorNotACrash) {
   EXPECT_NE(log.find("cannot load the media plugin " + junk), std::string::npos) << log;
 }
 
+TEST_F(Run, VersionSaysTheReleaseAndTheLicence) {
+  FILE* p = popen(IDOG_BINARY " --version", "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  EXPECT_EQ(pclose(p), 0);
+  EXPECT_EQ(out.rfind("idog 0.", 0), 0u) << out;
+  EXPECT_NE(out.find("GNU GPL version 3 or later"), std::string::npos) << out;
+}
+
 TEST_F(Run, AnInvalidConfigNeverMovesTheRobot) {
   const std::string cfg = Write("bad.toml", "[robot]\nmax_speed_mps = 3\n");
   EXPECT_EQ(Wait(Spawn({"run", "--config", cfg, "--duration", "1"})), 2);
