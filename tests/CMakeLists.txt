@@ -126,7 +126,7 @@ target_link_libraries(lcm_wire_tests PRIVATE idog_lcm idog_app_commands GTest::g
 gtest_discover_tests(lcm_wire_tests DISCOVERY_TIMEOUT 60)
 
 # The LCM bus and the daemons, each test in a private network namespace (tests/netns-run).
-add_executable(lcm_tests app/lcm_test.cpp app/lcm_daemons_test.cpp)
+add_executable(lcm_tests app/lcm_test.cpp app/lcm_daemons_test.cpp app/lcm_robot_test.cpp)
 target_link_libraries(lcm_tests PRIVATE idog_lcm idog_app_commands idog_emulators idog_test_support GTest::gtest_main idog_warnings)
 target_compile_definitions(lcm_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>"
                            IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"

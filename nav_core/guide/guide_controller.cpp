@@ -29,14 +29,14 @@ constexpr double kCreepMps = 0.02;
 // Held short: slower than this, or within kHeldNearM of where it would stop.
 constexpr double kHeldMps = 0.05;
 constexpr double kHeldNearM = 0.3;
-constexpr double kAlignRad = 10.0 * std::numbers::pi / 180.0;
+constexpr double kAlignRad = DegToRad(10.0);
 // A wall not fitted for a moment is remembered this long.
 constexpr double kWallMemoryS = 5.0;
 // A wall fit is the corridor's only when it runs within this of the corridor's direction.
-constexpr double kWallAgreeRad = 6.0 * std::numbers::pi / 180.0;
+constexpr double kWallAgreeRad = DegToRad(6.0);
 // Vision and the walls correct the held corridor direction only while the robot is turned
 // less than this from it.
-constexpr double kSureHeadingRad = 15.0 * std::numbers::pi / 180.0;
+constexpr double kSureHeadingRad = DegToRad(15.0);
 // The held corridor direction moves this share of the way to what is seen each period, on the
 // line (and at a bend while passing).
 constexpr double kFollowGain = 0.2;
@@ -176,11 +176,11 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   }
   double lateral = 0;
   if (out.corridor.centre_offset_m) {
-    const double max_lateral = options_.max_lateral_deg * std::numbers::pi / 180.0;
+    const double max_lateral = DegToRad(options_.max_lateral_deg);
     lateral = std::clamp(
         std::atan(options_.centering_gain * *out.corridor.centre_offset_m / options_.lookahead_m),
         -max_lateral, max_lateral);
-    const double align = options_.align_first_deg * std::numbers::pi / 180.0;
+    const double align = DegToRad(options_.align_first_deg);
     lateral *= std::clamp(1.0 - std::abs(out.heading_error_rad) / align, 0.0, 1.0);
   }
   out.error_rad = out.heading_error_rad + lateral;
@@ -228,9 +228,9 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   if (machine_.state() == GuideState::kAvoiding && avoid_start_yaw_ && in.odometry_yaw_rad) {
     const double turned =
         std::abs(WrapAngle(*in.odometry_yaw_rad - *avoid_start_yaw_));
-    events.escape_turn_exhausted = turned > options_.max_escape_turn_deg * std::numbers::pi / 180.0;
+    events.escape_turn_exhausted = turned > DegToRad(options_.max_escape_turn_deg);
     // Clear only when turned away from the line of travel: not a way on; keep turning.
-    if (turned > options_.max_resume_turn_deg * std::numbers::pi / 180.0) events.envelope_occupied = true;
+    if (turned > DegToRad(options_.max_resume_turn_deg)) events.envelope_occupied = true;
   }
   // Near the corridor's end with the way on asked for and found, the end wall fills
   // the camera's view before the turn is due: odometry holds the corridor's direction for the

@@ -22,7 +22,7 @@ constexpr double kEndNearMarginM = 1.5;
 constexpr double kWidthSlackM = 0.1;
 // The held corridor direction turned this far to the side asked for since it was asked: the
 // corridor has bent that way, and the turn is being made.
-constexpr double kTakenByTheBendRad = 40.0 * std::numbers::pi / 180.0;
+constexpr double kTakenByTheBendRad = DegToRad(40.0);
 
 double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 }  // namespace
@@ -94,7 +94,7 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
   }
   if (turn_target_yaw_) {
     const double err = WrapAngle(*turn_target_yaw_ - pose_.yaw_rad);
-    if (std::abs(err) < o.turned_deg * std::numbers::pi / 180.0) {
+    if (std::abs(err) < DegToRad(o.turned_deg)) {
       // Facing the new corridor: its walls and its vanishing point take over.
       corridor_yaw_ = *turn_target_yaw_;
       turn_target_yaw_.reset();

@@ -1,4 +1,5 @@
 #include "nav_core/guide/passing.hpp"
+#include "nav_core/common/geometry.hpp"
 
 #include <numbers>
 #include <algorithm>
@@ -18,7 +19,7 @@ constexpr double kStandingMps = 0.05;
 // Standing aside for someone coming keeps clear of what lies this near ahead (or beside).
 constexpr double kStandAsideNearM = 2.0;
 // A bearing within this of a near return is in its shadow (the laser's step is a third of it).
-constexpr double kShadowRad = 1.0 * std::numbers::pi / 180.0;
+constexpr double kShadowRad = DegToRad(1.0);
 constexpr double kClosingHorizonS = 1.0;
 // The user walks beside the robot and up to this far behind its centre.
 constexpr double kUserBehindM = 0.3;
@@ -200,12 +201,12 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   // (else it can stand short of a box for ever, too late for any place it could turn to).
   plan.steep = plan.oncoming || in.speed_mps < kStandingMps;
   const double tan_pass =
-      std::tan((in.speed_mps < kStandingMps ? o.max_dodge_deg : o.max_pass_deg) * std::numbers::pi / 180.0);
+      std::tan(DegToRad(in.speed_mps < kStandingMps ? o.max_dodge_deg : o.max_pass_deg));
   // Getting out of the way of a return: the robot's edge past it, with a little to spare
   // (the clearance is the target's to keep).
   const double reach_half = r + 0.05;
   const double lane_half = r + robot.side_margin_m;
-  const double lateral_mps = in.speed_mps * std::sin(o.max_dodge_deg * std::numbers::pi / 180.0);
+  const double lateral_mps = in.speed_mps * std::sin(DegToRad(o.max_dodge_deg));
   // Its own speed across the corridor now (+ = to the left).
   const double lateral_now_mps = in.speed_mps * std::sin(-in.heading_rad);
 
@@ -314,7 +315,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     // world had it pass a box 0.14 m off, its edge still coming across. The way on must be
     // seen: behind what is near the laser sees nothing, and a wall across in its shadow is no
     // way on.
-    const double tan_gentle = std::tan(o.max_pass_deg * std::numbers::pi / 180.0);
+    const double tan_gentle = std::tan(DegToRad(o.max_pass_deg));
     std::vector<double> shadow;
     for (const double window : {2.0, 1.0}) {
       shadow.clear();
@@ -333,7 +334,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     // Slowly, it may turn toward it as steeply as from standing, and does, under way too (the
     // way found standing must not be lost at the first step).
     still_clearance = std::min(o.narrow_clearance_m, o.pass_clearance_m);
-    const double tan_dodge = std::tan(o.max_dodge_deg * std::numbers::pi / 180.0);
+    const double tan_dodge = std::tan(DegToRad(o.max_dodge_deg));
     best = search(kAll, o.lookahead_m, true, tan_dodge, reach_half, kSteerLagM, nullptr);
     plan.narrow = best.has_value();
     plan.steep = plan.steep || plan.narrow;

@@ -35,7 +35,7 @@ std::optional<double> SteadyBearing::Steady(double now_s) const {
   }
   if (n < std::max(1, options_.min_samples)) return std::nullopt;
   if (now_s - first < 0.9 * options_.window_s) return std::nullopt;
-  if (hi - lo > options_.max_spread_deg * std::numbers::pi / 180.0) return std::nullopt;
+  if (hi - lo > DegToRad(options_.max_spread_deg)) return std::nullopt;
   return WrapAngle(ref + sum / n);
 }
 

@@ -1,4 +1,5 @@
 #include "nav_core/vision/edge_segments.hpp"
+#include "nav_core/common/geometry.hpp"
 
 #include <numbers>
 #include <algorithm>
@@ -292,7 +293,7 @@ std::vector<ImageLine> EdgeSegmentDetector::Segments(const EdgeSegmentOptions& o
   const std::int16_t* const gys = dy_.ptr<std::int16_t>(0);
   const std::size_t gstride = dx_.step1();
   // Orientation doubled (so that theta and theta + pi agree) as a unit vector per edge pixel.
-  const double cos_tol = std::cos(2.0 * options.angle_tolerance_deg * std::numbers::pi / 180.0);
+  const double cos_tol = std::cos(2.0 * DegToRad(options.angle_tolerance_deg));
   const double cos_tol2 = cos_tol * cos_tol;
   const double max_offset = 1.5 * std::max(1.0, options.max_width_px);
 

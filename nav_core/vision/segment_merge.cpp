@@ -10,6 +10,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "nav_core/vision/edge_segments.hpp"
+#include "nav_core/common/geometry.hpp"
 #include "nav_core/vision/kernels/vector_clones.hpp"
 
 namespace idog::nav {
@@ -72,7 +73,7 @@ std::vector<ImageLine> MergeCollinear(std::vector<ImageLine> pieces,
 
 void MergeCollinear(std::vector<ImageLine>& pieces, const EdgeSegmentOptions& options,
                     MergeScratch& scratch) {
-  const double cos_angle = std::cos(options.merge_angle_deg * std::numbers::pi / 180.0);
+  const double cos_angle = std::cos(DegToRad(options.merge_angle_deg));
   // Can b be joined to a? Both directions agree, b's ends lie on a's line and a's on b's, and
   // the gap between them along a's direction is small.
   auto joinable = [&](const ImageLine& a, const ImageLine& b) {

@@ -1,4 +1,5 @@
 #include "nav_core/vision/vanishing_point.hpp"
+#include "nav_core/common/geometry.hpp"
 
 #include <numbers>
 #include <algorithm>
@@ -352,7 +353,7 @@ void VanishingPointEstimator::EstimateRobust(std::vector<ImageLine>& lines, cv::
     geo.push_back(g);
     total_length += g.length;
   }
-  const double sin_tol = std::sin(options_.inlier_angle_deg * std::numbers::pi / 180.0);
+  const double sin_tol = std::sin(DegToRad(options_.inlier_angle_deg));
   const double sin2_tol = sin_tol * sin_tol;
   const SegmentColumns columns(geo, columns_);
 

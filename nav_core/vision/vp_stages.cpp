@@ -1,4 +1,5 @@
 #include "nav_core/vision/vp_stages.hpp"
+#include "nav_core/common/geometry.hpp"
 
 #include <numbers>
 #include <algorithm>
@@ -107,7 +108,7 @@ std::vector<ImageLine> HoughLinesStrongestFirst(const cv::Mat& edges, const VpOp
   // OpenCV's HoughLines returns its lines sorted by accumulator votes, strongest first; the
   // three-channel output carries the votes themselves.
   std::vector<cv::Vec3f> found;
-  cv::HoughLines(edges, found, options.hough_rho_px, options.hough_theta_deg * std::numbers::pi / 180.0,
+  cv::HoughLines(edges, found, options.hough_rho_px, DegToRad(options.hough_theta_deg),
                  options.hough_min_votes);
   std::vector<ImageLine> lines;
   const std::size_t n = limit > 0
