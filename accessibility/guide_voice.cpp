@@ -154,6 +154,14 @@ Feedback ForWayEvent(nav::WayEvent event, const MessageCatalogue& m) {
     case nav::WayEvent::kNarrowWay:
       say(MessageId::kNarrowWay, "obstacle");  // Words only: the handle is for turns here.
       break;
+    case nav::WayEvent::kSingleFile:
+      say(MessageId::kSingleFile, "obstacle");
+      f.haptic = HapticCue::kFollowBehind;
+      break;
+    case nav::WayEvent::kBesideAgain:
+      say(MessageId::kBesideAgain, "");
+      f.haptic = HapticCue::kStart;
+      break;
   }
   return f;
 }

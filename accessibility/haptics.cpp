@@ -22,6 +22,8 @@ const char* ToString(HapticCue c) {
       return "fault";
     case HapticCue::kAck:
       return "acknowledged";
+    case HapticCue::kFollowBehind:
+      return "follow behind";
   }
   return "?";
 }
@@ -45,6 +47,8 @@ std::vector<Pulse> Pattern(HapticCue c) {
       return {{1.0, 1.0, 0, 200}, {1.0, 1.0, 300, 200}, {1.0, 1.0, 600, 200}};
     case HapticCue::kAck:
       return {{0.0, 0.5, 0, 40}};
+    case HapticCue::kFollowBehind:
+      return {{0.0, 0.6, 0, 220}, {0.0, 0.6, 350, 220}, {0.0, 0.6, 700, 220}};
   }
   return {};
 }

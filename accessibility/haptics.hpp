@@ -21,7 +21,8 @@ enum class HapticCue {
   kTurnLeft,
   kTurnRight,
   kFault,
-  kAck
+  kAck,
+  kFollowBehind,  // Single file: three slow soft pulses.
 };
 const char* ToString(HapticCue cue);
 

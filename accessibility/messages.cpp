@@ -34,6 +34,8 @@ const Entry kEntries[] = {
     {MessageId::kNoRoomToPass, "no_room_to_pass",
      "Something is in the way, with no room to pass. Waiting."},
     {MessageId::kNarrowWay, "narrow_way", "A narrow way. Going slowly."},
+    {MessageId::kSingleFile, "single_file", "Narrow way. Follow behind me."},
+    {MessageId::kBesideAgain, "beside_again", "You can walk beside me again."},
     {MessageId::kBlocked, "blocked", "The way is blocked. Stopped."},
     {MessageId::kPathLost, "path_lost", "I cannot see the corridor. Stopped."},
     {MessageId::kPathFound, "path_found", "Corridor found again."},

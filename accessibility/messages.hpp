@@ -4,9 +4,9 @@
 // {reason}, {speed}, {percent}, {device}, {count}, {detail}.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +28,8 @@ enum class MessageId {
   kWaitingToPass,
   kNoRoomToPass,
   kNarrowWay,
+  kSingleFile,
+  kBesideAgain,
   kBlocked,
   kPathLost,
   kPathFound,

@@ -203,6 +203,7 @@ void ReadSafety(TableReader& r, Config& config) {
   r.Number("base_stale_s", c.base_stale_s, 0.05, 5);
   r.Number("handle_stale_s", c.handle_stale_s, 0.3, 10);
   r.Number("pass_clearance_m", config.control.passing.pass_clearance_m, 0.05, 1.5);
+  r.Number("min_clearance_m", config.control.passing.min_clearance_m, 0.02, 1.5);
   r.Number("narrow_clearance_m", config.control.passing.narrow_clearance_m, 0.15, 1.5);
   r.Number("narrow_speed_mps", config.control.passing.narrow_speed_mps, 0.05, 0.5);
 }
@@ -217,6 +218,9 @@ void ReadGuide(TableReader& r, Config& config) {
   r.String("keep_side", keep_side, {"left", "right"});
   p.keep_side = keep_side == "left" ? 1 : -1;
   r.Number("user_width_m", p.user_width_m, 0, 1.5);
+  // The handle's geometry: where the user walks beside the robot.
+  r.Number("user_beside_m", p.user_beside_m, 0.2, 1.5);
+  r.Number("user_behind_m", p.user_behind_m, -0.5, 1.5);
   r.Number("blocked_after_s", p.blocked_after_s, 0.5, 120);
   // Junctions (issue 13): how wide and how deep an opening asked for must be, and whether
   // openings are said as iDog passes them.

@@ -85,7 +85,8 @@ json ToJson(const Status& m) {
             {"speed_mps", m.speed_mps},
             {"heading_error_rad", m.heading_error_rad},
             {"curvature_per_m", m.curvature_per_m},
-            {"envelope_points", m.envelope_points}};
+            {"envelope_points", m.envelope_points},
+            {"single_file", m.single_file}};
   if (m.reason) j["reason"] = access::ReasonWords(*m.reason);
   if (m.transition) {
     j["transition"] = {{"from", nav::ToString(m.transition->from)},

@@ -16,8 +16,8 @@
 #include "accessibility/announcer.hpp"
 #include "accessibility/command_map.hpp"
 #include "accessibility/haptics.hpp"
-#include "nav_core/common/drive_command.hpp"
 #include "app/clock.hpp"
+#include "nav_core/common/drive_command.hpp"
 #include "nav_core/guide/guide_state.hpp"
 
 namespace idog::app::msg {
@@ -113,6 +113,8 @@ struct Status {
   double heading_error_rad = 0;
   double curvature_per_m = 0;
   int envelope_points = 0;
+  // The user is asked to walk behind the robot (single file), not beside it.
+  bool single_file = false;
 };
 
 // Something to be said or played (speech module).

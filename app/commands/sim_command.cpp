@@ -29,6 +29,12 @@ nlohmann::json ResultJson(const SimResult& r) {
   j["min_clearance_m"] = r.min_clearance_m > 1e8 ? nlohmann::json(nullptr)
                                                  : nlohmann::json(Round(r.min_clearance_m, 0.001));
   j["min_wall_clearance_m"] = Round(r.min_wall_clearance_m, 0.001);
+  j["min_user_clearance_m"] = Round(r.min_user_clearance_m, 0.001);
+  j["min_user_clearance_where"] = {{"t_s", Round(r.min_user_clearance_t_s, 0.01)},
+                                   {"x_m", Round(r.min_user_clearance_at_m.x, 0.01)},
+                                   {"y_m", Round(r.min_user_clearance_at_m.y, 0.01)}};
+  j["user_collisions"] = r.user_collisions;
+  j["single_file_s"] = Round(r.single_file_s, 0.01);
   j["path_m"] = Round(r.distance_m, 0.001);
   auto maybe = [](const std::optional<double>& v, double unit) {
     return v ? nlohmann::json(Round(*v, unit)) : nlohmann::json(nullptr);

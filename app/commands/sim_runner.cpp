@@ -138,6 +138,15 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   std::optional<double> goal_x = sc.goal_x_m;
   if (journey && !goal_x) goal_x = sc.world.length_m - 3.0;
   const bool on_map = sc.world.kind == devices::sim::WorldKind::kMap;
+  // The line of travel across a corridor: its middle, or off it where the user beside the
+  // robot needs the room (nav::UserRoomShift); the lateral measures are from it.
+  const double line_y = sc.world.kind == devices::sim::WorldKind::kCorridor
+                            ? nav::UserRoomShift(sc.world.width_m,
+                                                 {config.control.envelope.robot_radius_m,
+                                                  config.control.envelope.side_margin_m,
+                                                  config.control.envelope.front_clearance_m},
+                                                 config.control.passing)
+                            : 0.0;
   const std::optional<cv::Point2d> goal_xy = sc.goal_xy_m;
   if (on_map && world.map && goal_xy) {
     res.shortest_path_m = devices::sim::ShortestPath(*world.map, {sc.start.x_m, sc.start.y_m},
@@ -146,6 +155,21 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   std::size_t world_index = 0;  // Into {sc, then...}.
   double world_since_s = 0;     // When the current world was laid down.
   bool next_world_due = false;
+
+  // The user, held by the handle as the config says they walk.
+  const nav::PassingOptions& walk = config.control.passing;
+  const devices::sim::UserModel user_model{.side = walk.user_side,
+                                           .radius_m = walk.user_width_m / 2,
+                                           .beside_m = walk.user_beside_m,
+                                           .behind_m = walk.user_behind_m};
+  // Where there is no room beside the robot at the start, the user stands behind it (until
+  // the robot's way leaves them room: then they step beside, unless asked to stay behind).
+  const bool start_behind =
+      sc.world.Clearance(devices::sim::UserBody::BesidePlace(user_model, sc.start),
+                         user_model.radius_m, 0, false) < walk.min_clearance_m;
+  devices::sim::UserBody user(user_model, sc.start, start_behind);
+  bool single_file_asked = false, user_touching = false;
+  double last_base_t = 0;
 
   bool done = false, touching = false, have_pose = false;
   devices::sim::RobotPose pose = sc.start, last = sc.start;
@@ -168,6 +192,17 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
                                         world.WallClearance({pose.x_m, pose.y_m}, robot_radius_m));
     if (b.bump && !touching) ++res.collisions;
     touching = b.bump;
+    user.Step(t, pose, single_file_asked);
+    const double user_clear = world.Clearance(user.position(), user.model().radius_m, t, false);
+    if (user_clear < res.min_user_clearance_m) {
+      res.min_user_clearance_m = user_clear;
+      res.min_user_clearance_t_s = t;
+      res.min_user_clearance_at_m = user.position();
+    }
+    if (user_clear < 0 && !user_touching) ++res.user_collisions;
+    user_touching = user_clear < 0;
+    if (user.single_file()) res.single_file_s += std::max(0.0, t - last_base_t);
+    last_base_t = t;
     res.duration_s = t;
     if (goal_xy) {
       res.goal_distance_m = std::hypot(pose.x_m - goal_xy->x, pose.y_m - goal_xy->y);
@@ -209,15 +244,19 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
         ++res.stale_stops;
       }
     }
-    if (options.keep_trace) res.trace.push_back({t, pose, s.state, s.speed_mps});
+    single_file_asked = s.single_file;
+    if (options.keep_trace) {
+      res.trace.push_back({t, pose, s.state, s.speed_mps, user.position(), user.single_file()});
+    }
     if (on_map) return;  // Heading and lateral place are a straight corridor's measures.
     const double heading_deg = pose.yaw_rad * 180 / std::numbers::pi;
     if (!parallel_s && std::abs(heading_deg) < 2.0) parallel_s = t;
-    settled.Update(t, std::abs(heading_deg) < 2.0 && std::abs(pose.y_m) < 0.10, 1.0);
+    const double lateral_m = pose.y_m - line_y;
+    settled.Update(t, std::abs(heading_deg) < 2.0 && std::abs(lateral_m) < 0.10, 1.0);
     if (settled.done) {
       heading_ss += heading_deg * heading_deg;
       ++heading_n;
-      lateral_ss += pose.y_m * pose.y_m;
+      lateral_ss += lateral_m * lateral_m;
       ++lateral_n;
     }
   });
@@ -404,6 +443,17 @@ cv::Scalar StateColour(nav::GuideState s) {
   return {0, 160, 0};
 }
 
+// The user's path: blue beside the robot, magenta while following behind it in single file.
+template <typename ToPixel>
+void DrawUserPath(cv::Mat& img, const SimResult& res, ToPixel P) {
+  for (std::size_t i = 1; i < res.trace.size(); ++i) {
+    const auto& a = res.trace[i - 1];
+    const auto& b = res.trace[i];
+    const cv::Scalar c = b.single_file ? cv::Scalar(200, 0, 200) : cv::Scalar(220, 120, 0);
+    cv::line(img, P(a.user_m.x, a.user_m.y), P(b.user_m.x, b.user_m.y), c, 1, cv::LINE_AA);
+  }
+}
+
 // A floor-plan world: the map around the start, the goal and the path, north up, to scale.
 cv::Mat PlotMapRun(const Scenario& sc, const SimResult& res) {
   const devices::sim::OccupancyGrid& map = *sc.world.map;
@@ -463,6 +513,7 @@ cv::Mat PlotMapRun(const Scenario& sc, const SimResult& res) {
   cv::drawMarker(img, s, cv::Scalar(0, 0, 0), cv::MARKER_TRIANGLE_UP, 14, 2);
   cv::putText(img, "start", s + cv::Point(8, 16), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  DrawUserPath(img, res, P);
   for (std::size_t i = 1; i < res.trace.size(); ++i) {
     const auto& a = res.trace[i - 1];
     const auto& b = res.trace[i];
@@ -487,14 +538,16 @@ cv::Mat PlotMapRun(const Scenario& sc, const SimResult& res) {
   if (res.shortest_path_m) {
     std::snprintf(shortest, sizeof shortest, "shortest free path %.1f m", *res.shortest_path_m);
   }
-  std::snprintf(text, sizeof text, "%s: %s after %.1f s, %.1f m driven (%s), collisions %d",
+  std::snprintf(text, sizeof text,
+                "%s: %s after %.1f s, %.1f m driven (%s), collisions %d; user %d, nearest %.2f m",
                 res.scenario.c_str(), res.reached_goal ? "reached the goal" : "ended",
-                res.duration_s, res.distance_m, shortest, res.collisions);
+                res.duration_s, res.distance_m, shortest, res.collisions, res.user_collisions,
+                res.min_user_clearance_m);
   cv::putText(img, text, cv::Point(10, height + 22), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img,
               "north up; grey walls and unknown; green guiding, orange avoiding, red stopped; "
-              "blue goal; purple L, R, U turns",
+              "thin blue the user (magenta behind); blue goal; purple L, R, U turns",
               cv::Point(10, height + 44), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1,
               cv::LINE_AA);
   return img;
@@ -549,6 +602,7 @@ cv::Mat PlotRun(const Scenario& sc, const SimResult& res) {
                     cv::FILLED);
     }
   }
+  DrawUserPath(img, res, P);
   // The path, coloured by state.
   for (std::size_t i = 1; i < res.trace.size(); ++i) {
     const auto& a = res.trace[i - 1];
@@ -581,14 +635,16 @@ cv::Mat PlotRun(const Scenario& sc, const SimResult& res) {
   if (res.min_clearance_m < 1e8) {
     std::snprintf(clearance, sizeof clearance, "min clearance %.2f m", res.min_clearance_m);
   }
-  std::snprintf(text, sizeof text, "%s: %.1f s, %.1f m, collisions %d, %s, stops %d",
+  std::snprintf(text, sizeof text,
+                "%s: %.1f s, %.1f m, collisions %d, %s, stops %d; user: %d collisions, nearest "
+                "%.2f m, single file %.0f s",
                 res.scenario.c_str(), res.duration_s, res.distance_m, res.collisions, clearance,
-                res.stops);
+                res.stops, res.user_collisions, res.min_user_clearance_m, res.single_file_s);
   cv::putText(img, text, cv::Point(margin, height - 30), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   std::snprintf(text, sizeof text,
-                "green guiding, orange avoiding, red stopped, diamonds = state changes; lateral "
-                "distances x%.1f",
+                "green guiding, orange avoiding, red stopped, diamonds = state changes; blue the "
+                "user (magenta behind); lateral distances x%.1f",
                 sy / sx);
   cv::putText(img, text, cv::Point(margin, height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);

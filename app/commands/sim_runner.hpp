@@ -18,6 +18,7 @@
 
 #include "app/config.hpp"
 #include "devices/sim/scenario.hpp"
+#include "devices/sim/user_body.hpp"
 #include "nav_core/guide/guide_controller.hpp"
 #include "nav_core/vision/vanishing_point.hpp"
 
@@ -28,6 +29,8 @@ struct SimTraceSample {
   devices::sim::RobotPose pose;
   nav::GuideState state;
   double speed_mps;
+  cv::Point2d user_m;  // The user's centre (UserBody).
+  bool single_file;    // The user walks behind the robot.
 };
 
 struct SimResult {
@@ -38,6 +41,14 @@ struct SimResult {
   int collisions = 0;                 // Contacts begun (bumper closing).
   double min_clearance_m = 1e9;       // Robot body to the nearest obstacle surface.
   double min_wall_clearance_m = 1e9;  // Robot body to the walls (corridor) or facades.
+  // The user, a disc of user_width_m held by the handle beside the robot (or following behind
+  // it when asked: devices/sim/user_body.hpp): to the nearest wall, obstacle or person;
+  // overlaps begun; and how long they walked in single file.
+  double min_user_clearance_m = 1e9;
+  double min_user_clearance_t_s = 0;  // When, and where the user was.
+  cv::Point2d min_user_clearance_at_m;
+  int user_collisions = 0;
+  double single_file_s = 0;
   // Map worlds: the robot's centre to the goal's at the end, and the shortest path there from
   // the start on the floor plan for the robot's disc with 0.1 m to spare (8-connected cells,
   // so up to 8% longer than the true shortest path); nullopt where there is none.
@@ -54,8 +65,10 @@ struct SimResult {
   // First time both the heading error is under 2 degrees and the lateral offset under 10 cm,
   // for at least 1 s: the start-up transient is over.
   std::optional<double> time_to_settle_s;
-  double heading_rms_deg = 0;     // After settling: the steady-state heading error.
-  double lateral_rms_m = 0;       // After settling: the steady-state distance from the middle.
+  double heading_rms_deg = 0;  // After settling: the steady-state heading error.
+  // After settling: the steady-state distance from the line of travel (the middle, or off it
+  // where the user needs the room beside the robot).
+  double lateral_rms_m = 0;
   int stops = 0;                  // Times it stopped or turned away: avoiding, paused or fault.
   double vision_found_ratio = 0;  // Frames with a vanishing point.
   int frames = 0;

@@ -220,6 +220,7 @@ idog_lcm::status_t ToLcm(const msg::Status& m) {
   l.heading_error_rad = m.heading_error_rad;
   l.curvature_per_m = m.curvature_per_m;
   l.envelope_points = m.envelope_points;
+  l.single_file = m.single_file;
   return l;
 }
 
@@ -245,6 +246,7 @@ std::optional<msg::Status> FromLcm(const idog_lcm::status_t& l) {
   m.heading_error_rad = l.heading_error_rad;
   m.curvature_per_m = l.curvature_per_m;
   m.envelope_points = l.envelope_points;
+  m.single_file = l.single_file;
   return m;
 }
 
@@ -283,7 +285,8 @@ idog_lcm::haptic_t ToLcm(const msg::Haptic& m) {
 }
 
 std::optional<msg::Haptic> FromLcm(const idog_lcm::haptic_t& l) {
-  const auto cue = ByName<access::HapticCue, static_cast<int>(access::HapticCue::kAck)>(l.cue);
+  const auto cue =
+      ByName<access::HapticCue, static_cast<int>(access::HapticCue::kFollowBehind)>(l.cue);
   if (!cue) return std::nullopt;
   return msg::Haptic{l.t_us, *cue};
 }

@@ -67,7 +67,7 @@ struct LcmType<msg::Status> {
   using type = idog_lcm::status_t;
   static constexpr WireField kLayout[] = {F::kI64,    F::kString, F::kString, F::kI8,  F::kI64,
                                           F::kString, F::kString, F::kString, F::kF64, F::kF64,
-                                          F::kF64,    F::kF64,    F::kI32};
+                                          F::kF64,    F::kF64,    F::kI32,    F::kI8};
 };
 template <>
 struct LcmType<msg::Speech> {

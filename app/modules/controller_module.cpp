@@ -372,6 +372,7 @@ void ControllerModule::Tick() {
     s.heading_error_rad = out.heading_error_rad;
     s.curvature_per_m = out.curvature_per_m;
     s.envelope_points = out.envelope.points_inside;
+    s.single_file = out.single_file;
     if (out.transition) {
       nav::GuideTransition t = *out.transition;
       if (t.reason == nav::GuideReason::kUserStart &&

@@ -13,8 +13,8 @@
 
 #include "accessibility/guide_voice.hpp"
 #include "app/lcm/auth.hpp"
-#include "app/view/view_module.hpp"
 #include "app/tunables.hpp"
+#include "app/view/view_module.hpp"
 #include "app/view/view_server.hpp"
 #include "nav_core/safety/safety_envelope.hpp"
 
@@ -244,6 +244,7 @@ json ViewModule::StateJson() {
     j["set_speed_mps"] = Round(s.status.set_speed_mps, 0.001);
     j["heading_error_deg"] = Round(s.status.heading_error_rad * 180 / 3.14159265358979, 0.1);
     j["envelope_points"] = s.status.envelope_points;
+    j["single_file"] = s.status.single_file;
   } else {
     j["state"] = "unknown";
     j["reason"] = "no word from the controller yet";

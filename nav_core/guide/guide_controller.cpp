@@ -1,10 +1,10 @@
 #include "nav_core/guide/guide_controller.hpp"
 #include "nav_core/common/geometry.hpp"
 
-#include <numbers>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 namespace idog::nav {
@@ -40,6 +40,13 @@ constexpr double kSureHeadingRad = DegToRad(15.0);
 // The held corridor direction moves this share of the way to what is seen each period, on the
 // line (and at a bend while passing).
 constexpr double kFollowGain = 0.2;
+// Single file ends once a way with room for the user beside has held this far: the user behind
+// is past the narrow place too (it follows about 0.75 m back), with a step to spare.
+constexpr double kBesideAgainM = 1.5;
+// Told to follow behind, the user takes a moment to do so: the robot creeps meanwhile (not
+// standing, which would turn it on the spot toward its way and swing the user round).
+constexpr double kFallInS = 1.5;
+constexpr double kFallInMps = 0.05;
 
 double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 
@@ -176,10 +183,11 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   }
   double lateral = 0;
   if (out.corridor.centre_offset_m) {
+    // Toward the line of travel: the middle, or off it where the user needs the room.
+    const double to_line = *out.corridor.centre_offset_m + LineShift(out.corridor);
     const double max_lateral = DegToRad(options_.max_lateral_deg);
-    lateral = std::clamp(
-        std::atan(options_.centering_gain * *out.corridor.centre_offset_m / options_.lookahead_m),
-        -max_lateral, max_lateral);
+    lateral = std::clamp(std::atan(options_.centering_gain * to_line / options_.lookahead_m),
+                         -max_lateral, max_lateral);
     const double align = DegToRad(options_.align_first_deg);
     lateral *= std::clamp(1.0 - std::abs(out.heading_error_rad) / align, 0.0, 1.0);
   }
@@ -189,12 +197,17 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   events.envelope_occupied = out.envelope.occupied;
   UpdateWay(now, in, dt, out, events);
   UpdateJunctions(now, out, events);
+  // Said in the first period with nothing else to say about the way.
+  if (single_file_event_ && !out.way_event) {
+    out.way_event = single_file_event_;
+    single_file_event_.reset();
+  }
   if (turning_around_ && turn_target_yaw_) {
     // All the way round on the spot: the round base turns within its own footprint
     // and nothing moves forward, so what the envelope holds ahead is not in the turn's way.
     // Avoiding it would spin away, back against the turn, again and again (something a metre
-    // or so off to one side ahead would make it give up as blocked). The gate still refuses any forward command into it, and what stands ahead
-    // once it faces the new way is met as ever.
+    // or so off to one side ahead would make it give up as blocked). The gate still refuses any
+    // forward command into it, and what stands ahead once it faces the new way is met as ever.
     events.envelope_occupied = false;
   }
   if (way_ != WayState::kOnLine) {
@@ -202,8 +215,8 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     // at up to max_pass_deg to the corridor's direction, which stays the reference (the line of
     // travel is kept).
     const double max_pass =
-        (out.pass.steep ? options_.passing.max_dodge_deg : options_.passing.max_pass_deg) * std::numbers::pi /
-        180.0;
+        (out.pass.steep ? options_.passing.max_dodge_deg : options_.passing.max_pass_deg) *
+        std::numbers::pi / 180.0;
     // Never pointing the envelope into a wall: toward a wall d away, at most the angle at
     // which the envelope's far corner (its length L at this speed, its half width w) stays
     // inside it, L sin(a) + w <= d - margin; parallel when there is no room at all (a random
@@ -226,8 +239,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     out.error_rad = WrapAngle(*turn_target_yaw_ - pose_.yaw_rad);
   }
   if (machine_.state() == GuideState::kAvoiding && avoid_start_yaw_ && in.odometry_yaw_rad) {
-    const double turned =
-        std::abs(WrapAngle(*in.odometry_yaw_rad - *avoid_start_yaw_));
+    const double turned = std::abs(WrapAngle(*in.odometry_yaw_rad - *avoid_start_yaw_));
     events.escape_turn_exhausted = turned > DegToRad(options_.max_escape_turn_deg);
     // Clear only when turned away from the line of travel: not a way on; keep turning.
     if (turned > DegToRad(options_.max_resume_turn_deg)) events.envelope_occupied = true;
@@ -308,6 +320,45 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   return out;
 }
 
+double GuideController::LineShift(const CorridorEstimate& corridor) const {
+  if (!corridor.left || !corridor.right) return 0;
+  const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
+                         options_.envelope.front_clearance_m};
+  return UserRoomShift(corridor.left->offset_m - corridor.right->offset_m, shape, options_.passing);
+}
+
+void GuideController::UpdateSingleFile(std::chrono::nanoseconds now, bool guiding,
+                                       ControlOutput& out) {
+  // Single file from the first way past with no room for the user beside, said once; beside
+  // again once ways with room have held for kBesideAgainM. Slowly meanwhile (the user follows
+  // a step behind, where they cannot see what the robot passes), but for getting out of the way
+  // of someone coming: slower, it would cross their path later.
+  const double travelled = std::hypot(pose_.x_m - beside_from_.x, pose_.y_m - beside_from_.y);
+  if (guiding && out.pass.gap && out.pass.single_file) {
+    if (!single_file_) {
+      single_file_event_ = WayEvent::kSingleFile;
+      single_file_since_ = now;
+    }
+    single_file_ = true;
+    beside_ok_ = false;
+  } else if (single_file_ && guiding && out.pass.gap && !out.pass.single_file) {
+    if (!beside_ok_) {
+      beside_ok_ = true;
+      beside_from_ = Here();
+    } else if (travelled >= kBesideAgainM) {
+      single_file_ = false;
+      beside_ok_ = false;
+      single_file_event_ = WayEvent::kBesideAgain;
+    }
+  }
+  if (single_file_ && !out.pass.oncoming) {
+    const bool falling_in = Seconds(now - single_file_since_) < kFallInS;
+    out.speed_limit_mps =
+        std::min(out.speed_limit_mps, falling_in ? kFallInMps : options_.passing.narrow_speed_mps);
+  }
+  out.single_file = single_file_;
+}
+
 void GuideController::ResetWay() {
   way_ = WayState::kOnLine;
   pass_side_ = PassSide::kNone;
@@ -383,8 +434,8 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   }
   // Turning, the old corridor's directions are not the new one's.
   if (turn_target_yaw_) seen_steady_.Clear();
-  const double heading = corridor_yaw_ ? WrapAngle(*corridor_yaw_ - pose_.yaw_rad)
-                                       : out.heading_error_rad;
+  const double heading =
+      corridor_yaw_ ? WrapAngle(*corridor_yaw_ - pose_.yaw_rad) : out.heading_error_rad;
   out.pass_heading_rad = heading;
   // The scan's returns where they are now, from the robot as it is now.
   std::vector<cv::Point2d> points = in.points_in_robot_frame;
@@ -433,7 +484,8 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   // was when it left the line, by dead reckoning across the corridor's direction.
   if (measured || corridor_yaw_) from_line_m_ += speed_mps_ * std::sin(-heading) * dt;
   if (walls_seen.left && walls_seen.right) {
-    from_line_m_ = -0.5 * (walls_seen.left->offset_m + walls_seen.right->offset_m);
+    from_line_m_ =
+        -0.5 * (walls_seen.left->offset_m + walls_seen.right->offset_m) - LineShift(walls_seen);
   } else if (way_ == WayState::kOnLine) {
     from_line_m_ = 0;
   }
@@ -461,6 +513,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   narrow_going_ = guiding && out.pass.narrow;
   one_at_a_time_going_ = guiding && out.pass.one_at_a_time;
   out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
+  UpdateSingleFile(now, guiding, out);
   // What is beside and ahead, in the corridor's frame.
   out.openings = FindOpenings(
       points, heading,

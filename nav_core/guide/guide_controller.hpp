@@ -19,15 +19,15 @@
 #include <opencv2/core/types.hpp>
 
 #include "nav_core/common/drive_command.hpp"
-#include "nav_core/guide/guide_state.hpp"
-#include "nav_core/laser/openings.hpp"
-#include "nav_core/guide/passing.hpp"
-#include "nav_core/laser/people_tracker.hpp"
-#include "nav_core/guide/pid.hpp"
-#include "nav_core/safety/safety_envelope.hpp"
 #include "nav_core/common/status.hpp"
+#include "nav_core/guide/guide_state.hpp"
+#include "nav_core/guide/passing.hpp"
+#include "nav_core/guide/pid.hpp"
 #include "nav_core/guide/steady_bearing.hpp"
+#include "nav_core/laser/openings.hpp"
+#include "nav_core/laser/people_tracker.hpp"
 #include "nav_core/laser/wall_centering.hpp"
+#include "nav_core/safety/safety_envelope.hpp"
 
 namespace idog::nav {
 
@@ -144,6 +144,8 @@ struct ControlOutput {
   std::optional<TurnEvent> turn_event;
   bool turning = false;          // Turning into an opening, or on the spot.
   double speed_limit_mps = 1e9;  // From what is near (PlanSpeedLimit).
+  // The user is asked to walk behind the robot: the way is too narrow for them beside it.
+  bool single_file = false;
 };
 
 class GuideController {
@@ -188,6 +190,16 @@ class GuideController {
   void UpdateWay(std::chrono::nanoseconds now, const ControlInputs& in, double dt,
                  ControlOutput& out, GuideEvents& events);
   void ResetWay();
+  // How far the line of travel lies from the corridor's middle for the user's room (+ = left).
+  double LineShift(const CorridorEstimate& corridor) const;
+  void UpdateSingleFile(std::chrono::nanoseconds now, bool guiding, ControlOutput& out);
+  // Single file: the user asked to walk behind, until a way with room beside has held from
+  // beside_from_ on (beside_ok_).
+  bool single_file_ = false;
+  bool beside_ok_ = false;
+  cv::Point2d beside_from_;
+  std::chrono::nanoseconds single_file_since_{0};
+  std::optional<WayEvent> single_file_event_;  // To be said.
   PeopleTracker tracker_;
   std::uint64_t last_scan_ = 0;
   std::vector<int> owners_;

@@ -73,6 +73,10 @@ const char* ToString(WayEvent event) {
       return "no room to pass";
     case WayEvent::kNarrowWay:
       return "narrow way";
+    case WayEvent::kSingleFile:
+      return "single file: the user follows behind";
+    case WayEvent::kBesideAgain:
+      return "the user may walk beside again";
   }
   return "?";
 }

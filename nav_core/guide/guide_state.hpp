@@ -57,7 +57,9 @@ enum class WayEvent {
   kGoingAroundRight,  // Passing something on the right.
   kWaitingForPerson,  // No room: someone walking is in the way; waiting for them.
   kWaitingNoRoom,     // No room past something standing; blocked after blocked_after_s.
-  kNarrowWay,         // A way past too narrow for the user beside: slowly (PassPlan::narrow).
+  kNarrowWay,         // A way past close to what stands still: slowly (PassPlan::narrow).
+  kSingleFile,        // No room for the user beside: they follow behind (PassPlan::single_file).
+  kBesideAgain,       // Room again: the user may walk beside.
 };
 const char* ToString(WayEvent event);
 

@@ -7,8 +7,8 @@
 #include <limits>
 #include <numbers>
 
-#include "nav_core/guide/guide_controller.hpp"
 #include "nav_core/common/geometry.hpp"
+#include "nav_core/guide/guide_controller.hpp"
 
 namespace idog::nav {
 namespace {
@@ -112,8 +112,7 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
   if (state != GuideState::kGuiding) return;
   const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
   if (pending_turn_ && corridor_yaw_ &&
-      (*pending_turn_ == Side::kLeft ? 1 : -1) *
-              WrapAngle(*corridor_yaw_ - asked_yaw_) >
+      (*pending_turn_ == Side::kLeft ? 1 : -1) * WrapAngle(*corridor_yaw_ - asked_yaw_) >
           kTakenByTheBendRad) {
     // The corridor's direction, held, has followed a bend round to the side asked for (going
     // round things where the corridor opens into the way asked for, the way it now goes is

@@ -1,10 +1,10 @@
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/common/geometry.hpp"
 
-#include <numbers>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace idog::nav {
 namespace {
@@ -29,6 +29,14 @@ constexpr double kUserBehindM = 0.3;
 // with the range noise, and the tracker follows them as walking (standing before a narrow
 // passage with no one in it, it would say "Waiting for someone to pass").
 constexpr int kPersonMinReturns = 3;
+// The user's body is kept this much more than min_clearance_m from what they pass (a person's
+// steps wander from the handle's place); the line of travel leaves them a little more still.
+constexpr double kUserSlackM = 0.03;
+constexpr double kUserLineSlackM = 0.05;
+// The user's room is planned for over the stretch they reach in the next few seconds (someone
+// coming: as far as they are seen). Farther things are the robot's to plan around for now:
+// single file is asked for only when it will be needed soon, not metres before.
+constexpr double kUserWindowM = 2.5;
 
 struct Wall {
   double c = 0, b = 0, cos_a = 1;  // y = c + b x in the robot frame.
@@ -82,6 +90,12 @@ Status PassingOptions::Validate() const {
     return Status::Error("guide option 'keep_side' is left or right");
   if (!(user_width_m >= 0 && user_width_m <= 1.5))
     return Status::Error("guide option 'user_width_m' must be 0 to 1.5 m");
+  if (!(user_beside_m >= 0.2 && user_beside_m <= 1.5))
+    return Status::Error("guide option 'user_beside_m' must be 0.2 to 1.5 m");
+  if (!(user_behind_m >= -0.5 && user_behind_m <= 1.5))
+    return Status::Error("guide option 'user_behind_m' must be -0.5 to 1.5 m");
+  if (!(min_clearance_m >= 0.02 && min_clearance_m <= pass_clearance_m))
+    return Status::Error("safety option 'min_clearance_m' must be 0.02 m to pass_clearance_m");
   if (!(pass_clearance_m >= 0.05 && pass_clearance_m <= 1.5))
     return Status::Error("safety option 'pass_clearance_m' must be 0.05 to 1.5 m");
   if (!(narrow_clearance_m >= 0.15 && narrow_clearance_m <= 1.5))
@@ -103,6 +117,16 @@ Status PassingOptions::Validate() const {
   if (!(wall_standoff_m >= 0 && wall_standoff_m <= 0.5))
     return Status::Error("passing option 'wall_standoff_m' must be 0 to 0.5 m");
   return Status::Ok();
+}
+
+double UserRoomShift(double width_m, const RobotShape& robot, const PassingOptions& o) {
+  const double half = width_m / 2;
+  const double need =
+      o.user_beside_m + o.user_width_m / 2 + o.min_clearance_m + kUserLineSlackM - half;
+  const double room = half - (robot.radius_m + robot.side_margin_m);
+  // Too narrow for the two side by side however the robot goes: the middle, and single file.
+  if (need > room) return 0;
+  return -o.user_side * std::max(0.0, need);
 }
 
 double StoppingSpeedLimit(double clearance_m, double reaction_s, double decel_mps2) {
@@ -221,15 +245,22 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   // centre a return must be when the robot comes level with it; `lag_m`: the way lost turning
   // to go there, when not already under way.
   double still_clearance = o.pass_clearance_m;  // From what stands still; people: always.
-  auto search = [&](double still_from_m, double still_window_m, bool timing, double tan_reach,
-                    double edge_m, double lag_m,
+  // `with_user`: the place must leave the user's body beside the robot its room too.
+  const double user_r = o.user_width_m / 2;
+  const double user_keep = o.min_clearance_m + kUserSlackM;
+  const std::optional<Wall>& user_wall = s > 0 ? left : right;
+  auto search = [&](bool with_user, double still_from_m, double still_window_m, bool timing,
+                    double tan_reach, double edge_m, double lag_m,
                     const std::vector<double>* shadow) -> std::optional<double> {
     double best_cost = std::numeric_limits<double>::infinity();
     std::optional<double> best;
     const int steps = hi >= lo ? static_cast<int>((hi - lo) / o.resolution_m) : -1;
     for (int k = 0; k <= steps && steps < 10000; ++k) {
       const double y = lo + k * o.resolution_m;
-      bool possible = true;
+      const double user_y = y + s * o.user_beside_m;
+      bool possible = !with_user || !user_wall ||
+                      (user_wall->offset_m - y) * s >= o.user_beside_m + user_r + user_keep;
+      if (!possible) continue;
       // The side chosen last time, when it was a real choice: someone coming is passed on the
       // side first chosen (turning back and forth is worse than either).
       const bool committed = in.previous_target_from_line_m &&
@@ -241,6 +272,12 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
         if (!ob.oncoming && (ob.near_x > still_window_m || ob.near_x <= still_from_m)) continue;
         const double dy = ob.q.y - y;
         if (std::abs(dy) < r + (ob.moving ? o.pass_clearance_m : still_clearance)) {
+          possible = false;
+          break;
+        }
+        if (with_user && std::abs(ob.q.y - user_y) < user_r + user_keep &&
+            ob.q.x > -(o.user_behind_m + user_r + user_keep) &&
+            (ob.oncoming || ob.near_x <= kUserWindowM)) {
           possible = false;
           break;
         }
@@ -292,52 +329,71 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
   // rest is planned for as it comes): passing a person with a box beyond them is one thing at
   // a time (else it can stand aside into the person's lane).
   constexpr double kAll = -std::numeric_limits<double>::infinity();
-  std::optional<double> best =
-      search(kAll, o.lookahead_m, true, tan_pass, reach_half, kSteerLagM, nullptr);
-  if (!best && plan.oncoming) {
-    for (const double window : {2.0, 1.0}) {
-      if (!best) best = search(kAll, window, true, tan_pass, reach_half, kSteerLagM, nullptr);
-    }
-  } else if (!best && (in.speed_mps < kStandingMps || in.one_at_a_time_going)) {
-    // Held standing by things standing still: one at a time, when past what is near there is
-    // a way on past what lies beyond it as well (a slalom: a corner half a metre ahead on one
-    // side and a chair four metres on on the other leave no one lane free of both, and the
-    // robot, facing the corner, would call the way blocked). A wall across (the corridor's end) leaves no way on beyond: no
-    // gap, as before. Only once held: on the move, what is ahead is passed whole, as before,
-    // and the speed limit brings it to a stand short of it first; once under way past the near
-    // thing, it holds (in.one_at_a_time_going: else the way is lost at the first step, and the
-    // robot goes on in its lane to stand short again, nearer the corner, until it calls the
-    // way blocked).
-    // Round the near thing at the passing angle, not the dodge angle a start from standing
-    // allows, and at the pass clearance from each of its returns by the time it is level with
-    // it, not only just past it (it turns on the spot first: no way is lost turning). The
-    // lane must be reached before the robot is beside it: leaving at 50 degrees, a random
-    // world had it pass a box 0.14 m off, its edge still coming across. The way on must be
-    // seen: behind what is near the laser sees nothing, and a wall across in its shadow is no
-    // way on.
-    const double tan_gentle = std::tan(DegToRad(o.max_pass_deg));
-    std::vector<double> shadow;
-    for (const double window : {2.0, 1.0}) {
-      shadow.clear();
-      for (const Obstacle& ob : obstacles) {
-        if (ob.near_x <= window && ob.q.x > 0) shadow.push_back(std::atan2(ob.q.y, ob.q.x));
+  // The whole choice, for the robot with the user beside it (with_user) or alone; its flags
+  // go to `p`.
+  auto choose = [&](bool with_user, PassPlan& p) -> std::optional<double> {
+    still_clearance = o.pass_clearance_m;
+    std::optional<double> best =
+        search(with_user, kAll, o.lookahead_m, true, tan_pass, reach_half, kSteerLagM, nullptr);
+    if (!best && p.oncoming) {
+      for (const double window : {2.0, 1.0}) {
+        if (!best)
+          best = search(with_user, kAll, window, true, tan_pass, reach_half, kSteerLagM, nullptr);
       }
-      std::sort(shadow.begin(), shadow.end());
-      if (search(window, o.lookahead_m, false, tan_pass, reach_half, kSteerLagM, &shadow)) {
-        best = search(kAll, window, true, tan_gentle, r + o.pass_clearance_m, 0.0, nullptr);
-        plan.one_at_a_time = best.has_value();
-        if (best) break;
+    } else if (!best && (in.speed_mps < kStandingMps || in.one_at_a_time_going)) {
+      // Held standing by things standing still: one at a time, when past what is near there is
+      // a way on past what lies beyond it as well (a slalom: a corner half a metre ahead on one
+      // side and a chair four metres on on the other leave no one lane free of both, and the
+      // robot, facing the corner, would call the way blocked). A wall across (the corridor's end)
+      // leaves no way on beyond: no gap, as before. Only once held: on the move, what is ahead is
+      // passed whole, as before, and the speed limit brings it to a stand short of it first; once
+      // under way past the near thing, it holds (in.one_at_a_time_going: else the way is lost at
+      // the first step, and the robot goes on in its lane to stand short again, nearer the corner,
+      // until it calls the way blocked). Round the near thing at the passing angle, not the dodge
+      // angle a start from standing allows, and at the pass clearance from each of its returns by
+      // the time it is level with it, not only just past it (it turns on the spot first: no way is
+      // lost turning). The lane must be reached before the robot is beside it: leaving at 50
+      // degrees, a random world had it pass a box 0.14 m off, its edge still coming across. The way
+      // on must be seen: behind what is near the laser sees nothing, and a wall across in its
+      // shadow is no way on.
+      const double tan_gentle = std::tan(DegToRad(o.max_pass_deg));
+      std::vector<double> shadow;
+      for (const double window : {2.0, 1.0}) {
+        shadow.clear();
+        for (const Obstacle& ob : obstacles) {
+          if (ob.near_x <= window && ob.q.x > 0) shadow.push_back(std::atan2(ob.q.y, ob.q.x));
+        }
+        std::sort(shadow.begin(), shadow.end());
+        if (search(with_user, window, o.lookahead_m, false, tan_pass, reach_half, kSteerLagM,
+                   &shadow)) {
+          best = search(with_user, kAll, window, true, tan_gentle, r + o.pass_clearance_m, 0.0,
+                        nullptr);
+          p.one_at_a_time = best.has_value();
+          if (best) break;
+        }
       }
     }
-  }
-  if (!best && !plan.oncoming && (in.speed_mps < kStandingMps || in.narrow_going)) {
-    // Slowly, it may turn toward it as steeply as from standing, and does, under way too (the
-    // way found standing must not be lost at the first step).
-    still_clearance = std::min(o.narrow_clearance_m, o.pass_clearance_m);
-    const double tan_dodge = std::tan(DegToRad(o.max_dodge_deg));
-    best = search(kAll, o.lookahead_m, true, tan_dodge, reach_half, kSteerLagM, nullptr);
-    plan.narrow = best.has_value();
-    plan.steep = plan.steep || plan.narrow;
+    if (!best && !p.oncoming && (in.speed_mps < kStandingMps || in.narrow_going)) {
+      // Slowly, it may turn toward it as steeply as from standing, and does, under way too (the
+      // way found standing must not be lost at the first step).
+      still_clearance = std::min(o.narrow_clearance_m, o.pass_clearance_m);
+      const double tan_dodge = std::tan(DegToRad(o.max_dodge_deg));
+      best =
+          search(with_user, kAll, o.lookahead_m, true, tan_dodge, reach_half, kSteerLagM, nullptr);
+      p.narrow = best.has_value();
+      p.steep = p.steep || p.narrow;
+    }
+    return best;
+  };
+  // The user beside the robot, when any way leaves them room; else the robot alone, with the
+  // user behind it.
+  PassPlan beside = plan;
+  std::optional<double> best = choose(true, beside);
+  if (best) {
+    plan = beside;
+  } else {
+    best = choose(false, plan);
+    plan.single_file = best.has_value();
   }
   // The free distance ahead, along the corridor, in its lane now and in the lane it goes to
   // (the walls run alongside and are the envelope's to watch).

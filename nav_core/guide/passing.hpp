@@ -3,6 +3,11 @@
 // take the user around what is in the way with room to spare, come back to the line, wait when
 // there is no room, and call the way blocked only when no way past has been found for a while.
 //
+// The user's body is planned for too: a disc user_width_m across, user_beside_m across from the
+// robot's centre on user_side and user_behind_m back. A way past must leave it
+// min_clearance_m from walls and obstacles (a little more, for the step's jitter); where no
+// way does, the way past is for the robot alone and the user follows behind it (single file).
+//
 // Everything is worked out in the corridor's frame at the robot: x along the corridor's
 // direction (the heading the controller steers by), y across it (+ = left), the robot at the
 // origin. The laser's returns are split into walls (within `wall_band_m` of a fitted wall, or
@@ -31,24 +36,30 @@
 
 #include <opencv2/core/types.hpp>
 
-#include "nav_core/laser/people_tracker.hpp"
 #include "nav_core/common/status.hpp"
+#include "nav_core/laser/people_tracker.hpp"
 #include "nav_core/laser/wall_centering.hpp"
 
 namespace idog::nav {
 
 struct PassingOptions {
-  int user_side = -1;             // The side the user walks on: +1 left, -1 right (default).
-  double user_width_m = 0.5;      // The room the user needs beside the robot, margins included.
+  int user_side = -1;         // The side the user walks on: +1 left, -1 right (default).
+  double user_width_m = 0.5;  // The user's width: their body is a disc this wide.
+  // The handle's geometry: from the robot's centre to the user's, across (on user_side) and
+  // back, as they walk beside it.
+  double user_beside_m = 0.45;
+  double user_behind_m = 0.25;
   int keep_side = -1;             // The side to keep to when someone comes toward the robot.
   double pass_clearance_m = 0.3;  // From the robot to what it passes, at least.
-  double blocked_after_s = 5.0;   // No way past for this long: blocked.
-  double lookahead_m = 4.0;       // Obstacles this far ahead are planned around.
-  double max_pass_deg = 30.0;     // Steepest angle to the corridor while passing.
-  double max_dodge_deg = 50.0;    // Steepest, getting out of the way of someone coming.
-  double max_offset_m = 0.8;      // Farthest from the line where no wall bounds the way.
-  double resolution_m = 0.02;     // Between candidate lateral positions.
-  double wall_band_m = 0.08;      // Returns this close to a fitted wall are the wall.
+  // The least room kept around the user's body, beside the robot or behind it.
+  double min_clearance_m = 0.1;
+  double blocked_after_s = 5.0;  // No way past for this long: blocked.
+  double lookahead_m = 4.0;      // Obstacles this far ahead are planned around.
+  double max_pass_deg = 30.0;    // Steepest angle to the corridor while passing.
+  double max_dodge_deg = 50.0;   // Steepest, getting out of the way of someone coming.
+  double max_offset_m = 0.8;     // Farthest from the line where no wall bounds the way.
+  double resolution_m = 0.02;    // Between candidate lateral positions.
+  double wall_band_m = 0.08;     // Returns this close to a fitted wall are the wall.
   // A place to pass from is this much farther from a wall than the side margin: arriving
   // there a little turned (13 degrees), the envelope ahead must stay clear of the wall, or
   // it stops the robot and spins it in the gap.
@@ -109,6 +120,9 @@ struct PassPlan {
   // The way past is a narrow one (narrow_clearance_m from what stands still): slowly.
   bool narrow = false;
   bool one_at_a_time = false;  // Past what is near first (held standing, a slalom).
+  // No way past leaves room for the user beside the robot; this one is for the robot with the
+  // user following behind it (the user's body is then where the robot's was).
+  bool single_file = false;
   // The fitted walls, from the robot's centre across the corridor (+ = left), where seen.
   std::optional<double> left_wall_m, right_wall_m;
 };
@@ -117,6 +131,13 @@ struct PassPlan {
 // door, a side corridor).
 std::vector<bool> WallReturns(const std::vector<cv::Point2d>& points,
                               const CorridorEstimate& corridor, double band_m);
+
+// Where the line of travel lies from the corridor's middle (+ = left) in a corridor width_m
+// wide: the middle, or, where the user beside the robot would come within min_clearance_m
+// (and a little) of their wall, as far toward the other wall as it takes, when the robot's own
+// side margin allows that (else the middle: too narrow for the two side by side, single file).
+// A guide dog walks off the middle in a narrow corridor so that its handler has room.
+double UserRoomShift(double width_m, const RobotShape& robot, const PassingOptions& o);
 
 // The gap choice, one scan: pure.
 PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const PassingOptions& o);

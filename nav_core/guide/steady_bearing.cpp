@@ -1,13 +1,12 @@
 #include "nav_core/guide/steady_bearing.hpp"
 #include "nav_core/common/geometry.hpp"
 
-#include <numbers>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace idog::nav {
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 void SteadyBearing::Add(double t_s, double yaw_rad) {
   if (!std::isfinite(t_s) || !std::isfinite(yaw_rad)) return;

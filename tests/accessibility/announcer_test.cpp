@@ -107,10 +107,10 @@ TEST(Messages, ACaregiverCanRewordAndErrorsSayWhere) {
 }
 
 TEST(Haptics, PatternsAreShortDistinctAndEndByThemselves) {
-  const HapticCue all[] = {HapticCue::kStart,        HapticCue::kStop,
-                           HapticCue::kObstacleLeft, HapticCue::kObstacleRight,
-                           HapticCue::kTurnLeft,     HapticCue::kTurnRight,
-                           HapticCue::kFault,        HapticCue::kAck};
+  const HapticCue all[] = {
+      HapticCue::kStart,         HapticCue::kStop,     HapticCue::kObstacleLeft,
+      HapticCue::kObstacleRight, HapticCue::kTurnLeft, HapticCue::kTurnRight,
+      HapticCue::kFault,         HapticCue::kAck,      HapticCue::kFollowBehind};
   for (HapticCue a : all) {
     const auto p = Pattern(a);
     ASSERT_FALSE(p.empty()) << ToString(a);

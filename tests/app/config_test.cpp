@@ -43,7 +43,8 @@ TEST(Config, TheDefaultIsTheSimulatedWorld) {
 TEST(Config, TheWayPastIsTheCaregiversToSet) {
   const ConfigLoad load = ParseConfig(
       "[guide]\nuser_side = \"left\"\nkeep_side = \"left\"\nuser_width_m = 0.6\n"
-      "blocked_after_s = 8\n[safety]\npass_clearance_m = 0.4\n",
+      "blocked_after_s = 8\nuser_beside_m = 0.5\nuser_behind_m = 0.1\n"
+      "[safety]\npass_clearance_m = 0.4\nmin_clearance_m = 0.15\n",
       "way.toml");
   ASSERT_TRUE(load.config) << (load.errors.empty() ? "" : load.errors[0]);
   EXPECT_EQ(load.config->control.passing.user_side, +1);
@@ -51,6 +52,11 @@ TEST(Config, TheWayPastIsTheCaregiversToSet) {
   EXPECT_DOUBLE_EQ(load.config->control.passing.user_width_m, 0.6);
   EXPECT_DOUBLE_EQ(load.config->control.passing.blocked_after_s, 8);
   EXPECT_DOUBLE_EQ(load.config->control.passing.pass_clearance_m, 0.4);
+  EXPECT_DOUBLE_EQ(load.config->control.passing.user_beside_m, 0.5);
+  EXPECT_DOUBLE_EQ(load.config->control.passing.user_behind_m, 0.1);
+  EXPECT_DOUBLE_EQ(load.config->control.passing.min_clearance_m, 0.15);
+  // The least room for the user is at most what the robot keeps when it goes around.
+  EXPECT_FALSE(ParseConfig("[safety]\nmin_clearance_m = 0.5\n", "room.toml").config);
   const ConfigLoad defaults = ParseConfig("", "empty.toml");
   ASSERT_TRUE(defaults.config);
   EXPECT_EQ(defaults.config->control.passing.user_side, -1);  // Right.
@@ -233,16 +239,17 @@ namespace {
 // reads it ("/dev/zero" as the scenario used to be read until memory ran out), and the live
 // view's token may not be the bus's key (it would go to every browser that authenticates).
 TEST(Config, FilesMustBeFilesAndTheTokenIsNotTheBusKey) {
-  const auto dir = std::filesystem::temp_directory_path() / ("idog_cfg_" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("idog_cfg_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string key = (dir / "lcm.key").string();
   std::ofstream(key) << std::string(64, 'a') << "\n";
   const std::string big = (dir / "big.toml").string();
   std::ofstream(big) << std::string(2 << 20, '#');
-  const ConfigLoad bad = ParseConfig(
-      "[sim]\nscenario = \"/dev/zero\"\n[audio]\nmessages = \"" + dir.string() +
-          "\"\n[lcm]\nkey_file = \"" + key + "\"\n[view]\ntoken_file = \"" + key + "\"\n",
-      "c.toml");
+  const ConfigLoad bad = ParseConfig("[sim]\nscenario = \"/dev/zero\"\n[audio]\nmessages = \"" +
+                                         dir.string() + "\"\n[lcm]\nkey_file = \"" + key +
+                                         "\"\n[view]\ntoken_file = \"" + key + "\"\n",
+                                     "c.toml");
   ASSERT_FALSE(bad.config);
   std::string all;
   for (const auto& e : bad.errors) all += e + "\n";
@@ -250,7 +257,8 @@ TEST(Config, FilesMustBeFilesAndTheTokenIsNotTheBusKey) {
                      "this is a device, a pipe or a socket"),
             std::string::npos)
       << all;
-  EXPECT_NE(all.find("'audio.messages': " + dir.string() + ": the message file must be a file; "
+  EXPECT_NE(all.find("'audio.messages': " + dir.string() +
+                     ": the message file must be a file; "
                      "this is a folder"),
             std::string::npos)
       << all;

@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -9,6 +11,7 @@
 #include "devices/sim/sim_base.hpp"
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/sim_lidar.hpp"
+#include "devices/sim/user_body.hpp"
 #include "nav_core/vision/vanishing_point.hpp"
 
 namespace idog::devices::sim {
@@ -20,6 +23,52 @@ World Corridor(double width = 2.4, double length = 40) {
   w.length_m = length;
   w.Build();
   return w;
+}
+
+// The simulated user (issue 42): held beside by the handle, behind when told, a moment late.
+TEST(SimUser, WalksBesideFallsInBehindWhenToldAndComesBackBeside) {
+  const UserModel m;  // On the right, 0.45 m across, 0.25 m back; 1 s to react.
+  RobotPose robot{0, 0, 0};
+  UserBody user(m, robot);
+  EXPECT_NEAR(user.position().x, -0.25, 1e-9);
+  EXPECT_NEAR(user.position().y, -0.45, 1e-9);
+  // The robot drives along x at 0.3 m/s; single file is asked at 2 s, beside again at 8 s.
+  double max_step = 0;
+  cv::Point2d last = user.position();
+  for (int k = 1; k <= 1200; ++k) {
+    const double t = k * 0.01;
+    robot.x_m = 0.3 * t;
+    user.Step(t, robot, t >= 2.0 && t < 8.0);
+    max_step = std::max(max_step, cv::norm(user.position() - last));
+    last = user.position();
+    if (k == 250) {
+      EXPECT_FALSE(user.single_file()) << "told 0.5 s ago: not yet";
+    }
+    if (k == 600) {
+      EXPECT_TRUE(user.single_file());
+      EXPECT_NEAR(user.position().y, 0.0, 1e-6);                     // On the robot's path,
+      EXPECT_NEAR(user.position().x, robot.x_m - m.follow_m, 1e-6);  // follow_m behind.
+    }
+  }
+  EXPECT_FALSE(user.single_file());
+  EXPECT_NEAR(user.position().y, -0.45, 1e-6);
+  EXPECT_LE(max_step, m.walk_mps * 0.01 + 1e-9);  // Walked, never jumped.
+  // Round a corner the user keeps to the robot's path, not the straight line across it.
+  RobotPose r{0, 0, 0};
+  UserBody follower(m, r, true);
+  for (int k = 1; k <= 600; ++k) {
+    const double t = k * 0.01;
+    if (t < 3) {
+      r.x_m = 0.3 * t;
+    } else {
+      r.yaw_rad = std::numbers::pi / 2;
+      r.y_m = 0.3 * (t - 3);
+    }
+    follower.Step(t, r, true);
+  }
+  // The robot at (0.9, 0.9): 0.75 m back along its path is (0.9, 0.15).
+  EXPECT_NEAR(follower.position().x, 0.9, 0.02);
+  EXPECT_NEAR(follower.position().y, 0.15, 0.02);
 }
 
 TEST(SimLidar, MeasuresTheWallsAndTheEndOfTheCorridor) {

@@ -1,11 +1,11 @@
 // The controller's way past (issue 12), in virtual time: the laser's view of a corridor is
 // rebuilt each period from where the robot is (integrated from its own commands), as a
 // simulator would (laser_scenes.hpp); the gap choice itself: passing_test.cpp.
-#include <numbers>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <vector>
 
@@ -63,8 +63,21 @@ struct Walk {
 TEST(GuideControllerWayPast, GoesAroundABoxOnceAndComesBackToTheMiddle) {
   Walk w;
   w.obstacles = {{{5.0, 0.0}, 0.25}};
-  w.Run(30);
-  EXPECT_GT(w.xy.x, 8.0);                             // Past it, and on.
+  w.Run(45);  // Single file past it (slowly): no room for the user beside, either side.
+  EXPECT_GT(w.xy.x, 8.0);  // Past it, and on.
+  EXPECT_EQ(w.Said(WayEvent::kSingleFile), 1);
+  EXPECT_EQ(w.Said(WayEvent::kBesideAgain), 1);
+  int behind = 0;  // Periods with the user asked to walk behind: slowing, then slowly.
+  double before = 1e9;
+  for (const ControlOutput& o : w.outputs) {
+    if (o.single_file) {
+      ++behind;
+      EXPECT_LE(o.speed_mps, std::max(w.options.passing.narrow_speed_mps, before) + 1e-9);
+    }
+    before = o.speed_mps;
+  }
+  EXPECT_GT(behind, 20);
+  EXPECT_FALSE(w.outputs.back().single_file);
   EXPECT_NEAR(w.xy.y, 0.0, 0.15);                     // Back to the middle.
   EXPECT_EQ(w.Said(WayEvent::kGoingAroundRight), 1);  // The user (right) passes it inside.
   EXPECT_EQ(w.Said(WayEvent::kGoingAroundLeft), 0);
@@ -76,7 +89,7 @@ TEST(GuideControllerWayPast, APassBegunAgainBesideTheSameThingIsNotSaidAgain) {
   // robot is still near the line: the pass ends, and begins again when the box is back.
   Walk first;
   first.obstacles = {{{5.0, 0.0}, 0.25}};
-  first.Run(30);
+  first.Run(45);
   double said_at = -1;
   for (std::size_t k = 0; k < first.outputs.size(); ++k) {
     if (first.outputs[k].way_event == WayEvent::kGoingAroundRight) {
@@ -88,7 +101,7 @@ TEST(GuideControllerWayPast, APassBegunAgainBesideTheSameThingIsNotSaidAgain) {
   Walk w;
   w.obstacles = first.obstacles;
   w.hidden = [&](double t) { return t > said_at + 0.1 && t < said_at + 1.1; };
-  w.Run(30);
+  w.Run(45);
   int passes = 0;  // Times the way went from the line to passing.
   for (std::size_t k = 1; k < w.outputs.size(); ++k) {
     passes += w.outputs[k].way == WayState::kPassing && w.outputs[k - 1].way != WayState::kPassing
@@ -101,7 +114,7 @@ TEST(GuideControllerWayPast, APassBegunAgainBesideTheSameThingIsNotSaidAgain) {
   // A second box on the same side further on is said.
   Walk two;
   two.obstacles = {{{5.0, 0.0}, 0.25}, {{13.0, 0.0}, 0.25}};
-  two.Run(50);
+  two.Run(75);
   EXPECT_EQ(two.Said(WayEvent::kGoingAroundRight), 2);
 }
 
@@ -212,7 +225,7 @@ struct BendWalk {
     }
     ControlOptions options;
     GuideController c(options);
-    for (int k = 0; k < 400; ++k) {
+    for (int k = 0; k < 550; ++k) {
       ControlInputs in;
       for (double a = -120; a <= 120; a += 0.5) {
         const double ar = a * std::numbers::pi / 180;

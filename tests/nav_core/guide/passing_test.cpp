@@ -2,11 +2,11 @@
 // limit (the controller's way past in virtual time: passing_controller_test.cpp). The laser's
 // returns are built from the geometry (laser_scenes.hpp): walls as lines of points, boxes and
 // people as the arcs a laser sees of them.
-#include <numbers>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <vector>
 
@@ -46,6 +46,63 @@ Plan Choose(const std::vector<cv::Point2d>& points, const PassingOptions& o = {}
   in.one_at_a_time_going = one_at_a_time_going;
   p.plan = ChooseWayPast(in, RobotShape{}, o);
   return p;
+}
+
+// The user's body (issue 42): a disc user_width_m across, user_beside_m on user_side.
+TEST(UserRoom, TheLineOfTravelLeavesTheUserRoomAgainstTheirWall) {
+  const PassingOptions o;  // The user on the right, 0.45 m across, 0.5 m wide; 0.1 m kept.
+  const RobotShape robot;
+  // Wide corridors: the middle.
+  EXPECT_EQ(UserRoomShift(2.6, robot, o), 0);
+  EXPECT_EQ(UserRoomShift(1.8, robot, o), 0);
+  // 1.2 m: the user's body 0.15 m from the right wall, the robot 0.25 m left of the middle.
+  const double shift = UserRoomShift(1.2, robot, o);
+  EXPECT_NEAR(shift, 0.25, 1e-9);
+  EXPECT_NEAR((shift - o.user_beside_m - o.user_width_m / 2) - (-0.6), 0.15, 1e-9);
+  // Never nearer the other wall than the robot's own side margin allows: too narrow for the
+  // two side by side (a 1.05 m passage), the middle.
+  EXPECT_EQ(UserRoomShift(1.05, robot, o), 0);
+  EXPECT_EQ(UserRoomShift(0.5, robot, o), 0);
+  PassingOptions left = o;
+  left.user_side = +1;
+  EXPECT_NEAR(UserRoomShift(1.2, robot, left), -0.25, 1e-9);
+}
+
+TEST(UserRoom, WhereNoWayPastLeavesTheUserRoomBesideItIsSingleFile) {
+  // A 2.6 m corridor, a 0.5 m box in the middle: 1.05 m each side. The robot fits past it
+  // either side; with the user beside it, neither (the robot and the user are 0.87 m across).
+  const auto box = Choose(Scan(1.3, {{{2.0, 0.0}, 0.25}}));
+  EXPECT_TRUE(box.plan.gap);
+  EXPECT_TRUE(box.plan.single_file);
+  EXPECT_GT(std::abs(box.plan.target_m), 0.4);
+  // The same box against the left wall leaves a way with the user beside on the right.
+  const auto aside = Choose(Scan(1.3, {{{2.0, 0.9}, 0.25}}));
+  EXPECT_TRUE(aside.plan.gap);
+  EXPECT_FALSE(aside.plan.single_file);
+  // The way chosen keeps the user's body clear of it: the robot goes right of the box with
+  // the user further right, min_clearance_m (and a little) from the box and from the wall.
+  const PassingOptions o;
+  const double user_y = aside.plan.target_m - o.user_beside_m;
+  EXPECT_GE(0.9 - 0.25 - (user_y + o.user_width_m / 2), o.min_clearance_m);
+  EXPECT_GE((user_y - o.user_width_m / 2) - (-1.3), o.min_clearance_m);
+  // Against the right wall, the user's side: the robot passes with the box on its right and the
+  // user between, or single file; never the user into the box.
+  const auto near_user = Choose(Scan(1.3, {{{2.0, -0.9}, 0.25}}));
+  ASSERT_TRUE(near_user.plan.gap);
+  if (!near_user.plan.single_file) {
+    const double y = near_user.plan.target_m - o.user_beside_m;
+    EXPECT_GE((y - o.user_width_m / 2) - (-0.9 + 0.25), o.min_clearance_m);
+  }
+}
+
+TEST(UserRoom, FarThingsDoNotAskForSingleFileYet) {
+  // The box in the middle 4 m ahead: the robot plans round it, the user's room is for the
+  // stretch they reach in the next few seconds.
+  const auto far = Choose(Scan(1.3, {{{4.0, 0.0}, 0.25}}));
+  EXPECT_TRUE(far.plan.gap);
+  EXPECT_FALSE(far.plan.single_file);
+  const auto near = Choose(Scan(1.3, {{{2.2, 0.0}, 0.25}}));
+  EXPECT_TRUE(near.plan.single_file);
 }
 
 TEST(StoppingSpeedLimit, StopsWithinTheClearance) {
