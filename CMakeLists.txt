@@ -46,6 +46,13 @@ target_compile_options(idog_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                                                -Wno-sign-conversion -Wnon-virtual-dtor)
 if(IDOG_WERROR)
   target_compile_options(idog_warnings INTERFACE -Werror)
+  # g++ 12 at -O3 (CMAKE_BUILD_TYPE=Release) reports uninitialised members and overlapping
+  # copies inside libstdc++'s std::string that are not there (its bugs 105329, 105651): kept
+  # as warnings there, so that a packager's Release build does not fail on them.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(idog_warnings INTERFACE -Wno-error=maybe-uninitialized
+                                                   -Wno-error=restrict)
+  endif()
 endif()
 
 # OpenCV: only the modules used, found directly, so that only their Debian -dev packages are

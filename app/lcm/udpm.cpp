@@ -80,8 +80,12 @@ std::optional<UdpmUrl> ParseUdpmUrl(std::string_view url, std::string* why) {
   boost::system::error_code ec;
   const auto address = boost::asio::ip::make_address_v4(std::string(host), ec);
   if (ec || !address.is_multicast()) {
-    return fail("\"" + std::string(host) +
-                "\" is not an IPv4 multicast group (224.0.0.0 to 239.255.255.255)");
+    // Appended, not "\"" + std::string(host): g++ 12 -O3 warns falsely (-Wrestrict, its bug
+    // 105651) on a literal plus a temporary string, and the Release build fails on it.
+    std::string message = "\"";
+    message.append(host).append(
+        "\" is not an IPv4 multicast group (224.0.0.0 to 239.255.255.255)");
+    return fail(message);
   }
   out.group = address.to_string();
   while (!query.empty()) {

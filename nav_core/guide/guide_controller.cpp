@@ -351,10 +351,10 @@ void GuideController::UpdateSingleFile(std::chrono::nanoseconds now, bool guidin
       single_file_event_ = WayEvent::kBesideAgain;
     }
   }
+  falling_in_ = single_file_ && !out.pass.oncoming && Seconds(now - single_file_since_) < kFallInS;
   if (single_file_ && !out.pass.oncoming) {
-    const bool falling_in = Seconds(now - single_file_since_) < kFallInS;
     out.speed_limit_mps =
-        std::min(out.speed_limit_mps, falling_in ? kFallInMps : options_.passing.narrow_speed_mps);
+        std::min(out.speed_limit_mps, falling_in_ ? kFallInMps : options_.passing.narrow_speed_mps);
   }
   out.single_file = single_file_;
 }
@@ -512,7 +512,8 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   out.pass = ChooseWayPast(pin, shape, options_.passing);
   narrow_going_ = guiding && out.pass.narrow;
   one_at_a_time_going_ = guiding && out.pass.one_at_a_time;
-  out.speed_limit_mps = PlanSpeedLimit(out.pass, shape, options_.passing, options_.accel_mps2);
+  out.speed_limit_mps =
+      PlanSpeedLimit(out.pass, shape, options_.passing, options_.envelope.Stopping());
   UpdateSingleFile(now, guiding, out);
   // What is beside and ahead, in the corridor's frame.
   out.openings = FindOpenings(

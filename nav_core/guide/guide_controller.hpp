@@ -199,6 +199,7 @@ class GuideController {
   bool beside_ok_ = false;
   cv::Point2d beside_from_;
   std::chrono::nanoseconds single_file_since_{0};
+  bool falling_in_ = false;  // The user is falling in behind: the robot creeps.
   std::optional<WayEvent> single_file_event_;  // To be said.
   PeopleTracker tracker_;
   std::uint64_t last_scan_ = 0;

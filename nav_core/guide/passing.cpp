@@ -129,19 +129,12 @@ double UserRoomShift(double width_m, const RobotShape& robot, const PassingOptio
   return -o.user_side * std::max(0.0, need);
 }
 
-double StoppingSpeedLimit(double clearance_m, double reaction_s, double decel_mps2) {
-  if (!(clearance_m > 0)) return 0;
-  const double a = decel_mps2, t = reaction_s;
-  return a * (-t + std::sqrt(t * t + 2 * clearance_m / a));
-}
-
 double PlanSpeedLimit(const PassPlan& plan, const RobotShape& robot, const PassingOptions& o,
-                      double decel_mps2) {
+                      const StoppingModel& stopping) {
   const double ahead =
       plan.free_ahead_m - (robot.radius_m + robot.front_clearance_m + o.stop_margin_m);
   const double person = plan.nearest_person_m - 0.5 * o.pass_clearance_m;
-  const double limit = std::min(StoppingSpeedLimit(ahead, o.reaction_s, decel_mps2),
-                                StoppingSpeedLimit(person, o.reaction_s, decel_mps2));
+  const double limit = std::min(stopping.SpeedWithinM(ahead), stopping.SpeedWithinM(person));
   return plan.narrow ? std::min(limit, o.narrow_speed_mps) : limit;
 }
 

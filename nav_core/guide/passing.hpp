@@ -27,8 +27,8 @@
 // what is ahead; after `blocked_after_s` of no gap the way is blocked.
 //
 // The speed limit (the CaBot form): the robot may go at v only while it can stop within the
-// clearance it has, v * reaction_s + v^2 / (2 decel) <= clearance, for the free distance along
-// its own path ahead and for the nearest person near it.
+// clearance it has (the one stopping model, nav_core/safety/stopping_model.hpp), for the free
+// distance along its own path ahead and for the nearest person near it.
 #pragma once
 
 #include <optional>
@@ -37,6 +37,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "nav_core/common/status.hpp"
+#include "nav_core/safety/stopping_model.hpp"
 #include "nav_core/laser/people_tracker.hpp"
 #include "nav_core/laser/wall_centering.hpp"
 
@@ -64,7 +65,6 @@ struct PassingOptions {
   // there a little turned (13 degrees), the envelope ahead must stay clear of the wall, or
   // it stops the robot and spins it in the gap.
   double wall_standoff_m = 0.15;
-  double reaction_s = 0.2;      // The speed limit's reaction time.
   double stop_margin_m = 0.15;  // Where it stops short of what it cannot pass, beyond the
                                 // envelope's standstill length.
   // A narrow way: held standing with no way past at pass_clearance_m, a way past what stands
@@ -142,13 +142,10 @@ double UserRoomShift(double width_m, const RobotShape& robot, const PassingOptio
 // The gap choice, one scan: pure.
 PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const PassingOptions& o);
 
-// The fastest speed at which the robot can still stop within clearance_m, reacting after
-// reaction_s and braking at decel_mps2: v * t + v^2 / (2 a) = clearance. 0 when there is none.
-double StoppingSpeedLimit(double clearance_m, double reaction_s, double decel_mps2);
-
 // The speed limit a plan sets: from the free distance ahead in the robot's lane, short of the
-// envelope's standstill length and the stop margin, and from the nearest person.
+// envelope's standstill length and the stop margin, and from the nearest person, by the
+// envelope's own stopping model (so that the planner slows where the envelope would brake).
 double PlanSpeedLimit(const PassPlan& plan, const RobotShape& robot, const PassingOptions& o,
-                      double decel_mps2);
+                      const StoppingModel& stopping);
 
 }  // namespace idog::nav

@@ -26,8 +26,7 @@ Status EnvelopeOptions::Validate() const {
 }
 
 double EnvelopeOptions::LengthM(double speed_mps) const {
-  const double v = std::max(0.0, speed_mps);
-  return robot_radius_m + front_clearance_m + v * reaction_time_s + v * v / (2.0 * decel_mps2);
+  return robot_radius_m + front_clearance_m + Stopping().DistanceM(speed_mps);
 }
 
 EnvelopeReport EvaluateEnvelope(const std::vector<cv::Point2d>& points, double speed_mps,

@@ -12,6 +12,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "nav_core/common/status.hpp"
+#include "nav_core/safety/stopping_model.hpp"
 
 namespace idog::nav {
 
@@ -25,6 +26,9 @@ struct EnvelopeOptions {
 
   Status Validate() const;
   double HalfWidthM() const { return robot_radius_m + side_margin_m; }
+  // The one stopping model (stopping_model.hpp): the envelope's, the planner's and the
+  // supervisor's.
+  StoppingModel Stopping() const { return {reaction_time_s, decel_mps2}; }
   // Envelope length from the robot's centre at a forward speed, metres.
   double LengthM(double speed_mps) const;
 };

@@ -79,9 +79,10 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   const Expect e = GetParam();
   // The long floor-plan routes (1 to 3 simulated minutes each) are the release build's: under
   // the sanitizers the same modules run the CSAIL corridor and the junction at a T.
-  for (const char* longest : {"freiburg_corridor.toml", "intel_corridor.toml", "intel_loop.toml",
-                              "intel_loop_people.toml", "csail_junctions.toml",
-                              "csail_there_and_back.toml", "freiburg_turns.toml"}) {
+  for (const char* longest :
+       {"freiburg_corridor.toml", "freiburg_thing_in_middle.toml", "intel_corridor.toml",
+        "intel_loop.toml", "intel_loop_people.toml", "csail_junctions.toml",
+        "csail_there_and_back.toml", "freiburg_turns.toml"}) {
     if (kSanitized && std::string(e.file) == longest) {
       GTEST_SKIP() << "a long route; run in the release build";
     }
@@ -159,6 +160,8 @@ INSTANTIATE_TEST_SUITE_P(
         Expect{"cluttered_corridor.toml", false, true, {}, -1},
         // Floor plans from real laser maps (issue 13).
         Expect{"freiburg_corridor.toml", false, true, {}},
+        // A thin thing in the middle of it (issue 42): past it, the user behind.
+        Expect{"freiburg_thing_in_middle.toml", false, true, {}},
         Expect{"csail_corridor.toml", false, true, {}, -1, nullptr, false},
         // Turns the user asks for at junctions (the Intel lab's north corridor: the right where
         // it opens into a hall, held short there by a pillar at the corner).
@@ -315,7 +318,7 @@ TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
   }
-  EXPECT_EQ(n, 22);  // Each has its case above.
+  EXPECT_EQ(n, 23);  // Each has its case above.
 }
 
 TEST(SimPlot, DrawsAFloorPlanRun) {

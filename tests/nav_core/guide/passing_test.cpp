@@ -15,6 +15,7 @@
 #include "nav_core/guide/guide_controller.hpp"
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/laser/people_tracker.hpp"
+#include "nav_core/safety/safety_envelope.hpp"
 #include "tests/nav_core/laser/laser_scenes.hpp"
 
 namespace idog::nav {
@@ -105,14 +106,39 @@ TEST(UserRoom, FarThingsDoNotAskForSingleFileYet) {
   EXPECT_TRUE(near.plan.single_file);
 }
 
-TEST(StoppingSpeedLimit, StopsWithinTheClearance) {
+TEST(StoppingModel, StopsWithinTheClearance) {
+  const StoppingModel m{0.3, 0.5};
   for (const double c : {0.05, 0.2, 0.5, 1.0, 3.0}) {
-    const double v = StoppingSpeedLimit(c, 0.2, 0.5);
-    EXPECT_NEAR(v * 0.2 + v * v / (2 * 0.5), c, 1e-9) << c;
+    const double v = m.SpeedWithinM(c);
+    EXPECT_NEAR(v * 0.3 + v * v / (2 * 0.5), c, 1e-9) << c;
+    EXPECT_NEAR(m.DistanceM(v), c, 1e-9) << c;
   }
-  EXPECT_EQ(StoppingSpeedLimit(0, 0.2, 0.5), 0);
-  EXPECT_EQ(StoppingSpeedLimit(-1, 0.2, 0.5), 0);
-  EXPECT_LT(StoppingSpeedLimit(0.3, 0.2, 0.5), StoppingSpeedLimit(0.6, 0.2, 0.5));
+  EXPECT_EQ(m.SpeedWithinM(0), 0);
+  EXPECT_EQ(m.SpeedWithinM(-1), 0);
+  EXPECT_LT(m.SpeedWithinM(0.3), m.SpeedWithinM(0.6));
+}
+
+// One stopping model (issue 41): the planner's speed limit is the envelope's, so that it slows
+// where the envelope would brake, whatever the acceleration limit a caregiver sets.
+TEST(StoppingModel, ThePlannersSpeedLimitNeverOutrunsTheEnvelope) {
+  EnvelopeOptions e;
+  const RobotShape robot{e.robot_radius_m, e.side_margin_m, e.front_clearance_m};
+  const PassingOptions o;
+  for (const double decel : {0.2, 0.5, 1.5}) {
+    e.decel_mps2 = decel;
+    // From where it stops short (the envelope's standstill length and the stop margin) on.
+    for (double free = robot.radius_m + robot.front_clearance_m + o.stop_margin_m; free < 4.0;
+         free += 0.05) {
+      PassPlan plan;
+      plan.free_ahead_m = free;
+      const double v = PlanSpeedLimit(plan, robot, o, e.Stopping());
+      // At that speed, the envelope ends short of what is ahead: it is not occupied.
+      EXPECT_LT(EvaluateEnvelope({{free, 0.0}, {free, 0.01}, {free, -0.01}, {free, 0.02}}, v, e)
+                    .points_inside,
+                1)
+          << "decel " << decel << " free " << free << " speed " << v;
+    }
+  }
 }
 
 TEST(StoppingSpeedLimit, APlanSlowsForWhatIsAheadInItsLaneAndStopsShortOfIt) {
@@ -120,19 +146,19 @@ TEST(StoppingSpeedLimit, APlanSlowsForWhatIsAheadInItsLaneAndStopsShortOfIt) {
   const RobotShape robot;
   const PassingOptions o;
   plan.free_ahead_m = 1e9;
-  EXPECT_GT(PlanSpeedLimit(plan, robot, o, 0.5), 1.0);
+  EXPECT_GT(PlanSpeedLimit(plan, robot, o, StoppingModel{}), 1.0);
   plan.free_ahead_m = 1.0;
-  const double near = PlanSpeedLimit(plan, robot, o, 0.5);
+  const double near = PlanSpeedLimit(plan, robot, o, StoppingModel{});
   EXPECT_GT(near, 0);
   EXPECT_LT(near, 0.5);
   plan.free_ahead_m = 0.8;
-  EXPECT_LT(PlanSpeedLimit(plan, robot, o, 0.5), 0.35);
+  EXPECT_LT(PlanSpeedLimit(plan, robot, o, StoppingModel{}), 0.35);
   // Where it stops: the envelope's standstill length and the margin short of it.
   plan.free_ahead_m = robot.radius_m + robot.front_clearance_m + o.stop_margin_m;
-  EXPECT_EQ(PlanSpeedLimit(plan, robot, o, 0.5), 0);
+  EXPECT_EQ(PlanSpeedLimit(plan, robot, o, StoppingModel{}), 0);
   plan.free_ahead_m = 1e9;
   plan.nearest_person_m = 0.1;  // Someone walking right beside it.
-  EXPECT_EQ(PlanSpeedLimit(plan, robot, o, 0.5), 0);
+  EXPECT_EQ(PlanSpeedLimit(plan, robot, o, StoppingModel{}), 0);
 }
 
 TEST(WayPast, AnEmptyCorridorKeepsTheLine) {
@@ -199,7 +225,7 @@ TEST(WayPast, HeldStandingANarrowWayPastWhatStandsStillIsTakenSlowly) {
   EXPECT_GE(standing.plan.target_m - 0.17 - 0.25, -0.24 - 1e-9);
   EXPECT_LE(standing.plan.target_m + 0.17 + 0.25, 0.64 + 1e-9);
   const PassingOptions o;
-  EXPECT_LE(PlanSpeedLimit(standing.plan, RobotShape{}, o, 0.5), o.narrow_speed_mps);
+  EXPECT_LE(PlanSpeedLimit(standing.plan, RobotShape{}, o, StoppingModel{}), o.narrow_speed_mps);
   // A caregiver's narrow clearance of the pass clearance: never.
   PassingOptions never;
   never.narrow_clearance_m = never.pass_clearance_m;
@@ -304,7 +330,7 @@ TEST(WayPast, SomeoneComingWithNoRoomToPassIsWaitedForStandingAside) {
   EXPECT_LT(plan.target_m, -0.1);    // Standing aside to the keep side (right) meanwhile.
   // Slowing as they come: 2 m off at 1 m/s counts as 1 m.
   EXPECT_NEAR(plan.free_ahead_m, 2.0 - 0.25 - 1.0, 0.05);
-  EXPECT_LT(PlanSpeedLimit(plan, RobotShape{}, PassingOptions{}, 0.5), 0.35);
+  EXPECT_LT(PlanSpeedLimit(plan, RobotShape{}, PassingOptions{}, StoppingModel{}), 0.35);
 }
 
 TEST(WayPast, WhatIsTooFewReturnsForAPersonIsNotSaidToBeSomeoneWalking) {
