@@ -30,6 +30,7 @@ enum class MessageId {
   kNarrowWay,
   kSingleFile,
   kBesideAgain,
+  kTestMode,
   kBlocked,
   kPathLost,
   kPathFound,

@@ -90,6 +90,12 @@ void ReadRobot(TableReader& r, Config& config) {
   r.Number("max_speed_mps", c.max_speed_mps, 0.05, 0.5);
   r.Bool("full_mode", c.full_mode);
   r.String("stop_mode", c.stop_mode, {"passive", "safe"});
+  r.StringList("simulated_on_purpose", c.simulated_on_purpose, 2);
+  for (const std::string& d : c.simulated_on_purpose) {
+    if (d != "camera" && d != "lidar") {
+      r.Error("simulated_on_purpose", "names \"" + d + "\"; allowed: \"camera\", \"lidar\"");
+    }
+  }
 }
 
 void ReadHandleKeys(TableReader& k, const toml::table& keys, HandleConfig& c) {
@@ -329,6 +335,31 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
       errors.push_back(At(*parsed, source, {"view.token_file"}) +
                        "'view.token_file' is the LCM bus's key file; the page's token must be "
                        "a key of its own (make one with `idog keygen FILE`)");
+    }
+  }
+  // Real or simulated is one choice for the whole robot: a real base steered by a simulated
+  // camera or laser would drive through a world that is not there.
+  if (c.robot.port != "sim") {
+    const auto on_purpose = [&](const char* d) {
+      return std::find(c.robot.simulated_on_purpose.begin(), c.robot.simulated_on_purpose.end(),
+                       d) != c.robot.simulated_on_purpose.end();
+    };
+    const struct {
+      bool simulated;
+      const char* device;
+      const char* key;
+      const char* words;
+    } sensors[] = {{c.camera.source == "sim", "camera", "camera.source", "the camera"},
+                   {c.lidar.port == "sim", "lidar", "lidar.port", "the laser"}};
+    for (const auto& s : sensors) {
+      if (!s.simulated || on_purpose(s.device)) continue;
+      errors.push_back(
+          At(*parsed, source, {s.key, "robot.port"}) + "'robot.port' drives a real base (" +
+          c.robot.port + ") but " + s.words + " is simulated ('" + s.key +
+          "' is \"sim\" or left out): a real robot must see the real world. Name " + s.words +
+          "'s device; for a bench test with the wheels off the floor, say "
+          "so: [robot] simulated_on_purpose = [\"" +
+          s.device + "\"]");
     }
   }
   // The robot's limit caps the guiding speed.

@@ -38,6 +38,10 @@ struct RobotConfig {
   // The OI mode the base guardian leaves the base in when iDog ends abnormally: "passive"
   // (motors released, it can be pushed) or "safe" (ready for the next start).
   std::string stop_mode = "passive";
+  // A real base with simulated sensors is refused (it would be steered by a world that is not
+  // there) unless each simulated one is named here on purpose: "camera", "lidar". A bench
+  // test with the wheels off the floor; `idog run` says so aloud at start.
+  std::vector<std::string> simulated_on_purpose;
 };
 
 struct HandleConfig {

@@ -109,6 +109,21 @@ Status GuideApp::Start() {
       if (!e) Shutdown("the run's duration is over");
     });
   }
+  // A real base with a simulated sensor, named on purpose in the config: said aloud, and
+  // logged, at every start.
+  if (config_.robot.port != "sim" && !config_.robot.simulated_on_purpose.empty()) {
+    std::string which;
+    for (const std::string& d : config_.robot.simulated_on_purpose) {
+      which += std::string(which.empty() ? "" : " and ") + (d == "lidar" ? "laser" : d);
+    }
+    const std::string warning =
+        Catalogue(config_).Format(access::MessageId::kTestMode, {{"device", which}});
+    Log("warning: " + warning);
+    bus_.Publish(msg::Speech{msg::NowMicros(),
+                             msg::Speech::Kind::kSay,
+                             {warning, access::Priority::kUrgent, "test_mode", "fault", {}},
+                             ""});
+  }
   std::string what;
   for (const auto& m : modules_) what += std::string(what.empty() ? "" : ", ") + m->name();
   const bool all_sim = scenario_ && ModuleSimulated("robot", config_);
@@ -224,8 +239,7 @@ int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log) 
   const auto stop_mode =
       mode == "safe" ? devices::create::StopMode::kSafe : devices::create::StopMode::kPassive;
   if (const int err = devices::create::WriteBaseStop(port.c_str(), stop_mode); err != 0) {
-    log << "idog base-stop: cannot stop the base on " << port << ": " << std::strerror(err)
-        << "\n";
+    log << "idog base-stop: cannot stop the base on " << port << ": " << std::strerror(err) << "\n";
     return 1;
   }
   out << "idog base-stop: the base on " << port << " was told to stop (Drive 0, "

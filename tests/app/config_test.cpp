@@ -69,6 +69,37 @@ TEST(Config, TheWayPastIsTheCaregiversToSet) {
   for (const auto& e : bad.errors) EXPECT_NE(e.find("bad.toml:"), std::string::npos) << e;
 }
 
+// Real or simulated is one choice for the whole robot (issue 43): a real base is never steered
+// by a simulated camera or laser, unless each is named on purpose (a bench test).
+TEST(Config, ARealBaseWithASimulatedSensorIsRefusedUnlessNamedOnPurpose) {
+  const ConfigLoad base_only = ParseConfig("[robot]\nport = \"/dev/ttyUSB0\"\n", "real.toml");
+  ASSERT_FALSE(base_only.config);
+  std::string all;
+  for (const auto& e : base_only.errors) all += e + "\n";
+  EXPECT_NE(all.find("the laser is simulated"), std::string::npos) << all;
+  EXPECT_NE(all.find("the camera is simulated"), std::string::npos) << all;
+  EXPECT_NE(all.find("simulated_on_purpose = [\"lidar\"]"), std::string::npos) << all;
+  EXPECT_NE(all.find("real.toml:"), std::string::npos) << all;  // Where.
+  // One sensor real: the other still refused.
+  const ConfigLoad one = ParseConfig(
+      "[lidar]\nport = \"/dev/ttyACM0\"\n[robot]\nport = \"/dev/ttyUSB0\"\n", "one.toml");
+  ASSERT_FALSE(one.config);
+  ASSERT_EQ(one.errors.size(), 1u);
+  EXPECT_NE(one.errors[0].find("the camera is simulated"), std::string::npos) << one.errors[0];
+  // Named on purpose: accepted.
+  const ConfigLoad bench = ParseConfig(
+      "[robot]\nport = \"/dev/ttyUSB0\"\nsimulated_on_purpose = [\"camera\", \"lidar\"]\n",
+      "bench.toml");
+  ASSERT_TRUE(bench.config) << (bench.errors.empty() ? "" : bench.errors[0]);
+  EXPECT_FALSE(ParseConfig("[robot]\nsimulated_on_purpose = [\"base\"]\n", "x.toml").config);
+  // All real, or all simulated: fine.
+  EXPECT_TRUE(ParseConfig("[camera]\nsource = \"/dev/video0\"\n[lidar]\nport = \"/dev/ttyACM0\"\n"
+                          "[robot]\nport = \"/dev/ttyUSB0\"\n",
+                          "real.toml")
+                  .config);
+  EXPECT_TRUE(ParseConfig("", "sim.toml").config);
+}
+
 TEST(Config, EveryErrorNamesKeyLineColumnAndWhatIsAllowed) {
   const ConfigLoad load = ParseConfig(
       "[camera]\n"

@@ -15,8 +15,8 @@
 #include <thread>
 #include <vector>
 
-#include <boost/asio.hpp>
 #include <gtest/gtest.h>
+#include <boost/asio.hpp>
 
 #include "tests/app/lcm_support.hpp"
 #include "tests/support/spawn.hpp"
@@ -39,8 +39,11 @@ class Daemons : public WithKey {
   }
   std::string Config(const std::string& robot_port, bool autostart = true) {
     const std::string p = (dir_ / "idog.toml").string();
-    std::ofstream(p) << "[robot]\nport = \"" << robot_port
-                     << "\"\n[audio]\nsink = \"wav:" << (dir_ / "speech.wav").string()
+    // The base is an emulator on a pty, the sensors the simulator's: a bench test, said so.
+    const bool sim = robot_port == "sim";
+    std::ofstream(p) << "[robot]\nport = \"" << robot_port << "\"\n"
+                     << (sim ? "" : "simulated_on_purpose = [\"camera\", \"lidar\"]\n")
+                     << "[audio]\nsink = \"wav:" << (dir_ / "speech.wav").string()
                      << "\"\nearcons = \"" << IDOG_SOUNDS_DIR
                      << "\"\n[guide]\nautostart = " << (autostart ? "true" : "false")
                      << "\n[sim]\nscenario = \"" << IDOG_SCENARIO_DIR
