@@ -37,7 +37,7 @@ const Entry kEntries[] = {
     {MessageId::kSingleFile, "single_file", "Narrow way. Follow behind me."},
     {MessageId::kBesideAgain, "beside_again", "You can walk beside me again."},
     {MessageId::kTestMode, "test_mode",
-     "Test mode: the {device} is simulated. Keep the robot's wheels off the floor."},
+     "Test mode, with a simulated {device}. Keep the robot's wheels off the floor."},
     {MessageId::kBlocked, "blocked", "The way is blocked. Stopped."},
     {MessageId::kPathLost, "path_lost", "I cannot see the corridor. Stopped."},
     {MessageId::kPathFound, "path_found", "Corridor found again."},
