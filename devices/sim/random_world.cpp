@@ -1,6 +1,7 @@
 #include "devices/sim/random_world.hpp"
 
 #include "devices/sim/route.hpp"
+#include "devices/sim/sim_base.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -406,6 +407,13 @@ std::optional<Scenario> RandomFloorPlanScenario(std::uint64_t seed, const Scenar
   }
   s.world.obstacles = fixed;
   s.world.obstacles.insert(s.world.obstacles.end(), walkers.begin(), walkers.end());
+  // Nothing where the robot stands at the start, nor within half a metre of it: a route that
+  // turns round comes back past its start, and someone waiting there to step out would stand
+  // on the robot (a bump at 0.1 s, no test of guiding).
+  const cv::Point2d start(s.start.x_m, s.start.y_m);
+  std::erase_if(s.world.obstacles, [&](const Obstacle& o) {
+    return cv::norm(o.centre_m - start) < o.BoundingRadius() + BaseModel{}.radius_m + 0.5;
+  });
   s.world.Build();
   return s;
 }

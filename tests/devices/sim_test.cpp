@@ -457,6 +457,20 @@ TEST(RandomWorld, EveryWorldIsAFairTest) {
 // or 2.5 m of a press's place, nothing is in a wall, and everyone walking yields.
 class RandomFloorPlan : public ::testing::TestWithParam<const char*> {};
 
+// Freiburg 079's turns, seed 13: the route turns round, and someone waiting to step out across
+// it on the way back stood 0.42 m from the start, on the robot (a bump at 0.1 s).
+TEST(RandomFloorPlan, NoOneWaitsOnTheRobotsStart) {
+  const ScenarioLoad base =
+      LoadScenario(std::string(IDOG_CONFIG_DIR) + "/scenarios/freiburg_turns.toml");
+  ASSERT_TRUE(base.scenario);
+  const auto s = RandomFloorPlanScenario(13, *base.scenario);
+  ASSERT_TRUE(s);
+  const cv::Point2d start(s->start.x_m, s->start.y_m);
+  for (const Obstacle& o : s->world.obstacles) {
+    EXPECT_GT(cv::norm(o.centre_m - start), o.BoundingRadius() + BaseModel{}.radius_m + 0.5);
+  }
+}
+
 TEST_P(RandomFloorPlan, EveryWorldIsAFairTest) {
   const std::string path = std::string(IDOG_CONFIG_DIR) + "/scenarios/" + GetParam() + ".toml";
   const ScenarioLoad base = LoadScenario(path);
@@ -506,6 +520,10 @@ TEST_P(RandomFloorPlan, EveryWorldIsAFairTest) {
     }
     for (const Obstacle& o : s->world.obstacles) {
       EXPECT_GT(map.WallDistance(o.centre_m), 0.1) << seed;
+      // No one waits where the robot stands at the start (a route that turns round passes it).
+      EXPECT_GT(std::hypot(o.centre_m.x - stops[0].x, o.centre_m.y - stops[0].y),
+                o.BoundingRadius() + BaseModel{}.radius_m + 0.5)
+          << seed;
       if (o.Moves()) {
         EXPECT_TRUE(o.yields) << seed;
         ++walking;
