@@ -20,3 +20,7 @@ add_executable(vp_york vp_york.cpp)
 target_link_libraries(vp_york PRIVATE idog_app_commands idog_nav_core idog_test_support idog_opencv_io
                                       idog_warnings)
 target_compile_definitions(vp_york PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")
+
+add_executable(guide_bench guide_bench.cpp)
+target_link_libraries(guide_bench PRIVATE idog_sim idog_nav_core benchmark::benchmark idog_warnings)
+target_compile_definitions(guide_bench PRIVATE IDOG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
