@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/shipped_scenario.hpp"
 #include "devices/sim/scenario.hpp"
 #include "devices/sim/sim_lidar.hpp"
 #include "nav_core/guide/guide_controller.hpp"
@@ -21,20 +22,10 @@ namespace {
 namespace sim = idog::devices::sim;
 namespace nav = idog::nav;
 
-sim::Scenario Load(const std::string& name) {
-  const std::string path = std::string(IDOG_SOURCE_DIR) + "/config/scenarios/" + name + ".toml";
-  sim::ScenarioLoad l = sim::LoadScenario(path);
-  if (!l.scenario) {
-    for (const std::string& e : l.errors) fprintf(stderr, "%s\n", e.c_str());
-    std::abort();
-  }
-  return *l.scenario;
-}
-
 // One period: a scan where the robot is (walked straight on from the start, 3.5 cm a period,
 // back to the start every 300 periods), and the controller's update.
 void BM_GuidePeriod(benchmark::State& state, const std::string& name) {
-  const sim::Scenario sc = Load(name);
+  const sim::Scenario sc = idog::bench::ShippedScenario(name);
   sim::SimLidar lidar(sim::LidarModel{});
   // Scans made first: the cost measured is the controller's alone.
   std::vector<std::vector<cv::Point2d>> scans;

@@ -8,6 +8,7 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include "bench/shipped_scenario.hpp"
 #include "devices/sim/scenario.hpp"
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/sim_lidar.hpp"
@@ -16,18 +17,8 @@ namespace {
 
 namespace sim = idog::devices::sim;
 
-sim::Scenario Load(const std::string& name) {
-  const std::string path = std::string(IDOG_SOURCE_DIR) + "/config/scenarios/" + name + ".toml";
-  sim::ScenarioLoad l = sim::LoadScenario(path);
-  if (!l.scenario) {
-    for (const std::string& e : l.errors) fprintf(stderr, "%s\n", e.c_str());
-    std::abort();
-  }
-  return *l.scenario;
-}
-
 void BM_CameraFrame(benchmark::State& state, const std::string& name) {
-  const sim::Scenario sc = Load(name);
+  const sim::Scenario sc = idog::bench::ShippedScenario(name);
   const sim::SimCamera cam(sc.camera);
   std::uint64_t n = 0;
   for (auto _ : state) {
@@ -49,7 +40,7 @@ BENCHMARK_CAPTURE(BM_CameraFrame, intel_corridor, std::string("intel_corridor"))
     ->Unit(benchmark::kMillisecond);
 
 void BM_LaserScan(benchmark::State& state, const std::string& name) {
-  const sim::Scenario sc = Load(name);
+  const sim::Scenario sc = idog::bench::ShippedScenario(name);
   sim::SimLidar lidar(sim::LidarModel{});
   std::uint64_t n = 0;
   for (auto _ : state) {

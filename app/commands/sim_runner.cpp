@@ -140,13 +140,11 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   const bool on_map = sc.world.kind == devices::sim::WorldKind::kMap;
   // The line of travel across a corridor: its middle, or off it where the user beside the
   // robot needs the room (nav::UserRoomShift); the lateral measures are from it.
-  const double line_y = sc.world.kind == devices::sim::WorldKind::kCorridor
-                            ? nav::UserRoomShift(sc.world.width_m,
-                                                 {config.control.envelope.robot_radius_m,
-                                                  config.control.envelope.side_margin_m,
-                                                  config.control.envelope.front_clearance_m},
-                                                 config.control.passing)
-                            : 0.0;
+  const double line_y =
+      sc.world.kind == devices::sim::WorldKind::kCorridor
+          ? nav::UserRoomShift(sc.world.width_m, nav::ShapeOf(config.control.envelope),
+                               config.control.passing)
+          : 0.0;
   const std::optional<cv::Point2d> goal_xy = sc.goal_xy_m;
   if (on_map && world.map && goal_xy) {
     res.shortest_path_m = devices::sim::ShortestPath(*world.map, {sc.start.x_m, sc.start.y_m},

@@ -322,8 +322,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
 
 double GuideController::LineShift(const CorridorEstimate& corridor) const {
   if (!corridor.left || !corridor.right) return 0;
-  const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
-                         options_.envelope.front_clearance_m};
+  const RobotShape shape = ShapeOf(options_.envelope);
   return UserRoomShift(corridor.left->offset_m - corridor.right->offset_m, shape, options_.passing);
 }
 
@@ -507,8 +506,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   pin.previous_target_from_line_m = last_target_from_line_m_;
   pin.narrow_going = narrow_going_;
   pin.one_at_a_time_going = one_at_a_time_going_;
-  const RobotShape shape{options_.envelope.robot_radius_m, options_.envelope.side_margin_m,
-                         options_.envelope.front_clearance_m};
+  const RobotShape shape = ShapeOf(options_.envelope);
   out.pass = ChooseWayPast(pin, shape, options_.passing);
   narrow_going_ = guiding && out.pass.narrow;
   one_at_a_time_going_ = guiding && out.pass.one_at_a_time;

@@ -37,9 +37,10 @@
 #include <opencv2/core/types.hpp>
 
 #include "nav_core/common/status.hpp"
-#include "nav_core/safety/stopping_model.hpp"
 #include "nav_core/laser/people_tracker.hpp"
 #include "nav_core/laser/wall_centering.hpp"
+#include "nav_core/safety/safety_envelope.hpp"
+#include "nav_core/safety/stopping_model.hpp"
 
 namespace idog::nav {
 
@@ -82,6 +83,9 @@ struct RobotShape {
   double side_margin_m = 0.12;
   double front_clearance_m = 0.35;
 };
+inline RobotShape ShapeOf(const EnvelopeOptions& e) {
+  return {e.robot_radius_m, e.side_margin_m, e.front_clearance_m};
+}
 
 struct PassInputs {
   const std::vector<cv::Point2d>* points = nullptr;  // Robot frame.
