@@ -24,3 +24,6 @@ target_compile_definitions(vp_york PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")
 add_executable(guide_bench guide_bench.cpp)
 target_link_libraries(guide_bench PRIVATE idog_sim idog_nav_core benchmark::benchmark idog_warnings)
 target_compile_definitions(guide_bench PRIVATE IDOG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(free_space_bench free_space_bench.cpp)
+target_link_libraries(free_space_bench PRIVATE idog_nav_guide benchmark::benchmark idog_warnings)

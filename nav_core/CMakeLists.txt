@@ -30,8 +30,9 @@ target_include_directories(idog_nav_vision PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_vision PUBLIC idog_nav_common idog_nav_kernels idog_opencv
                                       PRIVATE Eigen3::Eigen idog_warnings)
 
-# laser/: what one scan says (paper 3.3): filters, walls, openings, people.
-add_library(idog_nav_laser laser/laser_scan.cpp laser/openings.cpp laser/people_tracker.cpp
+# laser/: what the scans say (paper 3.3): filters, walls, openings, people, the free space.
+add_library(idog_nav_laser laser/laser_scan.cpp laser/local_grid.cpp laser/openings.cpp
+                           laser/people_tracker.cpp
                            laser/scan_filters.cpp laser/wall_centering.cpp)
 target_include_directories(idog_nav_laser PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_laser PUBLIC idog_nav_common idog_opencv PRIVATE idog_warnings)
@@ -48,7 +49,8 @@ target_link_libraries(idog_nav_safety PUBLIC idog_nav_common idog_nav_guide_stat
                                       PRIVATE idog_warnings)
 
 # guide/: the line of travel, the way past, turns and control (paper 3.4).
-add_library(idog_nav_guide guide/guide_controller.cpp guide/guide_turns.cpp guide/passing.cpp
+add_library(idog_nav_guide guide/free_space.cpp guide/guide_controller.cpp guide/guide_turns.cpp
+                           guide/passing.cpp
                            guide/pid.cpp guide/steady_bearing.cpp)
 target_include_directories(idog_nav_guide PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_guide PUBLIC idog_nav_common idog_nav_laser idog_nav_safety

@@ -29,14 +29,16 @@ add_executable(nav_vision_tests
 target_link_libraries(nav_vision_tests PRIVATE idog_nav_vision idog_sim idog_test_support
                                                GTest::gtest_main idog_warnings)
 gtest_discover_tests(nav_vision_tests DISCOVERY_TIMEOUT 60)
-add_executable(nav_laser_tests nav_core/laser/laser_test.cpp nav_core/laser/openings_test.cpp)
+add_executable(nav_laser_tests nav_core/laser/laser_test.cpp nav_core/laser/local_grid_test.cpp
+                               nav_core/laser/openings_test.cpp)
 target_link_libraries(nav_laser_tests PRIVATE idog_nav_laser idog_test_support GTest::gtest_main
                                               idog_warnings)
 if(EXISTS "${IDOG_SHARED_DIR}/data/lidar/freiburg-079/freiburg-079-corrected.log")
   target_compile_definitions(nav_laser_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar")
 endif()
 gtest_discover_tests(nav_laser_tests DISCOVERY_TIMEOUT 60)
-add_executable(nav_guide_tests nav_core/guide/control_test.cpp nav_core/guide/passing_test.cpp
+add_executable(nav_guide_tests nav_core/guide/control_test.cpp nav_core/guide/free_space_test.cpp
+                               nav_core/guide/passing_test.cpp
                                nav_core/guide/passing_controller_test.cpp)
 target_link_libraries(nav_guide_tests PRIVATE idog_nav_guide GTest::gtest_main idog_warnings)
 gtest_discover_tests(nav_guide_tests DISCOVERY_TIMEOUT 60)
