@@ -9,14 +9,13 @@
 #include <benchmark/benchmark.h>
 
 #include "nav_core/guide/free_space.hpp"
+#include "tests/nav_core/laser/laser_scenes.hpp"
 
 namespace {
 
 using idog::nav::Pose2d;
 
-struct Segment {
-  cv::Point2d a, b;
-};
+using idog::nav::scenes::Segment;
 
 std::vector<Segment> World() {
   return {{{-2, -0.8}, {8, -0.8}}, {{-2, 0.8}, {0.6, 0.8}}, {{3.6, 0.8}, {8, 0.8}},
@@ -25,22 +24,7 @@ std::vector<Segment> World() {
 }
 
 std::vector<cv::Point2d> Scan(const Pose2d& pose, const std::vector<Segment>& world) {
-  std::vector<cv::Point2d> returns;
-  const cv::Point2d o = pose.ToWorld({0.10, 0});
-  for (int k = 0; k < 682; ++k) {
-    const double a = pose.yaw_rad + (k - 341) * 2 * std::numbers::pi / 1024;
-    const cv::Point2d d(std::cos(a), std::sin(a));
-    double best = 5.6;
-    for (const Segment& s : world) {
-      const cv::Point2d e = s.b - s.a, w = s.a - o;
-      const double den = d.x * e.y - d.y * e.x;
-      if (std::abs(den) < 1e-12) continue;
-      const double t = (w.x * e.y - w.y * e.x) / den, u = (w.x * d.y - w.y * d.x) / den;
-      if (t > 0.02 && u >= 0 && u <= 1) best = std::min(best, t);
-    }
-    if (best < 5.6) returns.push_back(pose.ToRobot(o + d * best));
-  }
-  return returns;
+  return idog::nav::scenes::ScanSegments(world, {pose.x_m, pose.y_m}, pose.yaw_rad);
 }
 
 void BM_LocalGridAddScan(benchmark::State& state) {
@@ -51,11 +35,12 @@ void BM_LocalGridAddScan(benchmark::State& state) {
   int k = 0;
   for (auto _ : state) {
     grid.AddScan(0.1 * k, 0.1 * (k % 20), 0, 0, scans[static_cast<std::size_t>(k % 20)], {});
-    benchmark::DoNotOptimize(grid.Clearance({1.0, 0.0}));  // The distance field, as planned.
+    // With the distance field, as when a way is planned in it.
+    if (state.range(0)) benchmark::DoNotOptimize(grid.Clearance({1.0, 0.0}));
     ++k;
   }
 }
-BENCHMARK(BM_LocalGridAddScan)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LocalGridAddScan)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_PlanInFreeSpace(benchmark::State& state) {
   const std::vector<Segment> world = World();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 namespace idog::nav {
@@ -27,17 +28,48 @@ constexpr double kClearanceStepM = 0.05;
 // The side a path passes on is judged within this far ahead.
 constexpr double kSideWithinM = 2.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The envelope along a way out of a place: sampled from this far ahead of the robot's centre,
+// every this much (less than its half width, so that the discs cover it).
+constexpr double kEnvelopeFirstM = 0.2;
+constexpr double kEnvelopeStepM = 0.2;
 
 struct Lattice {
   int stations = 0, places = 0, centre = 0;
+  int reach = 1;  // Places across, at most, from one station to the next.
   std::vector<double> robot_room, user_room;  // Clearance of each disc, [station][place].
   std::vector<bool> seen;
+  // How far ahead the safety envelope is clear leaving each place in each direction (to the
+  // place d across at the next station, d = -reach..reach): [station][place][d], measured when
+  // first asked (NaN until then: only the places a way reaches are asked about).
+  mutable std::vector<float> envelope_free;
+  const LocalGrid* grid = nullptr;
+  std::function<cv::Point2d(double, double)> world;
+  double half_width = 0, longest_m = 0, step_m = 0.1, across_m = 0.05;
   double At(const std::vector<double>& v, int i, int j) const { return v[i * places + j]; }
+  float Free(int i, int j, int d) const {
+    float& f =
+        envelope_free[(static_cast<std::size_t>(i) * places + j) * (2 * reach + 1) + d + reach];
+    if (std::isnan(f)) {
+      // Discs of the envelope's half width along its middle: the first that meets something is
+      // where it stops being free.
+      const double x = i * step_m, y = (j - centre) * across_m;
+      const double a = std::atan2(d * across_m, step_m);
+      const cv::Point2d dir(std::cos(a), std::sin(a));
+      double free = 0;
+      for (double s = kEnvelopeFirstM; s <= longest_m + 1e-9; s += kEnvelopeStepM) {
+        if (grid->Clearance(world(x + dir.x * s, y + dir.y * s)) < half_width) break;
+        free = s;
+      }
+      f = static_cast<float>(free);
+    }
+    return f;
+  }
 };
 
 Lattice Measure(const LocalGrid& grid, const FreeSpaceQuery& q, const RobotShape& robot,
-                const PassingOptions& p, const FreeSpaceOptions& o) {
+                const PassingOptions& p, const FreeSpaceOptions& o, double longest_envelope_m) {
   Lattice l;
+  l.reach = std::max(1, static_cast<int>(o.step_m * q.tan_steepest / o.across_m + 1e-9));
   l.stations = static_cast<int>(std::lround(o.horizon_m / o.step_m)) + 1;
   l.centre = static_cast<int>(std::lround(o.reach_m / o.across_m));
   l.places = 2 * l.centre + 1;
@@ -48,7 +80,11 @@ Lattice Measure(const LocalGrid& grid, const FreeSpaceQuery& q, const RobotShape
   // The corridor's frame in the robot's: along and across (to the left).
   const cv::Point2d along(std::cos(q.heading_rad), std::sin(q.heading_rad));
   const cv::Point2d across(-along.y, along.x);
-  auto world = [&](double x, double y) { return q.pose.ToWorld(along * x + across * y); };
+  // Kept in the lattice for the envelope's lazy samples: by value.
+  const Pose2d pose = q.pose;
+  auto world = [pose, along, across](double x, double y) {
+    return pose.ToWorld(along * x + across * y);
+  };
   const double user_r = p.user_width_m / 2;
   for (int i = 0; i < l.stations; ++i) {
     const double x = i * o.step_m;
@@ -62,6 +98,15 @@ Lattice Measure(const LocalGrid& grid, const FreeSpaceQuery& q, const RobotShape
           grid.Clearance(world(x - p.user_behind_m, y + p.user_side * p.user_beside_m)) - user_r;
     }
   }
+  // The envelope: the robot's width and its side margins, ahead of its centre.
+  l.envelope_free.assign(n * static_cast<std::size_t>(2 * l.reach + 1),
+                         std::numeric_limits<float>::quiet_NaN());
+  l.grid = &grid;
+  l.world = world;
+  l.half_width = robot.radius_m + robot.side_margin_m;
+  l.longest_m = longest_envelope_m;
+  l.step_m = o.step_m;
+  l.across_m = o.across_m;
   return l;
 }
 
@@ -69,15 +114,18 @@ Lattice Measure(const LocalGrid& grid, const FreeSpaceQuery& q, const RobotShape
 std::optional<std::vector<int>> Search(const Lattice& l, const FreeSpaceQuery& q,
                                        const RobotShape& robot, const PassingOptions& p,
                                        const FreeSpaceOptions& o, double clearance,
-                                       bool single_file) {
+                                       double envelope_m, bool single_file) {
   const double user_need = p.min_clearance_m + kUserSlackM;
   // In single file the user walks the robot's path: it must leave their disc (centred where
   // the robot's is) its room too.
   const double robot_need =
       single_file ? std::max(clearance, p.user_width_m / 2 + user_need - robot.radius_m)
                   : clearance;
-  const int reach = std::max(1, static_cast<int>(o.step_m * q.tan_steepest / o.across_m + 1e-9));
+  const int reach = l.reach;
   const int S = l.stations, P = l.places;
+  // The envelope must be clear ahead as far as it reaches at this clearance's speed (less the
+  // last sample's step: it is sampled, and a disc of its half width covers that much more).
+  const double envelope_need = envelope_m - kEnvelopeStepM;
   auto possible = [&](int i, int j) {
     if (i == 0) return j == l.centre;  // Where the robot is.
     if (l.At(l.robot_room, i, j) < robot_need) return false;
@@ -117,6 +165,7 @@ std::optional<std::vector<int>> Search(const Lattice& l, const FreeSpaceQuery& q
         if (jp < 0 || jp >= P) continue;
         const double c = cost[static_cast<std::size_t>(i - 1) * P + jp];
         if (c == kInf) continue;
+        if (l.Free(i - 1, jp, -d) < envelope_need) continue;  // From jp to j: -d across.
         // Moving across costs more the later it is: sooner rather than later, all else equal.
         const double total =
             c + step + kAcrossWeight * std::abs(d) * o.across_m * (1.0 + static_cast<double>(i) / S);
@@ -132,6 +181,8 @@ std::optional<std::vector<int>> Search(const Lattice& l, const FreeSpaceQuery& q
   for (int j = 0; j < P; ++j) {
     const double c = cost[static_cast<std::size_t>(S - 1) * P + j];
     if (c == kInf) continue;
+    const double y_end = (j - l.centre) * o.across_m;
+    if ((q.end_min_m && y_end < *q.end_min_m) || (q.end_max_m && y_end > *q.end_max_m)) continue;
     const double total = c + kEndWeight * std::abs((j - l.centre) * o.across_m - q.line_m);
     if (total < best_cost) {
       best_cost = total;
@@ -174,6 +225,17 @@ double FreeSpacePath::AcrossAt(double ahead_m, double step_m) const {
   return across_m[i] * (1 - t) + across_m[i + 1] * t;
 }
 
+double EnvelopeFreeAhead(const LocalGrid& grid, const Pose2d& pose, const RobotShape& robot,
+                         double longest_m) {
+  const double half = robot.radius_m + robot.side_margin_m;
+  double free = 0;
+  for (double s = kEnvelopeFirstM; s <= longest_m + 1e-9; s += kEnvelopeStepM) {
+    if (grid.Clearance(pose.ToWorld({s, 0})) < half) break;
+    free = s;
+  }
+  return free;
+}
+
 double SpeedForClearance(double clearance_m, const PassingOptions& passing,
                          const FreeSpaceOptions& o, const StoppingModel& stopping,
                          double set_speed_mps) {
@@ -186,18 +248,27 @@ std::optional<FreeSpacePath> PlanInFreeSpace(const LocalGrid& grid, const FreeSp
                                              const RobotShape& robot, const PassingOptions& passing,
                                              const FreeSpaceOptions& o,
                                              const StoppingModel& stopping, double set_speed_mps) {
-  const Lattice l = Measure(grid, q, robot, passing, o);
+  auto envelope = [&](double v) {
+    return robot.radius_m + robot.front_clearance_m + stopping.DistanceM(v);
+  };
+  const Lattice l = Measure(grid, q, robot, passing, o, envelope(set_speed_mps));
+  // The robot keeps at least its side margin too: the safety envelope is that wide, and would
+  // brake for what the way passes closer.
+  const double least = std::max(passing.min_clearance_m, robot.side_margin_m);
   for (const bool single_file : {false, true}) {
-    for (double c = passing.pass_clearance_m; c >= passing.min_clearance_m - 1e-9;
+    // pass_clearance_m, then a step less each time, down to the least (tried last, whatever
+    // the step).
+    for (double c = passing.pass_clearance_m; c > least - kClearanceStepM + 1e-9;
          c -= kClearanceStepM) {
-      const double clearance = std::max(c, passing.min_clearance_m);
+      const double clearance = std::max(c, least);
+      const double speed = SpeedForClearance(clearance, passing, o, stopping, set_speed_mps);
       const std::optional<std::vector<int>> found =
-          Search(l, q, robot, passing, o, clearance, single_file);
+          Search(l, q, robot, passing, o, clearance, envelope(speed), single_file);
       if (!found) continue;
       FreeSpacePath path;
       path.clearance_m = clearance;
       path.single_file = single_file;
-      path.speed_limit_mps = SpeedForClearance(clearance, passing, o, stopping, set_speed_mps);
+      path.speed_limit_mps = speed;
       for (const int j : *found) path.across_m.push_back((j - l.centre) * o.across_m);
       for (std::size_t i = 0;
            i < path.across_m.size() && static_cast<double>(i) * o.step_m <= kSideWithinM; ++i) {

@@ -18,7 +18,8 @@
 // forward is a shortest path in a layered graph) costs least: the distance from the line of
 // travel, room short of a comfortable clearance for the robot and the user, moving across, and
 // ending away from the line. The clearance asked for falls with the speed (clearance by speed):
-// pass_clearance_m at the set speed, down to min_clearance_m at a crawl, the margin beyond the
+// pass_clearance_m at the set speed, down to min_clearance_m at a crawl (the robot: its side
+// margin at least, as wide as the safety envelope), the margin beyond the
 // least being the distance the robot needs to stop in (the one stopping model), so the robot
 // goes as fast as the room it finds lets it stop.
 #pragma once
@@ -35,7 +36,7 @@
 namespace idog::nav {
 
 struct FreeSpaceOptions {
-  double step_m = 0.1;      // Between stations along the corridor.
+  double step_m = 0.2;      // Between stations along the corridor (1 place across: 14 degrees).
   double across_m = 0.05;   // Between places across it.
   double reach_m = 2.5;     // Farthest across, either side of the robot.
   double horizon_m = 4.0;   // Planned this far along.
@@ -49,6 +50,10 @@ struct FreeSpaceQuery {
   double heading_rad = 0;  // The corridor's direction relative to the robot (+ = left).
   double line_m = 0;       // The line of travel, across the corridor from the robot (+ = left).
   double tan_steepest = 0.58;  // The steepest the path may go across (tan of the angle).
+  // Where the corridor's fitted walls leave the robot room, across from it (+ = left), when
+  // seen: the way past ends between them, back in the corridor (a side corridor's mouth is a
+  // place to pass in, not a way on: turning into it is the user's to ask for).
+  std::optional<double> end_min_m, end_max_m;
 };
 
 struct FreeSpacePath {
@@ -66,6 +71,11 @@ struct FreeSpacePath {
 double SpeedForClearance(double clearance_m, const PassingOptions& passing,
                          const FreeSpaceOptions& o, const StoppingModel& stopping,
                          double set_speed_mps);
+
+// How far ahead of the robot's centre the safety envelope (its width and side margins) is clear
+// along the way it faces now, up to longest_m (sampled as the lattice samples it).
+double EnvelopeFreeAhead(const LocalGrid& grid, const Pose2d& pose, const RobotShape& robot,
+                         double longest_m);
 
 // The best path, with the user beside the robot where any leaves them room, else in single
 // file; none when the robot cannot pass with min_clearance_m.

@@ -14,6 +14,12 @@ constexpr double kPassLookaheadM = 0.6;
 // Kept between the envelope's corner and a wall when turning toward it while passing.
 constexpr double kWallAngleMarginM = 0.10;
 constexpr double kDodgeLookaheadM = 0.4;  // Getting out of someone's way: sooner.
+// People walking are kept out of the plans in the free space where they will be this long.
+constexpr double kSweepHorizonS = 2.0;
+// After a look in the free space that found no way, the next one once this long has passed
+// or the robot has moved this far.
+constexpr double kFreeSpaceLookAgainS = 0.5;
+constexpr double kFreeSpaceLookAgainM = 0.1;
 // Passing begins when the way past lies this far from the line, and ends back within the
 // second of it; no room for this long is waiting (debounced, so that nothing is said twice).
 constexpr double kPassBeginM = 0.15;
@@ -109,6 +115,8 @@ Status ControlOptions::Validate() const {
   }
   if (const Status s = pid.Validate(); !s.ok()) return s;
   if (const Status s = passing.Validate(); !s.ok()) return s;
+  if (const Status s = grid.Validate(); !s.ok()) return s;
+  if (const Status s = free_space.Validate(); !s.ok()) return s;
   return envelope.Validate();
 }
 
@@ -132,7 +140,8 @@ GuideController::GuideController(const ControlOptions& options)
         p.output_min = -options.max_curvature_per_m;
         p.output_max = options.max_curvature_per_m;
         return p;
-      }()) {}
+      }()),
+      grid_(options.grid) {}
 
 Status GuideController::Retune(const ControlOptions& o) {
   ControlOptions next = options_;
@@ -369,6 +378,7 @@ void GuideController::ResetWay() {
   said_narrow_ = false;
   one_at_a_time_going_ = false;
   narrow_going_ = false;
+  free_space_going_ = false;
   last_target_from_line_m_.reset();
   from_line_m_ = 0;
   corridor_yaw_.reset();
@@ -474,6 +484,19 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       owners_.size() != in.points_in_robot_frame.size()) {
     owners_ = tracker_.Update(Seconds(now), pose_, points, walls);
     last_scan_ = in.scan_count;
+    // The free space: people walking are swept along their way, not marked where they are.
+    std::vector<bool> walking(points.size(), false);
+    std::vector<MovingBody> people;
+    for (std::size_t i = 0; i < points.size() && i < owners_.size(); ++i) {
+      const int owner = owners_[i];
+      walking[i] = owner >= 0 && tracker_.Moving(tracker_.tracks()[static_cast<std::size_t>(owner)]);
+    }
+    for (const Track& t : tracker_.tracks()) {
+      if (tracker_.Moving(t))
+        people.push_back({t.position_m, t.velocity_mps, std::max(0.25, 0.5 * t.size_m)});
+    }
+    grid_.AddScan(Seconds(now), pose_.x_m, pose_.y_m, pose_.yaw_rad, points, walking);
+    grid_.SweepPeople(people, kSweepHorizonS);
   }
   const std::vector<int>& owners = owners_;
   std::vector<bool> moving;
@@ -506,10 +529,29 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   pin.previous_target_from_line_m = last_target_from_line_m_;
   pin.narrow_going = narrow_going_;
   pin.one_at_a_time_going = one_at_a_time_going_;
+  pin.free_space_going = free_space_going_;
+  // Where a look in the free space found no way, the next is a while later unless the robot
+  // has moved (each look costs a millisecond or two; standing before a blocked way, every
+  // period would look at the same scene).
+  pin.free_space_allowed = !free_space_none_at_ ||
+                           Seconds(now - free_space_none_since_) >= kFreeSpaceLookAgainS ||
+                           std::hypot(pose_.x_m - free_space_none_at_->x,
+                                      pose_.y_m - free_space_none_at_->y) >= kFreeSpaceLookAgainM;
+  pin.grid = guiding ? &grid_ : nullptr;  // Planned in only while guiding.
+  pin.free_space = &options_.free_space;
+  pin.stopping = options_.envelope.Stopping();
+  pin.set_speed_mps = std::min(options_.set_speed_mps, options_.max_speed_mps);
   const RobotShape shape = ShapeOf(options_.envelope);
   out.pass = ChooseWayPast(pin, shape, options_.passing);
   narrow_going_ = guiding && out.pass.narrow;
   one_at_a_time_going_ = guiding && out.pass.one_at_a_time;
+  free_space_going_ = guiding && out.pass.free_space;
+  if (out.pass.free_space_looked && !out.pass.free_space) {
+    free_space_none_at_ = Here();
+    free_space_none_since_ = now;
+  } else if (out.pass.free_space || out.pass.gap) {
+    free_space_none_at_.reset();
+  }
   out.speed_limit_mps =
       PlanSpeedLimit(out.pass, shape, options_.passing, options_.envelope.Stopping());
   UpdateSingleFile(now, guiding, out);

@@ -21,9 +21,11 @@
 #include "nav_core/common/drive_command.hpp"
 #include "nav_core/common/status.hpp"
 #include "nav_core/guide/guide_state.hpp"
+#include "nav_core/guide/free_space.hpp"
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/guide/pid.hpp"
 #include "nav_core/guide/steady_bearing.hpp"
+#include "nav_core/laser/local_grid.hpp"
 #include "nav_core/laser/openings.hpp"
 #include "nav_core/laser/people_tracker.hpp"
 #include "nav_core/laser/wall_centering.hpp"
@@ -98,6 +100,8 @@ struct ControlOptions {
   PidOptions pid{5.0, 0.3, 0.2, 2.0, -2.0, 2.0};
   EnvelopeOptions envelope;
   PassingOptions passing;  // Getting past what is in the way.
+  LocalGridOptions grid;   // The laser's free space, kept between scans.
+  FreeSpaceOptions free_space;  // A way past in it, where the walls' band has none.
   TrackerOptions tracker;
   WallCenteringOptions walls;
   GuideStateOptions state;
@@ -202,6 +206,7 @@ class GuideController {
   bool falling_in_ = false;  // The user is falling in behind: the robot creeps.
   std::optional<WayEvent> single_file_event_;  // To be said.
   PeopleTracker tracker_;
+  LocalGrid grid_;
   std::uint64_t last_scan_ = 0;
   std::vector<int> owners_;
   double last_curvature_per_m_ = 0;
@@ -210,6 +215,9 @@ class GuideController {
   std::optional<double> last_target_from_line_m_;
   bool narrow_going_ = false;
   bool one_at_a_time_going_ = false;
+  bool free_space_going_ = false;
+  std::optional<cv::Point2d> free_space_none_at_;  // Where a look found no way (odometry).
+  std::chrono::nanoseconds free_space_none_since_{0};
   bool said_narrow_ = false;  // kNarrowWay said for the way past now.  // The last plan was a
                               // narrow way (PassInputs::narrow_going).
   WayState way_ = WayState::kOnLine;

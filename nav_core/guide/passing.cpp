@@ -1,5 +1,6 @@
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/common/geometry.hpp"
+#include "nav_core/guide/free_space.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,18 @@ constexpr double kUserLineSlackM = 0.05;
 // coming: as far as they are seen). Farther things are the robot's to plan around for now:
 // single file is asked for only when it will be needed soon, not metres before.
 constexpr double kUserWindowM = 2.5;
+// A way found in the free space is steered along its first stretch, this long: the controller
+// steers for a place across, atan(target / kSteerLookaheadM) from the corridor's direction, so
+// the place is given scaled to that (a farther point, steered for, cuts inside the way's first
+// turn, toward what it passes).
+constexpr double kFreeSpaceTrackM = 0.2;
+constexpr double kSteerLookaheadM = 0.6;  // The controller's (guide_controller.cpp).
+// Standing turned more than this from the way's first stretch, the robot turns to face it
+// before it goes.
+constexpr double kFaceRad = DegToRad(15.0);
+// The envelope is sampled this far apart (free_space.cpp): clear to one sample, it is clear to
+// the next less a little.
+constexpr double kEnvelopeSampleM = 0.2;
 
 struct Wall {
   double c = 0, b = 0, cos_a = 1;  // y = c + b x in the robot frame.
@@ -135,7 +148,8 @@ double PlanSpeedLimit(const PassPlan& plan, const RobotShape& robot, const Passi
       plan.free_ahead_m - (robot.radius_m + robot.front_clearance_m + o.stop_margin_m);
   const double person = plan.nearest_person_m - 0.5 * o.pass_clearance_m;
   const double limit = std::min(stopping.SpeedWithinM(ahead), stopping.SpeedWithinM(person));
-  return plan.narrow ? std::min(limit, o.narrow_speed_mps) : limit;
+  const double clearance = std::min(limit, plan.clearance_speed_mps);
+  return plan.narrow ? std::min(clearance, o.narrow_speed_mps) : clearance;
 }
 
 PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const PassingOptions& o) {
@@ -410,6 +424,63 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       plan.free_ahead_m = std::min(plan.free_ahead_m, px - ob.closing_mps * kClosingHorizonS);
   }
   if (best) plan.free_ahead_m = std::min(plan.free_ahead_m, free_ahead(*best));
+  if (!best && in.grid && in.free_space && !plan.oncoming && in.free_space_allowed &&
+      (in.speed_mps < kStandingMps || in.free_space_going)) {
+    plan.free_space_looked = true;
+    // Held standing with no way between the walls: one in the laser's free space, beyond their
+    // lines too (a side corridor's mouth, a niche), at the speed its clearance allows, back
+    // between the walls by its end; held while under way along it. Only once held: on the move,
+    // the way between the walls is often found again as what is ahead comes into view, and the
+    // speed limit stops the robot short if not.
+    FreeSpaceQuery q;
+    q.pose = in.pose;
+    q.heading_rad = in.heading_rad;
+    q.line_m = in.line_m;
+    // From standing it turns on the spot first, and may leave as steeply as when dodging.
+    // Under way along such a way, still (else the way found standing is lost at the first step).
+    const bool steep = in.speed_mps < kStandingMps || in.free_space_going;
+    q.tan_steepest = std::tan(DegToRad(steep ? o.max_dodge_deg : o.max_pass_deg));
+    // Back between the walls by the end of it, when they are seen (nearer the line than them,
+    // where the line itself lies nearer a wall).
+    const double keep = r + robot.side_margin_m;
+    if (right) q.end_min_m = std::min(right->offset_m + keep, in.line_m);
+    if (left) q.end_max_m = std::max(left->offset_m - keep, in.line_m);
+    if (const std::optional<FreeSpacePath> path = PlanInFreeSpace(
+            *in.grid, q, robot, o, *in.free_space, in.stopping, in.set_speed_mps)) {
+      plan.gap = true;
+      plan.free_space = true;
+      plan.single_file = path->single_file;
+      plan.clearance_speed_mps = path->speed_limit_mps;
+      // A way that leaves more steeply than the robot faces is begun by turning on the spot to face
+      // it (held at no speed, the controller turns it): driven round an arc instead, the robot
+      // would cut inside the way planned, toward what it passes.
+      const double leaves = std::atan2(path->AcrossAt(kFreeSpaceTrackM, in.free_space->step_m),
+                                       kFreeSpaceTrackM);
+      if (in.speed_mps < kStandingMps && std::abs(WrapAngle(leaves + in.heading_rad)) > kFaceRad)
+        plan.clearance_speed_mps = 0;
+      // And no faster than the envelope along the way it faces now is clear for (turning toward
+      // the way, or past it, it may point nearer a wall than the way does).
+      const double reach = robot.radius_m + robot.front_clearance_m;
+      const double free = EnvelopeFreeAhead(*in.grid, in.pose, robot,
+                                            reach + in.stopping.DistanceM(in.set_speed_mps));
+      plan.clearance_speed_mps = std::min(
+          plan.clearance_speed_mps, in.stopping.SpeedWithinM(free + kEnvelopeSampleM - reach));
+      // Short of pass_clearance_m it is a narrow way (said so, and slowly).
+      plan.narrow = path->clearance_m < o.pass_clearance_m - 1e-9;
+      plan.steep = plan.steep || plan.narrow;
+      plan.target_m = path->AcrossAt(kFreeSpaceTrackM, in.free_space->step_m) *
+                      (kSteerLookaheadM / kFreeSpaceTrackM);
+      plan.from_line_m = path->AcrossAt(kSteerLookaheadM, in.free_space->step_m) - in.line_m;
+      // The way keeps the safety envelope clear along it (free_space.hpp): the controller's own
+      // bound on turning toward a wall is not for it (it would hold the robot gentler than the
+      // way, and it would fall behind it, toward what it passes).
+      plan.left_wall_m.reset();
+      plan.right_wall_m.reset();
+      if (path->farthest_from_line_m < -0.01) plan.side = PassSide::kObstacleLeft;
+      if (path->farthest_from_line_m > 0.01) plan.side = PassSide::kObstacleRight;
+      return plan;
+    }
+  }
   if (!best) {
     plan.gap = false;
     plan.target_m = 0;  // Hold its lane; the speed limit stops it short.

@@ -44,6 +44,9 @@
 
 namespace idog::nav {
 
+class LocalGrid;
+struct FreeSpaceOptions;
+
 struct PassingOptions {
   int user_side = -1;         // The side the user walks on: +1 left, -1 right (default).
   double user_width_m = 0.5;  // The user's width: their body is a disc this wide.
@@ -104,6 +107,16 @@ struct PassInputs {
   // while under way, as when it was found standing.
   bool narrow_going = false;
   bool one_at_a_time_going = false;
+  bool free_space_going = false;  // The last choice was a way in the free space.
+  // A way in the free space may be looked for this time (the controller spaces out the looks
+  // that find none, while the robot stands or barely moves: the world is the same).
+  bool free_space_allowed = true;
+  // The laser's free space (nav_core/laser/local_grid.hpp), when kept: where the way between
+  // the walls has none, a way is looked for in it (free_space.hpp), beyond the wall lines too.
+  const LocalGrid* grid = nullptr;
+  const FreeSpaceOptions* free_space = nullptr;
+  StoppingModel stopping;
+  double set_speed_mps = 0.35;
 };
 
 enum class PassSide { kNone, kObstacleLeft, kObstacleRight };
@@ -129,6 +142,12 @@ struct PassPlan {
   bool single_file = false;
   // The fitted walls, from the robot's centre across the corridor (+ = left), where seen.
   std::optional<double> left_wall_m, right_wall_m;
+  // The way past was found in the laser's free space (the walls' band had none): it may go
+  // beyond the wall lines, at the speed its clearance allows (left_wall_m and right_wall_m are
+  // then not set: the way keeps the envelope clear of them itself).
+  bool free_space = false;
+  bool free_space_looked = false;  // A way in the free space was looked for.
+  double clearance_speed_mps = 1e9;
 };
 
 // Which returns are the corridor's walls: within band_m of a fitted wall, or beyond it (an open

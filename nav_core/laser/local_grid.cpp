@@ -16,6 +16,8 @@ constexpr double kSweepStepS = 0.1;
 // A cell counts as seen when one this near it was.
 constexpr double kSeenNearM = 0.1;
 constexpr double kPi = 3.14159265358979323846;
+// A beam with no return this many beams from one with a return is taken for a drop-out.
+constexpr int kDropOutBeams = 3;
 constexpr float kNever = -std::numeric_limits<float>::infinity();
 
 }  // namespace
@@ -55,6 +57,10 @@ void LocalGrid::Clear() {
 }
 
 bool LocalGrid::Cell(cv::Point2d p, int& col, int& row) const {
+  return started_ && GridCell(frame_.ToRobot(p), col, row);
+}
+
+bool LocalGrid::GridCell(cv::Point2d p, int& col, int& row) const {
   const double c = std::floor((p.x - origin_.x) / options_.cell_m);
   const double r = std::floor((p.y - origin_.y) / options_.cell_m);
   if (!(c >= 0 && c < n_ && r >= 0 && r < n_)) return false;
@@ -66,7 +72,10 @@ bool LocalGrid::Cell(cv::Point2d p, int& col, int& row) const {
 void LocalGrid::Recentre(cv::Point2d robot) {
   const double half = 0.5 * n_ * options_.cell_m;
   if (!started_) {
-    origin_ = robot - cv::Point2d(half, half);
+    // The robot at a cell's middle: the places it plans at (its own, and multiples of a few
+    // cells from it) are not on cell edges, where a rounding error would pick either cell.
+    const double middle = half + 0.5 * options_.cell_m;
+    origin_ = robot - cv::Point2d(middle, middle);
     started_ = true;
     return;
   }
@@ -102,34 +111,48 @@ void LocalGrid::Decay(double t_s) {
 void LocalGrid::AddScan(double t_s, double pose_x_m, double pose_y_m, double pose_yaw_rad,
                         const std::vector<cv::Point2d>& returns, const std::vector<bool>& skip) {
   Decay(t_s);
-  Recentre({pose_x_m, pose_y_m});
-  const double c = std::cos(pose_yaw_rad), s = std::sin(pose_yaw_rad);
+  if (!started_) frame_ = Pose2d{pose_x_m, pose_y_m, pose_yaw_rad};
+  // Everything from here on in the grid's frame.
+  const cv::Point2d here = frame_.ToRobot({pose_x_m, pose_y_m});
+  const double yaw = pose_yaw_rad - frame_.yaw_rad;
+  Recentre(here);
+  const double c = std::cos(yaw), s = std::sin(yaw);
   auto world = [&](cv::Point2d p) {
-    return cv::Point2d(pose_x_m + c * p.x - s * p.y, pose_y_m + s * p.x + c * p.y);
+    return cv::Point2d(here.x + c * p.x - s * p.y, here.y + s * p.x + c * p.y);
   };
   const float now = static_cast<float>(t_s);
   int sc = 0, sr = 0;
-  if (!Cell(world({options_.sensor_x_m, 0}), sc, sr)) return;
+  if (!GridCell(world({options_.sensor_x_m, 0}), sc, sr)) return;
   // The beams with no return (none of the returns lies along them): nothing within their
-  // range, free as far as no_return_clear_m.
-  std::vector<double> bearings;
-  bearings.reserve(returns.size());
-  for (const cv::Point2d& p : returns) {
-    if (std::isfinite(p.x) && std::isfinite(p.y))
-      bearings.push_back(std::atan2(p.y, p.x - options_.sensor_x_m));
-  }
-  std::sort(bearings.begin(), bearings.end());
+  // range, free as far as no_return_clear_m. A beam lost among beams that found something near
+  // (a drop-out: a dark or shiny patch, a grazing wall) clears only short of what they found.
   const double step = options_.step_deg * kPi / 180, half = options_.fov_deg * kPi / 360;
-  const double clear_cells = options_.no_return_clear_m / options_.cell_m;
-  std::size_t next = 0;
-  for (double a = -half; a <= half + 1e-9 && step > 0; a += step) {
-    while (next < bearings.size() && bearings[next] < a - 0.6 * step) ++next;
-    if (next < bearings.size() && bearings[next] <= a + 0.6 * step) continue;
-    const double wa = pose_yaw_rad + a;
-    const cv::Point end(sc + static_cast<int>(std::lround(std::cos(wa) * clear_cells)),
-                        sr + static_cast<int>(std::lround(std::sin(wa) * clear_cells)));
+  const int beams = step > 0 ? static_cast<int>(std::floor(2 * half / step)) + 1 : 0;
+  std::vector<float> range(static_cast<std::size_t>(std::max(0, beams)), -1.0f);
+  for (const cv::Point2d& p : returns) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+    const double dx = p.x - options_.sensor_x_m;
+    const long k = std::lround((std::atan2(p.y, dx) + half) / step);
+    if (k < 0 || k >= beams) continue;
+    float& r = range[static_cast<std::size_t>(k)];
+    const float d = static_cast<float>(std::hypot(dx, p.y));
+    r = r < 0 ? d : std::min(r, d);
+  }
+  for (int k = 0; k < beams; ++k) {
+    if (range[static_cast<std::size_t>(k)] >= 0) continue;
+    double reach = options_.no_return_clear_m;
+    for (int d = -kDropOutBeams; d <= kDropOutBeams; ++d) {
+      const int j = k + d;
+      if (j < 0 || j >= beams || range[static_cast<std::size_t>(j)] < 0) continue;
+      reach = std::min(reach, range[static_cast<std::size_t>(j)] - 2 * options_.cell_m);
+    }
+    if (reach <= 0) continue;
+    const double wa = yaw - half + k * step;
+    const double cells = reach / options_.cell_m;
+    const cv::Point end(sc + static_cast<int>(std::lround(std::cos(wa) * cells)),
+                        sr + static_cast<int>(std::lround(std::sin(wa) * cells)));
     cv::LineIterator ray(cv::Size(n_, n_), cv::Point(sc, sr), end, 8);
-    for (int k = 0; k < ray.count; ++k, ++ray) {
+    for (int i = 0; i < ray.count; ++i, ++ray) {
       const cv::Point at = ray.pos();
       float& m = mark_(at.y, at.x);
       m = std::max(0.0f, m - static_cast<float>(options_.clear_step));
@@ -190,8 +213,11 @@ void LocalGrid::SweepPeople(const std::vector<MovingBody>& people, double horizo
   const double cell = options_.cell_m;
   for (const MovingBody& b : people) {
     const int radius = std::max(1, static_cast<int>(std::ceil(b.radius_m / cell)));
+    if (!started_) break;
+    const cv::Point2d from = frame_.ToRobot(b.position_m);
+    const cv::Point2d velocity = frame_.VectorToRobot(b.velocity_mps);
     for (double t = 0; t <= horizon_s + 1e-9; t += kSweepStepS) {
-      const cv::Point2d p = b.position_m + b.velocity_mps * t;
+      const cv::Point2d p = from + velocity * t;
       const double col = (p.x - origin_.x) / cell, row = (p.y - origin_.y) / cell;
       if (!(col > -radius && col < n_ + radius && row > -radius && row < n_ + radius)) continue;
       cv::circle(swept_, cv::Point(static_cast<int>(col), static_cast<int>(row)), radius,
@@ -224,6 +250,7 @@ double LocalGrid::Clearance(cv::Point2d p) const {
   const double d = distance_(row, col) * options_.cell_m - 0.71 * options_.cell_m;
   return std::clamp(d, 0.0, far_m());
 }
+
 
 bool LocalGrid::Marked(cv::Point2d p) const {
   int col = 0, row = 0;

@@ -13,6 +13,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include "nav_core/common/geometry.hpp"
 #include "nav_core/common/status.hpp"
 
 namespace idog::nav {
@@ -71,10 +72,13 @@ class LocalGrid {
   double far_m() const { return options_.size_m; }
   const LocalGridOptions& options() const { return options_; }
   int cells() const { return n_; }
-  cv::Point2d origin() const { return origin_; }  // The corner of cell (0, 0).
+  // The corner of cell (0, 0), in the grid's own frame: the robot's pose at the first scan (so
+  // that nothing the grid says depends on where odometry began or which way it faced).
+  cv::Point2d origin() const { return origin_; }
 
  private:
-  bool Cell(cv::Point2d p, int& col, int& row) const;
+  bool Cell(cv::Point2d odometry_point, int& col, int& row) const;
+  bool GridCell(cv::Point2d grid_point, int& col, int& row) const;
   void Recentre(cv::Point2d robot);
   void Decay(double t_s);
   void UpdateDistance() const;
@@ -82,6 +86,7 @@ class LocalGrid {
   LocalGridOptions options_;
   int n_ = 0;
   cv::Point2d origin_;
+  Pose2d frame_;  // The grid's frame in the odometry frame.
   bool started_ = false;
   double last_t_s_ = 0;
   cv::Mat1f mark_;      // 0..1: the evidence that a thing is there.

@@ -1,9 +1,10 @@
 // The way past in the laser's free space, in drawn places: a box between two walls, a box at a
 // side corridor's mouth, a thing across from a niche, a passage too narrow for two, a way shut.
-// Each place is drawn as wall segments, seen by a simulated URG-04LX scan (240 degrees, 0.36
-// degree steps, 5.6 m) from the robot, and the path found is checked against the drawing itself,
+// Each place is drawn as wall segments, seen by a simulated URG-04LX scan (laser_scenes.hpp)
+// from the robot, and the path found is checked against the drawing itself,
 // not the grid: the robot's disc and the user's keep their clearances from the real walls.
 #include "nav_core/guide/free_space.hpp"
+#include "tests/nav_core/laser/laser_scenes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,48 +15,11 @@
 namespace idog::nav {
 namespace {
 
-struct Segment {
-  cv::Point2d a, b;
-};
-
-std::vector<Segment> Box(double x, double y, double sx, double sy) {
-  const cv::Point2d p0(x - sx / 2, y - sy / 2), p1(x + sx / 2, y - sy / 2),
-      p2(x + sx / 2, y + sy / 2), p3(x - sx / 2, y + sy / 2);
-  return {{p0, p1}, {p1, p2}, {p2, p3}, {p3, p0}};
-}
-
-double DistanceToSegment(cv::Point2d p, const Segment& s) {
-  const cv::Point2d d = s.b - s.a;
-  const double t = std::clamp((p - s.a).dot(d) / d.dot(d), 0.0, 1.0);
-  return cv::norm(p - (s.a + d * t));
-}
+using scenes::BoxSides;
+using scenes::Segment;
 
 double Clearance(cv::Point2d p, const std::vector<Segment>& world) {
-  double c = 1e9;
-  for (const Segment& s : world) c = std::min(c, DistanceToSegment(p, s));
-  return c;
-}
-
-// The scan a URG-04LX 0.1 m ahead of the robot's centre sees from `pose`, in the robot frame.
-std::vector<cv::Point2d> Scan(const Pose2d& pose, const std::vector<Segment>& world) {
-  std::vector<cv::Point2d> returns;
-  const cv::Point2d o = pose.ToWorld({0.10, 0});
-  for (double deg = -120; deg <= 120; deg += 0.36) {
-    const double a = pose.yaw_rad + deg * std::numbers::pi / 180;
-    const cv::Point2d d(std::cos(a), std::sin(a));
-    double best = 5.6;
-    for (const Segment& s : world) {
-      const cv::Point2d e = s.b - s.a;
-      const double den = d.x * e.y - d.y * e.x;
-      if (std::abs(den) < 1e-12) continue;
-      const cv::Point2d w = s.a - o;
-      const double t = (w.x * e.y - w.y * e.x) / den;
-      const double u = (w.x * d.y - w.y * d.x) / den;
-      if (t > 0.02 && u >= 0 && u <= 1) best = std::min(best, t);
-    }
-    if (best < 5.6) returns.push_back(pose.ToRobot(o + d * best));
-  }
-  return returns;
+  return scenes::DistanceToSegments(p, world);
 }
 
 std::vector<Segment> Join(std::vector<Segment> a, const std::vector<Segment>& b) {
@@ -66,6 +30,7 @@ std::vector<Segment> Join(std::vector<Segment> a, const std::vector<Segment>& b)
 struct Result {
   std::optional<FreeSpacePath> path;  // The first plan, from the start.
   bool single_file = false;           // Any plan on the way was.
+  int single_file_steps = 0, steps = 0;
   bool stopped = false;               // A plan on the way found no way.
   double robot_min = 1e9, user_min = 1e9;  // Against the drawing, along the way walked.
   double most_left = -1e9, most_right = 1e9;
@@ -86,7 +51,8 @@ Result Walk(const std::vector<Segment>& world, int user_side, double start_y = 0
   std::vector<cv::Point2d> trail{{pose.x_m, pose.y_m}};
   Result r;
   for (int k = 0; k < steps; ++k) {
-    grid.AddScan(0.1 * k, pose.x_m, pose.y_m, pose.yaw_rad, Scan(pose, world), {});
+    grid.AddScan(0.1 * k, pose.x_m, pose.y_m, pose.yaw_rad,
+                 scenes::ScanSegments(world, {pose.x_m, pose.y_m}, pose.yaw_rad), {});
     FreeSpaceQuery q;
     q.pose = pose;
     q.heading_rad = -pose.yaw_rad;
@@ -100,6 +66,8 @@ Result Walk(const std::vector<Segment>& world, int user_side, double start_y = 0
       return r;
     }
     r.single_file = r.single_file || path->single_file;
+    r.single_file_steps += path->single_file ? 1 : 0;
+    ++r.steps;
     const cv::Point2d next(pose.x_m + o.step_m, pose.y_m + path->across_m[1]);
     pose.yaw_rad = std::atan2(next.y - pose.y_m, next.x - pose.x_m);
     pose.x_m = next.x;
@@ -133,7 +101,7 @@ std::vector<Segment> Corridor(double half_width, double gap_from = 1e9, double g
 TEST(FreeSpace, ABoxBetweenTwoWallsIsPassedWithTheUsersRoom) {
   // 3.2 m wide, a 0.5 m box in the middle 2.5 m ahead, the user on the right: the robot goes
   // round it, the user beside it, each with room.
-  const Result r = Walk(Join(Corridor(1.6), Box(2.5, 0, 0.5, 0.5)), -1);
+  const Result r = Walk(Join(Corridor(1.6), BoxSides(2.5, 0, 0.5, 0.5)), -1);
   ASSERT_TRUE(r.path);
   EXPECT_FALSE(r.stopped);
   EXPECT_FALSE(r.single_file);
@@ -150,7 +118,7 @@ TEST(FreeSpace, AtASideCorridorsMouthTheWayGoesBeyondTheWallsLine) {
   // way past is through the mouth, the user on the left in it beside the robot (or behind it
   // where the mouth's corners leave no room beside).
   constexpr double kBand = 0.8 - 0.17 - 0.12 - 0.15;
-  std::vector<Segment> world = Join(Corridor(0.8, 0.6, 3.6), Box(2.7, -0.4, 0.5, 0.8));
+  std::vector<Segment> world = Join(Corridor(0.8, 0.6, 3.6), BoxSides(2.7, -0.4, 0.5, 0.8));
   world.push_back({{0.6, 0.8}, {0.6, 4.0}});  // The side corridor's walls.
   world.push_back({{3.6, 0.8}, {3.6, 4.0}});
   // The line of travel leaves the user on the left their room from the wall (UserRoomShift).
@@ -175,13 +143,16 @@ TEST(FreeSpace, TheUserStepsIntoANicheToPassAThing) {
   std::vector<Segment> world{{{-2, 0.7}, {8, 0.7}},   {{-2, -0.7}, {1.5, -0.7}},
                              {{1.5, -0.7}, {1.5, -1.3}}, {{1.5, -1.3}, {4.0, -1.3}},
                              {{4.0, -1.3}, {4.0, -0.7}}, {{4.0, -0.7}, {8, -0.7}}};
-  world = Join(world, Box(2.75, 0.4, 0.3, 0.3));
+  world = Join(world, BoxSides(2.75, 0.4, 0.3, 0.3));
   const Result r = Walk(world, -1, 0.15, 0.15);
   ASSERT_TRUE(r.path);
   EXPECT_FALSE(r.stopped);
-  EXPECT_FALSE(r.single_file);
+  // Beside the robot most of the way (behind it for a step or two where the niche's mouth and
+  // the thing leave no room for both at once).
+  EXPECT_LE(r.single_file_steps, r.steps / 5);
   EXPECT_GE(r.robot_min, 0.1);
   EXPECT_GE(r.user_min, 0.1);
+  EXPECT_LT(r.most_right, -0.15);  // Toward the niche, away from the thing.
 }
 
 TEST(FreeSpace, APassageTooNarrowForTwoIsSingleFileAndSlow) {
@@ -200,7 +171,7 @@ TEST(FreeSpace, APassageTooNarrowForTwoIsSingleFileAndSlow) {
 TEST(FreeSpace, NoWayWhereTheRobotCannotPassWithTheLeastClearance) {
   // 1.2 m wide, a box 0.6 m across in the middle: 0.3 m each side, less than the robot's disc
   // with 0.1 m on both sides of it.
-  EXPECT_FALSE(Walk(Join(Corridor(0.6), Box(2.0, 0, 0.6, 0.6)), -1).path);
+  EXPECT_FALSE(Walk(Join(Corridor(0.6), BoxSides(2.0, 0, 0.6, 0.6)), -1).path);
   // A wall across: no way on at all.
   EXPECT_FALSE(Walk(Join(Corridor(1.0), {{{2.0, -1.0}, {2.0, 1.0}}}), -1).path);
 }

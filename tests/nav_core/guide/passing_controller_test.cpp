@@ -177,10 +177,12 @@ TEST(GuideControllerWayPast, ANarrowGapIsGoneThroughSlowlyAndSaidOnce) {
     }
   }
   EXPECT_TRUE(slow_through);
-  // Without the narrow way, the same gap is the way blocked (the test can fail).
+  // Without the narrow way (nor any clearance short of pass_clearance_m in the free space), the
+  // same gap is the way blocked (the test can fail).
   Walk never;
   never.obstacles = BarrierWithAGap();
   never.options.passing.narrow_clearance_m = never.options.passing.pass_clearance_m;
+  never.options.passing.min_clearance_m = never.options.passing.pass_clearance_m;
   never.Run(20);
   EXPECT_LT(never.xy.x, 3.0);
   EXPECT_EQ(never.outputs.back().state, GuideState::kPaused);

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "nav_core/guide/free_space.hpp"
 #include "nav_core/guide/guide_controller.hpp"
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/laser/people_tracker.hpp"
@@ -47,6 +48,65 @@ Plan Choose(const std::vector<cv::Point2d>& points, const PassingOptions& o = {}
   in.one_at_a_time_going = one_at_a_time_going;
   p.plan = ChooseWayPast(in, RobotShape{}, o);
   return p;
+}
+
+// Where the way between the walls has none, the laser's free space is looked in: a 1.6 m
+// corridor, a side corridor opening on the left from 3 to 5 m, a box 0.8 m across against the
+// right wall at 4.2 m, the robot held standing 0.7 m short of it. Between the box and the left
+// wall's line 0.8 m are left: less than the band asks for (0.3 m from the box, 0.44 m from the
+// wall's line), and the user beside has no room. In the free space the way is through the
+// mouth, the user behind; without the grid, no way.
+TEST(WayPastInFreeSpace, BesideABoxAtASideCorridorsMouthTheWayIsThroughTheMouth) {
+  std::vector<scenes::Segment> world{{{-2, -0.8}, {12, -0.8}}, {{-2, 0.8}, {3.0, 0.8}},
+                                     {{5.0, 0.8}, {12, 0.8}},  {{3.0, 0.8}, {3.0, 4.0}},
+                                     {{5.0, 0.8}, {5.0, 4.0}}};
+  for (const scenes::Segment& side : scenes::BoxSides(4.2, -0.4, 0.5, 0.8)) world.push_back(side);
+  const cv::Point2d robot(3.25, 0.0);
+  const std::vector<cv::Point2d> points = scenes::ScanSegments(world, robot, 0);
+  LocalGrid grid;
+  for (int k = 0; k < 3; ++k) grid.AddScan(0.1 * k, robot.x, robot.y, 0, points, {});
+  const FreeSpaceOptions free_space;
+  const PassingOptions o;
+  CorridorEstimate corridor;
+  corridor.left = WallFit{0.8, 0, 100, 0.01};
+  corridor.right = WallFit{-0.8, 0, 100, 0.01};
+  const std::vector<bool> walls = WallReturns(points, corridor, o.wall_band_m);
+  PassInputs in;
+  in.points = &points;
+  in.walls = &walls;
+  in.corridor = corridor;
+  in.pose = Pose2d{robot.x, robot.y, 0};
+  in.line_m = 0;
+  in.speed_mps = 0;
+  const PassPlan without = ChooseWayPast(in, RobotShape{}, o);
+  EXPECT_FALSE(without.gap);
+  in.grid = &grid;
+  in.free_space = &free_space;
+  const PassPlan with = ChooseWayPast(in, RobotShape{}, o);
+  ASSERT_TRUE(with.gap);
+  EXPECT_TRUE(with.free_space);
+  EXPECT_TRUE(with.single_file);
+  EXPECT_EQ(with.side, PassSide::kObstacleRight);  // Round it on the left, into the mouth.
+  EXPECT_GT(with.target_m, 0.2);
+  // Standing, turned from the way's first stretch: it turns on the spot to face it first.
+  EXPECT_EQ(with.clearance_speed_mps, 0.0);
+  // The path itself goes beyond the band's edge into the mouth and keeps its clearances.
+  FreeSpaceQuery q;
+  q.pose = in.pose;
+  q.tan_steepest = std::tan(DegToRad(o.max_dodge_deg));
+  q.end_min_m = -0.8 + 0.29;
+  q.end_max_m = 0.8 - 0.29;
+  const std::optional<FreeSpacePath> path =
+      PlanInFreeSpace(grid, q, RobotShape{}, o, free_space, StoppingModel{}, 0.35);
+  ASSERT_TRUE(path);
+  double most = -1;
+  for (std::size_t i = 1; i < path->across_m.size(); ++i) {
+    const cv::Point2d at(robot.x + static_cast<double>(i) * free_space.step_m,
+                         path->across_m[i]);
+    EXPECT_GE(scenes::DistanceToSegments(at, world) - 0.17, o.min_clearance_m) << i;
+    most = std::max(most, path->across_m[i]);
+  }
+  EXPECT_GT(most, 0.8 - 0.17 - 0.12 - 0.15);
 }
 
 // The user's body (issue 42): a disc user_width_m across, user_beside_m on user_side.

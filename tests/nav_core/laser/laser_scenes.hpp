@@ -67,4 +67,51 @@ inline std::vector<Disc> BarrierWithAGap() {
   return barrier;
 }
 
+// A place drawn as wall segments (a side corridor's mouth, a niche, boxes as their four sides),
+// and what a URG-04LX 0.1 m ahead of the robot's centre sees of it from a pose (x, y, yaw in the
+// drawing's frame): 240 degrees in steps of 360/1024 degrees, to 5.6 m, in the robot's frame.
+struct Segment {
+  cv::Point2d a, b;
+};
+
+inline std::vector<Segment> BoxSides(double x, double y, double sx, double sy) {
+  const cv::Point2d p0(x - sx / 2, y - sy / 2), p1(x + sx / 2, y - sy / 2),
+      p2(x + sx / 2, y + sy / 2), p3(x - sx / 2, y + sy / 2);
+  return {{p0, p1}, {p1, p2}, {p2, p3}, {p3, p0}};
+}
+
+inline double DistanceToSegments(cv::Point2d p, const std::vector<Segment>& world) {
+  double best = 1e9;
+  for (const Segment& s : world) {
+    const cv::Point2d d = s.b - s.a;
+    const double t = std::clamp((p - s.a).dot(d) / d.dot(d), 0.0, 1.0);
+    const cv::Point2d q = s.a + d * t;
+    best = std::min(best, std::hypot(p.x - q.x, p.y - q.y));
+  }
+  return best;
+}
+
+inline std::vector<cv::Point2d> ScanSegments(const std::vector<Segment>& world, cv::Point2d robot,
+                                             double yaw) {
+  std::vector<cv::Point2d> returns;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const cv::Point2d o = robot + cv::Point2d(0.10 * c, 0.10 * s);
+  for (int k = 0; k < 682; ++k) {
+    const double a = yaw + (k - 341) * 2 * std::numbers::pi / 1024;
+    const cv::Point2d d(std::cos(a), std::sin(a));
+    double best = 5.6;
+    for (const Segment& w : world) {
+      const cv::Point2d e = w.b - w.a, v = w.a - o;
+      const double den = d.x * e.y - d.y * e.x;
+      if (std::abs(den) < 1e-12) continue;
+      const double t = (v.x * e.y - v.y * e.x) / den, u = (v.x * d.y - v.y * d.x) / den;
+      if (t > 0.02 && u >= 0 && u <= 1) best = std::min(best, t);
+    }
+    if (best >= 5.6) continue;
+    const cv::Point2d hit = o + d * best - robot;  // Drawing frame, from the robot's centre.
+    returns.push_back({c * hit.x + s * hit.y, -s * hit.x + c * hit.y});
+  }
+  return returns;
+}
+
 }  // namespace idog::nav::scenes

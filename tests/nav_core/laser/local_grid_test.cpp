@@ -154,6 +154,22 @@ TEST(LocalGrid, ABeamWithNoReturnSawNothingAlongIt) {
   EXPECT_FALSE(grid.Shadowed({2.9, 0.0}));
 }
 
+TEST(LocalGrid, ABeamLostAmongReturnsDoesNotClearThroughTheWall) {
+  // A wall 1 m to the left seen by every beam from 60 to 120 degrees but one (a drop-out at
+  // 90 degrees): the lost beam clears no further than its neighbours found the wall.
+  std::vector<cv::Point2d> wall;
+  for (int k = 171; k <= 341; ++k) {  // Beams 60 to 120 degrees left of ahead.
+    if (k == 256) continue;
+    const double a = (k - 0) * 360.0 / 1024 * std::numbers::pi / 180;
+    wall.push_back({0.1 + std::cos(a) / std::sin(a), 1.0});
+  }
+  LocalGrid grid;
+  grid.AddScan(0, 0, 0, 0, wall, {});
+  EXPECT_TRUE(grid.Marked({0.1, 1.0}));
+  EXPECT_FALSE(grid.Seen({0.1, 1.6}));  // Behind the wall: not seen through the drop-out.
+  EXPECT_TRUE(grid.Seen({0.1, 0.5}));
+}
+
 TEST(LocalGrid, HostileReturnsAreIgnored) {
   LocalGrid grid(Partial());
   const double nan = std::nan("");
