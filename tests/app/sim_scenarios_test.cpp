@@ -82,7 +82,7 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   for (const char* longest :
        {"freiburg_corridor.toml", "freiburg_thing_in_middle.toml", "intel_corridor.toml",
         "intel_loop.toml", "intel_loop_people.toml", "csail_junctions.toml",
-        "csail_there_and_back.toml", "freiburg_turns.toml"}) {
+        "csail_there_and_back.toml", "freiburg_turns.toml", "freiburg_box_by_a_side_passage.toml"}) {
     if (kSanitized && std::string(e.file) == longest) {
       GTEST_SKIP() << "a long route; run in the release build";
     }
@@ -139,9 +139,7 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenarios, ShippedScenario,
-    ::testing::Values(
+const Expect kShipped[] = {
         Expect{"straight_offset.toml", true, true, {}},
         Expect{"obstacles_both_sides.toml", false, true, {}},
         Expect{"person_walking.toml", false, true, {}},
@@ -175,7 +173,13 @@ INSTANTIATE_TEST_SUITE_P(
         // Turned round on the way (a left hold) and asked at corners: five on CSAIL, three on
         // Freiburg 079 (one corridor, one side passage wide enough to turn into).
         Expect{"csail_there_and_back.toml", false, true, {}, -1, "LRULL", false},
-        Expect{"freiburg_turns.toml", false, true, {}, -1, "UUR"}),
+        Expect{"freiburg_turns.toml", false, true, {}, -1, "UUR"},
+        // The same route with a box where the corridor-band search stood "blocked" (issue 42):
+        // past it by the way in the laser's free space.
+        Expect{"freiburg_box_by_a_side_passage.toml", false, true, {}, -1, "UUR"}};
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenarios, ShippedScenario, ::testing::ValuesIn(kShipped),
     [](const auto& param_info) {
       std::string n = param_info.param.file;
       n = n.substr(0, n.find('.'));
@@ -311,14 +315,19 @@ TEST(SimCommand, TheTextureSeedChangesWhatTheCameraSeesAndNothingElse) {
 }
 
 TEST(ShippedScenarios, EveryFileIsTestedAndValid) {
-  int n = 0;
+  std::size_t n = 0;
   for (const auto& f : std::filesystem::directory_iterator(IDOG_SCENARIO_DIR)) {
     if (f.path().extension() != ".toml") continue;
     ++n;
     const auto load = devices::sim::LoadScenario(f.path().string());
     EXPECT_TRUE(load.scenario) << f.path() << ": " << (load.errors.empty() ? "" : load.errors[0]);
+    // Each has its case above.
+    const std::string name = f.path().filename().string();
+    EXPECT_TRUE(std::any_of(std::begin(kShipped), std::end(kShipped),
+                            [&](const Expect& e) { return name == e.file; }))
+        << name << " has no case in kShipped";
   }
-  EXPECT_EQ(n, 23);  // Each has its case above.
+  EXPECT_EQ(n, std::size(kShipped));
 }
 
 TEST(SimPlot, DrawsAFloorPlanRun) {
