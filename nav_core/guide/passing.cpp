@@ -432,6 +432,7 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
     // between the walls by its end; held while under way along it. Only once held: on the move,
     // the way between the walls is often found again as what is ahead comes into view, and the
     // speed limit stops the robot short if not.
+    const PassPlan held = plan;  // As it was: no way.
     FreeSpaceQuery q;
     q.pose = in.pose;
     q.heading_rad = in.heading_rad;
@@ -456,8 +457,9 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       // would cut inside the way planned, toward what it passes.
       const double leaves = std::atan2(path->AcrossAt(kFreeSpaceTrackM, in.free_space->step_m),
                                        kFreeSpaceTrackM);
-      if (in.speed_mps < kStandingMps && std::abs(WrapAngle(leaves + in.heading_rad)) > kFaceRad)
-        plan.clearance_speed_mps = 0;
+      const bool face_first =
+          in.speed_mps < kStandingMps && std::abs(WrapAngle(leaves + in.heading_rad)) > kFaceRad;
+      if (face_first) plan.clearance_speed_mps = 0;
       // And no faster than the envelope along the way it faces now is clear for (turning toward
       // the way, or past it, it may point nearer a wall than the way does).
       const double reach = robot.radius_m + robot.front_clearance_m;
@@ -465,6 +467,9 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
                                             reach + in.stopping.DistanceM(in.set_speed_mps));
       plan.clearance_speed_mps = std::min(
           plan.clearance_speed_mps, in.stopping.SpeedWithinM(free + kEnvelopeSampleM - reach));
+      // A way it can neither go along nor turn to face is no way: held with it, the robot
+      // would stand for ever with nothing said; without it, the way is called blocked in time.
+      const bool moves = face_first || plan.clearance_speed_mps >= 0.5 * in.free_space->crawl_mps;
       // Short of pass_clearance_m it is a narrow way (said so, and slowly).
       plan.narrow = path->clearance_m < o.pass_clearance_m - 1e-9;
       plan.steep = plan.steep || plan.narrow;
@@ -478,7 +483,8 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       plan.right_wall_m.reset();
       if (path->farthest_from_line_m < -0.01) plan.side = PassSide::kObstacleLeft;
       if (path->farthest_from_line_m > 0.01) plan.side = PassSide::kObstacleRight;
-      return plan;
+      if (moves) return plan;
+      plan = held;
     }
   }
   if (!best) {
