@@ -28,10 +28,6 @@ constexpr double kClearanceStepM = 0.05;
 // The side a path passes on is judged within this far ahead.
 constexpr double kSideWithinM = 2.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The envelope along a way out of a place: sampled from this far ahead of the robot's centre,
-// every this much (less than its half width, so that the discs cover it).
-constexpr double kEnvelopeFirstM = 0.2;
-constexpr double kEnvelopeStepM = 0.2;
 
 struct Lattice {
   int stations = 0, places = 0, centre = 0;
@@ -44,23 +40,18 @@ struct Lattice {
   mutable std::vector<float> envelope_free;
   const LocalGrid* grid = nullptr;
   std::function<cv::Point2d(double, double)> world;
-  double half_width = 0, longest_m = 0, step_m = 0.1, across_m = 0.05;
+  const RobotShape* robot = nullptr;
+  double longest_m = 0, step_m = 0.1, across_m = 0.05;
   double At(const std::vector<double>& v, int i, int j) const { return v[i * places + j]; }
   float Free(int i, int j, int d) const {
     float& f =
         envelope_free[(static_cast<std::size_t>(i) * places + j) * (2 * reach + 1) + d + reach];
     if (std::isnan(f)) {
-      // Discs of the envelope's half width along its middle: the first that meets something is
-      // where it stops being free.
       const double x = i * step_m, y = (j - centre) * across_m;
       const double a = std::atan2(d * across_m, step_m);
-      const cv::Point2d dir(std::cos(a), std::sin(a));
-      double free = 0;
-      for (double s = kEnvelopeFirstM; s <= longest_m + 1e-9; s += kEnvelopeStepM) {
-        if (grid->Clearance(world(x + dir.x * s, y + dir.y * s)) < half_width) break;
-        free = s;
-      }
-      f = static_cast<float>(free);
+      const cv::Point2d from = world(x, y);
+      const cv::Point2d direction = world(x + std::cos(a), y + std::sin(a)) - from;
+      f = static_cast<float>(EnvelopeFreeAlong(*grid, from, direction, *robot, longest_m));
     }
     return f;
   }
@@ -103,7 +94,7 @@ Lattice Measure(const LocalGrid& grid, const FreeSpaceQuery& q, const RobotShape
                          std::numeric_limits<float>::quiet_NaN());
   l.grid = &grid;
   l.world = world;
-  l.half_width = robot.radius_m + robot.side_margin_m;
+  l.robot = &robot;
   l.longest_m = longest_envelope_m;
   l.step_m = o.step_m;
   l.across_m = o.across_m;
@@ -225,12 +216,12 @@ double FreeSpacePath::AcrossAt(double ahead_m, double step_m) const {
   return across_m[i] * (1 - t) + across_m[i + 1] * t;
 }
 
-double EnvelopeFreeAhead(const LocalGrid& grid, const Pose2d& pose, const RobotShape& robot,
-                         double longest_m) {
+double EnvelopeFreeAlong(const LocalGrid& grid, cv::Point2d from, cv::Point2d direction,
+                         const RobotShape& robot, double longest_m) {
   const double half = robot.radius_m + robot.side_margin_m;
   double free = 0;
   for (double s = kEnvelopeFirstM; s <= longest_m + 1e-9; s += kEnvelopeStepM) {
-    if (grid.Clearance(pose.ToWorld({s, 0})) < half) break;
+    if (grid.Clearance(from + direction * s) < half) break;
     free = s;
   }
   return free;

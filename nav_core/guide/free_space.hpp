@@ -72,10 +72,17 @@ double SpeedForClearance(double clearance_m, const PassingOptions& passing,
                          const FreeSpaceOptions& o, const StoppingModel& stopping,
                          double set_speed_mps);
 
-// How far ahead of the robot's centre the safety envelope (its width and side margins) is clear
-// along the way it faces now, up to longest_m (sampled as the lattice samples it).
-double EnvelopeFreeAhead(const LocalGrid& grid, const Pose2d& pose, const RobotShape& robot,
-                         double longest_m);
+// The safety envelope (the robot's width and side margins) is sampled along its middle as discs
+// of its half width, from kEnvelopeFirstM ahead of the robot's centre every kEnvelopeStepM (less
+// than the half width, so that the discs cover it): clear to one sample, it is clear to the
+// next less a little.
+inline constexpr double kEnvelopeFirstM = 0.2;
+inline constexpr double kEnvelopeStepM = 0.2;
+
+// How far ahead of `from` (odometry frame) along unit `direction` the envelope is clear, up to
+// longest_m: the last sample clear before the first that meets something.
+double EnvelopeFreeAlong(const LocalGrid& grid, cv::Point2d from, cv::Point2d direction,
+                         const RobotShape& robot, double longest_m);
 
 // The best path, with the user beside the robot where any leaves them room, else in single
 // file; none when the robot cannot pass with min_clearance_m.

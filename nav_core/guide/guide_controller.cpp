@@ -10,7 +10,6 @@
 namespace idog::nav {
 namespace {
 // Passing steers for its target across the corridor over this distance ahead.
-constexpr double kPassLookaheadM = 0.6;
 // Kept between the envelope's corner and a wall when turning toward it while passing.
 constexpr double kWallAngleMarginM = 0.10;
 constexpr double kDodgeLookaheadM = 0.4;  // Getting out of someone's way: sooner.
@@ -239,7 +238,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
       return std::clamp(std::asin(std::clamp(room, 0.0, 1.0)), 0.0, max_pass);
     };
     lateral = std::clamp(
-        std::atan(out.pass.target_m / (out.pass.oncoming ? kDodgeLookaheadM : kPassLookaheadM)),
+        std::atan(out.pass.target_m / (out.pass.oncoming ? kDodgeLookaheadM : kPassSteerLookaheadM)),
         -toward_wall(out.pass.right_wall_m), toward_wall(out.pass.left_wall_m));
     out.error_rad = out.pass_heading_rad + lateral;
   }
@@ -480,27 +479,28 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
     }
   }
   const std::vector<bool> walls = WallReturns(points, walls_seen, options_.passing.wall_band_m);
-  if (in.scan_count == 0 || in.scan_count != last_scan_ ||
-      owners_.size() != in.points_in_robot_frame.size()) {
+  const bool new_scan = in.scan_count == 0 || in.scan_count != last_scan_ ||
+                        owners_.size() != in.points_in_robot_frame.size();
+  if (new_scan) {
     owners_ = tracker_.Update(Seconds(now), pose_, points, walls);
     last_scan_ = in.scan_count;
-    // The free space: people walking are swept along their way, not marked where they are.
-    std::vector<bool> walking(points.size(), false);
-    std::vector<MovingBody> people;
-    for (std::size_t i = 0; i < points.size() && i < owners_.size(); ++i) {
-      const int owner = owners_[i];
-      walking[i] = owner >= 0 && tracker_.Moving(tracker_.tracks()[static_cast<std::size_t>(owner)]);
-    }
-    for (const Track& t : tracker_.tracks()) {
-      if (tracker_.Moving(t))
-        people.push_back({t.position_m, t.velocity_mps, std::max(0.25, 0.5 * t.size_m)});
-    }
-    grid_.AddScan(Seconds(now), pose_.x_m, pose_.y_m, pose_.yaw_rad, points, walking);
-    grid_.SweepPeople(people, kSweepHorizonS);
   }
   const std::vector<int>& owners = owners_;
   std::vector<bool> moving;
   for (const Track& t : tracker_.tracks()) moving.push_back(tracker_.Moving(t));
+  if (new_scan) {
+    // The free space: people walking are swept along their way, not marked where they are.
+    std::vector<bool> walking(points.size(), false);
+    for (std::size_t i = 0; i < points.size() && i < owners.size(); ++i)
+      walking[i] = owners[i] >= 0 && moving[static_cast<std::size_t>(owners[i])];
+    std::vector<MovingBody> people;
+    for (std::size_t k = 0; k < moving.size(); ++k) {
+      const Track& t = tracker_.tracks()[k];
+      if (moving[k]) people.push_back({t.position_m, t.velocity_mps, std::max(0.25, 0.5 * t.size_m)});
+    }
+    grid_.AddScan(Seconds(now), pose_.x_m, pose_.y_m, pose_.yaw_rad, points, walking);
+    grid_.SweepPeople(people, kSweepHorizonS);
+  }
 
   // The line of travel: the corridor's middle when both walls are known; else where the robot
   // was when it left the line, by dead reckoning across the corridor's direction.

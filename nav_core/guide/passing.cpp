@@ -39,17 +39,13 @@ constexpr double kUserLineSlackM = 0.05;
 // single file is asked for only when it will be needed soon, not metres before.
 constexpr double kUserWindowM = 2.5;
 // A way found in the free space is steered along its first stretch, this long: the controller
-// steers for a place across, atan(target / kSteerLookaheadM) from the corridor's direction, so
+// steers for a place across, atan(target / kPassSteerLookaheadM) from the corridor's direction, so
 // the place is given scaled to that (a farther point, steered for, cuts inside the way's first
 // turn, toward what it passes).
 constexpr double kFreeSpaceTrackM = 0.2;
-constexpr double kSteerLookaheadM = 0.6;  // The controller's (guide_controller.cpp).
 // Standing turned more than this from the way's first stretch, the robot turns to face it
 // before it goes.
 constexpr double kFaceRad = DegToRad(15.0);
-// The envelope is sampled this far apart (free_space.cpp): clear to one sample, it is clear to
-// the next less a little.
-constexpr double kEnvelopeSampleM = 0.2;
 
 struct Wall {
   double c = 0, b = 0, cos_a = 1;  // y = c + b x in the robot frame.
@@ -463,10 +459,12 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       // And no faster than the envelope along the way it faces now is clear for (turning toward
       // the way, or past it, it may point nearer a wall than the way does).
       const double reach = robot.radius_m + robot.front_clearance_m;
-      const double free = EnvelopeFreeAhead(*in.grid, in.pose, robot,
-                                            reach + in.stopping.DistanceM(in.set_speed_mps));
+      const double free = EnvelopeFreeAlong(
+          *in.grid, {in.pose.x_m, in.pose.y_m},
+          {std::cos(in.pose.yaw_rad), std::sin(in.pose.yaw_rad)}, robot,
+          reach + in.stopping.DistanceM(in.set_speed_mps));
       plan.clearance_speed_mps = std::min(
-          plan.clearance_speed_mps, in.stopping.SpeedWithinM(free + kEnvelopeSampleM - reach));
+          plan.clearance_speed_mps, in.stopping.SpeedWithinM(free + kEnvelopeStepM - reach));
       // A way it can neither go along nor turn to face is no way: held with it, the robot
       // would stand for ever with nothing said; without it, the way is called blocked in time.
       const bool moves = face_first || plan.clearance_speed_mps >= 0.5 * in.free_space->crawl_mps;
@@ -474,8 +472,8 @@ PassPlan ChooseWayPast(const PassInputs& in, const RobotShape& robot, const Pass
       plan.narrow = path->clearance_m < o.pass_clearance_m - 1e-9;
       plan.steep = plan.steep || plan.narrow;
       plan.target_m = path->AcrossAt(kFreeSpaceTrackM, in.free_space->step_m) *
-                      (kSteerLookaheadM / kFreeSpaceTrackM);
-      plan.from_line_m = path->AcrossAt(kSteerLookaheadM, in.free_space->step_m) - in.line_m;
+                      (kPassSteerLookaheadM / kFreeSpaceTrackM);
+      plan.from_line_m = path->AcrossAt(kPassSteerLookaheadM, in.free_space->step_m) - in.line_m;
       // The way keeps the safety envelope clear along it (free_space.hpp): the controller's own
       // bound on turning toward a wall is not for it (it would hold the robot gentler than the
       // way, and it would fall behind it, toward what it passes).

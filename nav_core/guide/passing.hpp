@@ -47,6 +47,10 @@ namespace idog::nav {
 class LocalGrid;
 struct FreeSpaceOptions;
 
+// Passing, the controller steers for the place across chosen, atan(target_m / this) from the
+// corridor's direction.
+inline constexpr double kPassSteerLookaheadM = 0.6;
+
 struct PassingOptions {
   int user_side = -1;         // The side the user walks on: +1 left, -1 right (default).
   double user_width_m = 0.5;  // The user's width: their body is a disc this wide.

@@ -15,7 +15,6 @@ constexpr float kMarkedAt = 0.5f;
 constexpr double kSweepStepS = 0.1;
 // A cell counts as seen when one this near it was.
 constexpr double kSeenNearM = 0.1;
-constexpr double kPi = 3.14159265358979323846;
 // A beam with no return this many beams from one with a return is taken for a drop-out.
 constexpr int kDropOutBeams = 3;
 constexpr float kNever = -std::numeric_limits<float>::infinity();
@@ -126,7 +125,7 @@ void LocalGrid::AddScan(double t_s, double pose_x_m, double pose_y_m, double pos
   // The beams with no return (none of the returns lies along them): nothing within their
   // range, free as far as no_return_clear_m. A beam lost among beams that found something near
   // (a drop-out: a dark or shiny patch, a grazing wall) clears only short of what they found.
-  const double step = options_.step_deg * kPi / 180, half = options_.fov_deg * kPi / 360;
+  const double step = DegToRad(options_.step_deg), half = DegToRad(options_.fov_deg / 2);
   const int beams = step > 0 ? static_cast<int>(std::floor(2 * half / step)) + 1 : 0;
   std::vector<float> range(static_cast<std::size_t>(std::max(0, beams)), -1.0f);
   for (const cv::Point2d& p : returns) {
