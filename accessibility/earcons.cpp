@@ -28,6 +28,11 @@ std::vector<Tone> Recipe(const std::string& name) {
   if (name == "speed_down") return {{0.00, 0.12, 900.0, 600.0, 0.45}};
   if (name == "mute") return {{0.00, 0.08, 440.0, 440.0, 0.35}};
   if (name == "button") return {{0.00, 0.03, 2000.0, 2000.0, 0.3}};
+  // iDog will not start (its settings are wrong): three low tones, the last falling.
+  if (name == "refused")
+    return {{0.00, 0.11, 196.0, 196.0, 0.6},
+            {0.16, 0.11, 196.0, 196.0, 0.6},
+            {0.32, 0.14, 196.0, 147.0, 0.6}};
   return {};
 }
 
@@ -36,7 +41,8 @@ std::vector<Tone> Recipe(const std::string& name) {
 const std::vector<std::string>& EarconNames() {
   static const std::vector<std::string> names = {"start",      "stop",        "obstacle",
                                                  "fault",      "battery_low", "speed_up",
-                                                 "speed_down", "mute",        "button"};
+                                                 "speed_down", "mute",        "button",
+                                                 "refused"};
   return names;
 }
 

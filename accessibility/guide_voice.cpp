@@ -107,15 +107,14 @@ Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& m,
       f.haptic = HapticCue::kFault;
       break;
     case GuideReason::kCameraStale:
-      say(MessageId::kDeviceLost, Priority::kUrgent, "fault", {{"device", "camera"}});
-      f.haptic = HapticCue::kFault;
-      break;
     case GuideReason::kLidarStale:
-      say(MessageId::kDeviceLost, Priority::kUrgent, "fault", {{"device", "laser scanner"}});
-      f.haptic = HapticCue::kFault;
-      break;
     case GuideReason::kBaseStale:
-      say(MessageId::kDeviceLost, Priority::kUrgent, "fault", {{"device", "robot base"}});
+      // Which device, and that it is fixed, is said by the device voice
+      // (accessibility/device_voice.hpp), once for each device whatever the state; here only
+      // that the robot stopped, when it was moving.
+      if (t.from == GuideState::kGuiding || t.from == GuideState::kAvoiding) {
+        say(MessageId::kStopped, Priority::kUrgent, "fault");
+      }
       f.haptic = HapticCue::kFault;
       break;
     case GuideReason::kRecovered:

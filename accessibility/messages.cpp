@@ -58,6 +58,8 @@ const Entry kEntries[] = {
     {MessageId::kSelftestFailed, "selftest_failed", "Self test failed: {count} problems. {detail}"},
     {MessageId::kConfigInvalid, "config_invalid",
      "The settings file has errors. iDog will not move."},
+    {MessageId::kConfigMissing, "config_missing",
+     "The settings file is missing. iDog will not move."},
     {MessageId::kBump, "bump", "I bumped into something. Stopped."},
     {MessageId::kCliff, "cliff", "Step or drop ahead. Stopped."},
     {MessageId::kWheelDrop, "wheel_drop", "I have been lifted. Stopped."},
@@ -76,6 +78,18 @@ const Entry kEntries[] = {
     {MessageId::kWebPaused, "web_paused", "Paused from the web page."},
     {MessageId::kWebSpeed, "web_speed", "Speed changed from the web page."},
     {MessageId::kWebTuned, "web_tuned", "Settings changed from the web page."},
+    {MessageId::kDeviceCamera, "device_camera", "camera"},
+    {MessageId::kDeviceLaser, "device_laser", "laser"},
+    {MessageId::kDeviceBase, "device_base", "robot base"},
+    {MessageId::kDeviceHandle, "device_handle", "handle"},
+    {MessageId::kDeviceNotAnswering, "device_not_answering",
+     "The {device} is not answering. Check its cable."},
+    {MessageId::kDeviceStillNotAnswering, "device_still_not_answering",
+     "The {device} is still not answering."},
+    {MessageId::kDevicesNotAnswering, "devices_not_answering",
+     "Not answering: {devices}. Check their cables."},
+    {MessageId::kDevicesStillNotAnswering, "devices_still_not_answering",
+     "Still not answering: {devices}."},
 
 };
 

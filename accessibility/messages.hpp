@@ -1,7 +1,7 @@
 // Everything iDog says, in one catalogue (English by default). A caregiver can translate or
 // reword any message with a TOML file of `name = "text"` lines; unknown names and wrong types
 // are errors with their line. Texts may hold placeholders filled at the time of speaking:
-// {reason}, {speed}, {percent}, {device}, {count}, {detail}.
+// {reason}, {speed}, {percent}, {device}, {devices}, {count}, {detail}.
 #pragma once
 
 #include <cstdint>
@@ -50,6 +50,7 @@ enum class MessageId {
   kSelftestPassed,
   kSelftestFailed,
   kConfigInvalid,
+  kConfigMissing,
   kBump,
   kCliff,
   kWheelDrop,
@@ -70,6 +71,16 @@ enum class MessageId {
   kWebPaused,
   kWebSpeed,
   kWebTuned,
+  // The devices, as the user hears them named, and what is said of them
+  // (accessibility/device_voice.hpp).
+  kDeviceCamera,
+  kDeviceLaser,
+  kDeviceBase,
+  kDeviceHandle,
+  kDeviceNotAnswering,
+  kDeviceStillNotAnswering,
+  kDevicesNotAnswering,
+  kDevicesStillNotAnswering,
 };
 
 const char* Name(MessageId id);

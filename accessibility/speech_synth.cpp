@@ -1,7 +1,14 @@
 #include "accessibility/speech_synth.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
 
+#include <espeak-ng/espeak_ng.h>
 #include <espeak-ng/speak_lib.h>
 
 namespace idog::access {
@@ -23,7 +30,60 @@ int OnSynth(short* wav, int count, espeak_EVENT*) {
   return 0;
 }
 
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
 }  // namespace
+
+std::string VoiceProblem(const std::string& voice) {
+  // espeak-ng's SetVoiceByName, read from its files: the name (lower-cased) as a voice file's
+  // path under voices/ or lang/ ("gmw/de"), else a voice whose name ("German"), path or file
+  // name ("de", "en-GB-x-rp") is it, ignoring case. A variant after '+' must be one of
+  // voices/!v (espeak-ng itself would quietly speak without it).
+  namespace fs = std::filesystem;
+  const char* data = nullptr;
+  espeak_ng_InitializePath(nullptr);
+  espeak_Info(&data);
+  if (!data || !*data) return "espeak-ng's voices (espeak-ng-data) are not installed";
+  const fs::path root(data);
+  const std::size_t plus = voice.find('+');
+  const std::string base = Lower(voice.substr(0, plus));
+  const std::string others =
+      " (`espeak-ng --voices` lists them: \"en\", \"en-us\", \"de\", \"es\", \"fr\", ...)";
+  if (base.empty()) return "the voice has no name before its '+'" + others;
+  std::error_code ec;
+  if (plus != std::string::npos) {
+    const std::string variant = voice.substr(plus + 1);
+    if (variant.empty() || variant.find('/') != std::string::npos ||
+        !fs::is_regular_file(root / "voices" / "!v" / variant, ec)) {
+      return "espeak-ng has no voice variant \"" + variant + "\" (after the '+'; " +
+             "`espeak-ng --voices=variant` lists them: \"f3\", \"m2\", \"klatt\", ...)";
+    }
+  }
+  if (base.find("..") == std::string::npos && (fs::is_regular_file(root / "voices" / base, ec) ||
+                                                fs::is_regular_file(root / "lang" / base, ec)))
+    return "";
+  fs::recursive_directory_iterator it(root / "lang", ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const std::string id = Lower(fs::relative(it->path(), root / "lang", ec).generic_string());
+    if (id == base || Lower(it->path().filename().string()) == base) return "";
+    std::ifstream in(it->path());
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream words(line);
+      std::string key, name;
+      words >> key;
+      if (key != "name") continue;
+      std::getline(words >> std::ws, name);
+      if (Lower(name) == base) return "";
+      break;
+    }
+  }
+  if (ec) return "espeak-ng's voices cannot be read (" + ec.message() + ")";
+  return "espeak-ng has no voice \"" + voice + "\"" + others;
+}
 
 Status VoiceOptions::Validate() const {
   if (rate_wpm < 80 || rate_wpm > 450)

@@ -16,12 +16,18 @@
 namespace idog::access {
 
 struct VoiceOptions {
-  std::string voice = "en";  // An espeak-ng voice or language name ("en-gb", "de", "fr").
+  std::string voice = "en";  // An espeak-ng voice's name or file ("en", "en-us", "de", "German").
   int rate_wpm = 165;        // Words per minute, 80..450.
   int pitch = 50;            // 0..100.
   int volume = 100;          // 0..200.
   Status Validate() const;
 };
+
+// Why espeak-ng would not take `voice` ("" when it would): a voice's name ("German") or its file
+// ("de", "en-GB-x-rp", "gmw/de"), with an optional variant ("en+f3"). A language it speaks is
+// not enough: "en-gb" is no voice's name.
+// Read from espeak-ng's data files, without starting the synthesizer (a config check runs it).
+std::string VoiceProblem(const std::string& voice);
 
 class SpeechSynth {
  public:

@@ -9,7 +9,7 @@ target_link_libraries(idog_view_protocol PUBLIC nlohmann_json::nlohmann_json PRI
 add_library(idog_app_commands
             allocator_tuning.cpp clock.cpp config.cpp guardian.cpp tunables.cpp
             # The plumbing: the bus, its messages, the recorder (LCM in lcm/).
-            bus/json.cpp bus/messages.cpp bus/recorder.cpp
+            bus/json.cpp bus/log_limiter.cpp bus/messages.cpp bus/recorder.cpp
             # The modules and the devices they drive.
             modules/registry.cpp modules/real_devices.cpp modules/sim_devices.cpp
             modules/controller_module.cpp modules/handle_module.cpp modules/laser_module.cpp
@@ -17,7 +17,8 @@ add_library(idog_app_commands
             view/view_module.cpp view/view_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
             # The command front-ends: run and daemon, sim, selftest, config, vp.
             commands/config_command.cpp commands/guide_app.cpp commands/selftest.cpp
-            commands/sim_command.cpp commands/sim_runner.cpp commands/vp_command.cpp)
+            commands/sim_command.cpp commands/sim_runner.cpp commands/spoken_exit.cpp
+            commands/vp_command.cpp)
 
 # The live view's page, built into the binary (app/view/page).
 set(IDOG_PAGE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/view/page/index.html

@@ -1,5 +1,8 @@
 #include "app/config.hpp"
 
+#include <algorithm>
+#include <climits>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -60,6 +63,31 @@ std::string At(const toml::table& top, const std::string& source,
 // One reader per section, each filling the options that section sets; a rule within a section
 // is checked in its reader, a rule between sections in ParseConfig after all are read.
 
+// A device named by its path: the path from the root ("dev/idog-lidar" would be looked for in
+// whatever folder iDog was started from), or one of the words that are not paths.
+void DevicePath(TableReader& r, const char* key, const std::string& value,
+                std::initializer_list<const char*> words, const std::string& allowed) {
+  for (const char* w : words) {
+    if (value == w) return;
+  }
+  if (value.empty() || value.front() == '/') return;
+  const std::string guess = value.rfind("dev/", 0) == 0 ? "/" + value : "/dev/" + value;
+  r.Error(key, "is \"" + value + "\", a path from the folder iDog starts in; allowed: " + allowed +
+                   " (did you mean \"" + guess + "\"?)");
+}
+
+// A sound output that looks like a file but is not written "wav:PATH" would be taken for an
+// ALSA device's name, and fail when it is needed.
+void SoundOutput(TableReader& r, const char* key, const std::string& value) {
+  if (value.empty() || value.rfind("wav:", 0) == 0) return;
+  const bool file_like = value.find('/') != std::string::npos ||
+                         (value.size() > 4 && value.compare(value.size() - 4, 4, ".wav") == 0);
+  if (file_like) {
+    r.Error(key, "is \"" + value + "\", which looks like a file: a WAV file is written \"wav:" +
+                     value + "\"; an ALSA device is a name such as \"default\" or \"plughw:1,0\"");
+  }
+}
+
 void ReadCamera(TableReader& r, Config& config) {
   CameraConfig& c = config.camera;
   r.NonEmptyString("source", c.source,
@@ -72,6 +100,7 @@ void ReadCamera(TableReader& r, Config& config) {
 void ReadLidar(TableReader& r, Config& config) {
   LidarConfig& c = config.lidar;
   r.NonEmptyString("port", c.port, "\"sim\" or the laser's serial port (/dev/ttyACM0)");
+  DevicePath(r, "port", c.port, {"sim"}, "\"sim\" or the laser's serial port (/dev/idog-lidar)");
   int baud = static_cast<int>(c.baud);
   r.Integer("baud", baud, 9600, 1000000);
   c.baud = static_cast<unsigned>(baud);
@@ -86,6 +115,7 @@ void ReadLidar(TableReader& r, Config& config) {
 void ReadRobot(TableReader& r, Config& config) {
   RobotConfig& c = config.robot;
   r.NonEmptyString("port", c.port, "\"sim\" or the Create's serial port (/dev/ttyUSB0)");
+  DevicePath(r, "port", c.port, {"sim"}, "\"sim\" or the Create's serial port (/dev/idog-base)");
   r.String("model", c.model, {"create"});
   r.Number("max_speed_mps", c.max_speed_mps, 0.05, 0.5);
   r.Bool("full_mode", c.full_mode);
@@ -96,6 +126,17 @@ void ReadRobot(TableReader& r, Config& config) {
       r.Error("simulated_on_purpose", "names \"" + d + "\"; allowed: \"camera\", \"lidar\"");
     }
   }
+}
+
+// "\"start\", \"stop\", ... or \"turn_around\"": every action a gesture may name.
+std::string ActionList() {
+  std::string list;
+  const std::size_t n = std::size(access::kUserActions);
+  for (std::size_t i = 0; i < n; ++i) {
+    list += (i == 0 ? "" : i + 1 == n ? " or " : ", ") + std::string("\"") +
+            access::ToString(access::kUserActions[i]) + "\"";
+  }
+  return list;
 }
 
 void ReadHandleKeys(TableReader& k, const toml::table& keys, HandleConfig& c) {
@@ -118,14 +159,13 @@ void ReadHandleGestures(TableReader& gr, const toml::table& g, HandleConfig& c) 
     const std::string gesture(key.str());
     std::string why;
     if (!access::ParseBinding(gesture, &why)) {
-      gr.Error(node, gesture, why.substr(why.find(':') + 2));
+      // ParseBinding's "'X' is not a gesture: ..." without its own quote of the key.
+      gr.Error(node, gesture, why.substr(why.find("is not a gesture")));
       continue;
     }
     const auto* s = node.as_string();
     if (!s || !access::ParseUserAction(s->get())) {
-      gr.Error(node, gesture,
-               "must name an action: \"start\", \"stop\", \"faster\", \"slower\", \"mute\", "
-               "\"why\", \"status\" or \"release\"");
+      gr.Error(node, gesture, "must name an action: " + ActionList());
       continue;
     }
     c.gestures[gesture] = s->get();
@@ -136,6 +176,8 @@ void ReadHandle(TableReader& r, Config& config) {
   HandleConfig& c = config.handle;
   r.NonEmptyString("device", c.device,
                    "\"none\", \"keyboard\" or the handle's input device (/dev/input/...)");
+  DevicePath(r, "device", c.device, {"none", "keyboard"},
+             "\"none\", \"keyboard\" or the handle's input device (/dev/input/idog-handle)");
   r.Bool("deadman", c.deadman);
   if (const toml::table* keys = r.Table("keys")) {
     TableReader k(*keys, "handle.keys", r.source(), r.errors());
@@ -158,6 +200,11 @@ void ReadAudio(TableReader& r, Config& config) {
   r.Integer("volume", c.voice.volume, 0, 200);
   r.String("messages", c.messages, {});
   r.NonEmptyString("earcons", c.earcons, "the folder of earcon WAV files");
+  SoundOutput(r, "sink", c.sink);
+  SoundOutput(r, "fallback", c.fallback);
+  if (const std::string why = access::VoiceProblem(c.voice.voice); !why.empty()) {
+    r.Error("voice", "is \"" + c.voice.voice + "\": " + why);
+  }
 }
 
 void ReadVision(TableReader& r, Config& config) {
@@ -267,6 +314,25 @@ void ReadView(TableReader& r, Config& config) {
   }
 }
 
+// The errors in the order of the file's lines ("FILE:LINE:COLUMN: ..."; those with no line,
+// rules about the whole file, last), so that the caregiver can go down the file once.
+void SortByLine(std::vector<std::string>& errors, const std::string& source) {
+  const auto line_of = [&](const std::string& e) {
+    std::pair<long, long> at{LONG_MAX, 0};
+    if (e.rfind(source + ":", 0) != 0) return at;
+    char* end = nullptr;
+    const char* p = e.c_str() + source.size() + 1;
+    const long line = std::strtol(p, &end, 10);
+    if (end == p) return at;
+    at.first = line;
+    if (*end == ':') at.second = std::strtol(end + 1, nullptr, 10);
+    return at;
+  };
+  std::stable_sort(errors.begin(), errors.end(), [&](const std::string& a, const std::string& b) {
+    return line_of(a) < line_of(b);
+  });
+}
+
 struct Section {
   const char* name;
   void (*read)(TableReader&, Config&);
@@ -316,8 +382,6 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     std::uintmax_t max_bytes;
   } files[] = {
       {c.sim.scenario, "sim.scenario", "scenario file", devices::sim::kMaxScenarioBytes},
-      {c.audio.messages, "audio.messages", "message file",
-       access::MessageCatalogue::kMaxMessageFileBytes},
       {c.lcm.key_file, "lcm.key_file", "key file", 4096},
       {c.view.token_file, "view.token_file", "token file", 4096},
   };
@@ -326,6 +390,14 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     if (const std::string p = devices::SmallFileProblem(f.path, f.max_bytes, f.what, true);
         !p.empty()) {
       errors.push_back(At(*parsed, source, {f.key}) + "'" + f.key + "': " + p);
+    }
+  }
+  // The message file: there, and every line of it a message iDog has (one misspelt name would
+  // leave the whole file unused, and the user hearing the English).
+  if (!c.audio.messages.empty()) {
+    access::MessageCatalogue probe = access::MessageCatalogue::English();
+    for (const std::string& e : probe.LoadOverrides(c.audio.messages)) {
+      errors.push_back(At(*parsed, source, {"audio.messages"}) + "'audio.messages': " + e);
     }
   }
   if (!c.view.token_file.empty() && !c.lcm.key_file.empty()) {
@@ -375,7 +447,10 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     errors.push_back(At(*parsed, source, {"handle.deadman"}) +
                      "'handle.deadman' is on but 'handle.keys.deadman' names no key");
   }
-  if (!errors.empty()) return load;
+  if (!errors.empty()) {
+    SortByLine(errors, source);
+    return load;
+  }
   load.config = c;
   return load;
 }
@@ -401,6 +476,17 @@ ConfigLoad LoadConfig(const std::string& path) {
   ss << in.rdbuf();
   if (!in || in.bad()) {
     load.errors.push_back(path + ": cannot read the config file");
+    return load;
+  }
+  // A file that sets nothing (empty, or only notes) is a copy that went wrong, not a choice of
+  // every default: every default is the simulated robot.
+  std::vector<std::string> syntax;
+  const auto table = devices::ParseToml(ss.str(), path, syntax);
+  if (table && table->empty()) {
+    load.errors.push_back(path +
+                          ": the config file sets nothing (it is empty, or holds only notes); "
+                          "copy config/real-robot.example.toml for a robot, or "
+                          "config/idog.toml for the simulated world");
     return load;
   }
   return ParseConfig(ss.str(), path);

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "accessibility/guide_voice.hpp"
 #include "app/bus/json.hpp"
+#include "app/commands/spoken_exit.hpp"
 #include "app/guardian.hpp"
 #include "app/lcm/lcm_transport.hpp"
 #include "app/modules/speech_module.hpp"
@@ -194,7 +196,16 @@ static bool GuardTheBase(const Config& config, const std::string& tag, std::ostr
 int RunGuide(const std::string& config_path, const RunOptions& options, std::ostream& out,
              std::ostream& log) {
   const ConfigLoad load = LoadConfig(config_path);
-  if (!load.config) return ExplainInvalid(config_path, load, log);
+  if (!load.config) {
+    const int code = ExplainInvalid(config_path, load, log);
+    std::error_code ec;
+    const bool there = std::filesystem::exists(config_path, ec);
+    log << "idog: "
+        << SayBeforeExit(config_path, there ? access::MessageId::kConfigInvalid
+                                            : access::MessageId::kConfigMissing)
+        << "\n";
+    return code;
+  }
   if (!GuardTheBase(*load.config, options.log_tag, log)) return 1;
   asio::io_context io;
   GuideApp app(io, *load.config, options, log);
@@ -252,7 +263,19 @@ Status MakeKeyFile(const std::string& path) { return lcmbus::WriteNewKey(path); 
 int RunDaemon(const std::string& config_path, const DaemonOptions& options, std::ostream& out,
               std::ostream& log) {
   const ConfigLoad load = LoadConfig(config_path);
-  if (!load.config) return ExplainInvalid(config_path, load, log);
+  if (!load.config) {
+    const int code = ExplainInvalid(config_path, load, log);
+    // The speech daemon says it, once for the robot.
+    if (options.module == "speech") {
+      std::error_code ec;
+      const bool there = std::filesystem::exists(config_path, ec);
+      log << "idog speech: "
+          << SayBeforeExit(config_path, there ? access::MessageId::kConfigInvalid
+                                              : access::MessageId::kConfigMissing)
+          << "\n";
+    }
+    return code;
+  }
   const auto& names = ModuleNames();
   if (std::find(names.begin(), names.end(), options.module) == names.end()) {
     std::string all;

@@ -94,6 +94,7 @@ Status ControllerModule::Start() {
   ctx_.bus.Subscribe<msg::Handle>([this, &safety](const msg::Handle& h) {
     const double age = msg::AgeS(h.t_us);
     facts_.handle_s = Latest(facts_.handle_s, ctx_.Now() - age);
+    handle_connected_ = h.connected;
     Arm(handle_deadline_, safety.handle_stale_s - age);
   });
   timer_.expires_after(Seconds(ctx_.config.control.period_s));
@@ -140,29 +141,20 @@ void ControllerModule::LogStaleStop(nav::Stream s) {
 }
 
 void ControllerModule::Report(const nav::SupervisorReport& r) {
+  // Which device is lost and back is said by the device voice (SayDevices); here the log and
+  // what the loss does.
   for (const nav::Stream s : r.lost) {
     if (s == nav::Stream::kHandle) {
       // The handle is the user's way to stop: its silence (a dead process, a lost link) stops
       // guiding as if the user had pressed stop.
       ctx_.Log("controller", "the handle module went silent: stopping");
-      Say({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
-           access::Priority::kUrgent,
-           "handle",
-           "fault",
-           {}});
     } else if (Moving()) {
       LogStaleStop(s);
     }
   }
   for (const nav::Stream s : r.back) {
     stale_logged_[static_cast<std::size_t>(s)] = false;
-    if (s != nav::Stream::kHandle) continue;  // The others are said by the state machine.
-    ctx_.Log("controller", "the handle module is back");
-    Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
-         access::Priority::kNormal,
-         "handle",
-         "start",
-         {}});
+    if (s == nav::Stream::kHandle) ctx_.Log("controller", "the handle module is back");
   }
   if (r.handle_stop) {
     pending_ = nav::UserCommand::kStop;
@@ -175,6 +167,26 @@ void ControllerModule::Report(const nav::SupervisorReport& r) {
          "battery",
          "battery_low",
          {}});
+  }
+}
+
+void ControllerModule::SayDevices(double now, const nav::SupervisorReport& r) {
+  using nav::Stream;
+  const auto fresh = [&](const std::optional<double>& t, Stream s) {
+    return t.has_value() && !r.stale[static_cast<std::size_t>(s)];
+  };
+  const std::string& handle = ctx_.config.handle.device;
+  const bool handle_device = handle != "none" && handle != "keyboard";
+  access::DeviceVoice::Seen seen;
+  // A handle device is expected from the start; the keyboard's module (which has no device to
+  // miss) once it has been heard, so that its silence is said.
+  seen.expected = {true, true, true, handle_device || facts_.handle_s.has_value()};
+  seen.working = {fresh(facts_.camera_s, Stream::kCamera), fresh(facts_.laser_s, Stream::kLaser),
+                  fresh(facts_.base_s, Stream::kBase) && facts_.base_ready,
+                  fresh(facts_.handle_s, Stream::kHandle) && (handle_connected_ || !handle_device)};
+  for (const access::Announcement& a : device_voice_.Update(now, seen, messages_)) {
+    ctx_.Log("controller", "said: " + a.text);
+    Say(a);
   }
 }
 
@@ -197,13 +209,16 @@ void ControllerModule::Say(const access::Announcement& a) { ctx_.Say(a); }
 void ControllerModule::OnBase(const msg::Base& b) {
   base_ = b;
   const double age = msg::AgeS(b.t_us);
-  facts_.base_s = Latest(facts_.base_s, ctx_.Now() - age);
+  // Only a base that is there delivers: a report that it is not (its port will not open, its
+  // link is lost) keeps the stream as old as it was, so that each failed reconnect is not taken
+  // for the base coming back.
+  if (b.ready) facts_.base_s = Latest(facts_.base_s, ctx_.Now() - age);
   facts_.base_ready = b.ready;
   facts_.bump = b.bump;
   facts_.cliff = b.cliff;
   facts_.wheel_drop = b.wheel_drop;
   facts_.battery_percent = b.battery_percent;
-  Arm(base_deadline_, ctx_.config.safety.base_stale_s - age);
+  if (b.ready) Arm(base_deadline_, ctx_.config.safety.base_stale_s - age);
   // A hazard stops at once, not at the next period (the robot module has already stopped the
   // wheels; this keeps the controller's own command a stop too).
   Enforce();
@@ -332,6 +347,7 @@ void ControllerModule::Tick() {
     const double now = ctx_.Now();
     const nav::SupervisorReport report = supervisor_.Update(now, facts_);
     Report(report);
+    SayDevices(now, report);
     nav::ControlInputs in;
     in.vision_deviation = deviation_;
     in.points_in_robot_frame = facts_.points_in_robot_frame;

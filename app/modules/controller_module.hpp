@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "accessibility/device_voice.hpp"
 #include "app/modules/module.hpp"
 #include "nav_core/guide/guide_controller.hpp"
 #include "nav_core/safety/supervisor.hpp"
@@ -40,6 +41,10 @@ class ControllerModule : public Module {
   // Logs and says what the supervisor reports (streams lost and back, the battery).
   void Report(const nav::SupervisorReport& report);
   void LogStaleStop(nav::Stream stream);
+  // Says which devices are not answering, and which are back (accessibility/device_voice.hpp).
+  void SayDevices(double now, const nav::SupervisorReport& report);
+  access::DeviceVoice device_voice_;
+  bool handle_connected_ = false;
   std::array<bool, 4> stale_logged_{};
   bool Moving() const;
   std::optional<nav::WayEvent> WaitingFor() const;

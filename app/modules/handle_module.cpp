@@ -10,7 +10,6 @@ namespace idog::app {
 
 HandleModule::HandleModule(ModuleContext& context)
     : Module(context),
-      messages_(Catalogue(context.config)),
       stdin_(context.io),
       gesture_timer_(context.io),
       alive_timer_(context.io) {}
@@ -80,9 +79,15 @@ Status HandleModule::Start() {
         OnGestures(gestures_.Event(*b, k.pressed, ctx_.Elapsed()));
       },
       [this](const devices::handle::HandleDevice::Event& e) {
-        ctx_.Log("handle", "handle: " + e.message);
         using K = devices::handle::HandleDevice::EventKind;
+        if (e.kind == K::kConnected) {
+          ctx_.Log("handle", "handle: " + e.message);
+        } else {
+          ctx_.LogDevice("handle", "handle: " + e.message);
+        }
         connected_ = e.kind == K::kConnected;
+        // Lost and back are said by the controller's device voice, from this module's
+        // heartbeat (msg::Handle's connected).
         if (e.kind == K::kLost) {
           // Without its handle the user cannot stop it.
           ctx_.bus.Publish(msg::User{msg::NowMicros(),
@@ -90,20 +95,6 @@ Status HandleModule::Start() {
                                      access::UserAction::kStop,
                                      {},
                                      "handle lost"});
-          ctx_.Say({messages_.Format(access::MessageId::kDeviceLost, {{"device", "handle"}}),
-                    access::Priority::kUrgent,
-                    "handle",
-                    "fault",
-                    {}});
-        } else if (e.kind == K::kConnected) {
-          if (connected_before_) {
-            ctx_.Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "handle"}}),
-                      access::Priority::kNormal,
-                      "handle",
-                      "start",
-                      {}});
-          }
-          connected_before_ = true;
         }
       });
   handle_->Start();

@@ -34,7 +34,6 @@ class HandleModule : public Module {
   void OnGestures(const std::vector<access::Gesture>& gestures);
   void Act(access::UserAction action);
 
-  access::MessageCatalogue messages_ = access::MessageCatalogue::English();
   std::unique_ptr<devices::handle::HandleDevice> handle_;
   access::ButtonMap buttons_ = access::ButtonMap::Default();
   access::GestureRecognizer gestures_;
@@ -42,7 +41,7 @@ class HandleModule : public Module {
   access::KeyboardDecoder keyboard_;
   boost::asio::posix::stream_descriptor stdin_;
   std::array<char, 64> key_buffer_{};
-  bool terminal_raw_ = false, moving_ = false, connected_before_ = false;
+  bool terminal_raw_ = false, moving_ = false;
   Timer gesture_timer_, alive_timer_;
   std::string source_ = "handle";
   bool connected_ = false;

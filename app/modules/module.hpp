@@ -24,6 +24,7 @@
 #include "accessibility/guide_voice.hpp"
 #include "accessibility/messages.hpp"
 #include "app/bus/bus.hpp"
+#include "app/bus/log_limiter.hpp"
 #include "app/bus/messages.hpp"
 #include "app/clock.hpp"
 #include "app/config.hpp"
@@ -52,6 +53,12 @@ struct ModuleContext {
   void Log(const std::string& module, const std::string& text) const {
     bus.Publish(msg::Event{msg::NowMicros(), module, text});
   }
+  // A device's trouble, which may come again and again while it lasts (a port that will not
+  // open, a camera not there): the first line, then one every 30 s with how many were held.
+  void LogDevice(const std::string& module, const std::string& text) const {
+    if (auto line = device_log.Pass(Now(), module, text)) Log(module, *line);
+  }
+  mutable LogLimiter device_log{};
   // Asks the speech module (here or elsewhere) to say it.
   void Say(access::Announcement a) const {
     bus.Publish(msg::Speech{msg::NowMicros(), msg::Speech::Kind::kSay, std::move(a), ""});

@@ -54,7 +54,7 @@ class CameraFrames : public FrameSource {
     devices::camera::CameraSource camera(
         devices::camera::ConfiguredCamera(c.source, c.width, c.height, c.fps));
     if (const Status s = camera.Open(); !s.ok()) {
-      ctx_.Log("vision", "camera: " + s.message());
+      ctx_.LogDevice("vision", "camera: " + s.message());
     } else {
       ctx_.Log("vision", "camera: " + c.source + ", " + std::to_string(camera.size().width) + " x " +
                              std::to_string(camera.size().height) + " at " +
@@ -68,7 +68,7 @@ class CameraFrames : public FrameSource {
       }
       const devices::camera::ReadResult r = camera.Read();
       if (!r.frame) {
-        ctx_.Log("vision", "camera: " + r.error);
+        ctx_.LogDevice("vision", "camera: " + r.error);
         std::unique_lock<std::mutex> lock(mu_);
         cv_.wait_for(lock, std::chrono::milliseconds(100), [this] { return stop_; });
         continue;
@@ -113,8 +113,16 @@ class UrgScans : public ScanSource {
                   AppClock::time_point(std::chrono::duration_cast<AppClock::duration>(s.stamp)));
         },
         [this](const devices::hokuyo::UrgDriver::Event& e) {
-          ctx_.Log("laser", std::string("laser scanner: ") + devices::hokuyo::ToString(e.kind) +
-                                ": " + e.message);
+          using K = devices::hokuyo::UrgDriver::EventKind;
+          const bool trouble = e.kind == K::kOpenFailed || e.kind == K::kLost ||
+                               e.kind == K::kStalled || e.kind == K::kBadScan;
+          const std::string line =
+              std::string("laser scanner: ") + devices::hokuyo::ToString(e.kind) + ": " + e.message;
+          if (trouble) {
+            ctx_.LogDevice("laser", line);
+          } else {
+            ctx_.Log("laser", line);
+          }
         });
     urg_->Start();
     return Status::Ok();
@@ -149,11 +157,16 @@ class CreateBase : public BaseDevice {
         ctx_.io.get_executor(), c, [this](const devices::create::SensorState& s) { OnSensors(s); },
         [this](const devices::create::CreateDriver::Event& e) {
           using K = devices::create::CreateDriver::EventKind;
-          ctx_.Log("robot", std::string("robot base: ") + devices::create::ToString(e.kind) + ": " +
-                                e.message);
+          const bool trouble = e.kind == K::kOpenFailed || e.kind == K::kLost || e.kind == K::kStale;
+          const std::string line =
+              std::string("robot base: ") + devices::create::ToString(e.kind) + ": " + e.message;
+          if (trouble) {
+            ctx_.LogDevice("robot", line);
+          } else {
+            ctx_.Log("robot", line);
+          }
           if (e.kind == K::kReady) callbacks_.on_ready(true);
-          if (e.kind == K::kLost || e.kind == K::kStale || e.kind == K::kOpenFailed)
-            callbacks_.on_ready(false);
+          if (trouble) callbacks_.on_ready(false);
         });
     create_->Start();
     return Status::Ok();

@@ -198,13 +198,39 @@ void TableReader::RejectUnknown(const std::vector<std::string>& also_known) {
   }
 }
 
+std::string SyntaxInWords(const std::string& d) {
+  const auto has = [&](const char* w) { return d.find(w) != std::string::npos; };
+  if (has("could not determine value type") || has("expected value"))
+    return "a value must be a number, true or false, a list in [ ], or text in double quotes "
+           "(voice = \"en\")";
+  if (has("cannot redefine existing table") || has("cannot redefine existing array"))
+    return "this section is already in the file: put all its keys under one heading";
+  if (has("cannot redefine existing"))
+    return "this key is already set above: keep one line for it";
+  if (has("table header") && has("expected ']'"))
+    return "a section's name ends with ']' on the same line, as in [audio]";
+  if (has("expected a comment or whitespace"))
+    return "only a note (# ...) may follow a value on its line; put each key = value on a line "
+           "of its own";
+  if (has("unterminated") || has("parsing string"))
+    return "the text in quotes has no closing quote on its line, or holds a character that "
+           "must be written with a backslash (\\\\ for \\, \\\" for \")";
+  if (has("bare key") || has("expected key") || has("expected '='") || has("key-value"))
+    return "each line is a key = value, a [section] or a note (# ...); a key is letters, digits, "
+           "'_' and '-'";
+  return "";
+}
+
 std::optional<toml::table> ParseToml(const std::string& text, const std::string& source,
                                      std::vector<std::string>& errors) {
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
+    const std::string said(e.description());
+    const std::string words = SyntaxInWords(said);
     errors.push_back(source + ":" + std::to_string(e.source().begin.line) + ":" +
-                     std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+                     std::to_string(e.source().begin.column) + ": " +
+                     (words.empty() ? said : words + " (TOML: " + said + ")"));
     return std::nullopt;
   }
 }

@@ -56,7 +56,11 @@ class TableReader {
   std::vector<std::string> seen_;
 };
 
-// Parses TOML text; on a syntax error returns nullopt and notes "FILE:LINE:COLUMN: message".
+// A TOML syntax error said for the caregiver who wrote the file ("this key is already set
+// above: keep one line for it"), from toml++'s description; "" when it is not one we know.
+std::string SyntaxInWords(const std::string& toml_description);
+// Parses TOML text; on a syntax error returns nullopt and notes "FILE:LINE:COLUMN: " and the
+// error in words, with toml++'s own after it.
 std::optional<toml::table> ParseToml(const std::string& text, const std::string& source,
                                      std::vector<std::string>& errors);
 

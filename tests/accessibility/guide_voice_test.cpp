@@ -24,9 +24,16 @@ TEST(GuideVoice, EveryStopIsAnnouncedUrgentlyWithItsReasonAndAVibration) {
     EXPECT_TRUE(f.haptic) << nav::ToString(r);
     EXPECT_EQ(f.speech->text.find('{'), std::string::npos) << f.speech->text;
   }
+  // Which device is the device voice's to say (device_voice_test.cpp); the transition says that
+  // the robot stopped, and only when it was moving.
   EXPECT_EQ(ForTransition(T(GuideState::kGuiding, GuideState::kFault, GuideReason::kLidarStale), m)
                 .speech->text,
-            "The laser scanner is not working. Stopped.");
+            "Stopped.");
+  for (GuideState from : {GuideState::kIdle, GuideState::kPaused, GuideState::kFault}) {
+    const Feedback f = ForTransition(T(from, GuideState::kFault, GuideReason::kBaseStale), m);
+    EXPECT_FALSE(f.speech) << f.speech->text;
+    EXPECT_EQ(f.haptic, HapticCue::kFault);
+  }
   // Recovery is announced too.
   const Feedback back =
       ForTransition(T(GuideState::kAvoiding, GuideState::kGuiding, GuideReason::kPathClear), m);

@@ -62,6 +62,7 @@ TEST(Speech, EveryCatalogueMessageCanBeSpoken) {
                                                      {"speed", "0.35 metres a second"},
                                                      {"percent", "80"},
                                                      {"device", "laser scanner"},
+                                                     {"devices", "camera, laser"},
                                                      {"count", "2"},
                                                      {"detail", "The camera is missing."}};
   for (MessageId id : AllMessages()) {
@@ -81,6 +82,26 @@ TEST(Speech, VoiceOptionsAreChecked) {
   v.voice = "xx-nonexistent";
   EXPECT_FALSE(Synth().Init(v).ok());
   EXPECT_TRUE(Synth().Init({}).ok());
+}
+
+// The config check's reading of espeak-ng's voice files agrees with espeak-ng itself: what it
+// takes ("de", "German", "gmw/de", Klingon, which espeak-ng has) and what it refuses ("en-gb",
+// a language it speaks but not a voice's name). Variants are checked more strictly than
+// espeak-ng does (it speaks "en+nosuch" as plain "en").
+TEST(Speech, TheConfigChecksVoiceTestAgreesWithEspeak) {
+  for (const char* name : {"en", "en-us", "EN-US", "de", "es", "fr", "German", "english",
+                           "en-GB-x-rp", "gmw/de", "klingon", "xx-nonexistent", "", "e", "en-gb",
+                           "English (Received Pronunciation)", "en+f3", "de+m2", "../de"}) {
+    VoiceOptions v;
+    v.voice = name;
+    const bool espeak = !std::string(name).empty() && Synth().Init(v).ok();
+    const std::string problem = VoiceProblem(name);
+    EXPECT_EQ(espeak, problem.empty()) << "\"" << name << "\": " << problem;
+  }
+  EXPECT_TRUE(Synth().Init({}).ok());
+  EXPECT_NE(VoiceProblem("martian").find("no voice \"martian\""), std::string::npos);
+  EXPECT_NE(VoiceProblem("en+nosuch").find("no voice variant \"nosuch\""), std::string::npos);
+  EXPECT_NE(VoiceProblem("en+").find("no voice variant"), std::string::npos);
 }
 
 TEST(Earcons, ShippedFilesAreExactlyWhatTheGeneratorMakes) {

@@ -207,6 +207,101 @@ TEST(Config, SegmentsFoundOnAReducedFrame) {
   EXPECT_NE(bad.errors[0].find("segment_detection_width_px"), std::string::npos) << bad.errors[0];
 }
 
+// What a caregiver gets wrong, each said with its line and what to write instead, in the order
+// of the file's lines.
+TEST(Config, TheMistakesACaregiverMakesAreCaught) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("idog_cfg_m_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string messages = (dir / "de.toml").string();
+  std::ofstream(messages) << "ready = \"Bereit.\"\nguidng = \"Ich führe.\"\n";
+  const ConfigLoad load = ParseConfig(
+      "[handle.gestures]\n"
+      "\"main.tripleclick\" = \"start\"\n"
+      "\"main.click3\" = \"dance\"\n"
+      "[lidar]\nport = \"dev/idog-lidar\"\n"
+      "[robot]\nport = \"ttyUSB0\"\nsimulated_on_purpose = [\"camera\"]\n"
+      "[handle]\ndevice = \"input/idog-handle\"\n"
+      "[audio]\nvoice = \"martian\"\nfallback = \"/var/lib/idog/speech.wav\"\n"
+      "sink = \"speech.wav\"\nmessages = \"" +
+          messages + "\"\n",
+      "m.toml");
+  std::filesystem::remove_all(dir);
+  ASSERT_FALSE(load.config);
+  std::string all;
+  for (const auto& e : load.errors) all += e + "\n";
+  const std::string expected[] = {
+      "m.toml:2:22: 'handle.gestures.main.tripleclick' is not a gesture: the gestures are press, "
+      "release, clickN and holdN",
+      "m.toml:3:17: 'handle.gestures.main.click3' must name an action: \"start\", \"stop\", "
+      "\"faster\", \"slower\", \"mute\", \"why\", \"status\", \"release\", \"turn_left\", "
+      "\"turn_right\" or \"turn_around\"",
+      "m.toml:5:8: 'lidar.port' is \"dev/idog-lidar\", a path from the folder iDog starts in; "
+      "allowed: \"sim\" or the laser's serial port (/dev/idog-lidar) (did you mean "
+      "\"/dev/idog-lidar\"?)",
+      "m.toml:7:8: 'robot.port' is \"ttyUSB0\", a path from the folder iDog starts in",
+      "(did you mean \"/dev/ttyUSB0\"?)",
+      "m.toml:10:10: 'handle.device' is \"input/idog-handle\"",
+      "(did you mean \"/dev/input/idog-handle\"?)",
+      "m.toml:12:9: 'audio.voice' is \"martian\": espeak-ng has no voice \"martian\"",
+      "m.toml:13:12: 'audio.fallback' is \"/var/lib/idog/speech.wav\", which looks like a file: a "
+      "WAV file is written \"wav:/var/lib/idog/speech.wav\"",
+      "m.toml:14:8: 'audio.sink' is \"speech.wav\", which looks like a file",
+      "m.toml:15:12: 'audio.messages': " + messages + ":2: 'guidng' is not a message name",
+  };
+  std::size_t at = 0;
+  for (const std::string& e : expected) {
+    const std::size_t p = all.find(e, at);
+    EXPECT_NE(p, std::string::npos) << "missing, or out of the file's order: " << e << "\n" << all;
+    if (p != std::string::npos) at = p;
+  }
+  // The laser's path is wrong, the camera simulated on purpose: nothing else.
+  EXPECT_EQ(load.errors.size(), 9u) << all;
+  // Right ones pass: the example's voices, a variant, a WAV fallback, an ALSA device.
+  for (const char* ok : {"[audio]\nvoice = \"de\"\nfallback = \"wav:/tmp/s.wav\"\n",
+                         "[audio]\nvoice = \"en+f3\"\nsink = \"plughw:1,0\"\n",
+                         "[audio]\nvoice = \"German\"\nfallback = \"\"\n"}) {
+    const ConfigLoad good = ParseConfig(ok, "ok.toml");
+    EXPECT_TRUE(good.config) << ok << (good.errors.empty() ? "" : good.errors[0]);
+  }
+}
+
+// TOML's syntax errors said for the person who wrote the file, the parser's words after.
+TEST(Config, SyntaxErrorsAreSaidInWords) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"[audio]\nvoice = en\n", "s.toml:2:9: a value must be a number, true or false, a list in "
+                                 "[ ], or text in double quotes"},
+      {"[audio]\nvoice = \"en\"\nvoice = \"de\"\n",
+       "s.toml:3:9: this key is already set above: keep one line for it"},
+      {"[audio\nvoice = \"en\"\n",
+       "s.toml:1:7: a section's name ends with ']' on the same line, as in [audio]"},
+      {"[camera]\nfps = 15,\n", "s.toml:2:9: only a note (# ...) may follow a value on its line"},
+      {"[camera]\nfps = 3\n[camera]\nwidth = 320\n",
+       "s.toml:3:1: this section is already in the file: put all its keys under one heading"},
+      {"[audio]\nvoice = \"en\n", "s.toml:2:"},
+  };
+  for (const auto& [text, said] : cases) {
+    const ConfigLoad load = ParseConfig(text, "s.toml");
+    ASSERT_EQ(load.errors.size(), 1u) << text;
+    EXPECT_EQ(load.errors[0].rfind(said, 0), 0u) << load.errors[0];
+    EXPECT_NE(load.errors[0].find("(TOML: "), std::string::npos) << load.errors[0];
+  }
+}
+
+// A file that sets nothing is refused: every default is the simulated robot, and an empty
+// /etc/idog/idog.toml is a copy that went wrong, not a choice.
+TEST(ConfigCheck, AFileThatSetsNothingIsRefused) {
+  const auto path =
+      std::filesystem::temp_directory_path() / ("idog_cfg_e_" + std::to_string(getpid()) + ".toml");
+  for (const char* text : {"", "\n\n", "# just a note\n"}) {
+    std::ofstream(path) << text;
+    std::ostringstream out, err;
+    EXPECT_EQ(RunConfigCheck(path.string(), out, err), 2) << text;
+    EXPECT_NE(err.str().find("the config file sets nothing"), std::string::npos) << err.str();
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(Config, SyntaxErrorsSayWhere) {
   const ConfigLoad load = ParseConfig("[camera]\nfps = = 3\n", "s.toml");
   ASSERT_EQ(load.errors.size(), 1u);

@@ -105,7 +105,8 @@ TEST_F(Daemons, DriveTheCreateEmulatorAndAKilledModuleStopsIt) {
   for (const auto& sp : Payloads<idog_lcm::speech_t>(raw, "IDOG_SPEECH")) said += sp.text + "\n";
   EXPECT_NE(said.find("The guide controller is not working. Stopped."), std::string::npos) << said;
   EXPECT_NE(said.find("The guide controller is back."), std::string::npos) << said;
-  EXPECT_NE(said.find("The camera is not working. Stopped."), std::string::npos) << said;
+  EXPECT_NE(said.find("The camera is not answering. Check its cable."), std::string::npos) << said;
+  EXPECT_NE(said.find("The camera is back."), std::string::npos) << said;
   work.reset();
   io.stop();
   loop.join();

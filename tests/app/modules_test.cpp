@@ -516,9 +516,54 @@ TEST_F(ControllerAlone, AHandleModuleThatGoesSilentStopsGuiding) {
   EXPECT_EQ(status_.state, nav::GuideState::kPaused);
   EXPECT_TRUE(drives_.back().command.IsStop());
   EXPECT_NE(events_.find("the handle module went silent: stopping"), std::string::npos) << events_;
+  EXPECT_NE(events_.find("said: The handle is not answering."), std::string::npos) << events_;
   Feed(300ms, {}, alive);
   EXPECT_NE(events_.find("the handle module is back"), std::string::npos) << events_;
+  EXPECT_NE(events_.find("said: The handle is back."), std::string::npos) << events_;
   EXPECT_EQ(status_.state, nav::GuideState::kPaused);  // Waits for the user to start again.
+}
+
+// A base whose port will not open: the robot module reports "not ready" at every failed try.
+// Those reports are not the base coming back: it is said once to be missing (after its time to
+// open), again calmly while it lasts, never "fixed" or "back"; the guide never leaves idle for
+// a fault and back. When the base answers at last, "back" is said, once.
+TEST_F(ControllerAlone, ABaseThatNeverOpensIsSaidMissingAndNeverFixed) {
+  const auto not_ready = [&] {
+    msg::Base b;
+    b.t_us = msg::NowMicros();
+    b.ready = false;
+    bus_.Publish(b);
+  };
+  std::vector<nav::GuideState> states;
+  for (int i = 0; i < 700; ++i) {  // 70 s: failed opens every 0.2 to 5 s, as the driver's backoff.
+    const bool attempt = i < 20 ? i % 2 == 0 : i % 50 == 0;
+    if (attempt) not_ready();
+    msg::Vision v;
+    v.t_us = msg::NowMicros();
+    v.found = true;
+    v.deviation = 128;
+    bus_.Publish(v);
+    bus_.Publish(msg::Obstacles{msg::NowMicros(), 0, {}});
+    Run(100ms);
+    if (states.empty() || states.back() != status_.state) states.push_back(status_.state);
+  }
+  EXPECT_EQ(states, std::vector<nav::GuideState>{nav::GuideState::kIdle}) << events_;
+  EXPECT_EQ(events_.find("fixed"), std::string::npos) << events_;
+  EXPECT_EQ(events_.find("is back"), std::string::npos) << events_;
+  EXPECT_EQ(events_.find("fault"), std::string::npos) << events_;
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto p = events_.find(what); p != std::string::npos; p = events_.find(what, p + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("said: The robot base is not answering. Check its cable."), 1u) << events_;
+  EXPECT_EQ(count("said: The robot base is still not answering."), 2u) << events_;  // 34, 64 s.
+  EXPECT_EQ(count("said: "), 3u) << events_;  // Nothing about the camera and laser, which work.
+  // The base answers: said back once, and ready.
+  Feed(600ms);
+  EXPECT_EQ(count("said: The robot base is back."), 1u) << events_;
+  EXPECT_NE(events_.find("ready"), std::string::npos) << events_;
+  EXPECT_EQ(status_.state, nav::GuideState::kIdle);
 }
 
 }  // namespace

@@ -182,6 +182,61 @@ TEST_F(Run, AnInvalidConfigNeverMovesTheRobot) {
   EXPECT_NE(Log().find("'robot.max_speed_mps' is 3"), std::string::npos);
 }
 
+// Under a service nobody beside the user reads the log: the refusal is said aloud, through the
+// sound output the file names though other lines of it are wrong, after the "refused" earcon.
+TEST_F(Run, AnInvalidConfigIsSaidAloudBeforeTheExit) {
+  const std::string wav = (dir_ / "said.wav").string();
+  const std::string cfg = Write("bad.toml", "[robot]\nmax_speed_mps = 3\n[audio]\nsink = \"wav:" +
+                                                wav + "\"\nvoice = \"en-us\"\n");
+  EXPECT_EQ(Wait(Spawn({"run", "--config", cfg})), 2);
+  EXPECT_NE(Log().find("said \"The settings file has errors. iDog will not move.\" through"),
+            std::string::npos)
+      << Log();
+  EXPECT_GT(WavSeconds(wav), 2.0);  // The earcon (0.48 s), a pause and the sentence.
+  // A file that is not there: said too, in its own words.
+  fs::remove(wav);
+  EXPECT_EQ(Wait(Spawn({"run", "--config", (dir_ / "nope.toml").string()})), 2);
+  EXPECT_NE(Log().find("cannot open the config file: it does not exist"), std::string::npos);
+  EXPECT_NE(Log().find("The settings file is missing. iDog will not move."), std::string::npos)
+      << Log();
+}
+
+// A real robot's config with none of its devices there (unplugged, or the wrong names): what
+// the blind user hears is each missing device, once, in one sentence after the time to open,
+// and nothing that says a problem was fixed; the log holds each device's error once, not
+// every 100 ms.
+TEST_F(Run, DevicesMissingAreSaidOnceInPlainWordsAndNeverFixed) {
+  const std::string d = dir_.string();
+  const std::string cfg =
+      Write("real.toml", "[camera]\nsource = \"/dev/video97\"\n[lidar]\nport = \"" + d +
+                             "/lidar\"\n[robot]\nport = \"" + d + "/base\"\n[handle]\ndevice = \"" +
+                             d + "/handle\"\n[audio]\nsink = \"wav:" + d +
+                             "/speech.wav\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[view]\nlisten = \"\"\n");
+  const std::string rec = (dir_ / "rec").string();
+  // (Its exit status is 1: the base guardian cannot write a stop to a port that is not there,
+  // and says the base may be moving, as it would of one unplugged while it moved.)
+  Wait(Spawn({"run", "--config", cfg, "--duration", "6", "--record", rec}));
+  std::string said;
+  std::ifstream events(rec + "/events.jsonl");
+  for (std::string line; std::getline(events, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.at("channel") == "IDOG_SPEECH" && j.contains("say")) said += j["say"].get<std::string>() + "\n";
+  }
+  EXPECT_EQ(said, "Not answering: camera, laser, robot base, handle. Check their cables.\n")
+      << said;
+  const std::string log = Log();
+  const auto count = [&](const std::string& what) {
+    int n = 0;
+    for (auto p = log.find(what); p != std::string::npos; p = log.find(what, p + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("camera: the camera device is not open"), 1) << log;
+  EXPECT_EQ(count("robot base: open failed"), 1) << log;
+  EXPECT_EQ(count("laser scanner: open failed"), 1) << log;
+  EXPECT_EQ(count("-> fault"), 0) << log;
+  EXPECT_LT(count("\n"), 25) << log;
+}
+
 // Runs `f` on the emulators' thread and waits for its answer.
 template <typename F>
 auto OnLoop(boost::asio::io_context& io, F f) {
