@@ -16,7 +16,7 @@ add_library(idog_app_commands
             modules/robot_module.cpp modules/speech_module.cpp modules/vision_module.cpp
             view/view_module.cpp view/view_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
             # The command front-ends: run and daemon, sim, selftest, config, vp.
-            commands/config_command.cpp commands/guide_app.cpp commands/selftest.cpp
+            commands/calibrate.cpp commands/config_command.cpp commands/guide_app.cpp commands/selftest.cpp
             commands/sim_command.cpp commands/sim_runner.cpp commands/spoken_exit.cpp
             commands/vp_command.cpp)
 

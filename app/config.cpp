@@ -95,6 +95,7 @@ void ReadCamera(TableReader& r, Config& config) {
   r.Integer("width", c.width, 32, 4096);
   r.Integer("height", c.height, 32, 4096);
   r.Number("fps", c.fps, 1, 120);
+  r.Number("hfov_deg", c.hfov_deg, nav::kCameraHfovRangeDeg.min, nav::kCameraHfovRangeDeg.max);
 }
 
 void ReadLidar(TableReader& r, Config& config) {
@@ -106,6 +107,9 @@ void ReadLidar(TableReader& r, Config& config) {
   c.baud = static_cast<unsigned>(baud);
   r.String("filter", c.filter, {"median", "average", "none"});
   r.Integer("filter_window", c.filter_window, 1, 31);
+  r.Number("mount_x_m", c.mount_x_m, -1, 1);
+  r.Number("mount_y_m", c.mount_y_m, -1, 1);
+  r.Number("mount_yaw_deg", c.mount_yaw_deg, -180, 180);
   if (c.filter_window % 2 == 0) {
     r.Error("filter_window",
             "is " + std::to_string(c.filter_window) + "; allowed: an odd number of beams");
@@ -120,6 +124,8 @@ void ReadRobot(TableReader& r, Config& config) {
   r.Number("max_speed_mps", c.max_speed_mps, 0.05, 0.5);
   r.Bool("full_mode", c.full_mode);
   r.String("stop_mode", c.stop_mode, {"passive", "safe"});
+  r.Number("odometry_scale", c.odometry_scale, 0.8, 1.2);
+  r.Number("wheel_base_m", c.wheel_base_m, 0.2, 0.35);
   r.StringList("simulated_on_purpose", c.simulated_on_purpose, 2);
   for (const std::string& d : c.simulated_on_purpose) {
     if (d != "camera" && d != "lidar") {
@@ -242,8 +248,13 @@ void ReadControl(TableReader& r, Config& config) {
   r.Number("accel_mps2", c.accel_mps2, 0.05, 2);
   ReadTunables(r, "control", c);
   r.Number("window_s", c.pid.window_s, 0.1, 60);
-  r.Number("camera_hfov_deg", c.camera_hfov_deg, nav::kCameraHfovRangeDeg.min,
-           nav::kCameraHfovRangeDeg.max);
+  // The field of view is the camera's calibration now, beside its tilt.
+  std::optional<double> moved;
+  r.OptionalNumber("camera_hfov_deg", moved, -1e9, 1e9);
+  if (moved) {
+    r.Error("camera_hfov_deg",
+            "has moved to the camera's section: write it as [camera] hfov_deg = " + Num(*moved));
+  }
 }
 
 void ReadSafety(TableReader& r, Config& config) {
@@ -434,6 +445,9 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
           s.device + "\"]");
     }
   }
+  // The camera's calibration is the guide's too (the corridor's direction from the vanishing
+  // point).
+  c.control.camera_hfov_deg = c.camera.hfov_deg;
   // The robot's limit caps the guiding speed.
   c.control.max_speed_mps = c.robot.max_speed_mps;
   if (c.control.set_speed_mps > c.control.max_speed_mps) {

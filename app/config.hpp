@@ -10,7 +10,9 @@
 #include <vector>
 
 #include "accessibility/speech_synth.hpp"
+#include "nav_core/common/geometry.hpp"
 #include "nav_core/guide/guide_controller.hpp"
+#include "nav_core/laser/laser_scan.hpp"
 #include "nav_core/vision/vanishing_point_options.hpp"
 
 namespace idog::app {
@@ -20,6 +22,9 @@ struct CameraConfig {
   int width = 640;
   int height = 480;
   double fps = 15;
+  // Calibration (`idog calibrate` measures it): the lens's horizontal field of view, through
+  // which the vanishing point's place across the picture is the corridor's direction.
+  double hfov_deg = 60;
 };
 
 struct LidarConfig {
@@ -28,6 +33,12 @@ struct LidarConfig {
   // The spatial filter over neighbouring beams (paper 3.3): "median", "average" or "none".
   std::string filter = "median";
   int filter_window = 3;  // Beams, odd.
+  // Calibration: where the laser sits on the robot, from the middle of the wheels (x forward,
+  // y left, metres) and how it is turned (+ = to the left). `idog calibrate` measures the turn.
+  double mount_x_m = 0.10;
+  double mount_y_m = 0.0;
+  double mount_yaw_deg = 0.0;
+  nav::LaserMount Mount() const { return {mount_x_m, mount_y_m, nav::DegToRad(mount_yaw_deg)}; }
 };
 
 struct RobotConfig {
@@ -42,6 +53,10 @@ struct RobotConfig {
   // there) unless each simulated one is named here on purpose: "camera", "lidar". A bench
   // test with the wheels off the floor; `idog run` says so aloud at start.
   std::vector<std::string> simulated_on_purpose;
+  // Calibration of the Create's odometry: its distances times odometry_scale (worn or other
+  // tyres), its angles as for a wheel base of wheel_base_m (the Create counts 0.258 m).
+  double odometry_scale = 1.0;
+  double wheel_base_m = 0.258;
 };
 
 struct HandleConfig {

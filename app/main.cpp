@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/allocator_tuning.hpp"
+#include "app/commands/calibrate.hpp"
 #include "app/commands/config_command.hpp"
 #include "app/commands/guide_app.hpp"
 #include "app/commands/selftest.hpp"
@@ -113,6 +114,16 @@ int main(int argc, char** argv) {
   stop_cmd->add_option("--mode", stop_mode, "The OI mode to leave it in: passive or safe")
       ->check(CLI::IsMember({"passive", "safe"}));
 
+  idog::app::CalibrateArgs calibrate;
+  CLI::App* calibrate_cmd = app.add_subcommand(
+      "calibrate",
+      "Measure the laser's turn and the camera's tilt and field of view, in a straight corridor");
+  calibrate_cmd->add_option("--config", calibrate.config_path,
+                            "Config file (TOML): its devices, and the calibration it has now");
+  calibrate_cmd->add_option("--scenario", calibrate.scenario_path,
+                            "In the simulated world of this scenario instead (a rehearsal)");
+  calibrate_cmd->add_flag("--json", calibrate.json, "The figures as one JSON object");
+
   std::string config_file;
   CLI::App* config_cmd = app.add_subcommand("config", "Work with config files");
   config_cmd->require_subcommand(1);
@@ -163,6 +174,7 @@ int main(int argc, char** argv) {
     return idog::app::RunBaseStop({stop_port, stop_config, stop_module, stop_mode}, std::cout,
                                   std::cerr);
   }
+  if (calibrate_cmd->parsed()) return idog::app::RunCalibrate(calibrate, std::cout, std::cerr);
   if (check_cmd->parsed()) return idog::app::RunConfigCheck(config_file, std::cout, std::cerr);
   return idog::app::kExitUsage;
 }

@@ -32,7 +32,7 @@ target_link_libraries(idog_nav_vision PUBLIC idog_nav_common idog_nav_kernels id
 
 # laser/: what the scans say (paper 3.3): filters, walls, openings, people, the free space.
 add_library(idog_nav_laser laser/laser_scan.cpp laser/local_grid.cpp laser/openings.cpp
-                           laser/people_tracker.cpp
+                           laser/calibration.cpp laser/people_tracker.cpp
                            laser/scan_filters.cpp laser/wall_centering.cpp)
 target_include_directories(idog_nav_laser PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_laser PUBLIC idog_nav_common idog_opencv PRIVATE idog_warnings)

@@ -144,7 +144,7 @@ target_compile_definitions(sim_scenario_tests PRIVATE IDOG_SCENARIO_DIR="${PROJE
 gtest_discover_tests(sim_scenario_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The idog vp command, called in-process and as the real program.
-add_executable(app_tests app/config_test.cpp app/log_limiter_test.cpp app/vp_command_test.cpp)
+add_executable(app_tests app/calibrate_test.cpp app/config_test.cpp app/log_limiter_test.cpp app/vp_command_test.cpp)
 target_link_libraries(app_tests PRIVATE idog_app_commands idog_test_support idog_opencv_io
                                         nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
 target_compile_definitions(app_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>" IDOG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -121,7 +121,14 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   config.camera.fps = sc.camera_fps;
   if (sc.vision_method == "paper") config.vision = nav::VpOptions::Paper();
   if (sc.outdoor) config.vision.scene = nav::VpScene::kOutdoor;
-  config.control.camera_hfov_deg = sc.camera.hfov_deg;
+  // The scenario's camera and laser are the hardware, and iDog is calibrated to them.
+  if (!options.keep_calibration) {
+    config.camera.hfov_deg = sc.camera.hfov_deg;
+    config.lidar.mount_x_m = sc.lidar_mount.x_m;
+    config.lidar.mount_y_m = sc.lidar_mount.y_m;
+    config.lidar.mount_yaw_deg = nav::RadToDeg(sc.lidar_mount.yaw_rad);
+  }
+  config.control.camera_hfov_deg = config.camera.hfov_deg;
   if (sc.set_speed_mps) {
     config.control.set_speed_mps = std::min(*sc.set_speed_mps, config.control.max_speed_mps);
   }

@@ -105,6 +105,9 @@ struct SimRunOptions {
   // Called with each camera frame and its vision report (for --video); may be empty.
   std::function<void(const cv::Mat&, const nav::VpReport&)> on_frame;
   bool keep_edges = false;  // Ask the estimator for edges (for overlays).
+  // Keep the config's calibration ([camera] hfov_deg, tilt_deg, [lidar] mount_*) instead of
+  // taking the scenario's hardware as known: what idog calibrate measures against.
+  bool keep_calibration = false;
   // More worlds after the scenario's, in order. At each world's goal the next is laid down
   // ahead of the robot, with its start where the robot is (its x; the robot keeps its lateral
   // place and heading, and the swap waits until that place is well inside the new world):

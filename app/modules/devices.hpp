@@ -47,13 +47,12 @@ class FrameSource {
   virtual bool WaitIdle() = 0;
 };
 
-// Laser scans for the laser module (paper 3.3), on the io_context's thread, with the scanner's
-// mounting on the robot.
+// Laser scans for the laser module (paper 3.3), on the io_context's thread. Where the scanner is
+// on the robot is the config's ([lidar] mount_*), for the simulated one as for the real.
 class ScanSource {
  public:
   // `taken`: when the scan was taken, on the app's clock.
-  using Handler = std::function<void(const nav::LaserScan& scan, const nav::LaserMount& mount,
-                                     AppClock::time_point taken)>;
+  using Handler = std::function<void(const nav::LaserScan& scan, AppClock::time_point taken)>;
   virtual ~ScanSource() = default;
   virtual Status Start(Handler on_scan) = 0;
   // Stops scanning (the URG: QT, the laser off). Idempotent.

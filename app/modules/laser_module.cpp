@@ -9,9 +9,8 @@ LaserModule::LaserModule(ModuleContext& context) : Module(context) {}
 
 Status LaserModule::Start() {
   source_ = MakeScanSource(ctx_);
-  if (Status s = source_->Start([this](const nav::LaserScan& scan, const nav::LaserMount& mount,
-                                       AppClock::time_point taken) {
-        Publish(scan, mount, taken);
+  if (Status s = source_->Start([this](const nav::LaserScan& scan, AppClock::time_point taken) {
+        Publish(scan, taken);
       });
       !s.ok()) {
     source_.reset();
@@ -24,8 +23,7 @@ void LaserModule::Stop() {
   if (source_) source_->Stop();
 }
 
-void LaserModule::Publish(const nav::LaserScan& scan, const nav::LaserMount& mount,
-                          AppClock::time_point taken) {
+void LaserModule::Publish(const nav::LaserScan& scan, AppClock::time_point taken) {
   const std::int64_t t_us = msg::MicrosAt(taken);  // The scan's time.
   msg::Scan raw;
   raw.t_us = t_us;
@@ -45,7 +43,7 @@ void LaserModule::Publish(const nav::LaserScan& scan, const nav::LaserMount& mou
       cfg.filter == "median"    ? nav::MovingMedian(scan, cfg.filter_window)
       : cfg.filter == "average" ? nav::MovingAverage(scan, cfg.filter_window)
                                 : scan;
-  o.points = nav::ScanToPoints(filtered, mount);
+  o.points = nav::ScanToPoints(filtered, cfg.Mount());
   ctx_.bus.Publish(std::move(o));
 }
 

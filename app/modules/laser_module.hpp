@@ -23,8 +23,7 @@ class LaserModule : public Module {
   void Stop() override;
 
  private:
-  void Publish(const nav::LaserScan& scan, const nav::LaserMount& mount,
-               AppClock::time_point taken);
+  void Publish(const nav::LaserScan& scan, AppClock::time_point taken);
 
   std::unique_ptr<ScanSource> source_;
   std::int64_t seq_ = 0;

@@ -109,8 +109,7 @@ class UrgScans : public ScanSource {
     urg_ = std::make_unique<devices::hokuyo::UrgDriver>(
         ctx_.io.get_executor(), u,
         [on_scan = std::move(on_scan)](const nav::LaserScan& s) {
-          on_scan(s, nav::LaserMount{},
-                  AppClock::time_point(std::chrono::duration_cast<AppClock::duration>(s.stamp)));
+          on_scan(s, AppClock::time_point(std::chrono::duration_cast<AppClock::duration>(s.stamp)));
         },
         [this](const devices::hokuyo::UrgDriver::Event& e) {
           using K = devices::hokuyo::UrgDriver::EventKind;
@@ -188,7 +187,11 @@ class CreateBase : public BaseDevice {
     // Create 1 rounds its angle badly (../shared/specs/create_oi.md, section 7), so this heading
     // drifts on a real base: the guide steers by vision and the walls, and uses it only to
     // limit an escape turn and to place a simulated camera and laser.
-    const double d = s.distance_mm / 1000.0, a = s.angle_deg * std::numbers::pi / 180.0;
+    // Calibrated: the distance by the tyres' scale, the angle for the real wheel base (the
+    // Create works its angle out for 0.258 m).
+    const RobotConfig& rc = ctx_.config.robot;
+    const double d = s.distance_mm / 1000.0 * rc.odometry_scale;
+    const double a = s.angle_deg * std::numbers::pi / 180.0 * (0.258 / rc.wheel_base_m);
     reading_.x_m += d * std::cos(reading_.yaw_rad + a / 2);
     reading_.y_m += d * std::sin(reading_.yaw_rad + a / 2);
     reading_.yaw_rad += a;

@@ -128,8 +128,9 @@ class SimulatedScans : public ScanSource {
   Status Start(Handler on_scan) override {
     if (!ctx_.scenario) return Status::Error("the simulated laser needs a scenario");
     on_scan_ = std::move(on_scan);
-    lidar_ = std::make_unique<devices::sim::SimLidar>(devices::sim::LidarModel{},
-                                                      ctx_.scenario->world.texture_seed + 11);
+    devices::sim::LidarModel model;
+    model.mount = ctx_.scenario->lidar_mount;  // Where it really is; iDog believes its config.
+    lidar_ = std::make_unique<devices::sim::SimLidar>(model, ctx_.scenario->world.texture_seed + 11);
     pose_ = ctx_.scenario->start;
     ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) {
       pose_ = devices::sim::WorldPose(*ctx_.scenario, {b.x_m, b.y_m, b.yaw_rad});
@@ -146,8 +147,7 @@ class SimulatedScans : public ScanSource {
     timer_.async_wait([this](const boost::system::error_code& e) {
       if (e) return;
       timer_.expires_at(timer_.expiry() + std::chrono::milliseconds(100));
-      on_scan_(lidar_->Scan(ctx_.scenario->world, pose_, t_), lidar_->model().mount,
-               AppClock::now());
+      on_scan_(lidar_->Scan(ctx_.scenario->world, pose_, t_), AppClock::now());
       Tick();
     });
   }

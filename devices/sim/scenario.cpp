@@ -108,6 +108,12 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
     o << "\n[camera]\nfps = " << Num(s.camera_fps) << "\nhfov_deg = " << Num(c.hfov_deg)
       << "\nheight_m = " << Num(c.height_m) << "\ntilt_deg = " << Num(c.tilt_deg) << "\n";
   }
+  const nav::LaserMount& m = s.lidar_mount;
+  if (m.x_m != defaults.lidar_mount.x_m || m.y_m != defaults.lidar_mount.y_m ||
+      m.yaw_rad != defaults.lidar_mount.yaw_rad) {
+    o << "\n[lidar]\nmount_x_m = " << Num(m.x_m) << "\nmount_y_m = " << Num(m.y_m)
+      << "\nmount_yaw_deg = " << Num(nav::RadToDeg(m.yaw_rad)) << "\n";
+  }
   if (s.vision_method != defaults.vision_method || s.outdoor) {
     o << "\n[vision]\nmethod = " << Quoted(s.vision_method)
       << "\noutdoor = " << (s.outdoor ? "true" : "false") << "\n";
@@ -148,7 +154,7 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   top.Require("name");
   top.Require("duration_s");
   std::vector<std::string> tables = {"world",  "start",   "goal",    "camera",
-                                     "vision", "control", "odometry"};
+                                     "lidar",  "vision",  "control", "odometry"};
 
   if (const toml::table* w = SubTable(root, "world", source, errors)) {
     TableReader r(*w, "world", source, errors);
@@ -327,6 +333,15 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     r.Number("tilt_deg", s.camera.tilt_deg, -30, 30);
     r.RejectUnknown();
   }
+  if (const toml::table* t = SubTable(root, "lidar", source, errors)) {
+    TableReader r(*t, "lidar", source, errors);
+    double yaw_deg = nav::RadToDeg(s.lidar_mount.yaw_rad);
+    r.Number("mount_x_m", s.lidar_mount.x_m, -1, 1);
+    r.Number("mount_y_m", s.lidar_mount.y_m, -1, 1);
+    r.Number("mount_yaw_deg", yaw_deg, -180, 180);
+    s.lidar_mount.yaw_rad = nav::DegToRad(yaw_deg);
+    r.RejectUnknown();
+  }
   if (const toml::table* t = SubTable(root, "vision", source, errors)) {
     TableReader r(*t, "vision", source, errors);
     r.String("method", s.vision_method, {"robust", "paper"});
@@ -358,7 +373,7 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     }
     errors.push_back(source + ":" + std::to_string(v.source().begin.line) + ": '" + key +
                      "' is not a known key; known: name, duration_s, world, start, obstacles, "
-                     "presses, goal, camera, vision, control, odometry");
+                     "presses, goal, camera, lidar, vision, control, odometry");
   }
   if (s.goal_x_m && *s.goal_x_m > s.world.length_m) {
     errors.push_back(source + ": 'goal.x_m' lies beyond the world's length_m");

@@ -14,6 +14,7 @@
 //   [goal]   x_m (corridor, sidewalk: reached on passing it); map: x_m, y_m, radius_m
 //            (reached when the robot's centre is within radius_m, default 0.5)
 //   [camera] fps, hfov_deg, height_m, tilt_deg      [vision] method = "robust"|"paper", outdoor
+//   [lidar]  mount_x_m, mount_y_m, mount_yaw_deg: where the laser really is on the robot
 //   [control] set_speed_mps
 //   [[presses]] t_s or at_x_m, at_y_m, within_m (presses at places in the order listed);
 //            button ("main", "up", "down", "left", "right", "deadman"); gesture ("press",
@@ -29,6 +30,8 @@
 
 #include "devices/sim/sim_camera.hpp"
 #include "devices/sim/world.hpp"
+#include "nav_core/common/geometry.hpp"
+#include "nav_core/laser/laser_scan.hpp"
 
 namespace idog::devices::sim {
 
@@ -56,6 +59,7 @@ struct Scenario {
   double goal_radius_m = 0.5;
   CameraModel camera;
   double camera_fps = 10;
+  nav::LaserMount lidar_mount;  // The simulated laser's place on the robot (the truth).
   std::string vision_method = "robust";
   bool outdoor = false;
   std::optional<double> set_speed_mps;

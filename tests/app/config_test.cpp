@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <numbers>
 #include <fstream>
 #include <sstream>
 
@@ -264,6 +265,36 @@ TEST(Config, TheMistakesACaregiverMakesAreCaught) {
     const ConfigLoad good = ParseConfig(ok, "ok.toml");
     EXPECT_TRUE(good.config) << ok << (good.errors.empty() ? "" : good.errors[0]);
   }
+}
+
+// The calibration keys: read, in range, used (the laser's mount, the lens); the field of view's
+// old place says where it went.
+TEST(Config, TheCalibrationKeys) {
+  const ConfigLoad load = ParseConfig(
+      "[camera]\nhfov_deg = 72\n[lidar]\nmount_x_m = 0.12\nmount_y_m = -0.02\n"
+      "mount_yaw_deg = 3\n[robot]\nodometry_scale = 1.02\nwheel_base_m = 0.262\n",
+      "cal.toml");
+  ASSERT_TRUE(load.config) << load.errors[0];
+  const Config& c = *load.config;
+  EXPECT_EQ(c.control.camera_hfov_deg, 72);
+  EXPECT_NEAR(c.lidar.Mount().yaw_rad, 3 * std::numbers::pi / 180, 1e-12);
+  EXPECT_EQ(c.lidar.Mount().x_m, 0.12);
+  EXPECT_EQ(c.lidar.Mount().y_m, -0.02);
+  EXPECT_EQ(c.robot.odometry_scale, 1.02);
+  EXPECT_EQ(c.robot.wheel_base_m, 0.262);
+  const ConfigLoad bad = ParseConfig(
+      "[control]\ncamera_hfov_deg = 60\n[lidar]\nmount_yaw_deg = 200\n[robot]\n"
+      "odometry_scale = 2\n",
+      "bad.toml");
+  std::string all;
+  for (const auto& e : bad.errors) all += e + "\n";
+  EXPECT_NE(all.find("bad.toml:2:19: 'control.camera_hfov_deg' has moved to the camera's "
+                     "section: write it as [camera] hfov_deg = 60"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("'lidar.mount_yaw_deg' is 200; allowed: -180 to 180"), std::string::npos)
+      << all;
+  EXPECT_NE(all.find("'robot.odometry_scale' is 2; allowed: 0.8 to 1.2"), std::string::npos) << all;
 }
 
 // TOML's syntax errors said for the person who wrote the file, the parser's words after.
