@@ -26,6 +26,8 @@ const char* ToString(UserAction a) {
       return "turn_right";
     case UserAction::kTurnAround:
       return "turn_around";
+    case UserAction::kCheck:
+      return "check";
   }
   return "?";
 }
@@ -97,6 +99,7 @@ CommandMap CommandMap::Default() {
   m.Bind({Button::kLeft, GestureKind::kClick, 1}, UserAction::kTurnLeft);
   m.Bind({Button::kRight, GestureKind::kClick, 1}, UserAction::kTurnRight);
   m.Bind({Button::kLeft, GestureKind::kHold, 1}, UserAction::kTurnAround);
+  m.Bind({Button::kUp, GestureKind::kHold, 3}, UserAction::kCheck);
   return m;
 }
 

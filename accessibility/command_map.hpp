@@ -38,12 +38,13 @@ enum class UserAction {
   kRelease,
   kTurnLeft,
   kTurnRight,
-  kTurnAround
+  kTurnAround,
+  kCheck  // A check of the devices, said: which work and which do not.
 };
 inline constexpr UserAction kUserActions[] = {
     UserAction::kStart,    UserAction::kStop,      UserAction::kFaster,    UserAction::kSlower,
     UserAction::kMute,     UserAction::kWhy,       UserAction::kStatus,    UserAction::kRelease,
-    UserAction::kTurnLeft, UserAction::kTurnRight, UserAction::kTurnAround};
+    UserAction::kTurnLeft, UserAction::kTurnRight, UserAction::kTurnAround, UserAction::kCheck};
 const char* ToString(UserAction action);
 std::optional<UserAction> ParseUserAction(const std::string& name);
 

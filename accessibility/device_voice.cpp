@@ -79,6 +79,21 @@ std::vector<Announcement> DeviceVoice::Update(double now_s, const Seen& seen,
   return say;
 }
 
+Announcement DeviceVoice::Check(const Seen& seen, const MessageCatalogue& messages) {
+  std::string down, up;
+  for (std::size_t i = 0; i < kDevices.size(); ++i) {
+    if (!seen.expected[i]) continue;
+    const std::map<std::string, std::string> name = {{"device", DeviceWords(kDevices[i], messages)}};
+    std::string& to = seen.working[i] ? up : down;
+    to += (to.empty() ? "" : " ") +
+          messages.Format(seen.working[i] ? MessageId::kDeviceWorks : MessageId::kDeviceNotAnswering,
+                          name);
+  }
+  const std::string text = down + (down.empty() || up.empty() ? "" : " ") + up;
+  return {text, down.empty() ? Priority::kNormal : Priority::kUrgent, "check",
+          down.empty() ? "start" : "fault", {}};
+}
+
 std::vector<Device> DeviceVoice::Down() const {
   std::vector<Device> down;
   for (std::size_t i = 0; i < kDevices.size(); ++i) {

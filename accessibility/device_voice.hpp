@@ -43,6 +43,10 @@ class DeviceVoice {
 
   // The devices not working and already said: for "status" and "why".
   std::vector<Device> Down() const;
+  // The user's check (the handle's "check" gesture): each device the config has, in plain
+  // words: "The camera works. The laser is not answering. Check its cable. ..."; those that do
+  // not work first.
+  static Announcement Check(const Seen& seen, const MessageCatalogue& messages);
 
  private:
   struct Track {

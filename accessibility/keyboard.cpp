@@ -73,6 +73,9 @@ std::vector<KeyboardCommand> KeyboardDecoder::Feed(const std::string& bytes) {
       case 's':
         out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kStatus});
         break;
+      case 'c':
+        out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kCheck});
+        break;
       case 'm':
         out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kMute});
         break;

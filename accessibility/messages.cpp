@@ -48,14 +48,14 @@ const Entry kEntries[] = {
     {MessageId::kFaster, "faster", "Faster, {speed}."},
     {MessageId::kSlower, "slower", "Slower, {speed}."},
     {MessageId::kSpeedLimit, "speed_limit", "That is the limit, {speed}."},
-    {MessageId::kStatus, "status", "Speed {speed}. Battery {percent} percent."},
+    {MessageId::kStatus, "status", "{state} Speed {speed}. {battery}"},
     {MessageId::kMuted, "muted", "Speech off."},
     {MessageId::kUnmuted, "unmuted", "Speech on."},
     {MessageId::kMotorsReleased, "motors_released", "Motors released. You can push me."},
     {MessageId::kWhyNothing, "why_nothing", "I have not stopped."},
     {MessageId::kWhy, "why", "I stopped because {reason}."},
-    {MessageId::kSelftestPassed, "selftest_passed", "Self test passed."},
-    {MessageId::kSelftestFailed, "selftest_failed", "Self test failed: {count} problems. {detail}"},
+    {MessageId::kSelftestPassed, "selftest_passed", "Self test passed. {detail}"},
+    {MessageId::kSelftestFailed, "selftest_failed", "Self test: something is wrong. {detail}"},
     {MessageId::kConfigInvalid, "config_invalid",
      "The settings file has errors. iDog will not move."},
     {MessageId::kConfigMissing, "config_missing",
@@ -90,6 +90,10 @@ const Entry kEntries[] = {
      "Not answering: {devices}. Check their cables."},
     {MessageId::kDevicesStillNotAnswering, "devices_still_not_answering",
      "Still not answering: {devices}."},
+    {MessageId::kDeviceWorks, "device_works", "The {device} works."},
+    {MessageId::kDeviceNotWorking, "device_not_working", "The {device} is not working."},
+    {MessageId::kBatteryUnknown, "battery_unknown", "Battery level unknown."},
+
 
 };
 

@@ -81,6 +81,9 @@ enum class MessageId {
   kDeviceStillNotAnswering,
   kDevicesNotAnswering,
   kDevicesStillNotAnswering,
+  kDeviceWorks,
+  kDeviceNotWorking,
+  kBatteryUnknown,
 };
 
 const char* Name(MessageId id);

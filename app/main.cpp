@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
                            "Config file (TOML); default config/idog.toml");
   selftest_cmd->add_flag("--json", selftest_json,
                          "One JSON object: {passed, checks: [{name, passed, detail, ms}]}");
+  bool selftest_daemon = false;
+  selftest_cmd->add_flag("--daemon", selftest_daemon,
+                         "Also the LCM bus that `idog daemon` uses (its key file and group)");
 
   std::string stop_port, stop_config, stop_module, stop_mode;
   CLI::App* stop_cmd = app.add_subcommand(
@@ -169,7 +172,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (selftest_cmd->parsed())
-    return idog::app::RunSelftest(selftest_config, selftest_json, std::cout, std::cerr);
+    return idog::app::RunSelftest(selftest_config, selftest_json, std::cout, std::cerr,
+                                  selftest_daemon);
   if (stop_cmd->parsed()) {
     return idog::app::RunBaseStop({stop_port, stop_config, stop_module, stop_mode}, std::cout,
                                   std::cerr);

@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <ostream>
 
@@ -12,11 +13,13 @@
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
+#include "accessibility/device_voice.hpp"
 #include "accessibility/messages.hpp"
 #include "accessibility/speech_worker.hpp"
 #include "app/config.hpp"
 #include "app/lcm/auth.hpp"
 #include "app/commands/sim_runner.hpp"
+#include "app/modules/module.hpp"
 #include "app/view/view_server.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/camera/camera_source.hpp"
@@ -47,6 +50,9 @@ Check Timed(const std::string& name, const std::function<bool(std::string&)>& f)
   c.name = name;
   const auto t0 = std::chrono::steady_clock::now();
   c.passed = f(c.detail);
+  // The drivers' own words are for a program that goes on trying; a check tries once.
+  if (const auto again = c.detail.find("; trying again in "); again != std::string::npos)
+    c.detail.erase(again);
   c.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return c;
 }
@@ -214,6 +220,42 @@ bool LoopCheck(const Config& c, std::string& d) {
   return r.collisions == 0 && r.time_to_parallel_s.has_value() && r.distance_m > 1.0;
 }
 
+// What a check is called aloud ("" = not said: the config, which was valid to get this far).
+std::string Spoken(const std::string& check, const access::MessageCatalogue& m) {
+  using access::Device;
+  if (check == "camera") return access::DeviceWords(Device::kCamera, m);
+  if (check == "lidar") return access::DeviceWords(Device::kLaser, m);
+  if (check == "base") return access::DeviceWords(Device::kBase, m);
+  if (check == "handle") return access::DeviceWords(Device::kHandle, m);
+  if (check == "audio") return "sound";
+  if (check == "vision") return "corridor finder";
+  if (check == "closed loop") return "guide";
+  if (check == "view") return "web page";
+  if (check == "lcm") return "link between the robot's computers";
+  return "";
+}
+
+access::Announcement SpokenSummary(const std::vector<Check>& checks,
+                                   const access::MessageCatalogue& m) {
+  std::string down, up;
+  for (const Check& k : checks) {
+    const std::string name = Spoken(k.name, m);
+    if (name.empty()) continue;
+    const bool device = k.name == "camera" || k.name == "lidar" || k.name == "base" ||
+                        k.name == "handle";
+    std::string& to = k.passed ? up : down;
+    to += (to.empty() ? "" : " ") +
+          (k.passed ? m.Format(access::MessageId::kDeviceWorks, {{"device", name}})
+           : device ? m.Format(access::MessageId::kDeviceNotAnswering, {{"device", name}})
+                    : m.Format(access::MessageId::kDeviceNotWorking, {{"device", name}}));
+  }
+  const bool passed = down.empty();
+  const std::string detail = down + (down.empty() || up.empty() ? "" : " ") + up;
+  return {m.Format(passed ? access::MessageId::kSelftestPassed : access::MessageId::kSelftestFailed,
+                   {{"detail", detail}}),
+          access::Priority::kNormal, "summary", "", {}};
+}
+
 }  // namespace
 
 // The live view, when one is configured: it can listen where the config says, serves its page
@@ -224,7 +266,12 @@ bool SelftestView(const Config& c, std::string& d) {
   int port = 0;
   if (!c.view.Parse(host, port)) return d = "[view] listen is not ADDRESS:PORT", false;
   std::string token_note = "Stop only: no token file";
-  if (!c.view.token_file.empty()) {
+  std::error_code ec;
+  if (!c.view.token_file.empty() && !std::filesystem::exists(c.view.token_file, ec)) {
+    // As the run does: the page works, with Stop only, until the token is made.
+    token_note = "Stop only: the token file " + c.view.token_file +
+                 " is not there (make it with `idog keygen " + c.view.token_file + "`)";
+  } else if (!c.view.token_file.empty()) {
     std::string e;
     if (!lcmbus::LoadKey(c.view.token_file, &e)) return d = e, false;
     token_note = "token " + c.view.token_file + " is private";
@@ -271,8 +318,10 @@ bool SelftestView(const Config& c, std::string& d) {
   return true;
 }
 
-int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err) {
+int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err,
+                bool daemon) {
   std::vector<Check> checks;
+  std::string said;  // The summary spoken, when there was sound to speak it.
   const ConfigLoad load = LoadConfig(config_path);
   checks.push_back({"config", load.config.has_value(),
                     load.config ? config_path + " is valid"
@@ -318,32 +367,25 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
       return speech->stats().spoken == 1 && speech->stats().device_errors == 0;
     }));
     checks.push_back(Timed("vision", [&](std::string& d) { return VisionCheck(c, d); }));
-    checks.push_back(Timed("closed loop", [&](std::string& d) { return LoopCheck(c, d); }));
-    if (!c.lcm.key_file.empty())
+    // The guide in the simulator with this config's settings: for a simulated robot, and for a
+    // real one where the simulator's scenario is at hand (a robot without it needs no world).
+    std::error_code ec;
+    if (sc || scenario_error.size() || std::filesystem::exists(c.sim.scenario, ec))
+      checks.push_back(Timed("closed loop", [&](std::string& d) { return LoopCheck(c, d); }));
+    if (daemon)
       checks.push_back(Timed("lcm", [&](std::string& d) { return LcmCheck(c, d); }));
     if (!c.view.listen.empty())
       checks.push_back(Timed("view", [&](std::string& d) { return SelftestView(c, d); }));
-    // Speak the summary (where audio works).
-    int failed = 0;
-    std::string names;
-    for (const auto& k : checks) {
-      if (!k.passed) {
-        ++failed;
-        names += (names.empty() ? "" : ", ") + k.name;
-      }
-    }
+    // Speak the summary (where audio works), in plain words: the devices that do not work
+    // first, then those that do; the checks without a device by what they are.
+    const access::Announcement summary = SpokenSummary(checks, Catalogue(c));
+    said = summary.text;
     if (speech) {
-      const auto m = access::MessageCatalogue::English();
-      speech->Say({failed == 0 ? m.Text(access::MessageId::kSelftestPassed)
-                               : m.Format(access::MessageId::kSelftestFailed,
-                                          {{"count", std::to_string(failed)},
-                                           {"detail", "Check " + names + "."}}),
-                   access::Priority::kNormal,
-                   "summary",
-                   "",
-                   {}});
+      speech->Say(summary);
       speech->Flush();
       speech->Stop();
+    } else {
+      said.clear();  // No sound: nothing was said.
     }
   }
   bool all = true;
@@ -351,6 +393,7 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
   if (json) {
     nlohmann::json j;
     j["passed"] = all;
+    j["said"] = said;
     j["checks"] = nlohmann::json::array();
     for (const auto& k : checks) {
       j["checks"].push_back({{"name", k.name},
@@ -367,6 +410,7 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
       out << line << k.detail << "\n";
     }
     out << (all ? "All checks passed.\n" : "Some checks failed.\n");
+    if (!said.empty()) out << "Said: \"" << said << "\"\n";
   }
   if (!load.config) return 2;
   return all ? 0 : 1;

@@ -11,7 +11,10 @@
 
 namespace idog::app {
 
-int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err);
+// `daemon`: also the LCM bus of `idog daemon` (its key and its group), which `idog run` does
+// not use.
+int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err,
+                bool daemon = false);
 
 struct Config;
 // The live view's check (when [view] listen is set): it can listen there, serves its page to a

@@ -184,6 +184,7 @@ void ControllerModule::SayDevices(double now, const nav::SupervisorReport& r) {
   seen.working = {fresh(facts_.camera_s, Stream::kCamera), fresh(facts_.laser_s, Stream::kLaser),
                   fresh(facts_.base_s, Stream::kBase) && facts_.base_ready,
                   fresh(facts_.handle_s, Stream::kHandle) && (handle_connected_ || !handle_device)};
+  devices_seen_ = seen;
   for (const access::Announcement& a : device_voice_.Update(now, seen, messages_)) {
     ctx_.Log("controller", "said: " + a.text);
     Say(a);
@@ -290,17 +291,31 @@ void ControllerModule::OnUser(const msg::User& u) {
       Say(access::WhyAnswer(controller_.state(), controller_.reason(), messages_, WaitingFor()));
       break;
     case UserAction::kStatus: {
-      const std::string pct =
-          base_.battery_percent ? std::to_string(*base_.battery_percent) : "unknown";
-      Say({messages_.Format(
-               access::MessageId::kStatus,
-               {{"speed", access::SpeedSetting::Words(speed_->value_mps())}, {"percent", pct}}),
+      // What it is doing and why, the speed it is set to, the battery.
+      const nav::GuideState st = controller_.state();
+      const std::string state = st == nav::GuideState::kGuiding || st == nav::GuideState::kAvoiding
+                                    ? messages_.Text(access::MessageId::kGuiding)
+                                    : access::WhyAnswer(st, controller_.reason(), messages_,
+                                                        WaitingFor())
+                                          .text;
+      const std::string battery =
+          base_.battery_percent
+              ? messages_.Format(access::MessageId::kBattery,
+                                 {{"percent", std::to_string(*base_.battery_percent)}})
+              : messages_.Text(access::MessageId::kBatteryUnknown);
+      Say({messages_.Format(access::MessageId::kStatus,
+                            {{"state", state},
+                             {"speed", access::SpeedSetting::Words(speed_->value_mps())},
+                             {"battery", battery}}),
            access::Priority::kChatty,
            "status",
            "",
            {}});
       break;
     }
+    case UserAction::kCheck:
+      Say(device_voice_.Check(devices_seen_, messages_));
+      break;
     case UserAction::kMute:  // The speech module's.
       break;
     case UserAction::kTurnLeft:

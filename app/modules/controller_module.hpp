@@ -44,6 +44,7 @@ class ControllerModule : public Module {
   // Says which devices are not answering, and which are back (accessibility/device_voice.hpp).
   void SayDevices(double now, const nav::SupervisorReport& report);
   access::DeviceVoice device_voice_;
+  access::DeviceVoice::Seen devices_seen_;  // At the last control period.
   bool handle_connected_ = false;
   std::array<bool, 4> stale_logged_{};
   bool Moving() const;

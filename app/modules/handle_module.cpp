@@ -62,7 +62,8 @@ Status HandleModule::Start() {
     stdin_.assign(dup(0));
     ctx_.Log("handle",
              "keyboard: space = main button (click: start, press: stop), + / - = faster / "
-             "slower, w = why, s = status, m = mute, x = stop, arrows = drive by hand when "
+             "slower, w = why, s = status, c = check the devices, m = mute, x = stop, arrows = "
+             "drive by hand when "
              "stopped");
     ReadKeyboard();
     return Status::Ok();

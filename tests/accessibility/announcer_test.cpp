@@ -88,8 +88,10 @@ TEST(Messages, EveryMessageHasEnglishTextAndPlaceholdersFill) {
   for (MessageId id : AllMessages()) EXPECT_FALSE(c.Text(id).empty()) << Name(id);
   EXPECT_EQ(c.Format(MessageId::kStoppedBecause, {{"reason", "obstacle ahead"}}),
             "Stopped: obstacle ahead.");
-  EXPECT_EQ(c.Format(MessageId::kStatus, {{"speed", "0.35 metres a second"}, {"percent", "80"}}),
-            "Speed 0.35 metres a second. Battery 80 percent.");
+  EXPECT_EQ(c.Format(MessageId::kStatus, {{"state", "Guiding."},
+                                          {"speed", "0.35 metres a second"},
+                                          {"battery", "Battery 80 percent."}}),
+            "Guiding. Speed 0.35 metres a second. Battery 80 percent.");
 }
 
 TEST(Messages, ACaregiverCanRewordAndErrorsSayWhere) {

@@ -63,6 +63,8 @@ TEST(Speech, EveryCatalogueMessageCanBeSpoken) {
                                                      {"percent", "80"},
                                                      {"device", "laser scanner"},
                                                      {"devices", "camera, laser"},
+                                                     {"state", "Guiding."},
+                                                     {"battery", "Battery 80 percent."},
                                                      {"count", "2"},
                                                      {"detail", "The camera is missing."}};
   for (MessageId id : AllMessages()) {

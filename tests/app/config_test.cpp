@@ -236,7 +236,7 @@ TEST(Config, TheMistakesACaregiverMakesAreCaught) {
       "release, clickN and holdN",
       "m.toml:3:17: 'handle.gestures.main.click3' must name an action: \"start\", \"stop\", "
       "\"faster\", \"slower\", \"mute\", \"why\", \"status\", \"release\", \"turn_left\", "
-      "\"turn_right\" or \"turn_around\"",
+      "\"turn_right\", \"turn_around\" or \"check\"",
       "m.toml:5:8: 'lidar.port' is \"dev/idog-lidar\", a path from the folder iDog starts in; "
       "allowed: \"sim\" or the laser's serial port (/dev/idog-lidar) (did you mean "
       "\"/dev/idog-lidar\"?)",

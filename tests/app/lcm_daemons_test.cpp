@@ -280,7 +280,8 @@ TEST_F(Daemons, TheSelftestChecksTheKeyAndTheBus) {
   auto selftest = [&](const std::string& name) {
     const std::string json = (dir_ / (name + ".json")).string();
     Spawn(name,
-          {"-c", std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + json},
+          {"-c", std::string(IDOG_BINARY) + " selftest --daemon --json --config " + cfg + " > " +
+                     json},
           name + ".log", "sh");
     const int status = Stop(name, 0);
     std::ifstream in(json);
@@ -296,6 +297,15 @@ TEST_F(Daemons, TheSelftestChecksTheKeyAndTheBus) {
   EXPECT_EQ(bad_status, 1);
   EXPECT_NE(bad.find("\"name\":\"lcm\",\"passed\":false"), std::string::npos) << bad;
   EXPECT_NE(bad.find("may be read by other users"), std::string::npos) << bad;
+  // Without --daemon the bus is not checked: `idog run` does not use it.
+  const std::string json = (dir_ / "run.json").string();
+  Spawn("run", {"-c", std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + json},
+        "run.log", "sh");
+  EXPECT_EQ(Stop("run", 0), 0);
+  std::ifstream in(json);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.find("\"name\":\"lcm\""), std::string::npos) << line;
 }
 
 // The drive commands and guide transitions in a session, with their times (microseconds).

@@ -523,6 +523,47 @@ TEST_F(ControllerAlone, AHandleModuleThatGoesSilentStopsGuiding) {
   EXPECT_EQ(status_.state, nav::GuideState::kPaused);  // Waits for the user to start again.
 }
 
+// "Status" says what it is doing and why, the speed and the battery; "check" says which devices
+// work and which do not, those that do not first.
+TEST_F(ControllerAlone, StatusSaysTheStateAndCheckSaysEachDevice) {
+  std::vector<std::string> said;
+  bus_.Subscribe<msg::Speech>([&](const msg::Speech& s) {
+    if (s.kind == msg::Speech::Kind::kSay) said.push_back(s.announcement.text);
+  });
+  Feed(300ms);
+  Action(access::UserAction::kStatus);
+  Feed(100ms);
+  ASSERT_FALSE(said.empty());
+  EXPECT_EQ(said.back(),
+            "iDog is ready. Click the big button to start. Speed 0.35 metres a second. Battery 90 "
+            "percent.");
+  Action(access::UserAction::kStart);
+  Feed(2000ms);  // Past the chatty messages' spacing.
+  Action(access::UserAction::kStatus);
+  Feed(100ms);
+  EXPECT_EQ(said.back(), "Guiding. Speed 0.35 metres a second. Battery 90 percent.");
+  Action(access::UserAction::kCheck);
+  Feed(100ms);
+  EXPECT_EQ(said.back(), "The camera works. The laser works. The robot base works.");
+  // The laser goes silent: stopped, and the check says so first.
+  for (int i = 0; i < 10; ++i) {
+    msg::Base b;
+    b.t_us = msg::NowMicros();
+    b.ready = true;
+    bus_.Publish(b);
+    msg::Vision v;
+    v.t_us = msg::NowMicros();
+    v.found = true;
+    v.deviation = 128;
+    bus_.Publish(v);
+    Run(100ms);
+  }
+  Action(access::UserAction::kCheck);
+  Run(100ms);
+  EXPECT_EQ(said.back(),
+            "The laser is not answering. Check its cable. The camera works. The robot base works.");
+}
+
 // A base whose port will not open: the robot module reports "not ready" at every failed try.
 // Those reports are not the base coming back: it is said once to be missing (after its time to
 // open), again calmly while it lasts, never "fixed" or "back"; the guide never leaves idle for

@@ -493,6 +493,12 @@ TEST_F(Run, SelftestPassesInTheSimulatorWithAWavSinkAndSaysItInJson) {
     EXPECT_NE(line.find(std::string("\"name\":\"") + name + "\""), std::string::npos) << name;
   }
   EXPECT_GT(WavSeconds(wav), 1.0);  // The test phrase and the summary were spoken.
+  // Said in plain words, each thing by what it is: no "lidar", no "closed loop".
+  EXPECT_NE(line.find("\"said\":\"Self test passed. The camera works. The laser works. The robot "
+                      "base works. The handle works. The sound works. The corridor finder works. "
+                      "The guide works. The web page works.\""),
+            std::string::npos)
+      << line;
 }
 
 TEST_F(Run, SelftestChecksTheRealDriversOnEmulators) {
@@ -522,6 +528,11 @@ TEST_F(Run, SelftestChecksTheRealDriversOnEmulators) {
   EXPECT_NE(report.find("FAIL camera      no camera at /dev/video93"), std::string::npos) << report;
   EXPECT_NE(report.find("ok   lidar       SOKUIKI Sensor URG-04LX"), std::string::npos) << report;
   EXPECT_NE(report.find("ok   base        OI mode safe, battery 98 %"), std::string::npos)
+      << report;
+  // What the user hears: what does not work first, then what does.
+  EXPECT_NE(report.find("Said: \"Self test: something is wrong. The camera is not answering. Check "
+                        "its cable. The laser works. The robot base works."),
+            std::string::npos)
       << report;
   work.reset();
   io.stop();
