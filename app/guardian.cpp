@@ -26,6 +26,9 @@ struct GuardState {
   StopMode mode = StopMode::kPassive;
   bool have_terminal = false;
   termios terminal{};
+  // The port has been there at some moment of the run (looked for at every wait, 50 ms): a base
+  // whose port never was cannot have been driven.
+  bool port_seen = false;
 };
 
 void Say(const GuardState& g, const char* text) {
@@ -70,7 +73,13 @@ const char* SignalName(int sig) {
       Say(g, text);
     }
   }
-  if (!stopped) {
+  if (!stopped && !g.port_seen && err == ENOENT) {
+    std::snprintf(text, sizeof text,
+                  "the base's port %s was never there while iDog ran (looked for every 50 ms): "
+                  "the base was not driven, there was nothing to stop",
+                  g.port);
+    Say(g, text);
+  } else if (!stopped) {
     std::snprintf(text, sizeof text,
                   "THE BASE MAY STILL BE MOVING: its port %s cannot be written (%s); switch the "
                   "robot off",
@@ -81,12 +90,13 @@ const char* SignalName(int sig) {
   _exit(code);
 }
 
-[[noreturn]] void Guard(const GuardState& g, const sigset_t& waited) {
+[[noreturn]] void Guard(GuardState& g, const sigset_t& waited) {
   for (;;) {
     // A bounded wait, and the worker looked at every time: a lost SIGCHLD cannot hide its end.
     const timespec period{0, 50 * 1000 * 1000};
     siginfo_t info{};
     const int sig = sigtimedwait(&waited, &info, &period);
+    if (!g.port_seen) g.port_seen = access(g.port, F_OK) == 0;
     int status = 0;
     const pid_t r = waitpid(g.worker, &status, WNOHANG);
     if (r == g.worker) StopAndExit(g, status);
@@ -113,6 +123,7 @@ Status StartBaseGuardian(const GuardianOptions& options, std::ostream& log) {
   std::snprintf(g.tag, sizeof g.tag, "%s", options.log_tag.c_str());
   g.mode = options.stop_mode;
   g.port_fd = open(g.port, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  g.port_seen = g.port_fd >= 0 || access(g.port, F_OK) == 0;
   if (g.port_fd < 0) {
     log << options.log_tag << ": the base guardian cannot open " << options.port << " now ("
         << strerror(errno) << "); it will open it afresh to stop the base\n";

@@ -213,9 +213,9 @@ TEST_F(Run, DevicesMissingAreSaidOnceInPlainWordsAndNeverFixed) {
                              d + "/handle\"\n[audio]\nsink = \"wav:" + d +
                              "/speech.wav\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[view]\nlisten = \"\"\n");
   const std::string rec = (dir_ / "rec").string();
-  // (Its exit status is 1: the base guardian cannot write a stop to a port that is not there,
-  // and says the base may be moving, as it would of one unplugged while it moved.)
-  Wait(Spawn({"run", "--config", cfg, "--duration", "6", "--record", rec}));
+  // The base's port was never there: the guardian says there was nothing to stop (no alarm),
+  // and the run ends as it should.
+  EXPECT_EQ(Wait(Spawn({"run", "--config", cfg, "--duration", "6", "--record", rec})), 0) << Log();
   std::string said;
   std::ifstream events(rec + "/events.jsonl");
   for (std::string line; std::getline(events, line);) {
@@ -234,7 +234,29 @@ TEST_F(Run, DevicesMissingAreSaidOnceInPlainWordsAndNeverFixed) {
   EXPECT_EQ(count("robot base: open failed"), 1) << log;
   EXPECT_EQ(count("laser scanner: open failed"), 1) << log;
   EXPECT_EQ(count("-> fault"), 0) << log;
+  EXPECT_EQ(count("MAY STILL BE MOVING"), 0) << log;
+  EXPECT_EQ(count("was never there while iDog ran"), 1) << log;
   EXPECT_LT(count("\n"), 25) << log;
+}
+
+// A base's port that was there for a moment of the run and is gone at its end (unplugged): the
+// base may have been driven and cannot be told to stop, so the guardian says so and the exit
+// is not 0. (Never there at all: nothing to stop, as above.)
+TEST_F(Run, ABasePortThatCameAndWentLeavesTheWarning) {
+  const std::string d = dir_.string();
+  const std::string cfg =
+      Write("real.toml", "[camera]\nsource = \"/dev/video97\"\n[lidar]\nport = \"" + d +
+                             "/lidar\"\n[robot]\nport = \"" + d + "/base\"\n[handle]\ndevice = \"none\"\n"
+                             "[audio]\nsink = \"wav:" + d + "/speech.wav\"\nearcons = \"" IDOG_SOUNDS_DIR
+                             "\"\n[view]\nlisten = \"\"\n");
+  const pid_t pid = Spawn({"run", "--config", cfg, "--duration", "3"});
+  std::this_thread::sleep_for(1000ms);
+  fs::create_symlink("/dev/null", dir_ / "base");
+  std::this_thread::sleep_for(300ms);
+  fs::remove(dir_ / "base");
+  EXPECT_EQ(Wait(pid), 1) << Log();
+  EXPECT_NE(Log().find("THE BASE MAY STILL BE MOVING"), std::string::npos) << Log();
+  EXPECT_EQ(Log().find("was never there"), std::string::npos) << Log();
 }
 
 // Runs `f` on the emulators' thread and waits for its answer.
