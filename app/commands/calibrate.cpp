@@ -40,7 +40,7 @@ struct Measured {
 class Calibrator {
  public:
   Calibrator(ModuleContext& ctx, std::function<void(const Measured&)> done)
-      : ctx_(ctx), done_(std::move(done)), timer_(ctx.io), supervisor_(SupervisorOptions()) {}
+      : ctx_(ctx), done_(std::move(done)), timer_(ctx.io) {}
 
   void Start() {
     ctx_.bus.Subscribe<msg::Scan>([this](const msg::Scan& s) { OnScan(s); });
@@ -72,7 +72,6 @@ class Calibrator {
  private:
   enum class Step { kWaiting, kStandAtStart, kForward, kStandAhead, kLeft, kStandLeft, kRight,
                     kStandRight, kBack, kDone };
-  static nav::SupervisorOptions SupervisorOptions() { return {}; }
 
   void OnScan(const msg::Scan& s) {
     if (!collecting_) return;
@@ -214,7 +213,7 @@ class Calibrator {
   }
 
   static constexpr double kDriveM = 1.0, kSpeedMps = 0.15, kSpinMps = 0.08;
-  static constexpr double kTurnRad = 12 * 3.14159265358979323846 / 180;
+  static constexpr double kTurnRad = nav::DegToRad(12);
   ModuleContext& ctx_;
   std::function<void(const Measured&)> done_;
   Timer timer_;

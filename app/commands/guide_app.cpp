@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 
 #include "accessibility/guide_voice.hpp"
 #include "app/bus/json.hpp"
@@ -198,12 +197,7 @@ int RunGuide(const std::string& config_path, const RunOptions& options, std::ost
   const ConfigLoad load = LoadConfig(config_path);
   if (!load.config) {
     const int code = ExplainInvalid(config_path, load, log);
-    std::error_code ec;
-    const bool there = std::filesystem::exists(config_path, ec);
-    log << "idog: "
-        << SayBeforeExit(config_path, there ? access::MessageId::kConfigInvalid
-                                            : access::MessageId::kConfigMissing)
-        << "\n";
+    log << "idog: " << SayConfigRefused(config_path) << "\n";
     return code;
   }
   if (!GuardTheBase(*load.config, options.log_tag, log)) return 1;
@@ -267,12 +261,7 @@ int RunDaemon(const std::string& config_path, const DaemonOptions& options, std:
     const int code = ExplainInvalid(config_path, load, log);
     // The speech daemon says it, once for the robot.
     if (options.module == "speech") {
-      std::error_code ec;
-      const bool there = std::filesystem::exists(config_path, ec);
-      log << "idog speech: "
-          << SayBeforeExit(config_path, there ? access::MessageId::kConfigInvalid
-                                              : access::MessageId::kConfigMissing)
-          << "\n";
+      log << "idog speech: " << SayConfigRefused(config_path) << "\n";
     }
     return code;
   }

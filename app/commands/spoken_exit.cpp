@@ -1,5 +1,6 @@
 #include "app/commands/spoken_exit.hpp"
 
+#include <filesystem>
 #include <optional>
 #include <vector>
 
@@ -80,6 +81,13 @@ std::string SayBeforeExit(const std::string& config_path, access::MessageId id) 
   }
   return "could not say \"" + messages.Text(id) + "\": " +
          (tried.empty() ? std::string("no sound output is set") : tried);
+}
+
+std::string SayConfigRefused(const std::string& config_path) {
+  std::error_code ec;
+  return SayBeforeExit(config_path, std::filesystem::exists(config_path, ec)
+                                        ? access::MessageId::kConfigInvalid
+                                        : access::MessageId::kConfigMissing);
 }
 
 }  // namespace idog::app

@@ -13,5 +13,7 @@ namespace idog::app {
 // Says `id` (from the config's message file, when it names one that loads) before an exit.
 // Returns a line for the log: where it was said, or why it could not be.
 std::string SayBeforeExit(const std::string& config_path, access::MessageId id);
+// The refusal of a config that is not there or has errors: "... is missing" or "... has errors".
+std::string SayConfigRefused(const std::string& config_path);
 
 }  // namespace idog::app
