@@ -1,7 +1,8 @@
 // The laser's free space and the way planned in it, per scan, on one core: the local grid's
 // update from a whole URG-04LX scan (682 beams) and the lattice plan over it (4 m ahead, 2.5 m
 // either side), in a drawn 1.6 m corridor with a side corridor's mouth and a box, the robot
-// moving down it. Run: taskset -c 0 build/bench/free_space_bench
+// moving down it; and the user's room beside the robot looked at in that grid. Run:
+// taskset -c 0 build/bench/free_space_bench
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "nav_core/guide/free_space.hpp"
+#include "nav_core/guide/user_room.hpp"
 #include "tests/nav_core/laser/laser_scenes.hpp"
 
 namespace {
@@ -59,6 +61,21 @@ void BM_PlanInFreeSpace(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlanInFreeSpace)->Unit(benchmark::kMicrosecond);
+
+// The user's room beside the robot along its next 0.725 m (the controller looks every period,
+// along the way it steers and straight on: twice this).
+void BM_UserRoomAlong(benchmark::State& state) {
+  const std::vector<Segment> world = World();
+  idog::nav::LocalGrid grid;
+  for (int k = 0; k < 10; ++k) {
+    grid.AddScan(0.1 * k, 0.1 * k, 0, 0, Scan({0.1 * k, 0, 0}, world), {});
+  }
+  const idog::nav::PassingOptions o;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(idog::nav::UserRoomAlong(grid, {0.9, 0, 0}, 0.2, 0.725, o, 0.13));
+  }
+}
+BENCHMARK(BM_UserRoomAlong)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

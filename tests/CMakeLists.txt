@@ -39,7 +39,8 @@ endif()
 gtest_discover_tests(nav_laser_tests DISCOVERY_TIMEOUT 60)
 add_executable(nav_guide_tests nav_core/guide/control_test.cpp nav_core/guide/free_space_test.cpp
                                nav_core/guide/passing_test.cpp
-                               nav_core/guide/passing_controller_test.cpp)
+                               nav_core/guide/passing_controller_test.cpp
+                               nav_core/guide/user_room_test.cpp)
 target_link_libraries(nav_guide_tests PRIVATE idog_nav_guide GTest::gtest_main idog_warnings)
 gtest_discover_tests(nav_guide_tests DISCOVERY_TIMEOUT 60)
 add_executable(nav_safety_tests nav_core/safety/envelope_test.cpp nav_core/safety/supervisor_test.cpp)

@@ -52,6 +52,14 @@ constexpr double kBesideAgainM = 1.5;
 // standing, which would turn it on the spot toward its way and swing the user round).
 constexpr double kFallInS = 1.5;
 constexpr double kFallInMps = 0.05;
+// The user's room beside the robot is looked at along its next stretch: as far as the robot goes
+// at the set speed while the user hears and falls in behind, and a step more.
+constexpr double kUserLookStepM = 0.2;
+// The grid's nearest mark of a wall lies in front of its face by the laser's noise (the
+// nearest of many returns at the URG-04LX's 10 mm) and up to a cell: the user's room is taken
+// for too little only this much short of the least, and for enough again at the least (so
+// that a jamb passed at the limit does not send the user back and forth either).
+constexpr double kUserRoomSlackM = 0.03;
 
 double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 
@@ -289,7 +297,11 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
       const double step = options_.accel_mps2 * dt;
       speed_mps_ = std::clamp(target, speed_mps_ - step, speed_mps_ + step);
       out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
-      if (turning_around_) {
+      if (hold_for_user_) {
+        // The user is stepping behind with something at their shoulder: no motion at all.
+        speed_mps_ = 0;
+        out.command = DriveCommand::Stop();
+      } else if (turning_around_) {
         // All the way round on the spot (no forward motion), the user beside the handle.
         speed_mps_ = 0;
         out.command = Spin(options_.spin_speed_mps, out.error_rad > 0);
@@ -341,13 +353,29 @@ void GuideController::UpdateSingleFile(std::chrono::nanoseconds now, bool guidin
   // a step behind, where they cannot see what the robot passes), but for getting out of the way
   // of someone coming: slower, it would cross their path later.
   const double travelled = std::hypot(pose_.x_m - beside_from_.x, pose_.y_m - beside_from_.y);
-  if (guiding && out.pass.gap && out.pass.single_file) {
+  // The user's own room, from what stands still beside their way (jambs, pillars, an irregular
+  // wall the fit smooths over): too little ahead, and they are asked behind before they get there.
+  // Only as far as the robot can go: short of what stands across its own lane it stops anyway
+  // (and the user behind the handle with it).
+  const RobotShape shape = ShapeOf(options_.envelope);
+  const double stop_at =
+      shape.radius_m + shape.front_clearance_m + options_.passing.stop_margin_m;
+  const double can_go = std::max(0.0, out.pass.free_ahead_m - stop_at);
+  const double look =
+      std::min(kUserLookStepM + std::max(speed_mps_, options_.set_speed_mps) * kFallInS, can_go);
+  out.user_room = guiding ? LookAtUserRoom(look) : UserRoom{};
+  const double least = options_.passing.min_clearance_m;
+  const bool user_tight = out.user_room.clearance_m < least - kUserRoomSlackM;
+  const bool user_roomy = out.user_room.clearance_m >= least;
+  if (guiding && ((out.pass.gap && out.pass.single_file) || user_tight)) {
     if (!single_file_) {
       single_file_event_ = WayEvent::kSingleFile;
       single_file_since_ = now;
     }
     single_file_ = true;
     beside_ok_ = false;
+  } else if (single_file_ && guiding && out.pass.gap && !out.pass.single_file && !user_roomy) {
+    beside_ok_ = false;  // The way has room, the user's place beside it not yet.
   } else if (single_file_ && guiding && out.pass.gap && !out.pass.single_file) {
     if (!beside_ok_) {
       beside_ok_ = true;
@@ -359,11 +387,25 @@ void GuideController::UpdateSingleFile(std::chrono::nanoseconds now, bool guidin
     }
   }
   falling_in_ = single_file_ && !out.pass.oncoming && Seconds(now - single_file_since_) < kFallInS;
+  // Where even the creep would bring the user too near (a jamb at their shoulder), the robot
+  // stands still, not turning either, until they are behind it.
+  hold_for_user_ = guiding && falling_in_ &&
+                   LookAtUserRoom(std::min(kFallInMps * kFallInS + kUserLookStepM / 4, can_go))
+                           .clearance_m < least;
   if (single_file_ && !out.pass.oncoming) {
     out.speed_limit_mps =
         std::min(out.speed_limit_mps, falling_in_ ? kFallInMps : options_.passing.narrow_speed_mps);
   }
   out.single_file = single_file_;
+}
+
+UserRoom GuideController::LookAtUserRoom(double ahead) const {
+  // Along the way the robot is steering and straight on (the next periods may steer either).
+  const double within = options_.passing.min_clearance_m + kUserRoomSlackM;
+  const UserRoom steered = UserRoomAlong(grid_, pose_, last_curvature_per_m_, ahead,
+                                         options_.passing, within);
+  const UserRoom straight = UserRoomAlong(grid_, pose_, 0, ahead, options_.passing, within);
+  return steered.clearance_m <= straight.clearance_m ? steered : straight;
 }
 
 void GuideController::ResetWay() {

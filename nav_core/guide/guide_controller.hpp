@@ -25,6 +25,7 @@
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/guide/pid.hpp"
 #include "nav_core/guide/steady_bearing.hpp"
+#include "nav_core/guide/user_room.hpp"
 #include "nav_core/laser/local_grid.hpp"
 #include "nav_core/laser/openings.hpp"
 #include "nav_core/laser/people_tracker.hpp"
@@ -150,6 +151,8 @@ struct ControlOutput {
   double speed_limit_mps = 1e9;  // From what is near (PlanSpeedLimit).
   // The user is asked to walk behind the robot: the way is too narrow for them beside it.
   bool single_file = false;
+  // The user's room beside the robot along its next stretch, from what stands still (UserRoom).
+  UserRoom user_room;
 };
 
 class GuideController {
@@ -197,6 +200,7 @@ class GuideController {
   // How far the line of travel lies from the corridor's middle for the user's room (+ = left).
   double LineShift(const CorridorEstimate& corridor) const;
   void UpdateSingleFile(std::chrono::nanoseconds now, bool guiding, ControlOutput& out);
+  UserRoom LookAtUserRoom(double ahead_m) const;
   // Single file: the user asked to walk behind, until a way with room beside has held from
   // beside_from_ on (beside_ok_).
   bool single_file_ = false;
@@ -204,6 +208,8 @@ class GuideController {
   cv::Point2d beside_from_;
   std::chrono::nanoseconds single_file_since_{0};
   bool falling_in_ = false;  // The user is falling in behind: the robot creeps.
+  // ... or stands still, not turning: even the creep would bring the user too near something.
+  bool hold_for_user_ = false;
   std::optional<WayEvent> single_file_event_;  // To be said.
   PeopleTracker tracker_;
   LocalGrid grid_;

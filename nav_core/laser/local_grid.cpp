@@ -250,6 +250,30 @@ double LocalGrid::Clearance(cv::Point2d p) const {
   return std::clamp(d, 0.0, far_m());
 }
 
+double LocalGrid::MarkedClearance(cv::Point2d p, double within_m) const {
+  if (!started_ || !(within_m > 0)) return std::max(within_m, 0.0);
+  const cv::Point2d g = frame_.ToRobot(p);
+  const double cell = options_.cell_m;
+  const double reach = within_m + cell;
+  const int c0 = static_cast<int>(std::floor((g.x - reach - origin_.x) / cell));
+  const int c1 = static_cast<int>(std::floor((g.x + reach - origin_.x) / cell));
+  const int r0 = static_cast<int>(std::floor((g.y - reach - origin_.y) / cell));
+  const int r1 = static_cast<int>(std::floor((g.y + reach - origin_.y) / cell));
+  double best = within_m;
+  for (int r = std::max(r0, 0); r <= std::min(r1, n_ - 1); ++r) {
+    const float* row = mark_[r];
+    const double cy = origin_.y + (r + 0.5) * cell;
+    for (int c = std::max(c0, 0); c <= std::min(c1, n_ - 1); ++c) {
+      if (row[c] < kMarkedAt) continue;
+      const double cx = origin_.x + (c + 0.5) * cell;
+      // To the cell's nearest edge: the thing may lie anywhere in it.
+      const double dx = std::max(std::abs(g.x - cx) - 0.5 * cell, 0.0);
+      const double dy = std::max(std::abs(g.y - cy) - 0.5 * cell, 0.0);
+      best = std::min(best, std::hypot(dx, dy));
+    }
+  }
+  return best;
+}
 
 bool LocalGrid::Marked(cv::Point2d p) const {
   int col = 0, row = 0;

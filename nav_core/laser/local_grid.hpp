@@ -64,6 +64,10 @@ class LocalGrid {
   // From p (odometry frame) to the nearest marked, shadowed or swept cell's edge, metres; `far` when
   // nothing is within the grid, or p is outside it.
   double Clearance(cv::Point2d p) const;
+  // From p (odometry frame) to the nearest marked cell's edge, looking only within `within_m`
+  // (`within_m` when none is): what stands still near a point, without the whole distance field
+  // (a few hundred cells, not the grid's 160 000).
+  double MarkedClearance(cv::Point2d p, double within_m) const;
   bool Marked(cv::Point2d p) const;  // A thing is there (not a person's sweep).
   bool Swept(cv::Point2d p) const;   // Someone walking is there or going there.
   bool Shadowed(cv::Point2d p) const;  // Just behind a return, not seen: maybe the thing's.

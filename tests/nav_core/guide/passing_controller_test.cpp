@@ -30,6 +30,7 @@ struct Walk {
   // The obstacles are out of the laser's sight while this says so (t in seconds).
   std::function<bool(double)> hidden = [](double) { return false; };
   std::vector<ControlOutput> outputs;
+  std::vector<Pose2d> poses;  // Where the robot was at each period, before its command.
   cv::Point2d xy{0, 0};
   double yaw = 0;
 
@@ -46,6 +47,7 @@ struct Walk {
       in.odometry_xy_m = xy;
       in.scan_pose = Pose2d{xy.x, xy.y, yaw};
       if (k == 0) in.events.command = UserCommand::kStart;
+      poses.push_back({xy.x, xy.y, yaw});
       const ControlOutput out = c.Update(std::chrono::milliseconds(100 * k), in);
       outputs.push_back(out);
       const BodyVelocity b = ToBodyVelocity(out.command);
@@ -299,6 +301,55 @@ TEST(GuideControllerWayPast, TheWayPastIsTheSameWhereverOdometryBegan) {
                             << odometry.yaw_rad << " rad";
     EXPECT_EQ(there.avoiding, 0);
   }
+}
+
+// The user beside the robot as the handle holds them, until they have heard "follow behind
+// me" and stepped behind (a second later): how near do they come to what the laser sees?
+double UserNearestWhileBeside(const Walk& w) {
+  const PassingOptions& o = w.options.passing;
+  double nearest = 1e9;
+  std::optional<std::size_t> asked;
+  for (std::size_t k = 0; k < w.outputs.size(); ++k) {
+    if (!asked && w.outputs[k].single_file) asked = k;
+    if (asked && static_cast<double>(k - *asked) * w.options.period_s >= 1.0) break;
+    const cv::Point2d user = UserBesidePlace(w.poses[k], o);
+    double clear = w.half_width - std::abs(user.y);
+    for (const Disc& d : w.obstacles) clear = std::min(clear, cv::norm(user - d.centre) - d.radius);
+    nearest = std::min(nearest, clear - o.user_width_m / 2);
+  }
+  return nearest;
+}
+
+TEST(GuideControllerUserRoom, APillarAtTheUsersShoulderAtTheStartHoldsTheRobotTillTheyAreBehind) {
+  // A 1.7 m corridor: beside the robot on the middle, the user has 0.15 m to the right wall. A
+  // pillar stands out 0.16 m from that wall just ahead of their shoulder: even a creep forward
+  // would bring them to it. The robot asks them behind and does not move until they are.
+  Walk w;
+  w.half_width = 0.85;
+  w.obstacles = {{{0.2, -0.85}, 0.16}};
+  w.Run(20);
+  EXPECT_EQ(w.Said(WayEvent::kSingleFile), 1);
+  EXPECT_GE(UserNearestWhileBeside(w), w.options.passing.min_clearance_m - 0.03);
+  EXPECT_GT(w.xy.x, 2.0);  // And then on, past it.
+}
+
+TEST(GuideControllerUserRoom, APillarOnTheUsersSideAheadIsSaidBeforeTheyReachIt) {
+  Walk w;
+  w.half_width = 0.85;
+  w.obstacles = {{{3.0, -0.85}, 0.16}};
+  w.Run(40);
+  EXPECT_GE(UserNearestWhileBeside(w), w.options.passing.min_clearance_m - 0.03);
+  EXPECT_GT(w.xy.x, 6.0);
+  // Beside again once past it.
+  EXPECT_FALSE(w.outputs.back().single_file);
+}
+
+TEST(GuideControllerUserRoom, AnEmptyCorridorWithRoomForTheUserNeverAsksThemBehind) {
+  Walk w;
+  w.half_width = 0.85;  // 0.15 m between the user and the wall: enough.
+  w.Run(30);
+  EXPECT_EQ(w.Said(WayEvent::kSingleFile), 0);
+  EXPECT_GT(w.xy.x, 8.0);
 }
 
 }  // namespace
