@@ -28,6 +28,11 @@ nlohmann::json ResultJson(const SimResult& r) {
   j["collisions"] = r.collisions;
   j["min_clearance_m"] = r.min_clearance_m > 1e8 ? nlohmann::json(nullptr)
                                                  : nlohmann::json(Round(r.min_clearance_m, 0.001));
+  if (r.min_clearance_m < 1e8) {
+    j["min_clearance_where"] = {{"t_s", Round(r.min_clearance_t_s, 0.01)},
+                                {"x_m", Round(r.min_clearance_at_m.x, 0.01)},
+                                {"y_m", Round(r.min_clearance_at_m.y, 0.01)}};
+  }
   j["min_wall_clearance_m"] = Round(r.min_wall_clearance_m, 0.001);
   j["min_user_clearance_m"] = Round(r.min_user_clearance_m, 0.001);
   j["min_user_clearance_where"] = {{"t_s", Round(r.min_user_clearance_t_s, 0.01)},
@@ -229,12 +234,14 @@ int RunSimCommand(const SimCommandArgs& args, std::ostream& out, std::ostream& e
   }
   if (args.trace_path) {
     std::ofstream csv(*args.trace_path);
-    csv << "t_s,x_m,y_m,heading_deg,state,speed_mps\n";
+    csv << "t_s,x_m,y_m,heading_deg,state,speed_mps,user_x_m,user_y_m,user_behind,"
+           "user_clearance_m\n";
     for (const auto& t : result.trace) {
-      char row[160];
-      std::snprintf(row, sizeof row, "%.2f,%.3f,%.3f,%.1f,%s,%.3f\n", t.t_s, t.pose.x_m, t.pose.y_m,
-                    t.pose.yaw_rad * 180 / 3.14159265358979323846, nav::ToString(t.state),
-                    t.speed_mps);
+      char row[200];
+      std::snprintf(row, sizeof row, "%.2f,%.3f,%.3f,%.1f,%s,%.3f,%.3f,%.3f,%d,%.3f\n", t.t_s,
+                    t.pose.x_m, t.pose.y_m, t.pose.yaw_rad * 180 / 3.14159265358979323846,
+                    nav::ToString(t.state), t.speed_mps, t.user_m.x, t.user_m.y,
+                    t.single_file ? 1 : 0, t.user_clearance_m);
       csv << row;
     }
     if (!csv.flush()) {

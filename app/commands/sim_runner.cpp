@@ -166,7 +166,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   const devices::sim::UserModel user_model{.side = walk.user_side,
                                            .radius_m = walk.user_width_m / 2,
                                            .beside_m = walk.user_beside_m,
-                                           .behind_m = walk.user_behind_m};
+                                           .behind_m = walk.user_behind_m,
+                                           .robot_radius_m = robot_radius_m};
   // Where there is no room beside the robot at the start, the user stands behind it (until
   // the robot's way leaves them room: then they step beside, unless asked to stay behind).
   const bool start_behind =
@@ -191,8 +192,12 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     const double t = b.sim_time_s;
     res.distance_m += std::hypot(pose.x_m - last.x_m, pose.y_m - last.y_m);
     last = pose;
-    res.min_clearance_m = std::min(res.min_clearance_m,
-                                   world.Clearance({pose.x_m, pose.y_m}, robot_radius_m, t, true));
+    const double clear = world.Clearance({pose.x_m, pose.y_m}, robot_radius_m, t, true);
+    if (clear < res.min_clearance_m) {
+      res.min_clearance_m = clear;
+      res.min_clearance_t_s = t;
+      res.min_clearance_at_m = {pose.x_m, pose.y_m};
+    }
     res.min_wall_clearance_m = std::min(res.min_wall_clearance_m,
                                         world.WallClearance({pose.x_m, pose.y_m}, robot_radius_m));
     if (b.bump && !touching) ++res.collisions;
@@ -251,7 +256,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     }
     single_file_asked = s.single_file;
     if (options.keep_trace) {
-      res.trace.push_back({t, pose, s.state, s.speed_mps, user.position(), user.single_file()});
+      res.trace.push_back({t, pose, s.state, s.speed_mps, user.position(), user.single_file(),
+                           world.Clearance(user.position(), user.model().radius_m, t, false)});
     }
     if (on_map) return;  // Heading and lateral place are a straight corridor's measures.
     const double heading_deg = pose.yaw_rad * 180 / std::numbers::pi;

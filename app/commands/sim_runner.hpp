@@ -31,6 +31,7 @@ struct SimTraceSample {
   double speed_mps;
   cv::Point2d user_m;  // The user's centre (UserBody).
   bool single_file;    // The user walks behind the robot.
+  double user_clearance_m;  // From the user's body to the nearest wall, thing or person.
 };
 
 struct SimResult {
@@ -40,6 +41,8 @@ struct SimResult {
   double distance_m = 0;              // Path length driven.
   int collisions = 0;                 // Contacts begun (bumper closing).
   double min_clearance_m = 1e9;       // Robot body to the nearest obstacle surface.
+  double min_clearance_t_s = 0;       // When, and where the robot was.
+  cv::Point2d min_clearance_at_m;
   double min_wall_clearance_m = 1e9;  // Robot body to the walls (corridor) or facades.
   // The user, a disc of user_width_m held by the handle beside the robot (or following behind
   // it when asked: devices/sim/user_body.hpp): to the nearest wall, obstacle or person;

@@ -3,7 +3,8 @@
 // centre and `behind_m` back); told to follow in single file they fall in behind, walking where
 // the robot walked (`follow_m` back along its path), and come back beside when told. A person
 // takes a moment to do what they hear (`react_s`) and steps at most `walk_mps`: the swing of a
-// turn on the spot and the move from beside to behind are walked, not jumped.
+// turn on the spot and the move from beside to behind are walked, not jumped, and round the
+// robot's body, not through it.
 #pragma once
 
 #include <deque>
@@ -22,6 +23,7 @@ struct UserModel {
   double follow_m = 0.75;  // In single file: this far behind along the robot's path.
   double walk_mps = 1.5;   // Fastest step to keep their place.
   double react_s = 1.0;    // From being told to doing it.
+  double robot_radius_m = 0.17;  // They walk round the robot, never through it.
 };
 
 class UserBody {
@@ -51,6 +53,7 @@ class UserBody {
   double last_t_s_ = 0;
   bool started_ = false;
   std::deque<cv::Point2d> trail_;  // The robot's centre, newest first, every kTrailStepM.
+  double trail_yaw_ = 0;           // The robot's heading at the newest.
 };
 
 }  // namespace idog::devices::sim

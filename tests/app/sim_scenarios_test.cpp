@@ -44,9 +44,9 @@ struct Expect {
   int going_around = -1;  // How many times "Going around ..." is said; -1: not checked.
   // The turns asked for and made, in order: "L", "R", "U" each (issue 13); null: not checked.
   const char* turns = nullptr;
-  // The user's body never touches a wall, a thing or a person. Not yet where it is false: the
-  // CSAIL plan's narrow start (the robot turns toward its line while the user falls in behind)
-  // and someone walking down the middle passing the user in single file.
+  // The user's body never touches a wall, a thing or a person. Not yet where it is false:
+  // someone walking down the middle passes the user following in single file, who is still
+  // crossing to the robot's side behind it.
   bool user_clear = true;
 };
 
@@ -160,19 +160,19 @@ const Expect kShipped[] = {
         Expect{"freiburg_corridor.toml", false, true, {}},
         // A thin thing in the middle of it (issue 42): past it, the user behind.
         Expect{"freiburg_thing_in_middle.toml", false, true, {}},
-        Expect{"csail_corridor.toml", false, true, {}, -1, nullptr, false},
+        Expect{"csail_corridor.toml", false, true, {}},
         // Turns the user asks for at junctions (the Intel lab's north corridor: the right where
         // it opens into a hall, held short there by a pillar at the corner).
         Expect{"intel_corridor.toml", false, true, {}, -1, "R"},
         Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
-        Expect{"csail_junctions.toml", false, true, {}, -1, "LR", false},
+        Expect{"csail_junctions.toml", false, true, {}, -1, "LR"},
         // Where the corridor steps sideways: left, and right again at once.
         Expect{"csail_jog.toml", false, true, {}, -1, "LR"},
         // And with people and things on the way (issue 13's route with issue 12's obstacles).
         Expect{"intel_loop_people.toml", false, true, {}, -1, "LLL"},
         // Turned round on the way (a left hold) and asked at corners: five on CSAIL, three on
         // Freiburg 079 (one corridor, one side passage wide enough to turn into).
-        Expect{"csail_there_and_back.toml", false, true, {}, -1, "LRULL", false},
+        Expect{"csail_there_and_back.toml", false, true, {}, -1, "LRULL"},
         Expect{"freiburg_turns.toml", false, true, {}, -1, "UUR"},
         // The same route with a box where the corridor-band search stood "blocked" (issue 42):
         // past it by the way in the laser's free space.

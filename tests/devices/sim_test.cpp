@@ -71,6 +71,30 @@ TEST(SimUser, WalksBesideFallsInBehindWhenToldAndComesBackBeside) {
   EXPECT_NEAR(follower.position().y, 0.15, 0.02);
 }
 
+TEST(SimUser, FollowingBehindTheyAreSwungRoundByATurnOnTheSpotNotWalkedThroughTheRobot) {
+  const UserModel m;
+  RobotPose r{0, 0, 0};
+  UserBody user(m, r, true);
+  double nearest = 1e9;
+  for (int k = 1; k <= 1200; ++k) {
+    const double t = k * 0.01;
+    if (t < 4) {
+      r.x_m = 0.3 * t;  // Along x to (1.2, 0),
+    } else if (t < 7) {
+      r.yaw_rad = std::numbers::pi * (t - 4) / 3;  // round on the spot,
+    } else {
+      r.yaw_rad = std::numbers::pi;
+      r.x_m = 1.2 - 0.3 * (t - 7);  // and back.
+    }
+    user.Step(t, r, true);
+    nearest = std::min(nearest, cv::norm(user.position() - cv::Point2d(r.x_m, r.y_m)));
+  }
+  // Never through the robot's body; behind it on the way back, not ahead on the way it came.
+  EXPECT_GE(nearest, m.robot_radius_m + m.radius_m);
+  EXPECT_NEAR(user.position().x, r.x_m + m.follow_m, 0.05);
+  EXPECT_NEAR(user.position().y, 0.0, 0.05);
+}
+
 TEST(SimLidar, MeasuresTheWallsAndTheEndOfTheCorridor) {
   World w = Corridor(2.4, 4.0);
   LidarModel m;
