@@ -80,6 +80,25 @@ add_subdirectory(accessibility)
 add_subdirectory(app)
 add_subdirectory(tools)
 
+# A Debian package of what `cmake --install` installs, under /usr: `cpack -G DEB` in the build
+# folder (tests/install/debian-package.sh builds one and runs it from /). Stripped (3.4 MB for
+# the 121 MB of a RelWithDebInfo build's idog); the libraries it needs found by dpkg-shlibdeps.
+set(CPACK_PACKAGE_NAME idog)
+set(CPACK_PACKAGE_VENDOR "The iDog authors")
+set(CPACK_PACKAGE_CONTACT "iDog developers <dev@idog.invalid>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Guide robot for blind and low-vision people")
+set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "espeak-ng-data")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "alsa-utils")
+set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)
+set(CPACK_GENERATOR DEB)
+include(CPack)
+
 if(IDOG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -63,8 +63,8 @@ std::string At(const toml::table& top, const std::string& source,
 // One reader per section, each filling the options that section sets; a rule within a section
 // is checked in its reader, a rule between sections in ParseConfig after all are read.
 
-// A device named by its path: the path from the root ("dev/idog-lidar" would be looked for in
-// whatever folder iDog was started from), or one of the words that are not paths.
+// A device named by its path: the path from the root (a device is never in the config's
+// folder: "dev/idog-lidar" is a slash left out), or one of the words that are not paths.
 void DevicePath(TableReader& r, const char* key, const std::string& value,
                 std::initializer_list<const char*> words, const std::string& allowed) {
   for (const char* w : words) {
@@ -72,7 +72,7 @@ void DevicePath(TableReader& r, const char* key, const std::string& value,
   }
   if (value.empty() || value.front() == '/') return;
   const std::string guess = value.rfind("dev/", 0) == 0 ? "/" + value : "/dev/" + value;
-  r.Error(key, "is \"" + value + "\", a path from the folder iDog starts in; allowed: " + allowed +
+  r.Error(key, "is \"" + value + "\", not a path from the root; allowed: " + allowed +
                    " (did you mean \"" + guess + "\"?)");
 }
 
@@ -367,7 +367,23 @@ bool ViewConfig::Parse(std::string& host, int& port) const {
   return true;
 }
 
-ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
+// The files a config names, written relative, are in the config's own folder (where the
+// caregiver put the config and what goes with it), wherever iDog is started from.
+void ResolvePaths(Config& c, const std::filesystem::path& folder) {
+  if (folder.empty()) return;
+  const bool camera_file = c.camera.source != "sim" &&
+                           c.camera.source.find_first_not_of("0123456789") != std::string::npos;
+  if (camera_file) c.camera.source = ResolveFrom(folder, c.camera.source);
+  c.audio.sink = ResolveSoundOutput(folder, c.audio.sink);
+  c.audio.fallback = ResolveSoundOutput(folder, c.audio.fallback);
+  for (std::string* p : {&c.audio.messages, &c.audio.earcons, &c.sim.scenario, &c.lcm.key_file,
+                         &c.view.token_file}) {
+    *p = ResolveFrom(folder, *p);
+  }
+}
+
+ConfigLoad ParseConfig(const std::string& text, const std::string& source,
+                       const std::filesystem::path& folder) {
   ConfigLoad load;
   auto& errors = load.errors;
   const std::optional<toml::table> parsed = devices::ParseToml(text, source, errors);
@@ -382,23 +398,29 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source) {
     }
   }
   top.RejectUnknown();
+  ResolvePaths(c, folder);
   // Rules between sections.
-  // Files the config names: each a regular file of its kind's size, when it exists (a missing
-  // one is said where it is used); and the live view's token is never the bus's key, which
-  // would then travel to every browser that authenticates.
+  // Files the config names: each a regular file of its kind's size; the simulated world's
+  // scenario there when the robot is simulated (it is what runs), the keys when they exist
+  // (made later with `idog keygen`; a missing one is said where it is used); and the live
+  // view's token is never the bus's key, which would then travel to every browser that
+  // authenticates.
   const struct {
     const std::string& path;
     const char* key;
     const char* what;
     std::uintmax_t max_bytes;
+    bool may_be_missing;
   } files[] = {
-      {c.sim.scenario, "sim.scenario", "scenario file", devices::sim::kMaxScenarioBytes},
-      {c.lcm.key_file, "lcm.key_file", "key file", 4096},
-      {c.view.token_file, "view.token_file", "token file", 4096},
+      {c.sim.scenario, "sim.scenario", "scenario file", devices::sim::kMaxScenarioBytes,
+       c.robot.port != "sim"},
+      {c.lcm.key_file, "lcm.key_file", "key file", 4096, true},
+      {c.view.token_file, "view.token_file", "token file", 4096, true},
   };
   for (const auto& f : files) {
     if (f.path.empty()) continue;
-    if (const std::string p = devices::SmallFileProblem(f.path, f.max_bytes, f.what, true);
+    if (const std::string p =
+            devices::SmallFileProblem(f.path, f.max_bytes, f.what, f.may_be_missing);
         !p.empty()) {
       errors.push_back(At(*parsed, source, {f.key}) + "'" + f.key + "': " + p);
     }
@@ -499,11 +521,12 @@ ConfigLoad LoadConfig(const std::string& path) {
   if (table && table->empty()) {
     load.errors.push_back(path +
                           ": the config file sets nothing (it is empty, or holds only notes); "
-                          "copy config/real-robot.example.toml for a robot, or "
-                          "config/idog.toml for the simulated world");
+                          "copy " + (DataDir() / "config/real-robot.example.toml").string() +
+                          " for a robot, or " + (DataDir() / "config/idog.toml").string() +
+                          " for the simulated world");
     return load;
   }
-  return ParseConfig(ss.str(), path);
+  return ParseConfig(ss.str(), path, std::filesystem::absolute(path, ec).parent_path());
 }
 
 }  // namespace idog::app

@@ -4,12 +4,14 @@
 // errors are listed. `idog config check FILE` runs only this.
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "accessibility/speech_synth.hpp"
+#include "app/paths.hpp"
 #include "nav_core/common/geometry.hpp"
 #include "nav_core/guide/guide_controller.hpp"
 #include "nav_core/laser/laser_scan.hpp"
@@ -68,10 +70,11 @@ struct HandleConfig {
 
 struct AudioConfig {
   std::string sink = "default";                      // "default", an ALSA device, or "wav:PATH".
-  std::string fallback = "wav:out/idog-speech.wav";  // Used when `sink` cannot open; "" = silence.
+  // Used when `sink` cannot open; "" = silence. By default a WAV in iDog's state folder.
+  std::string fallback = "wav:" + (StateDir() / "idog-speech.wav").string();
   access::VoiceOptions voice;
   std::string messages;  // A message file replacing the English texts; "" = none.
-  std::string earcons = "sounds";
+  std::string earcons = (DataDir() / "sounds").string();
 };
 
 struct SafetyConfig {
@@ -87,7 +90,7 @@ struct GuideConfig {
 };
 
 struct SimConfig {
-  std::string scenario = "config/scenarios/straight_offset.toml";
+  std::string scenario = (DataDir() / "config/scenarios/straight_offset.toml").string();
 };
 
 // The LCM bus for `idog daemon` (modules in separate processes, maybe on separate machines).
@@ -132,7 +135,11 @@ struct ConfigLoad {
   std::vector<std::string> errors;  // "FILE:LINE:COLUMN: 'table.key' ...", all of them.
 };
 
+// A relative path the file writes (a file it reads, a WAV it writes) is from the file's own
+// folder; one it leaves out is the default above (the shipped data, iDog's state folder).
 ConfigLoad LoadConfig(const std::string& path);
-ConfigLoad ParseConfig(const std::string& toml_text, const std::string& source);
+// The same from text; relative paths from `folder` when it is given, else as written.
+ConfigLoad ParseConfig(const std::string& toml_text, const std::string& source,
+                       const std::filesystem::path& folder = {});
 
 }  // namespace idog::app

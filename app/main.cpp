@@ -13,7 +13,22 @@
 #include "app/commands/selftest.hpp"
 #include "app/commands/sim_command.hpp"
 #include "app/commands/vp_command.hpp"
+#include "app/paths.hpp"
 #include "devices/create/crash_stop.hpp"
+
+namespace {
+constexpr const char* kConfigHelp =
+    "Config file (TOML); default: the first of ~/.config/idog/idog.toml, /etc/idog/idog.toml "
+    "and the shipped simulated world";
+
+// The config named, or the one found (app/paths.hpp); which, on stderr, when it was looked for.
+std::string ConfigToUse(const std::string& given) {
+  if (!given.empty()) return given;
+  std::string found = idog::app::DefaultConfigPath();
+  std::cerr << "idog: config " << found << "\n";
+  return found;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   using idog::app::VpCommandArgs;
@@ -68,24 +83,24 @@ int main(int argc, char** argv) {
                       "Write the camera frames with the vision overlay (AVI)");
   sim_cmd->add_flag("--realtime", sim.realtime, "Pace the run to the wall clock");
 
-  std::string run_config = "config/idog.toml";
+  std::string run_config;
   std::optional<double> run_duration;
   CLI::App* run_cmd = app.add_subcommand(
       "run", "Guide: the whole robot, from the config (default: the simulated world)");
-  run_cmd->add_option("--config", run_config, "Config file (TOML); default config/idog.toml");
+  run_cmd->add_option("--config", run_config, kConfigHelp);
   run_cmd->add_option("--duration", run_duration, "Stop after this many seconds");
   std::string run_record;
   run_cmd->add_option("--record", run_record,
                       "Keep the session in this folder: frames, scans, commands, events");
 
   idog::app::DaemonOptions daemon;
-  std::string daemon_config = "config/idog.toml";
+  std::string daemon_config;
   CLI::App* daemon_cmd = app.add_subcommand(
       "daemon", "Run one module in this process, talking to the others over LCM");
   daemon_cmd
       ->add_option("module", daemon.module, "vision, laser, controller, robot, handle or speech")
       ->required();
-  daemon_cmd->add_option("--config", daemon_config, "Config file (TOML); default config/idog.toml");
+  daemon_cmd->add_option("--config", daemon_config, kConfigHelp);
   daemon_cmd->add_option("--duration", daemon.duration_s, "Stop after this many seconds");
   daemon_cmd->add_flag("--replay", daemon.replay,
                        "Take a recorded session (lcm-logplayer): accept its old timestamps");
@@ -94,13 +109,16 @@ int main(int argc, char** argv) {
   CLI::App* keygen_cmd = app.add_subcommand(
       "keygen", "Make a new key file for the LCM bus (mode 0600; share it with every machine)");
   keygen_cmd->add_option("file", key_file, "The key file to create")->required();
+  std::string key_owner;
+  keygen_cmd->add_option("--owner", key_owner,
+                         "Give it to this user (USER or USER:GROUP), e.g. the service's: idog");
 
-  std::string selftest_config = "config/idog.toml";
+  std::string selftest_config;
   bool selftest_json = false;
   CLI::App* selftest_cmd =
       app.add_subcommand("selftest", "Check every configured device and pipeline, headless");
   selftest_cmd->add_option("--config", selftest_config,
-                           "Config file (TOML); default config/idog.toml");
+                           kConfigHelp);
   selftest_cmd->add_flag("--json", selftest_json,
                          "One JSON object: {passed, checks: [{name, passed, detail, ms}]}");
   bool selftest_daemon = false;
@@ -158,21 +176,22 @@ int main(int argc, char** argv) {
     idog::app::RunOptions options;
     options.duration_s = run_duration;
     options.record_dir = run_record;
-    return idog::app::RunGuide(run_config, options, std::cout, std::cerr);
+    return idog::app::RunGuide(ConfigToUse(run_config), options, std::cout, std::cerr);
   }
   if (daemon_cmd->parsed())
-    return idog::app::RunDaemon(daemon_config, daemon, std::cout, std::cerr);
+    return idog::app::RunDaemon(ConfigToUse(daemon_config), daemon, std::cout, std::cerr);
   if (keygen_cmd->parsed()) {
-    if (const auto s = idog::app::MakeKeyFile(key_file); !s.ok()) {
+    if (const auto s = idog::app::MakeKeyFile(key_file, key_owner); !s.ok()) {
       std::cerr << "idog: " << s.message() << "\n";
       return 1;
     }
     std::cout << "idog: wrote a new key to " << key_file
+              << (key_owner.empty() ? "" : ", readable only by " + key_owner)
               << "; copy it to every machine of the robot, readable only by the service user\n";
     return 0;
   }
   if (selftest_cmd->parsed())
-    return idog::app::RunSelftest(selftest_config, selftest_json, std::cout, std::cerr,
+    return idog::app::RunSelftest(ConfigToUse(selftest_config), selftest_json, std::cout, std::cerr,
                                   selftest_daemon);
   if (stop_cmd->parsed()) {
     return idog::app::RunBaseStop({stop_port, stop_config, stop_module, stop_mode}, std::cout,

@@ -145,7 +145,9 @@ target_compile_definitions(sim_scenario_tests PRIVATE IDOG_SCENARIO_DIR="${PROJE
 gtest_discover_tests(sim_scenario_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The idog vp command, called in-process and as the real program.
-add_executable(app_tests app/calibrate_test.cpp app/config_test.cpp app/log_limiter_test.cpp app/vp_command_test.cpp)
+add_executable(app_tests app/calibrate_test.cpp app/config_test.cpp app/keygen_test.cpp
+                         app/log_limiter_test.cpp app/paths_test.cpp
+                         app/vp_command_test.cpp)
 target_link_libraries(app_tests PRIVATE idog_app_commands idog_test_support idog_opencv_io
                                         nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
 target_compile_definitions(app_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>" IDOG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
@@ -169,4 +171,19 @@ endif()
 
 if(IDOG_FUZZ)
   add_subdirectory(fuzz)
+endif()
+
+# The installed program from / (cmake --install into a fresh prefix): its data found from its
+# own place, a user's config before the shipped one, relative paths from the config's folder.
+add_test(NAME installed_from_root
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/installed-from-root.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(installed_from_root PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+
+# The Debian package (cpack -G DEB) of the release build, unpacked and run from /; not for the
+# sanitizer build, whose binaries are not what ships.
+find_program(IDOG_DPKG_DEB dpkg-deb)
+if(NOT IDOG_SANITIZE AND IDOG_DPKG_DEB)
+  add_test(NAME debian_package
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/debian-package.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(debian_package PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 endif()

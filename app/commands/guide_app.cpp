@@ -1,6 +1,11 @@
 #include "app/commands/guide_app.hpp"
 
+#include <grp.h>
+#include <pwd.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 
@@ -252,7 +257,37 @@ int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log) 
   return 0;
 }
 
-Status MakeKeyFile(const std::string& path) { return lcmbus::WriteNewKey(path); }
+Status MakeKeyFile(const std::string& path, const std::string& owner) {
+  uid_t uid = 0;
+  gid_t gid = 0;
+  if (!owner.empty()) {
+    // Who, before anything is written: a name that is not there leaves no key behind.
+    const std::size_t colon = owner.find(':');
+    const std::string user = owner.substr(0, colon);
+    const passwd* pw = ::getpwnam(user.c_str());
+    if (pw == nullptr) {
+      return Status::Error("there is no user \"" + user +
+                           "\" to give the key to (make the service's user first: useradd)");
+    }
+    uid = pw->pw_uid;
+    gid = pw->pw_gid;
+    if (colon != std::string::npos) {
+      const std::string group_name = owner.substr(colon + 1);
+      const struct group* gr = ::getgrnam(group_name.c_str());
+      if (gr == nullptr) return Status::Error("there is no group \"" + group_name + "\"");
+      gid = gr->gr_gid;
+    }
+  }
+  if (const Status s = lcmbus::WriteNewKey(path); !s.ok()) return s;
+  if (!owner.empty() && ::chown(path.c_str(), uid, gid) != 0) {
+    const int err = errno;
+    ::unlink(path.c_str());
+    return Status::Error("cannot give " + path + " to " + owner + ": " + std::strerror(err) +
+                         (err == EPERM ? " (only root can: run it with sudo)" : "") +
+                         "; no key was left");
+  }
+  return Status::Ok();
+}
 
 int RunDaemon(const std::string& config_path, const DaemonOptions& options, std::ostream& out,
               std::ostream& log) {

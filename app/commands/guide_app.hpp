@@ -90,8 +90,10 @@ struct BaseStopArgs {
 // `idog base-stop`: the stop sequence to the base's port, from outside (ExecStopPost=).
 int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log);
 
-// `idog keygen FILE`.
-Status MakeKeyFile(const std::string& path);
+// `idog keygen FILE [--owner USER[:GROUP]]`: a new key, readable only by its owner (mode
+// 0600); with an owner, given to that user (and group: else the user's own), so that the
+// service's user can read a key root made. A key that cannot be given is not left behind.
+Status MakeKeyFile(const std::string& path, const std::string& owner = {});
 // `idog daemon MODULE`: one module in this process, the others reached over LCM.
 int RunDaemon(const std::string& config_path, const DaemonOptions& options, std::ostream& out,
               std::ostream& log);

@@ -325,7 +325,9 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
   const ConfigLoad load = LoadConfig(config_path);
   checks.push_back({"config", load.config.has_value(),
                     load.config ? config_path + " is valid"
-                                : std::to_string(load.errors.size()) + " errors: " + load.errors[0],
+                    : load.errors.size() == 1
+                        ? "an error: " + load.errors[0]
+                        : std::to_string(load.errors.size()) + " errors, the first: " + load.errors[0],
                     0});
   if (!load.config) {
     err << "idog selftest: the config " << config_path << " has errors:\n";

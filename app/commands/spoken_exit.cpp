@@ -8,6 +8,7 @@
 
 #include "accessibility/earcons.hpp"
 #include "accessibility/speech_synth.hpp"
+#include "app/paths.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/common/small_file.hpp"
 
@@ -17,7 +18,8 @@ namespace {
 // The [audio] keys that can be read from a file with errors elsewhere: each only when it is
 // there with the right type (a broken file gives the defaults).
 struct Audio {
-  std::vector<std::string> outputs = {"default", "wav:out/idog-speech.wav"};
+  std::vector<std::string> outputs = {"default",
+                                      "wav:" + (StateDir() / "idog-speech.wav").string()};
   access::VoiceOptions voice;
   std::string messages;
 };
@@ -37,14 +39,17 @@ Audio ReadAudio(const std::string& config_path) {
     if (const auto* s = t.at_path(std::string("audio.") + key).as_string()) return s->get();
     return std::nullopt;
   };
+  // Relative paths from the config's own folder, as the config reader takes them.
+  std::error_code ec;
+  const std::filesystem::path folder = std::filesystem::absolute(config_path, ec).parent_path();
   const auto sink = str("sink"), fallback = str("fallback");
-  if (sink && !sink->empty()) a.outputs[0] = *sink;
-  if (fallback) a.outputs[1] = *fallback;
+  if (sink && !sink->empty()) a.outputs[0] = ResolveSoundOutput(folder, *sink);
+  if (fallback) a.outputs[1] = ResolveSoundOutput(folder, *fallback);
   if (const auto v = str("voice"); v && access::VoiceProblem(*v).empty()) a.voice.voice = *v;
   if (const auto* r = t.at_path("audio.rate_wpm").as_integer();
       r && r->get() >= 80 && r->get() <= 450)
     a.voice.rate_wpm = static_cast<int>(r->get());
-  if (const auto m = str("messages")) a.messages = *m;
+  if (const auto m = str("messages")) a.messages = ResolveFrom(folder, *m);
   return a;
 }
 

@@ -1,7 +1,7 @@
 // What a blind user hears when iDog will not start: under a service (Restart=on-failure) the
 // log is read by nobody beside them. The "refused" earcon and the message, through the sound
 // output the config names (its [audio] sink, then its fallback) as far as the file can be read,
-// or the default device, then out/idog-speech.wav.
+// or the default device, then idog-speech.wav in the state folder (app/paths.hpp).
 #pragma once
 
 #include <string>

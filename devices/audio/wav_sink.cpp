@@ -9,8 +9,8 @@ namespace idog::devices::audio {
 
 Status WavSink::Open(const AudioFormat& format) {
   Close();
-  // The folder is made if it is missing (the shipped fallback is out/idog-speech.wav, and
-  // `idog run` from a fresh folder had no speech at all); if it cannot be, sf_open says why.
+  // The folder is made if it is missing (the default fallback is in iDog's state folder, which
+  // a fresh account does not have yet); if it cannot be, sf_open says why.
   const std::filesystem::path parent = std::filesystem::path(path_).parent_path();
   if (!parent.empty()) {
     std::error_code ignored;

@@ -138,8 +138,7 @@ TEST(Earcons, AFileAtTheWrongRateIsRefusedWithItsName) {
 }
 
 TEST(WavSink, MakesTheFolderItWritesInto) {
-  // The shipped fallback is out/idog-speech.wav: run from a folder with no out/, there was no
-  // speech at all.
+  // The default fallback is in iDog's state folder, which a fresh account does not have.
   const std::string dir = TempPath("wav_folder");
   fs::remove_all(dir);
   devices::audio::WavSink w(dir + "/out/speech.wav");

@@ -237,10 +237,10 @@ TEST(Config, TheMistakesACaregiverMakesAreCaught) {
       "m.toml:3:17: 'handle.gestures.main.click3' must name an action: \"start\", \"stop\", "
       "\"faster\", \"slower\", \"mute\", \"why\", \"status\", \"release\", \"turn_left\", "
       "\"turn_right\", \"turn_around\" or \"check\"",
-      "m.toml:5:8: 'lidar.port' is \"dev/idog-lidar\", a path from the folder iDog starts in; "
+      "m.toml:5:8: 'lidar.port' is \"dev/idog-lidar\", not a path from the root; "
       "allowed: \"sim\" or the laser's serial port (/dev/idog-lidar) (did you mean "
       "\"/dev/idog-lidar\"?)",
-      "m.toml:7:8: 'robot.port' is \"ttyUSB0\", a path from the folder iDog starts in",
+      "m.toml:7:8: 'robot.port' is \"ttyUSB0\", not a path from the root",
       "(did you mean \"/dev/ttyUSB0\"?)",
       "m.toml:10:10: 'handle.device' is \"input/idog-handle\"",
       "(did you mean \"/dev/input/idog-handle\"?)",

@@ -571,23 +571,27 @@ TEST_F(Run, SelftestOfASimulatedLaserWithoutItsScenarioReportsIt) {
                             (dir_ / "missing.toml").string() + "\"\n");
   const std::string out = (dir_ / "out.json").string();
   const int rc = std::system(
-      (std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + out + " 2>&1")
+      (std::string(IDOG_BINARY) + " selftest --json --config " + cfg + " > " + out + " 2> /dev/null")
           .c_str());
   ASSERT_TRUE(WIFEXITED(rc)) << "ended by a signal";
-  EXPECT_EQ(WEXITSTATUS(rc), 1);
+  EXPECT_EQ(WEXITSTATUS(rc), 2);  // An invalid config, as config check says.
   std::ifstream in(out);
   std::stringstream ss;
   ss << in.rdbuf();
   const nlohmann::json j = nlohmann::json::parse(ss.str().substr(0, ss.str().find('\n')));
-  bool lidar_said = false;
+  // The simulated world is what would run: its missing scenario is the config's mistake, said
+  // with its line and where it was looked for, before any device is tried.
+  bool config_said = false;
   for (const auto& c : j.at("checks")) {
-    if (c.at("name") == "lidar") {
+    if (c.at("name") == "config") {
       EXPECT_FALSE(c.at("passed").get<bool>());
-      EXPECT_NE(c.at("detail").get<std::string>().find("missing.toml"), std::string::npos) << c;
-      lidar_said = true;
+      EXPECT_NE(c.at("detail").get<std::string>().find("an error: "), std::string::npos) << c;
+      EXPECT_NE(c.at("detail").get<std::string>().find((dir_ / "missing.toml").string()),
+                std::string::npos) << c;
+      config_said = true;
     }
   }
-  EXPECT_TRUE(lidar_said) << ss.str();
+  EXPECT_TRUE(config_said) << ss.str();
 }
 
 TEST_F(Run, SelftestOfAnInvalidConfigFails) {

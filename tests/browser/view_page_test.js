@@ -53,7 +53,7 @@ const shipped = fs.readFileSync(path.join(repo, 'config/idog.toml'), 'utf8');
 const config = shipped
   .replace(/^listen = .*$/m, 'listen = "127.0.0.1:0"\ntoken_file = "' + token + '"')
   .replace(/^sink = .*$/m, 'sink = "wav:' + path.join(dir, 'speech.wav') + '"')
-  .replace(/^scenario = "(.*)"$/m, (m, p) => 'scenario = "' + path.join(repo, p) + '"');
+  .replace(/^scenario = "(.*)"$/m, (m, p) => 'scenario = "' + path.join(repo, 'config', p) + '"');
 fs.writeFileSync(path.join(dir, 'idog.toml'), config);
 
 const child = spawn(idog, ['run', '--config', path.join(dir, 'idog.toml'), '--duration', '90'],
