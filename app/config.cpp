@@ -206,6 +206,7 @@ void ReadAudio(TableReader& r, Config& config) {
   r.Integer("volume", c.voice.volume, 0, 200);
   r.String("messages", c.messages, {});
   r.NonEmptyString("earcons", c.earcons, "the folder of earcon WAV files");
+  r.String("without_sound", c.without_sound, {"refuse", "guide"});
   SoundOutput(r, "sink", c.sink);
   SoundOutput(r, "fallback", c.fallback);
   if (const std::string why = access::VoiceProblem(c.voice.voice); !why.empty()) {

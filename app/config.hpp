@@ -75,6 +75,11 @@ struct AudioConfig {
   access::VoiceOptions voice;
   std::string messages;  // A message file replacing the English texts; "" = none.
   std::string earcons = (DataDir() / "sounds").string();
+  // A real robot whose sound output (`sink`) will not open: "refuse" to start (its user could
+  // not hear what it does, nor why it stops), or "guide" without speech (the handle's
+  // vibrations only). A WAV fallback is a record, not something the user hears. The
+  // simulated robot always goes on.
+  std::string without_sound = "refuse";
 };
 
 struct SafetyConfig {

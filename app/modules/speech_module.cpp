@@ -23,8 +23,17 @@ Status SpeechModule::Start() {
       std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.sink), audio.voice,
                                              &earcons_, access::AnnouncerOptions{}, on_error);
   if (const Status s = speech_->Start(); !s.ok()) {
-    ctx_.Log("speech", s.message());
     speech_.reset();
+    // A blind user who cannot hear the robot does not know what it does, nor why it stops.
+    if (ctx_.config.robot.port != "sim" && audio.without_sound == "refuse") {
+      const std::string why = s.message();
+      const bool ended = !why.empty() && (why.back() == '?' || why.back() == '.');
+      return Status::Error(why + (ended ? " " : ". ") +
+                           "A real robot does not guide someone who cannot hear it: connect "
+                           "the speaker or sound card (`aplay -l` lists them), or set [audio] "
+                           "without_sound = \"guide\" to guide with the handle's vibrations only");
+    }
+    ctx_.Log("speech", s.message());
     if (!audio.fallback.empty()) {
       ctx_.Log("speech", "speech goes to " + audio.fallback + " instead");
       speech_ = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.fallback),

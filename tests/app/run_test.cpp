@@ -239,6 +239,33 @@ TEST_F(Run, DevicesMissingAreSaidOnceInPlainWordsAndNeverFixed) {
   EXPECT_LT(count("\n"), 25) << log;
 }
 
+// A real robot whose sound output will not open does not start: its blind user could not hear
+// what it does, nor why it stops. Nothing is opened, nothing moves; the log says what to do.
+// Told to guide without sound, it does (the handle's vibrations, speech kept in the WAV).
+TEST_F(Run, ARealRobotWithoutSoundDoesNotStartUnlessToldToGuideWithoutIt) {
+  const std::string d = dir_.string();
+  const std::string devices = "[camera]\nsource = \"/dev/video97\"\n[lidar]\nport = \"" + d +
+                              "/lidar\"\n[robot]\nport = \"" + d + "/base\"\n[handle]\ndevice = \"" +
+                              d + "/handle\"\n[view]\nlisten = \"\"\n";
+  const std::string audio = "[audio]\nsink = \"idog_no_such_device\"\nfallback = \"wav:" + d +
+                            "/speech.wav\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n";
+  const std::string refuse = Write("refuse.toml", devices + audio);
+  EXPECT_NE(Wait(Spawn({"run", "--config", refuse, "--duration", "3"})), 0) << Log();
+  std::string log = Log();
+  EXPECT_NE(log.find("ALSA cannot open 'idog_no_such_device'"), std::string::npos) << log;
+  EXPECT_NE(log.find("A real robot does not guide someone who cannot hear it"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("without_sound = \"guide\""), std::string::npos) << log;
+  EXPECT_EQ(log.find("open failed"), std::string::npos) << log;  // No device was opened.
+  EXPECT_EQ(log.find("idle -> guiding"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(d + "/speech.wav"));
+  const std::string guide = Write("guide.toml", devices + audio + "without_sound = \"guide\"\n");
+  EXPECT_EQ(Wait(Spawn({"run", "--config", guide, "--duration", "3"})), 0) << Log();
+  log = Log();
+  EXPECT_NE(log.find("speech goes to wav:" + d + "/speech.wav instead"), std::string::npos) << log;
+  EXPECT_NE(log.find("robot base: open failed"), std::string::npos) << log;
+}
+
 // A base's port that was there for a moment of the run and is gone at its end (unplugged): the
 // base may have been driven and cannot be told to stop, so the guardian says so and the exit
 // is not 0. (Never there at all: nothing to stop, as above.)
