@@ -203,6 +203,10 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     if (b.bump && !touching) ++res.collisions;
     touching = b.bump;
     user.Step(t, pose, single_file_asked);
+    // The laser sees the user where they now are, as the real URG sees its user.
+    if (current.world.laser_sees_user) {
+      current.world.user = devices::sim::World::Body{user.position(), user.model().radius_m};
+    }
     const double user_clear = world.Clearance(user.position(), user.model().radius_m, t, false);
     if (user_clear < res.min_user_clearance_m) {
       res.min_user_clearance_m = user_clear;

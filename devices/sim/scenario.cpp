@@ -70,6 +70,7 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
       << "\nwall_height_m = " << Num(w.wall_height_m) << "\nsetback_m = " << Num(w.setback_m)
       << "\nlighting = " << Num(w.lighting) << "\ntexture_seed = " << w.texture_seed << "\n";
   }
+  if (w.laser_sees_user) o << "laser_sees_user = true\n";
   o << "\n[start]\nx_m = " << Num(s.start.x_m) << "\ny_m = " << Num(s.start.y_m)
     << "\nheading_deg = " << Num(s.start.yaw_rad * 180 / std::numbers::pi) << "\n";
   for (const Obstacle& ob : w.obstacles) {
@@ -175,6 +176,7 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     r.Number("wall_height_m", s.world.wall_height_m, 1.8, 10);
     r.Number("lighting", s.world.lighting, 0.05, 2);
     r.Unsigned("texture_seed", s.world.texture_seed);
+    r.Bool("laser_sees_user", s.world.laser_sees_user);
     r.RejectUnknown();
     if (s.world.kind == WorldKind::kMap && !s.world.map_file.empty()) {
       namespace fs = std::filesystem;

@@ -36,6 +36,17 @@ nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s)
       const double t = ((dx > 0 ? w.length_m : -2.0) - ox) / dx;
       if (t > 0) best = std::min(best, t);
     }
+    if (w.user) {
+      // Where the ray enters the user's cylinder: |o + t d - c| = r, d a unit vector.
+      const cv::Point2d oc(ox - w.user->centre_m.x, oy - w.user->centre_m.y);
+      const double b = oc.x * dx + oc.y * dy;
+      const double c = oc.dot(oc) - w.user->radius_m * w.user->radius_m;
+      const double disc = b * b - c;
+      if (disc >= 0) {
+        const double t = -b - std::sqrt(disc);
+        if (t > 0) best = std::min(best, t);
+      }
+    }
     for (const VisibleObstacle& v : near) {
       if (const auto t = v.obstacle->RayEntry(v.centre_m, {ox, oy}, {dx, dy})) {
         best = std::min(best, *t);

@@ -83,6 +83,18 @@ struct World {
   // file it came from as the scenario names it.
   std::shared_ptr<const OccupancyGrid> map;
   std::string map_file;
+  // The user holding the handle (the simulator's UserBody, moved every step), seen by the
+  // laser as the real one sees its user: an upright cylinder of their width. Not in any
+  // clearance: it is the user, not something in their way. Unset: no one at the handle.
+  // `laser_sees_user` (the scenario's [world] key) sets it. Not yet the default: seen, the
+  // user hides the near jamb of an opening on their side (100-120 degrees), and four of the
+  // junction and floor-plan runs then misread a corridor's end.
+  bool laser_sees_user = false;
+  struct Body {
+    cv::Point2d centre_m;
+    double radius_m = 0.25;
+  };
+  std::optional<Body> user;
 
   // Places doors along the walls from the seed. Call after setting the fields.
   void Build();

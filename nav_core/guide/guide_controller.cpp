@@ -60,6 +60,9 @@ constexpr double kUserLookStepM = 0.2;
 // for too little only this much short of the least, and for enough again at the least (so
 // that a jamb passed at the limit does not send the user back and forth either).
 constexpr double kUserRoomSlackM = 0.03;
+// After single file, the user is taken to be behind the robot or on their way beside it for
+// this long: they hear "beside me again" and walk round (about 1 s to act, 2 s to step).
+constexpr std::chrono::nanoseconds kUserBackBeside = std::chrono::seconds(4);
 
 double Seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 
@@ -176,7 +179,15 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
                                     ? std::min(options_.set_speed_mps, options_.max_speed_mps)
                                     : speed_mps_;
   out.envelope = EvaluateEnvelope(in.points_in_robot_frame, envelope_speed, options_.envelope);
-  out.corridor = EstimateCorridor(in.points_in_robot_frame, options_.walls);
+  // What the guide sees of the world: every return but the user's own body (user_returns.hpp),
+  // where the handle holds them, and anywhere behind while they follow or come back beside.
+  // The envelope above takes everything: the user ahead of the robot brakes it too.
+  if (single_file_) user_behind_until_ = now + kUserBackBeside;
+  const UserZone zone = ZoneOfUser(options_.passing, ShapeOf(options_.envelope).radius_m,
+                                   single_file_ || now < user_behind_until_);
+  seen_ = WithoutTheUser(in.points_in_robot_frame, zone);
+  out.user_returns = static_cast<int>(in.points_in_robot_frame.size() - seen_.size());
+  out.corridor = EstimateCorridor(seen_, options_.walls);
 
   // The corridor's direction relative to the robot (+ = to the left). A VP right of the
   // principal point (deviation > 128) means the corridor runs to the right.
@@ -488,7 +499,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       corridor_yaw_ ? WrapAngle(*corridor_yaw_ - pose_.yaw_rad) : out.heading_error_rad;
   out.pass_heading_rad = heading;
   // The scan's returns where they are now, from the robot as it is now.
-  std::vector<cv::Point2d> points = in.points_in_robot_frame;
+  std::vector<cv::Point2d> points = seen_;
   if (in.scan_pose && in.odometry_xy_m && in.odometry_yaw_rad) {
     for (cv::Point2d& p : points) p = pose_.ToRobot(in.scan_pose->ToWorld(p));
   }
@@ -522,7 +533,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   }
   const std::vector<bool> walls = WallReturns(points, walls_seen, options_.passing.wall_band_m);
   const bool new_scan = in.scan_count == 0 || in.scan_count != last_scan_ ||
-                        owners_.size() != in.points_in_robot_frame.size();
+                        owners_.size() != seen_.size();
   if (new_scan) {
     owners_ = tracker_.Update(Seconds(now), pose_, points, walls);
     last_scan_ = in.scan_count;

@@ -25,6 +25,7 @@
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/guide/pid.hpp"
 #include "nav_core/guide/steady_bearing.hpp"
+#include "nav_core/guide/user_returns.hpp"
 #include "nav_core/guide/user_room.hpp"
 #include "nav_core/laser/local_grid.hpp"
 #include "nav_core/laser/openings.hpp"
@@ -153,6 +154,8 @@ struct ControlOutput {
   bool single_file = false;
   // The user's room beside the robot along its next stretch, from what stands still (UserRoom).
   UserRoom user_room;
+  // How many of the scan's returns were the user's own body, left out of what the guide sees.
+  int user_returns = 0;
 };
 
 class GuideController {
@@ -210,6 +213,10 @@ class GuideController {
   bool falling_in_ = false;  // The user is falling in behind: the robot creeps.
   // ... or stands still, not turning: even the creep would bring the user too near something.
   bool hold_for_user_ = false;
+  // Until then the user may be behind the robot (single file, or back beside after it).
+  std::chrono::nanoseconds user_behind_until_{0};
+  // The scan's returns less the user's own (user_returns.hpp): what the guide sees.
+  std::vector<cv::Point2d> seen_;
   std::optional<WayEvent> single_file_event_;  // To be said.
   PeopleTracker tracker_;
   LocalGrid grid_;

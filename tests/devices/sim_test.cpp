@@ -126,6 +126,25 @@ TEST(SimLidar, BeyondRangeIsAnErrorCodeAndObstaclesShowUp) {
   EXPECT_FALSE(empty.Valid(340));
 }
 
+TEST(SimLidar, TheUserAtTheHandleIsInTheScanAsARealLaserSeesThem) {
+  // The URG at the robot's front sees the front of the person beside it on the right (centre
+  // 0.45 m across and 0.25 m back, 0.5 m wide) at 100-120 degrees, about 0.36 m away.
+  World w = Corridor(2.4, 100.0);
+  LidarModel m;
+  m.noise_mm = 0;
+  SimLidar lidar(m);
+  const std::size_t at_110_right = 384 - 44 - 313;  // -110 degrees.
+  const nav::LaserScan alone = lidar.Scan(w, {1.0, 0.0, 0.0}, 0);
+  EXPECT_NEAR(alone.ranges_mm[at_110_right], 1200 / std::sin(110 * std::numbers::pi / 180), 5);
+  w.user = World::Body{{0.75, -0.45}, 0.25};
+  const nav::LaserScan with = lidar.Scan(w, {1.0, 0.0, 0.0}, 0);
+  EXPECT_NEAR(with.ranges_mm[at_110_right], 364, 5);
+  // Ahead and on the other side the scan is as without them; they are not in any clearance.
+  for (std::size_t i = 340; i < alone.ranges_mm.size(); ++i)
+    EXPECT_EQ(with.ranges_mm[i], alone.ranges_mm[i]) << i;
+  EXPECT_DOUBLE_EQ(w.Clearance({0.75, -0.45}, 0.25, 0, false), 1.2 - 0.45 - 0.25);
+}
+
 TEST(SimLidar, MovingObstaclesMove) {
   World w = Corridor(2.4, 100.0);
   Obstacle p;

@@ -29,6 +29,9 @@ struct Walk {
   double half_width = 1.3;
   // The obstacles are out of the laser's sight while this says so (t in seconds).
   std::function<bool(double)> hidden = [](double) { return false; };
+  // The laser sees the user too, as a real one does: a disc of their width where the handle
+  // holds them, or, asked to follow, a step behind the robot.
+  bool user_seen = false;
   std::vector<ControlOutput> outputs;
   std::vector<Pose2d> poses;  // Where the robot was at each period, before its command.
   cv::Point2d xy{0, 0};
@@ -39,8 +42,17 @@ struct Walk {
     const double dt = options.period_s;
     for (int k = 0; k * dt < seconds; ++k) {
       ControlInputs in;
-      in.points_in_robot_frame =
-          Scan(half_width, hidden(k * dt) ? std::vector<Disc>{} : obstacles, xy, yaw);
+      std::vector<Disc> seen = hidden(k * dt) ? std::vector<Disc>{} : obstacles;
+      if (user_seen) {
+        const PassingOptions& p = options.passing;
+        const bool behind = !outputs.empty() && outputs.back().single_file;
+        const cv::Point2d at = behind ? cv::Point2d(-0.75, 0)
+                                      : cv::Point2d(-p.user_behind_m, p.user_side * p.user_beside_m);
+        seen.push_back({xy + cv::Point2d(at.x * std::cos(yaw) - at.y * std::sin(yaw),
+                                         at.x * std::sin(yaw) + at.y * std::cos(yaw)),
+                        p.user_width_m / 2});
+      }
+      in.points_in_robot_frame = Scan(half_width, seen, xy, yaw);
       // The camera sees the corridor's vanishing point where the robot's yaw puts it.
       in.vision_deviation = DeviationFor(yaw);
       in.odometry_yaw_rad = yaw;
@@ -350,6 +362,31 @@ TEST(GuideControllerUserRoom, AnEmptyCorridorWithRoomForTheUserNeverAsksThemBehi
   w.Run(30);
   EXPECT_EQ(w.Said(WayEvent::kSingleFile), 0);
   EXPECT_GT(w.xy.x, 8.0);
+}
+
+TEST(GuideControllerUserRoom, TheUsersOwnBodyInTheScanIsNotInTheirWay) {
+  // The laser sees the user beside the robot in every scan, as a real URG at the front does.
+  // Their body is not something at their shoulder: never asked behind in a corridor with room,
+  // never a person tracked beside, never slowed for.
+  Walk w;
+  w.half_width = 0.85;
+  w.user_seen = true;
+  w.Run(30);
+  EXPECT_EQ(w.Said(WayEvent::kSingleFile), 0);
+  EXPECT_GT(w.xy.x, 8.0);
+  int seen = 0;
+  for (const ControlOutput& o : w.outputs) seen += o.user_returns > 0 ? 1 : 0;
+  EXPECT_GT(seen, 250);  // They were in the scans, and left out of what the guide sees.
+  // Round a box, in single file and back beside: as without them in the scan.
+  Walk box;
+  box.obstacles = {{{5.0, 0.0}, 0.25}};
+  box.user_seen = true;
+  box.Run(45);
+  EXPECT_GT(box.xy.x, 8.0);
+  EXPECT_EQ(box.Said(WayEvent::kSingleFile), 1);
+  EXPECT_EQ(box.Said(WayEvent::kBesideAgain), 1);
+  EXPECT_FALSE(box.outputs.back().single_file);
+  for (const ControlOutput& o : box.outputs) EXPECT_NE(o.state, GuideState::kAvoiding);
 }
 
 }  // namespace
