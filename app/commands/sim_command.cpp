@@ -17,7 +17,9 @@
 namespace idog::app {
 namespace {
 
-double Round(double v, double unit) { return std::round(v / unit) * unit; }
+// To the unit, as the nearest double to the decimal (0.239, never 0.23900000000000002): a
+// whole number of units divided by the whole number of units in one.
+double Round(double v, double unit) { return std::round(v / unit) / std::round(1 / unit); }
 
 nlohmann::json ResultJson(const SimResult& r) {
   nlohmann::json j;
