@@ -8,6 +8,7 @@
 
 #include "accessibility/earcons.hpp"
 #include "accessibility/speech_synth.hpp"
+#include "app/config.hpp"
 #include "app/paths.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/common/small_file.hpp"
@@ -18,8 +19,7 @@ namespace {
 // The [audio] keys that can be read from a file with errors elsewhere: each only when it is
 // there with the right type (a broken file gives the defaults).
 struct Audio {
-  std::vector<std::string> outputs = {"default",
-                                      "wav:" + (StateDir() / "idog-speech.wav").string()};
+  std::vector<std::string> outputs = {"default", AudioConfig{}.fallback};
   access::VoiceOptions voice;
   std::string messages;
 };

@@ -19,6 +19,9 @@ nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s)
   std::normal_distribution<double> noise(0.0, model_.noise_mm);
   const double max_m = model_.geometry.max_range_mm / 1000.0;
   const std::vector<VisibleObstacle> near = w.ObstaclesNear({ox, oy}, max_m, t_s);
+  // The user at the handle, an upright cylinder as any other.
+  Obstacle user_body;
+  if (w.user) user_body.radius_m = w.user->radius_m;
 
   for (int i = 0; i < model_.beams; ++i) {
     const double a = pose.yaw_rad + model_.mount.yaw_rad + model_.geometry.BeamAngleRad(i);
@@ -37,14 +40,8 @@ nav::LaserScan SimLidar::Scan(const World& w, const RobotPose& pose, double t_s)
       if (t > 0) best = std::min(best, t);
     }
     if (w.user) {
-      // Where the ray enters the user's cylinder: |o + t d - c| = r, d a unit vector.
-      const cv::Point2d oc(ox - w.user->centre_m.x, oy - w.user->centre_m.y);
-      const double b = oc.x * dx + oc.y * dy;
-      const double c = oc.dot(oc) - w.user->radius_m * w.user->radius_m;
-      const double disc = b * b - c;
-      if (disc >= 0) {
-        const double t = -b - std::sqrt(disc);
-        if (t > 0) best = std::min(best, t);
+      if (const auto t = user_body.RayEntry(w.user->centre_m, {ox, oy}, {dx, dy})) {
+        best = std::min(best, *t);
       }
     }
     for (const VisibleObstacle& v : near) {

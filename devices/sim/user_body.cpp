@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "nav_core/common/geometry.hpp"
+
 namespace idog::devices::sim {
 namespace {
 
@@ -11,8 +13,6 @@ constexpr double kTrailStepM = 0.02;
 constexpr double kTrailKeepM = 4.0;
 // Following behind, the handle lets the user be at most this far round from straight behind.
 constexpr double kHandleSwingRad = std::numbers::pi / 3;
-
-double WrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
 
 }  // namespace
 
@@ -54,7 +54,8 @@ cv::Point2d UserBody::FollowPlace(const RobotPose& robot) const {
   const cv::Point2d rel = place - here;
   const double dist = cv::norm(rel);
   if (dist < 1e-9) return here - cv::Point2d(c, s) * model_.follow_m;
-  const double off = WrapAngle(std::atan2(rel.y, rel.x) - (robot.yaw_rad + std::numbers::pi));
+  const double off =
+      nav::WrapAngle(std::atan2(rel.y, rel.x) - (robot.yaw_rad + std::numbers::pi));
   if (std::abs(off) <= kHandleSwingRad) return place;
   const double a = robot.yaw_rad + std::numbers::pi + std::copysign(kHandleSwingRad, off);
   return here + cv::Point2d(std::cos(a), std::sin(a)) * dist;
@@ -65,7 +66,7 @@ void UserBody::Step(double t_s, const RobotPose& robot, bool single_file_asked) 
   started_ = true;
   last_t_s_ = t_s;
   const cv::Point2d here(robot.x_m, robot.y_m);
-  if (std::abs(WrapAngle(robot.yaw_rad - trail_yaw_)) > kHandleSwingRad) {
+  if (std::abs(nav::WrapAngle(robot.yaw_rad - trail_yaw_)) > kHandleSwingRad) {
     // Turned on the spot: the way it came is no longer behind it; the user, swung round by the
     // handle, follows from here.
     trail_.assign(1, here);

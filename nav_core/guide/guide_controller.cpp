@@ -368,9 +368,7 @@ void GuideController::UpdateSingleFile(std::chrono::nanoseconds now, bool guidin
   // wall the fit smooths over): too little ahead, and they are asked behind before they get there.
   // Only as far as the robot can go: short of what stands across its own lane it stops anyway
   // (and the user behind the handle with it).
-  const RobotShape shape = ShapeOf(options_.envelope);
-  const double stop_at =
-      shape.radius_m + shape.front_clearance_m + options_.passing.stop_margin_m;
+  const double stop_at = StopShortM(ShapeOf(options_.envelope), options_.passing);
   const double can_go = std::max(0.0, out.pass.free_ahead_m - stop_at);
   const double look =
       std::min(kUserLookStepM + std::max(speed_mps_, options_.set_speed_mps) * kFallInS, can_go);
@@ -627,7 +625,7 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
 
   // No gap counts from when the robot is held short by what is ahead (at most a little way
   // from where it stops), so that the way is called blocked after looking from close by.
-  const double stop_at = shape.radius_m + shape.front_clearance_m + options_.passing.stop_margin_m;
+  const double stop_at = StopShortM(shape, options_.passing);
   const bool held = speed_mps_ < kHeldMps || out.pass.free_ahead_m < stop_at + kHeldNearM;
   shut_ahead_ = held && !out.pass.gap;
   if (!out.pass.gap && !held) {

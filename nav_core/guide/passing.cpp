@@ -140,8 +140,7 @@ double UserRoomShift(double width_m, const RobotShape& robot, const PassingOptio
 
 double PlanSpeedLimit(const PassPlan& plan, const RobotShape& robot, const PassingOptions& o,
                       const StoppingModel& stopping) {
-  const double ahead =
-      plan.free_ahead_m - (robot.radius_m + robot.front_clearance_m + o.stop_margin_m);
+  const double ahead = plan.free_ahead_m - StopShortM(robot, o);
   const double person = plan.nearest_person_m - 0.5 * o.pass_clearance_m;
   const double limit = std::min(stopping.SpeedWithinM(ahead), stopping.SpeedWithinM(person));
   const double clearance = std::min(limit, plan.clearance_speed_mps);

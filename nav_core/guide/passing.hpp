@@ -93,6 +93,11 @@ struct RobotShape {
 inline RobotShape ShapeOf(const EnvelopeOptions& e) {
   return {e.robot_radius_m, e.side_margin_m, e.front_clearance_m};
 }
+// How far ahead of its centre the robot stops short of what stands across its lane: its front,
+// the envelope's length at standstill and stop_margin_m.
+inline double StopShortM(const RobotShape& r, const PassingOptions& o) {
+  return r.radius_m + r.front_clearance_m + o.stop_margin_m;
+}
 
 struct PassInputs {
   const std::vector<cv::Point2d>* points = nullptr;  // Robot frame.
