@@ -27,3 +27,8 @@ target_compile_definitions(guide_bench PRIVATE IDOG_SOURCE_DIR="${PROJECT_SOURCE
 
 add_executable(free_space_bench free_space_bench.cpp)
 target_link_libraries(free_space_bench PRIVATE idog_nav_guide benchmark::benchmark idog_warnings)
+
+add_executable(localize_bench localize_bench.cpp)
+target_link_libraries(localize_bench PRIVATE idog_nav_localize idog_sim benchmark::benchmark
+                                             idog_warnings)
+target_compile_definitions(localize_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")

@@ -58,10 +58,16 @@ target_link_libraries(idog_nav_guide PUBLIC idog_nav_common idog_nav_laser idog_
                                             idog_nav_guide_state idog_opencv
                                      PRIVATE idog_warnings)
 
+# localize/: where iDog is on the building's floor plan (Monte Carlo localization).
+add_library(idog_nav_localize localize/floor_plan.cpp localize/likelihood_field.cpp
+                              localize/monte_carlo_localizer.cpp localize/motion_model.cpp)
+target_include_directories(idog_nav_localize PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_localize PUBLIC idog_nav_common idog_opencv PRIVATE idog_warnings)
+
 add_library(idog_nav_core INTERFACE)
 target_link_libraries(idog_nav_core INTERFACE idog_nav_common idog_nav_kernels idog_nav_vision
                                               idog_nav_laser idog_nav_guide_state idog_nav_safety
-                                              idog_nav_guide Eigen3::Eigen)
+                                              idog_nav_guide idog_nav_localize Eigen3::Eigen)
 
 # The edge detector's per-pixel passes, the merge's box tests and the candidates' scores are
 # written to be vectorised (vision/kernels/vector_clones.hpp); g++ -O2 only vectorises loops it

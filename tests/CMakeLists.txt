@@ -44,6 +44,14 @@ add_executable(nav_guide_tests nav_core/guide/control_test.cpp nav_core/guide/fr
                                nav_core/guide/user_room_test.cpp)
 target_link_libraries(nav_guide_tests PRIVATE idog_nav_guide GTest::gtest_main idog_warnings)
 gtest_discover_tests(nav_guide_tests DISCOVERY_TIMEOUT 60)
+add_executable(nav_localize_tests nav_core/localize/localizer_test.cpp)
+target_link_libraries(nav_localize_tests PRIVATE idog_nav_localize idog_sim GTest::gtest_main
+                                                 idog_warnings)
+if(EXISTS "${IDOG_SHARED_DIR}/data/maps/intel.yaml")
+  target_compile_definitions(nav_localize_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar"
+                                                        IDOG_MAPS_DIR="${IDOG_SHARED_DIR}/data/maps")
+endif()
+gtest_discover_tests(nav_localize_tests DISCOVERY_TIMEOUT 60)
 add_executable(nav_safety_tests nav_core/safety/envelope_test.cpp nav_core/safety/supervisor_test.cpp)
 target_link_libraries(nav_safety_tests PRIVATE idog_nav_safety GTest::gtest_main idog_warnings)
 gtest_discover_tests(nav_safety_tests DISCOVERY_TIMEOUT 60)

@@ -344,19 +344,27 @@ MapLoad LoadOccupancyMap(const std::string& yaml_path) {
   // map_server's reading of a pixel: occupancy p = (255 - v) / 255 (v / 255 negated); free
   // below free_thresh, occupied above occupied_thresh, unknown between. Only free is floor.
   cv::Mat solid(gray.size(), CV_8UC1);
+  out.free_mask.create(gray.size(), CV_8UC1);
+  out.occupied_mask.create(gray.size(), CV_8UC1);
   std::size_t free_cells = 0;
   for (int r = 0; r < gray.rows; ++r) {
     const std::uint8_t* in = gray.ptr<std::uint8_t>(r);
     std::uint8_t* s = solid.ptr<std::uint8_t>(r);
+    std::uint8_t* f = out.free_mask.ptr<std::uint8_t>(r);
+    std::uint8_t* o = out.occupied_mask.ptr<std::uint8_t>(r);
     for (int c = 0; c < gray.cols; ++c) {
       const double p = negate ? in[c] / 255.0 : (255 - in[c]) / 255.0;
       const bool is_free = p < free_t;
       s[c] = is_free ? 0 : 1;
+      f[c] = is_free ? 255 : 0;
+      o[c] = p > occupied ? 255 : 0;
       free_cells += is_free ? 1 : 0;
     }
   }
   if (free_cells == 0) return fail(top + "the map has no free cell: nowhere to walk");
   out.map = std::make_shared<OccupancyGrid>(solid, resolution, origin);
+  out.resolution_m = resolution;
+  out.origin_m = origin;
   return out;
 }
 

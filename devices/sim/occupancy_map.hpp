@@ -76,6 +76,12 @@ class OccupancyGrid {
 
 struct MapLoad {
   std::shared_ptr<const OccupancyGrid> map;
+  // The image read as map_server reads it, CV_8UC1 with row 0 the image's top, non-zero where a
+  // cell is free (occupancy below free_thresh) and where it is occupied (above occupied_thresh);
+  // neither is unknown. With resolution and origin: what the localizer's FloorPlan is made of.
+  cv::Mat free_mask, occupied_mask;
+  double resolution_m = 0;
+  cv::Point2d origin_m;
   std::vector<std::string> errors;  // "FILE:LINE: message", one per problem.
 };
 

@@ -34,6 +34,22 @@ struct CarmenScan {
   }
 };
 
+namespace carmen_detail {
+
+inline bool ParseFlaser(const std::string& line, int index, CarmenScan& s) {
+  std::istringstream ss(line.substr(7));
+  int n = 0;
+  ss >> n;
+  if (!ss || n <= 0 || n > 10000) return false;
+  s.index = index;
+  s.ranges_m.resize(static_cast<std::size_t>(n));
+  for (double& r : s.ranges_m) ss >> r;
+  ss >> s.x_m >> s.y_m >> s.theta_rad;
+  return static_cast<bool>(ss);
+}
+
+}  // namespace carmen_detail
+
 // The FLASER scans whose index is in `wanted` (ascending), read from `path`.
 inline std::vector<CarmenScan> LoadCarmenScans(const std::string& path,
                                                const std::vector<int>& wanted) {
@@ -47,15 +63,23 @@ inline std::vector<CarmenScan> LoadCarmenScans(const std::string& path,
     ++index;
     if (index != wanted[next]) continue;
     ++next;
-    std::istringstream ss(line.substr(7));
-    int n = 0;
-    ss >> n;
     CarmenScan s;
-    s.index = index;
-    s.ranges_m.resize(static_cast<std::size_t>(std::max(n, 0)));
-    for (double& r : s.ranges_m) ss >> r;
-    ss >> s.x_m >> s.y_m >> s.theta_rad;
-    if (ss) out.push_back(std::move(s));
+    if (carmen_detail::ParseFlaser(line, index, s)) out.push_back(std::move(s));
+  }
+  return out;
+}
+
+// Every FLASER scan in the log, in order.
+inline std::vector<CarmenScan> LoadAllCarmenScans(const std::string& path) {
+  std::vector<CarmenScan> out;
+  std::ifstream in(path);
+  std::string line;
+  int index = -1;
+  while (std::getline(in, line)) {
+    if (line.rfind("FLASER ", 0) != 0) continue;
+    ++index;
+    CarmenScan s;
+    if (carmen_detail::ParseFlaser(line, index, s)) out.push_back(std::move(s));
   }
   return out;
 }
