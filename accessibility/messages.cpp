@@ -93,6 +93,10 @@ const Entry kEntries[] = {
     {MessageId::kDeviceWorks, "device_works", "The {device} works."},
     {MessageId::kDeviceNotWorking, "device_not_working", "The {device} is not working."},
     {MessageId::kBatteryUnknown, "battery_unknown", "Battery level unknown."},
+    {MessageId::kLocalized, "localized", "I know where I am on the floor plan."},
+    {MessageId::kNotLocalized, "not_localized",
+     "I am not sure where I am on the floor plan. I guide you along the corridor; you choose "
+     "the turns."},
 
 
 };

@@ -84,6 +84,9 @@ enum class MessageId {
   kDeviceWorks,
   kDeviceNotWorking,
   kBatteryUnknown,
+  // Where iDog is on the building's floor plan (issue 45).
+  kLocalized,
+  kNotLocalized,
 };
 
 const char* Name(MessageId id);

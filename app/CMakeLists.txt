@@ -7,12 +7,13 @@ target_include_directories(idog_view_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_view_protocol PUBLIC nlohmann_json::nlohmann_json PRIVATE idog_warnings)
 
 add_library(idog_app_commands
-            allocator_tuning.cpp clock.cpp config.cpp guardian.cpp paths.cpp tunables.cpp
+            allocator_tuning.cpp clock.cpp config.cpp guardian.cpp paths.cpp places.cpp tunables.cpp
             # The plumbing: the bus, its messages, the recorder (LCM in lcm/).
             bus/json.cpp bus/log_limiter.cpp bus/messages.cpp bus/recorder.cpp
             # The modules and the devices they drive.
             modules/registry.cpp modules/real_devices.cpp modules/sim_devices.cpp
             modules/controller_module.cpp modules/handle_module.cpp modules/laser_module.cpp
+            modules/localization_module.cpp
             modules/robot_module.cpp modules/speech_module.cpp modules/vision_module.cpp
             view/view_module.cpp view/view_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
             # The command front-ends: run and daemon, sim, selftest, config, vp.

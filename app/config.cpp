@@ -14,10 +14,12 @@
 #include "accessibility/command_map.hpp"
 #include "accessibility/messages.hpp"
 #include "app/lcm/udpm.hpp"
+#include "app/places.hpp"
 #include "app/tunables.hpp"
 #include "app/view/view_protocol.hpp"
 #include "devices/common/small_file.hpp"
 #include "devices/common/toml_reader.hpp"
+#include "devices/sim/occupancy_map.hpp"
 #include "devices/sim/scenario.hpp"
 
 namespace idog::app {
@@ -294,6 +296,27 @@ void ReadGuide(TableReader& r, Config& config) {
   r.Bool("announce_openings", config.control.junctions.announce_openings);
 }
 
+void ReadMap(TableReader& r, Config& config) {
+  MapConfig& m = config.map;
+  r.String("file", m.file, {});
+  r.String("places", m.places, {});
+  r.String("start", m.start, {});
+  r.Number("start_x_m", m.start_x_m, -1e5, 1e5);
+  r.Number("start_y_m", m.start_y_m, -1e5, 1e5);
+  r.Number("start_heading_deg", m.start_heading_deg, -360, 360);
+  if (m.start != "unknown" && m.start != "pose" &&
+      !(m.start.rfind("place:", 0) == 0 && m.start.size() > 6)) {
+    r.Error("start", "is \"" + m.start +
+                         "\"; allowed: \"unknown\", \"pose\" (start_x_m, start_y_m, "
+                         "start_heading_deg) or \"place:NAME\" (a place of the places file)");
+  }
+  if (m.file.empty() && (!m.places.empty() || m.start != "unknown")) {
+    r.Error({"places", "start"},
+            "'map.places' and 'map.start' need the floor plan: set 'map.file' (a map_server "
+            "YAML file)");
+  }
+}
+
 void ReadSim(TableReader& r, Config& config) {
   r.NonEmptyString("scenario", config.sim.scenario, "a scenario file");
 }
@@ -355,7 +378,8 @@ constexpr Section kSections[] = {
     {"camera", ReadCamera},   {"lidar", ReadLidar},   {"robot", ReadRobot},
     {"handle", ReadHandle},   {"audio", ReadAudio},   {"vision", ReadVision},
     {"control", ReadControl}, {"safety", ReadSafety}, {"guide", ReadGuide},
-    {"sim", ReadSim},         {"lcm", ReadLcm},       {"view", ReadView},
+    {"map", ReadMap},         {"sim", ReadSim},       {"lcm", ReadLcm},
+    {"view", ReadView},
 };
 
 }  // namespace
@@ -370,6 +394,55 @@ bool ViewConfig::Parse(std::string& host, int& port) const {
 
 // The files a config names, written relative, are in the config's own folder (where the
 // caregiver put the config and what goes with it), wherever iDog is started from.
+// The floor plan and its places: the plan reads, every place stands on its free floor with room
+// for the robot, and the start is one of them or on the floor too.
+void CheckBuilding(const toml::table& top, const std::string& source, const MapConfig& m,
+                   std::vector<std::string>& errors) {
+  if (m.file.empty()) return;
+  const devices::sim::MapLoad plan = devices::sim::LoadOccupancyMap(m.file);
+  for (const std::string& e : plan.errors) {
+    errors.push_back(At(top, source, {"map.file"}) + "'map.file': " + e);
+  }
+  std::vector<Place> places;
+  if (!m.places.empty()) {
+    PlacesLoad load = LoadPlaces(m.places);
+    for (const std::string& e : load.errors) {
+      errors.push_back(At(top, source, {"map.places"}) + "'map.places': " + e);
+    }
+    places = std::move(load.places);
+  }
+  // The robot's disc (0.17 m) and a little: a place nearer a wall than this cannot be reached.
+  constexpr double kRoomM = 0.2;
+  const auto on_floor = [&](double x, double y) {
+    return plan.map && plan.map->WallDistance({x, y}) >= kRoomM;
+  };
+  for (const Place& p : places) {
+    if (plan.map && !on_floor(p.x_m, p.y_m)) {
+      errors.push_back(At(top, source, {"map.places"}) + "'map.places': " + m.places + ":" +
+                       std::to_string(p.line) + ": the place \"" + p.name + "\" at (" +
+                       Num(p.x_m) + ", " + Num(p.y_m) +
+                       ") is not on the floor plan's free floor with room for the robot (" +
+                       Num(kRoomM) + " m from every wall)");
+    }
+  }
+  if (m.start.rfind("place:", 0) == 0) {
+    const std::string name = m.start.substr(6);
+    if (!m.places.empty() && !places.empty() && !FindPlace(places, name)) {
+      std::string names;
+      for (const Place& p : places) names += (names.empty() ? "" : ", ") + p.name;
+      errors.push_back(At(top, source, {"map.start"}) + "'map.start': there is no place \"" +
+                       name + "\" (the places: " + names + ")");
+    } else if (m.places.empty()) {
+      errors.push_back(At(top, source, {"map.start"}) +
+                       "'map.start' names a place but 'map.places' names no places file");
+    }
+  } else if (m.start == "pose" && plan.map && !on_floor(m.start_x_m, m.start_y_m)) {
+    errors.push_back(At(top, source, {"map.start_x_m", "map.start"}) + "'map.start_x_m', "
+                     "'map.start_y_m': (" + Num(m.start_x_m) + ", " + Num(m.start_y_m) +
+                     ") is not on the floor plan's free floor");
+  }
+}
+
 void ResolvePaths(Config& c, const std::filesystem::path& folder) {
   if (folder.empty()) return;
   const bool camera_file = c.camera.source != "sim" &&
@@ -378,7 +451,7 @@ void ResolvePaths(Config& c, const std::filesystem::path& folder) {
   c.audio.sink = ResolveSoundOutput(folder, c.audio.sink);
   c.audio.fallback = ResolveSoundOutput(folder, c.audio.fallback);
   for (std::string* p : {&c.audio.messages, &c.audio.earcons, &c.sim.scenario, &c.lcm.key_file,
-                         &c.view.token_file}) {
+                         &c.view.token_file, &c.map.file, &c.map.places}) {
     *p = ResolveFrom(folder, *p);
   }
 }
@@ -434,6 +507,7 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source,
       errors.push_back(At(*parsed, source, {"audio.messages"}) + "'audio.messages': " + e);
     }
   }
+  CheckBuilding(*parsed, source, c.map, errors);
   if (!c.view.token_file.empty() && !c.lcm.key_file.empty()) {
     std::error_code ec;
     if (c.view.token_file == c.lcm.key_file ||

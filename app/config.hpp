@@ -94,6 +94,17 @@ struct GuideConfig {
   bool autostart = false;
 };
 
+// The building (issue 45): its floor plan, on which iDog knows where it is, and its named
+// places. Without a floor plan iDog guides along corridors and the user chooses the turns.
+struct MapConfig {
+  std::string file;    // A ROS map_server YAML file (its image beside it); "" = none.
+  std::string places;  // The named places (app/places.hpp); "" = none.
+  // Where iDog starts: "unknown" (it finds itself on the whole plan as it goes), "pose" (at
+  // start_x_m, start_y_m facing start_heading_deg, on the plan's frame) or "place:NAME".
+  std::string start = "unknown";
+  double start_x_m = 0, start_y_m = 0, start_heading_deg = 0;
+};
+
 struct SimConfig {
   std::string scenario = (DataDir() / "config/scenarios/straight_offset.toml").string();
 };
@@ -130,6 +141,7 @@ struct Config {
   nav::ControlOptions control;
   SafetyConfig safety;
   GuideConfig guide;
+  MapConfig map;
   SimConfig sim;
   LcmConfig lcm;
   ViewConfig view;

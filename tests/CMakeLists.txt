@@ -109,6 +109,10 @@ gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 # The bus and the modules in one process (the robot module on the Create emulator).
 add_executable(modules_tests app/modules_test.cpp)
 target_link_libraries(modules_tests PRIVATE idog_app_commands idog_emulators GTest::gtest_main idog_warnings)
+if(EXISTS "${IDOG_SHARED_DIR}/data/maps/intel.yaml")
+  target_compile_definitions(modules_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar"
+                                                   IDOG_MAPS_DIR="${IDOG_SHARED_DIR}/data/maps")
+endif()
 gtest_discover_tests(modules_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # The live view: a WebSocket client against the view module on loopback.
@@ -155,11 +159,14 @@ gtest_discover_tests(sim_scenario_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 
 # The idog vp command, called in-process and as the real program.
 add_executable(app_tests app/calibrate_test.cpp app/config_test.cpp app/keygen_test.cpp
-                         app/log_limiter_test.cpp app/paths_test.cpp
+                         app/log_limiter_test.cpp app/paths_test.cpp app/places_test.cpp
                          app/vp_command_test.cpp)
 target_link_libraries(app_tests PRIVATE idog_app_commands idog_test_support idog_opencv_io
                                         nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)
 target_compile_definitions(app_tests PRIVATE IDOG_BINARY="$<TARGET_FILE:idog>" IDOG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+if(EXISTS "${IDOG_SHARED_DIR}/data/maps/intel.yaml")
+  target_compile_definitions(app_tests PRIVATE IDOG_MAPS_DIR="${IDOG_SHARED_DIR}/data/maps")
+endif()
 add_dependencies(app_tests idog)
 gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60)
 

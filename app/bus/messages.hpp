@@ -83,9 +83,26 @@ struct Base {
   bool ready = false;  // Connected, in a mode that moves.
   bool bump = false, cliff = false, wheel_drop = false;
   std::optional<int> battery_percent;
-  double x_m = 0, y_m = 0, yaw_rad = 0;
+  double x_m = 0, y_m = 0, yaw_rad = 0;  // Odometry, its own frame: what iDog knows.
   double sim_time_s = 0;  // The simulated world's clock (moving people), when simulated.
   bool simulated = false;
+  // A simulated base's true place in the simulated world, which the simulated camera and
+  // laser look from (its odometry may drift from it, as a real base's does). Unset for a real
+  // base: nothing but the simulator may know it.
+  bool world_known = false;
+  double world_x_m = 0, world_y_m = 0, world_yaw_rad = 0;
+};
+
+// Where iDog is on the building's floor plan (config [map]; nav_core/localize), after each scan
+// weighed: the estimate in the plan's frame and how far it can be trusted.
+struct Localization {
+  static constexpr const char* kChannel = "IDOG_LOCALIZATION";
+  std::int64_t t_us = 0;
+  bool converged = false;  // The pose can be used (one place, tight, the scans fit).
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+  double std_xy_m = 0, std_yaw_rad = 0;
+  double fit = 0;  // 0 to 1: how well the recent scans fit the plan from the pose.
+  int particles = 0;
 };
 
 // A command from the user: a button action, or the arrow-key override (paper 3.5).

@@ -1,10 +1,24 @@
 #include "app/commands/config_command.hpp"
 
+#include <filesystem>
 #include <ostream>
 
 #include "app/config.hpp"
+#include "app/places.hpp"
 
 namespace idog::app {
+namespace {
+
+std::string Building(const MapConfig& m) {
+  if (m.file.empty()) return ", no floor plan";
+  std::string s = ", floor plan " + std::filesystem::path(m.file).filename().string();
+  if (!m.places.empty()) {
+    s += " with " + std::to_string(LoadPlaces(m.places).places.size()) + " places";
+  }
+  return s + ", starting " + (m.start == "pose" ? "at the pose given" : m.start);
+}
+
+}  // namespace
 
 int RunConfigCheck(const std::string& path, std::ostream& out, std::ostream& err) {
   const ConfigLoad load = LoadConfig(path);
@@ -23,7 +37,7 @@ int RunConfigCheck(const std::string& path, std::ostream& out, std::ostream& err
       << (c.view.listen.empty() ? ", no live view"
                                 : ", live view on " + c.view.listen +
                                       (c.view.token_file.empty() ? " (Stop only)" : ""))
-      << "\n";
+      << Building(c.map) << "\n";
   return 0;
 }
 

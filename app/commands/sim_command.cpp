@@ -86,6 +86,16 @@ nlohmann::json ResultJson(const SimResult& r) {
   j["stale_stops"] = r.stale_stops;
   j["log_lines"] = r.log_lines;
   j["quick_repeats"] = r.quick_repeats;
+  if (r.localization) {
+    const SimResult::Localization& l = *r.localization;
+    j["localization"] = {{"estimates", l.estimates},
+                         {"rms_m", Round(l.rms_m, 0.001)},
+                         {"max_m", Round(l.max_m, 0.001)},
+                         {"heading_rms_deg", Round(l.heading_rms_deg, 0.01)},
+                         {"converged_after_m", maybe(l.converged_after_m, 0.01)},
+                         {"lost_s", Round(l.lost_s, 0.01)},
+                         {"sure_and_wrong", l.sure_and_wrong}};
+  }
   if (!r.memory.empty()) {
     nlohmann::json memory = nlohmann::json::array();
     for (const auto& m : r.memory) {

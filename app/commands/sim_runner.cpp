@@ -14,6 +14,7 @@
 
 #include "app/bus/bus.hpp"
 #include "app/clock.hpp"
+#include "app/modules/devices.hpp"
 #include "app/modules/handle_module.hpp"
 #include "app/modules/vision_module.hpp"
 #include "devices/sim/route.hpp"
@@ -129,6 +130,19 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     config.lidar.mount_yaw_deg = nav::RadToDeg(sc.lidar_mount.yaw_rad);
   }
   config.control.camera_hfov_deg = config.camera.hfov_deg;
+  // A scenario that gives iDog the building's floor plan: the world's own, and its places.
+  if (sc.localization_start && !sc.map_path.empty()) {
+    config.map.file = sc.map_path;
+    config.map.places = sc.places_path;
+    if (*sc.localization_start == "known") {
+      config.map.start = "pose";
+      config.map.start_x_m = sc.start.x_m;
+      config.map.start_y_m = sc.start.y_m;
+      config.map.start_heading_deg = nav::RadToDeg(sc.start.yaw_rad);
+    } else {
+      config.map.start = *sc.localization_start;
+    }
+  }
   if (sc.set_speed_mps) {
     config.control.set_speed_mps = std::min(*sc.set_speed_mps, config.control.max_speed_mps);
   }
@@ -186,7 +200,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
 
   // What happened, read off the bus as any module would.
   bus.Subscribe<msg::Base>([&](const msg::Base& b) {
-    pose = devices::sim::WorldPose(current, {b.x_m, b.y_m, b.yaw_rad});
+    pose = WorldPoseOf(current, b);
     if (!have_pose) last = pose;
     have_pose = true;
     const double t = b.sim_time_s;
@@ -307,11 +321,43 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     }
   });
 
+  // The localizer's estimates against the truth.
+  struct {
+    double sum_sq = 0, yaw_sum_sq = 0;
+    std::optional<double> last_t;
+    bool trusted_once = false, trusted = false;
+  } loc;
+  if (sc.localization_start) res.localization.emplace();
+  bus.Subscribe<msg::Localization>([&](const msg::Localization& l) {
+    if (!res.localization) return;
+    SimResult::Localization& f = *res.localization;
+    const double t = res.duration_s;
+    const double err = std::hypot(l.x_m - pose.x_m, l.y_m - pose.y_m);
+    if (l.converged && err > 0.5) ++f.sure_and_wrong;
+    if (l.converged && !loc.trusted_once) {
+      loc.trusted_once = true;
+      f.converged_after_m = res.distance_m;
+    }
+    if (loc.trusted_once) {
+      if (!loc.trusted && loc.last_t) f.lost_s += t - *loc.last_t;
+      ++f.estimates;
+      loc.sum_sq += err * err;
+      const double yaw = nav::RadToDeg(nav::WrapAngle(l.yaw_rad - pose.yaw_rad));
+      loc.yaw_sum_sq += yaw * yaw;
+      f.max_m = std::max(f.max_m, err);
+      f.rms_m = std::sqrt(loc.sum_sq / f.estimates);
+      f.heading_rms_deg = std::sqrt(loc.yaw_sum_sq / f.estimates);
+    }
+    loc.trusted = l.converged;
+    loc.last_t = t;
+  });
+
   // The modules of `idog run`, in its order; the handle when the scenario has a hand on it.
   std::vector<std::unique_ptr<Module>> modules;
   VisionModule* vision = nullptr;
   HandleModule* handle = nullptr;
   std::vector<const char*> names = {"vision", "laser", "controller", "robot"};
+  if (sc.localization_start) names.push_back("localization");
   if (!sc.presses.empty()) names.push_back("handle");
   std::vector<ButtonChange> changes = HandMoves(sc.presses);
   std::size_t next_change = 0;

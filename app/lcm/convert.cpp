@@ -160,6 +160,10 @@ idog_lcm::base_t ToLcm(const msg::Base& m) {
   l.yaw_rad = m.yaw_rad;
   l.sim_time_s = m.sim_time_s;
   l.simulated = m.simulated;
+  l.world_known = m.world_known;
+  l.world_x_m = m.world_x_m;
+  l.world_y_m = m.world_y_m;
+  l.world_yaw_rad = m.world_yaw_rad;
   return l;
 }
 
@@ -177,6 +181,44 @@ std::optional<msg::Base> FromLcm(const idog_lcm::base_t& l) {
   m.yaw_rad = l.yaw_rad;
   m.sim_time_s = l.sim_time_s;
   m.simulated = l.simulated;
+  // Only a simulated base knows where it truly is.
+  m.world_known = l.world_known && l.simulated;
+  m.world_x_m = l.world_x_m;
+  m.world_y_m = l.world_y_m;
+  m.world_yaw_rad = l.world_yaw_rad;
+  return m;
+}
+
+idog_lcm::localization_t ToLcm(const msg::Localization& m) {
+  idog_lcm::localization_t l;
+  l.t_us = m.t_us;
+  l.converged = m.converged;
+  l.x_m = m.x_m;
+  l.y_m = m.y_m;
+  l.yaw_rad = m.yaw_rad;
+  l.std_xy_m = m.std_xy_m;
+  l.std_yaw_rad = m.std_yaw_rad;
+  l.fit = m.fit;
+  l.particles = m.particles;
+  return l;
+}
+
+std::optional<msg::Localization> FromLcm(const idog_lcm::localization_t& l) {
+  const auto finite = [](double v) { return std::isfinite(v); };
+  if (!finite(l.x_m) || !finite(l.y_m) || !finite(l.yaw_rad) || !finite(l.std_xy_m) ||
+      !finite(l.std_yaw_rad) || !(l.fit >= 0 && l.fit <= 1) || l.particles < 0) {
+    return std::nullopt;
+  }
+  msg::Localization m;
+  m.t_us = l.t_us;
+  m.converged = l.converged;
+  m.x_m = l.x_m;
+  m.y_m = l.y_m;
+  m.yaw_rad = l.yaw_rad;
+  m.std_xy_m = l.std_xy_m;
+  m.std_yaw_rad = l.std_yaw_rad;
+  m.fit = l.fit;
+  m.particles = l.particles;
   return m;
 }
 

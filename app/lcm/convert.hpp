@@ -12,6 +12,7 @@
 #include "idog_lcm/event_t.hpp"
 #include "idog_lcm/handle_t.hpp"
 #include "idog_lcm/haptic_t.hpp"
+#include "idog_lcm/localization_t.hpp"
 #include "idog_lcm/obstacles_t.hpp"
 #include "idog_lcm/scan_t.hpp"
 #include "idog_lcm/speech_t.hpp"
@@ -54,8 +55,15 @@ struct LcmType<msg::Drive> {
 template <>
 struct LcmType<msg::Base> {
   using type = idog_lcm::base_t;
-  static constexpr WireField kLayout[] = {F::kI64, F::kI8,  F::kI8,  F::kI8,  F::kI8, F::kI8,
-                                          F::kF64, F::kF64, F::kF64, F::kF64, F::kI8};
+  static constexpr WireField kLayout[] = {F::kI64, F::kI8,  F::kI8,  F::kI8,  F::kI8,
+                                          F::kI8,  F::kF64, F::kF64, F::kF64, F::kF64,
+                                          F::kI8,  F::kI8,  F::kF64, F::kF64, F::kF64};
+};
+template <>
+struct LcmType<msg::Localization> {
+  using type = idog_lcm::localization_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kI8,  F::kF64, F::kF64, F::kF64,
+                                          F::kF64, F::kF64, F::kF64, F::kI32};
 };
 template <>
 struct LcmType<msg::User> {
@@ -109,6 +117,7 @@ idog_lcm::haptic_t ToLcm(const msg::Haptic& m);
 idog_lcm::handle_t ToLcm(const msg::Handle& m);
 idog_lcm::event_t ToLcm(const msg::Event& m);
 idog_lcm::tune_t ToLcm(const msg::Tune& m);
+idog_lcm::localization_t ToLcm(const msg::Localization& m);
 
 std::optional<msg::Vision> FromLcm(const idog_lcm::vision_t& m);
 std::optional<msg::Scan> FromLcm(const idog_lcm::scan_t& m);
@@ -122,5 +131,6 @@ std::optional<msg::Haptic> FromLcm(const idog_lcm::haptic_t& m);
 std::optional<msg::Handle> FromLcm(const idog_lcm::handle_t& m);
 std::optional<msg::Event> FromLcm(const idog_lcm::event_t& m);
 std::optional<msg::Tune> FromLcm(const idog_lcm::tune_t& m);
+std::optional<msg::Localization> FromLcm(const idog_lcm::localization_t& m);
 
 }  // namespace idog::app::lcmbus

@@ -104,6 +104,7 @@ Status LcmTransport::Start() {
   Carry<msg::Handle>();
   Carry<msg::Event>();
   Carry<msg::Tune>();
+  Carry<msg::Localization>();
   Wait();
   return Status::Ok();
 }

@@ -59,10 +59,13 @@ class ScanSource {
   virtual void Stop() = 0;
 };
 
-// What the base reports: its pose (the truth for a simulated base; odometry integrated from
-// the scenario's start, or from 0, for a real one) and its sensors.
+// What the base reports: its odometry pose (a simulated base's with the scenario's errors, its
+// true pose beside it; a real one's integrated from the scenario's start, or from 0) and its
+// sensors.
 struct BaseReading {
   double x_m = 0, y_m = 0, yaw_rad = 0;
+  // A simulated base's true pose in the simulated world (msg::Base's world_*).
+  std::optional<devices::sim::RobotPose> world;
   bool bump = false, cliff = false, wheel_drop = false;
   std::optional<int> battery_percent;  // Unknown until the base says.
   // The time the reading is for: the world's time when simulated, the clock's otherwise.
@@ -100,5 +103,9 @@ std::unique_ptr<ScanSource> MakeUrgScans(ModuleContext& context);
 std::unique_ptr<ScanSource> MakeSimulatedScans(ModuleContext& context);
 std::unique_ptr<BaseDevice> MakeCreateBase(ModuleContext& context);
 std::unique_ptr<BaseDevice> MakeSimulatedBase(ModuleContext& context);
+
+// Where a simulated camera or laser looks from: the base's true pose when it is simulated, else
+// its odometry placed in the scenario's world.
+devices::sim::RobotPose WorldPoseOf(const devices::sim::Scenario& s, const msg::Base& b);
 
 }  // namespace idog::app

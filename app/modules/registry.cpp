@@ -2,6 +2,7 @@
 #include "app/modules/controller_module.hpp"
 #include "app/modules/handle_module.hpp"
 #include "app/modules/laser_module.hpp"
+#include "app/modules/localization_module.hpp"
 #include "app/modules/module.hpp"
 #include "app/modules/robot_module.hpp"
 #include "app/modules/speech_module.hpp"
@@ -17,8 +18,8 @@ access::MessageCatalogue Catalogue(const Config& config) {
 }
 
 const std::vector<std::string>& ModuleNames() {
-  static const std::vector<std::string> names = {"speech", "robot",      "laser", "vision",
-                                                 "handle", "controller", "view"};
+  static const std::vector<std::string> names = {"speech", "robot",      "laser",       "vision",
+                                                 "handle", "controller", "localization", "view"};
   return names;
 }
 
@@ -37,6 +38,7 @@ std::unique_ptr<Module> MakeModule(const std::string& name, ModuleContext& conte
   if (name == "handle") return std::make_unique<HandleModule>(context);
   if (name == "speech") return std::make_unique<SpeechModule>(context);
   if (name == "view") return std::make_unique<ViewModule>(context);
+  if (name == "localization") return std::make_unique<LocalizationModule>(context);
   return nullptr;
 }
 

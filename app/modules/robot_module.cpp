@@ -22,6 +22,12 @@ Status RobotModule::Start() {
     state_.y_m = start.y_m;
     state_.yaw_rad = start.yaw_rad;
   }
+  if (ctx_.scenario && ModuleSimulated("robot", ctx_.config)) {
+    state_.world_known = true;
+    state_.world_x_m = ctx_.scenario->start.x_m;
+    state_.world_y_m = ctx_.scenario->start.y_m;
+    state_.world_yaw_rad = ctx_.scenario->start.yaw_rad;
+  }
   base_ = MakeBaseDevice(ctx_);
   state_.simulated = base_->simulated();
   BaseDevice::Callbacks callbacks;
@@ -34,6 +40,12 @@ Status RobotModule::Start() {
     state_.wheel_drop = r.wheel_drop;
     state_.battery_percent = r.battery_percent;
     state_.sim_time_s = r.time_s;
+    if (r.world) {
+      state_.world_known = true;
+      state_.world_x_m = r.world->x_m;
+      state_.world_y_m = r.world->y_m;
+      state_.world_yaw_rad = r.world->yaw_rad;
+    }
     PublishState();
   };
   callbacks.on_ready = [this](bool ready) {

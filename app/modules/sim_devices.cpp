@@ -1,10 +1,12 @@
 // The simulated devices behind the modules' interfaces (app/modules/devices.hpp): the
 // scenario's world rendered by the simulated camera, scanned by the simulated URG-04LX and
 // driven by the simulated base, each paced by a timer on the app's clock. The camera and the
-// laser look from wherever the base says it is (msg::Base), so that either can run against a
-// real Create or its emulator.
+// laser look from where the base truly is (msg::Base's world pose, from a simulated base), or
+// where it says it is (its odometry, from a real Create or its emulator).
+#include <cmath>
 #include <condition_variable>
 #include <mutex>
+#include <random>
 #include <thread>
 
 #include "app/modules/devices.hpp"
@@ -13,6 +15,12 @@
 #include "devices/sim/sim_lidar.hpp"
 
 namespace idog::app {
+
+devices::sim::RobotPose WorldPoseOf(const devices::sim::Scenario& s, const msg::Base& b) {
+  if (b.world_known) return {b.world_x_m, b.world_y_m, b.world_yaw_rad};
+  return devices::sim::WorldPose(s, {b.x_m, b.y_m, b.yaw_rad});
+}
+
 namespace {
 
 // Renders a frame at each camera period, on its own thread, from the pose known at the tick.
@@ -30,7 +38,7 @@ class RenderedFrames : public FrameSource {
     camera_ = std::make_unique<devices::sim::SimCamera>(cam);
     pose_ = ctx_.scenario->start;
     ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) {
-      pose_ = devices::sim::WorldPose(*ctx_.scenario, {b.x_m, b.y_m, b.yaw_rad});
+      pose_ = WorldPoseOf(*ctx_.scenario, b);
       t_ = b.sim_time_s;
     });
     timer_.expires_after(Seconds(1.0 / ctx_.config.camera.fps));
@@ -133,7 +141,7 @@ class SimulatedScans : public ScanSource {
     lidar_ = std::make_unique<devices::sim::SimLidar>(model, ctx_.scenario->world.texture_seed + 11);
     pose_ = ctx_.scenario->start;
     ctx_.bus.Subscribe<msg::Base>([this](const msg::Base& b) {
-      pose_ = devices::sim::WorldPose(*ctx_.scenario, {b.x_m, b.y_m, b.yaw_rad});
+      pose_ = WorldPoseOf(*ctx_.scenario, b);
       t_ = b.sim_time_s;
     });
     timer_.expires_after(std::chrono::milliseconds(100));
@@ -169,6 +177,9 @@ class SimulatedBase : public BaseDevice {
     callbacks_ = std::move(callbacks);
     base_ =
         std::make_unique<devices::sim::SimBase>(devices::sim::BaseModel{}, ctx_.scenario->start);
+    odometry_ = ctx_.scenario->start;
+    last_truth_ = ctx_.scenario->start;
+    rng_.seed(ctx_.scenario->odometry_errors.seed);
     callbacks_.on_ready(true);
     timer_.expires_after(std::chrono::milliseconds(10));
     Tick();
@@ -191,10 +202,12 @@ class SimulatedBase : public BaseDevice {
       timer_.expires_at(timer_.expiry() + std::chrono::milliseconds(10));
       base_->Step(ctx_.scenario->world, t_, 0.01);
       t_ += 0.01;
+      StepOdometry(base_->pose());
       BaseReading r;
-      // Odometry, in its own frame (the scenario's odometry origin).
+      // Odometry, in its own frame (the scenario's odometry origin), and the truth.
       const devices::sim::RobotPose odometry =
-          devices::sim::OdometryPose(*ctx_.scenario, base_->pose());
+          devices::sim::OdometryPose(*ctx_.scenario, odometry_);
+      r.world = base_->pose();
       r.x_m = odometry.x_m;
       r.y_m = odometry.y_m;
       r.yaw_rad = odometry.yaw_rad;
@@ -206,9 +219,34 @@ class SimulatedBase : public BaseDevice {
     });
   }
 
+  // The odometry follows the true motion, each step's run and turn read as the scenario's
+  // errors say (in the world's frame; the odometry's origin is applied after).
+  void StepOdometry(const devices::sim::RobotPose& truth) {
+    const devices::sim::OdometryErrors& e = ctx_.scenario->odometry_errors;
+    const nav::Pose2d before{last_truth_.x_m, last_truth_.y_m, last_truth_.yaw_rad};
+    const cv::Point2d run =
+        before.VectorToRobot({truth.x_m - last_truth_.x_m, truth.y_m - last_truth_.y_m});
+    const double turn = nav::WrapAngle(truth.yaw_rad - last_truth_.yaw_rad);
+    last_truth_ = truth;
+    if (!e.any()) {
+      odometry_ = truth;
+      return;
+    }
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const double root = std::sqrt(std::hypot(run.x, run.y));  // A random walk in the distance.
+    const double along = e.scale * run.x + e.slip_m * root * unit(rng_);
+    const double across = e.scale * run.y + e.slip_m * root * unit(rng_);
+    const double turned = e.turn_scale * turn + nav::DegToRad(e.turn_slip_deg) * root * unit(rng_);
+    const nav::Pose2d odo{odometry_.x_m, odometry_.y_m, odometry_.yaw_rad};
+    const cv::Point2d moved = odo.ToWorld({along, across});
+    odometry_ = {moved.x, moved.y, nav::WrapAngle(odometry_.yaw_rad + turned)};
+  }
+
   ModuleContext& ctx_;
   Callbacks callbacks_;
   std::unique_ptr<devices::sim::SimBase> base_;
+  devices::sim::RobotPose odometry_, last_truth_;
+  std::mt19937_64 rng_;
   double t_ = 0;
   Timer timer_;
 };

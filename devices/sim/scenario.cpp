@@ -120,10 +120,22 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
       << "\noutdoor = " << (s.outdoor ? "true" : "false") << "\n";
   }
   if (s.set_speed_mps) o << "\n[control]\nset_speed_mps = " << Num(*s.set_speed_mps) << "\n";
-  if (s.odometry_origin) {
-    o << "\n[odometry]\nx_m = " << Num(s.odometry_origin->x_m)
-      << "\ny_m = " << Num(s.odometry_origin->y_m)
-      << "\nheading_deg = " << Num(s.odometry_origin->yaw_rad * 180 / std::numbers::pi) << "\n";
+  const OdometryErrors& oe = s.odometry_errors;
+  if (s.odometry_origin || oe.any()) {
+    o << "\n[odometry]\n";
+    if (s.odometry_origin) {
+      o << "x_m = " << Num(s.odometry_origin->x_m) << "\ny_m = " << Num(s.odometry_origin->y_m)
+        << "\nheading_deg = " << Num(s.odometry_origin->yaw_rad * 180 / std::numbers::pi) << "\n";
+    }
+    if (oe.any()) {
+      o << "scale = " << Num(oe.scale) << "\nturn_scale = " << Num(oe.turn_scale)
+        << "\nslip_m = " << Num(oe.slip_m) << "\nturn_slip_deg = " << Num(oe.turn_slip_deg)
+        << "\nseed = " << oe.seed << "\n";
+    }
+  }
+  if (s.localization_start) {
+    o << "\n[localization]\nstart = " << Quoted(*s.localization_start) << "\n";
+    if (!s.places_path.empty()) o << "places = " << Quoted(s.places_path) << "\n";
   }
   return o.str();
 }
@@ -155,7 +167,8 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   top.Require("name");
   top.Require("duration_s");
   std::vector<std::string> tables = {"world",  "start",   "goal",    "camera",
-                                     "lidar",  "vision",  "control", "odometry"};
+                                     "lidar",  "vision",  "control", "odometry",
+                                     "localization"};
 
   if (const toml::table* w = SubTable(root, "world", source, errors)) {
     TableReader r(*w, "world", source, errors);
@@ -182,7 +195,8 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
       namespace fs = std::filesystem;
       fs::path file(s.world.map_file);
       if (file.is_relative()) file = fs::path(source).parent_path() / file;
-      MapLoad m = LoadOccupancyMap(file.lexically_normal().string());
+      s.map_path = file.lexically_normal().string();
+      MapLoad m = LoadOccupancyMap(s.map_path);
       for (std::string& e : m.errors) {
         errors.push_back(source + ":" + std::to_string(w->get("map")->source().begin.line) +
                          ": world.map: " + e);
@@ -363,8 +377,37 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
     r.Number("y_m", o.y_m, -1e5, 1e5);
     r.Number("heading_deg", heading_deg, -180, 180);
     o.yaw_rad = heading_deg * std::numbers::pi / 180;
+    OdometryErrors& e = s.odometry_errors;
+    r.Number("scale", e.scale, 0.9, 1.1);
+    r.Number("turn_scale", e.turn_scale, 0.9, 1.1);
+    r.Number("slip_m", e.slip_m, 0, 0.2);
+    r.Number("turn_slip_deg", e.turn_slip_deg, 0, 10);
+    r.Unsigned("seed", e.seed);
     r.RejectUnknown();
-    s.odometry_origin = o;
+    if (t->get("x_m") || t->get("y_m") || t->get("heading_deg")) s.odometry_origin = o;
+  }
+  if (const toml::table* t = SubTable(root, "localization", source, errors)) {
+    TableReader r(*t, "localization", source, errors);
+    std::string start = "known";
+    r.String("start", start, {});
+    std::string places;
+    r.String("places", places, {});
+    r.RejectUnknown();
+    if (s.world.kind != WorldKind::kMap) {
+      r.Error("start", "is for a floor plan: [world] kind = \"map\"");
+    } else if (start != "known" && start != "unknown" &&
+               !(start.rfind("place:", 0) == 0 && start.size() > 6)) {
+      r.Error("start", "is \"" + start + "\"; allowed: \"known\", \"unknown\" or \"place:NAME\"");
+    } else if (start.rfind("place:", 0) == 0 && places.empty()) {
+      r.Error("start", "names a place: 'places' must name the places file");
+    }
+    s.localization_start = start;
+    if (!places.empty()) {
+      namespace fs = std::filesystem;
+      fs::path file(places);
+      if (file.is_relative()) file = fs::path(source).parent_path() / file;
+      s.places_path = file.lexically_normal().string();
+    }
   }
   // Unknown top-level keys.
   for (const auto& [k, v] : root) {

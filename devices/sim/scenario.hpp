@@ -21,6 +21,11 @@
 //            "release", "clickN", "holdN")
 //   Obstacles may also have walks_after_s (stands until then) and yields = true (a walker
 //   who stops while the robot is in their way).
+//   [odometry] x_m, y_m, heading_deg: where the base's odometry has its origin; and its errors:
+//            scale (its distances, 0.9..1.1), turn_scale (its turns), slip_m (metres of random
+//            error a metre run, as a random walk), turn_slip_deg (degrees a metre run), seed
+//   [localization] (map worlds) start = "known" | "unknown" | "place:NAME", places = "FILE":
+//            iDog is given the floor plan ([map] of its config) and finds itself on it
 #pragma once
 
 #include <cstdint>
@@ -49,6 +54,17 @@ struct ScriptedPress {
   double within_m = 1.0;
 };
 
+// How the simulated base's odometry errs, as a real one does: distances and turns off by a
+// scale, and slip that grows as a random walk with the distance run.
+struct OdometryErrors {
+  double scale = 1.0;
+  double turn_scale = 1.0;
+  double slip_m = 0;         // Standard deviation after 1 m run (sqrt of the distance beyond).
+  double turn_slip_deg = 0;  // Of the heading, after 1 m run.
+  std::uint64_t seed = 1;
+  bool any() const { return scale != 1 || turn_scale != 1 || slip_m > 0 || turn_slip_deg > 0; }
+};
+
 struct Scenario {
   std::string name;
   double duration_s = 60;
@@ -68,6 +84,13 @@ struct Scenario {
   // begins wherever it was switched on); none: the world's own frame. The guide sees only
   // odometry, so that what it does must not depend on this (issue 13).
   std::optional<RobotPose> odometry_origin;
+  OdometryErrors odometry_errors;
+  // Map worlds: the floor plan's YAML file as found (the world's map_file, from this file's
+  // folder); and, when the scenario gives iDog the plan to find itself on, how it starts
+  // ("known": at the start; "unknown"; "place:NAME") and the places file (found likewise).
+  std::string map_path;
+  std::optional<std::string> localization_start;
+  std::string places_path;
 };
 
 // A pose in the world's frame as the simulated base's odometry reads it, and back: the

@@ -159,6 +159,18 @@ TEST(Convert, EveryMessageSurvivesTheTripThroughLcm) {
   b.yaw_rad = 0.5;
   EXPECT_EQ(RoundTrip(b).battery_percent, 42);
   EXPECT_TRUE(RoundTrip(b).bump);
+  // Where a base truly is comes only from a simulated one.
+  b.world_known = true;
+  b.world_x_m = 4.5;
+  EXPECT_FALSE(RoundTrip(b).world_known);
+  b.simulated = true;
+  EXPECT_TRUE(RoundTrip(b).world_known);
+  EXPECT_EQ(RoundTrip(b).world_x_m, 4.5);
+
+  const msg::Localization loc = RoundTrip(msg::Localization{1, true, 3.5, -2.25, 0.5, 0.05, 0.01, 0.9, 500});
+  EXPECT_TRUE(loc.converged);
+  EXPECT_EQ(loc.y_m, -2.25);
+  EXPECT_EQ(loc.particles, 500);
 
   msg::User u{9, msg::User::Kind::kManual, access::UserAction::kFaster, msg::User::Direction::kLeft,
               "keyboard"};

@@ -75,6 +75,10 @@ TEST(LcmWire, EveryLayoutMatchesWhatLcmGenEncodes) {
   ExpectLayoutMatches(msg::Handle{1, true, "/dev/input/idog-handle"});
   ExpectLayoutMatches(msg::Event{1, "robot", "ready"});
   ExpectLayoutMatches(msg::Tune{1, "control.kp", 2.5, "web page"});
+  base.world_known = true;
+  base.world_x_m = -7;
+  ExpectLayoutMatches(base);
+  ExpectLayoutMatches(msg::Localization{1, true, 3.5, -2.25, 0.5, 0.05, 0.01, 0.9, 500});
 }
 
 // A 31-byte envelope whose sender length is 0: unauthenticated, sent by anyone on the network.

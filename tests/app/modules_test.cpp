@@ -15,8 +15,10 @@
 #include "app/modules/controller_module.hpp"
 #include "app/modules/devices.hpp"
 #include "app/modules/laser_module.hpp"
+#include "app/modules/localization_module.hpp"
 #include "app/modules/robot_module.hpp"
 #include "tests/emulators/create_emulator.hpp"
+#include "tests/support/carmen_log.hpp"
 
 namespace idog::app {
 namespace {
@@ -258,6 +260,32 @@ TEST_F(SimulatedDevices, TheLaserAndTheBaseRunOnTheAppsClock) {
   const double x = last_.x_m;
   Run(200ms);
   EXPECT_NEAR(last_.x_m, x, 0.02);
+}
+
+TEST_F(SimulatedDevices, TheBasesOdometryErrsAsTheScenarioSaysWhileTheSensorsSeeTheTruth) {
+  scenario_.odometry_errors = {.scale = 1.05, .turn_scale = 1.0, .slip_m = 0, .turn_slip_deg = 0};
+  RobotModule robot(context_);
+  LaserModule laser(context_);
+  ASSERT_TRUE(robot.Start().ok());
+  ASSERT_TRUE(laser.Start().ok());
+  for (int i = 0; i < 30; ++i) {
+    bus_.Publish(msg::Drive{msg::NowMicros(), nav::DriveFromCurvature(0.3, 0), false});
+    Run(100ms);
+  }
+  robot.Stop();
+  Run(300ms);
+  ASSERT_TRUE(last_.world_known);
+  const double truly = last_.world_x_m - 1.0, said = last_.x_m - 1.0;
+  ASSERT_GT(truly, 0.5);
+  // A scale 5 % long: the odometry says 5 % more than the base truly went.
+  EXPECT_NEAR(said / truly, 1.05, 0.002);
+  // The simulated camera and laser look from where the base truly is, not from where its
+  // odometry would put it.
+  const devices::sim::RobotPose seen_from = WorldPoseOf(scenario_, last_);
+  EXPECT_EQ(seen_from.x_m, last_.world_x_m);
+  EXPECT_GT(devices::sim::WorldPose(scenario_, {last_.x_m, last_.y_m, last_.yaw_rad}).x_m -
+                seen_from.x_m,
+            0.02);
 }
 
 TEST_F(SimulatedDevices, ASimulatedDeviceWithoutAScenarioSaysSo) {
@@ -606,6 +634,87 @@ TEST_F(ControllerAlone, ABaseThatNeverOpensIsSaidMissingAndNeverFixed) {
   EXPECT_NE(events_.find("ready"), std::string::npos) << events_;
   EXPECT_EQ(status_.state, nav::GuideState::kIdle);
 }
+
+#if defined(IDOG_LIDAR_DIR) && defined(IDOG_MAPS_DIR)
+
+// In real time the localizer weighs on its own thread: the io_context goes on (the control
+// loop's deadlines must not wait for a start anywhere's first scan), and the estimates come
+// back on the bus. The Intel lab's real scans and floor plan, the odometry as the log's poses.
+TEST(LocalizationOnItsThread, FindsItselfOnTheIntelLabFromAnUnknownStartAndSaysSo) {
+  const auto scans = testing::LoadCarmenScans(std::string(IDOG_LIDAR_DIR) +
+                                                  "/intel-lab/intel-corrected.log",
+                                              [] {
+                                                std::vector<int> v;
+                                                for (int i = 0; i < 40; ++i) v.push_back(i);
+                                                return v;
+                                              }());
+  ASSERT_EQ(scans.size(), 40u);
+  asio::io_context io;
+  Bus bus(io.get_executor());
+  Config config;
+  config.map.file = std::string(IDOG_MAPS_DIR) + "/intel.yaml";
+  config.map.start = "unknown";
+  ModuleContext ctx{io, bus, config};
+  std::vector<msg::Localization> estimates;
+  std::vector<std::string> said;
+  bus.Subscribe<msg::Localization>([&](const msg::Localization& l) { estimates.push_back(l); });
+  bus.Subscribe<msg::Speech>([&](const msg::Speech& s) { said.push_back(s.announcement.text); });
+  LocalizationModule module(ctx);
+  ASSERT_TRUE(module.Start().ok());
+  int ticks = 0;
+  asio::steady_timer beat(io);
+  // The io_context keeps its own 10 ms beat while the scans are weighed.
+  std::function<void()> tick = [&] {
+    beat.expires_after(10ms);
+    beat.async_wait([&](const boost::system::error_code& e) {
+      if (e) return;
+      ++ticks;
+      tick();
+    });
+  };
+  tick();
+  for (const auto& s : scans) {
+    msg::Base b;
+    b.x_m = s.x_m;
+    b.y_m = s.y_m;
+    b.yaw_rad = s.theta_rad;
+    bus.Publish(b);
+    msg::Obstacles o;
+    o.points = s.Points(5.6);
+    bus.Publish(o);
+    // A scan at a time, as the laser gives them (the module keeps only the newest waiting).
+    for (int i = 0; i < 100 && estimates.size() < static_cast<std::size_t>(s.index + 1); ++i) {
+      RunFor(io, 20ms);
+    }
+  }
+  module.Stop();
+  ASSERT_GE(estimates.size(), 30u);
+  const msg::Localization& last = estimates.back();
+  EXPECT_TRUE(last.converged);
+  EXPECT_LT(std::hypot(last.x_m - scans.back().x_m, last.y_m - scans.back().y_m), 0.3);
+  EXPECT_GT(ticks, 10);
+  ASSERT_FALSE(said.empty());
+  EXPECT_EQ(said.front(), "I know where I am on the floor plan.");
+}
+
+TEST(LocalizationOnItsThread, WithoutAFloorPlanItDoesNothing) {
+  asio::io_context io;
+  Bus bus(io.get_executor());
+  Config config;
+  ModuleContext ctx{io, bus, config};
+  int estimates = 0;
+  bus.Subscribe<msg::Localization>([&](const msg::Localization&) { ++estimates; });
+  LocalizationModule module(ctx);
+  ASSERT_TRUE(module.Start().ok());
+  bus.Publish(msg::Base{});
+  bus.Publish(msg::Obstacles{0, 0, {{1, 0}, {0, 1}}});
+  RunFor(io, 50ms);
+  EXPECT_EQ(estimates, 0);
+  config.map.file = "/nonexistent/plan.yaml";
+  EXPECT_FALSE(LocalizationModule(ctx).Start().ok());
+}
+
+#endif
 
 }  // namespace
 }  // namespace idog::app

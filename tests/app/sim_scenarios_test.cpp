@@ -82,7 +82,9 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   for (const char* longest :
        {"freiburg_corridor.toml", "freiburg_thing_in_middle.toml", "intel_corridor.toml",
         "intel_loop.toml", "intel_loop_people.toml", "csail_junctions.toml",
-        "csail_there_and_back.toml", "freiburg_turns.toml", "freiburg_box_by_a_side_passage.toml"}) {
+        "csail_there_and_back.toml", "freiburg_turns.toml", "freiburg_box_by_a_side_passage.toml",
+        "intel_loop_people_where_am_i.toml", "csail_there_and_back_where_am_i.toml",
+        "freiburg_turns_where_am_i.toml"}) {
     if (kSanitized && std::string(e.file) == longest) {
       GTEST_SKIP() << "a long route; run in the release build";
     }
@@ -132,6 +134,22 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
     for (const auto& t : r.turns) made += t.side == "left" ? "L" : t.side == "right" ? "R" : "U";
     EXPECT_EQ(made, e.turns);
   }
+  if (load.scenario->localization_start) {
+    // Where iDog believed it was on the floor plan, against the truth (issue 45): found within
+    // 15 m of a start anywhere, then within 0.1 m rms (0.3 m at worst) and 2 degrees, never
+    // sure of a wrong place.
+    ASSERT_TRUE(r.localization);
+    const SimResult::Localization& l = *r.localization;
+    ASSERT_TRUE(l.converged_after_m) << "never found itself on the floor plan";
+    EXPECT_LE(*l.converged_after_m, 15.0);
+    EXPECT_GT(l.estimates, 50);
+    EXPECT_LE(l.rms_m, 0.10);
+    EXPECT_LE(l.max_m, 0.30);
+    EXPECT_LE(l.heading_rms_deg, 2.0);
+    EXPECT_EQ(l.sure_and_wrong, 0);
+    EXPECT_EQ(CountSaid(r, "I know where I am"), 1);
+    EXPECT_EQ(CountSaid(r, "I am not sure where I am"), 0);
+  }
   if (e.ends_paused_because) {
     ASSERT_FALSE(r.transitions.empty());
     EXPECT_EQ(r.transitions.back().to, nav::GuideState::kPaused);
@@ -176,7 +194,12 @@ const Expect kShipped[] = {
         Expect{"freiburg_turns.toml", false, true, {}, -1, "UUR"},
         // The same route with a box where the corridor-band search stood "blocked" (issue 42):
         // past it by the way in the laser's free space.
-        Expect{"freiburg_box_by_a_side_passage.toml", false, true, {}, -1, "UUR"}};
+        Expect{"freiburg_box_by_a_side_passage.toml", false, true, {}, -1, "UUR"},
+        // Where am I? (issue 45): three of those routes with a real base's odometry errors,
+        // iDog given the floor plan and not where it starts.
+        Expect{"intel_loop_people_where_am_i.toml", false, true, {}, -1, "LLL"},
+        Expect{"csail_there_and_back_where_am_i.toml", false, true, {}, -1, "LRULL"},
+        Expect{"freiburg_turns_where_am_i.toml", false, true, {}, -1, "UUR"}};
 
 INSTANTIATE_TEST_SUITE_P(
     Scenarios, ShippedScenario, ::testing::ValuesIn(kShipped),

@@ -327,6 +327,33 @@ TEST(Scenario, TheOdometryOriginIsReadCheckedAndTurnedBothWays) {
   EXPECT_EQ(ScenarioToml(*again.scenario), text);
 }
 
+TEST(Scenario, OdometryErrorsAndLocalizationAreReadCheckedAndWrittenBack) {
+  const std::string head =
+      "name = \"o\"\nduration_s = 10\n[world]\nkind = \"corridor\"\n[start]\nx_m = 1\n";
+  const ScenarioLoad bad = ParseScenario(
+      head + "[odometry]\nscale = 1.5\nslip_m = -1\n[localization]\nstart = \"known\"\n", "o.toml");
+  EXPECT_FALSE(bad.scenario);
+  ASSERT_EQ(bad.errors.size(), 3u);
+  EXPECT_NE(bad.errors[0].find("'odometry.scale'"), std::string::npos) << bad.errors[0];
+  EXPECT_NE(bad.errors[1].find("'odometry.slip_m'"), std::string::npos) << bad.errors[1];
+  // A corridor has no floor plan to find oneself on.
+  EXPECT_NE(bad.errors[2].find("'localization.start' is for a floor plan"), std::string::npos)
+      << bad.errors[2];
+  const ScenarioLoad ok = ParseScenario(
+      head + "[odometry]\nscale = 1.03\nturn_scale = 0.98\nslip_m = 0.02\nturn_slip_deg = 1.0\n"
+             "seed = 9\n",
+      "k.toml");
+  ASSERT_TRUE(ok.scenario) << (ok.errors.empty() ? "" : ok.errors[0]);
+  EXPECT_FALSE(ok.scenario->odometry_origin);  // Errors alone move no origin.
+  EXPECT_EQ(ok.scenario->odometry_errors.scale, 1.03);
+  EXPECT_EQ(ok.scenario->odometry_errors.seed, 9u);
+  const std::string text = ScenarioToml(*ok.scenario);
+  const ScenarioLoad again = ParseScenario(text, "again.toml");
+  ASSERT_TRUE(again.scenario) << text;
+  EXPECT_EQ(ScenarioToml(*again.scenario), text);
+  EXPECT_EQ(again.scenario->odometry_errors.turn_slip_deg, 1.0);
+}
+
 // Issue 15: 10 000 obstacles ran for more than 5 minutes for 20 simulated seconds, silently.
 // The scenario is bounded, and the sensors look only at what is near: far obstacles change
 // nothing in the scan or the frame.
