@@ -28,6 +28,12 @@ const char* ToString(UserAction a) {
       return "turn_around";
     case UserAction::kCheck:
       return "check";
+    case UserAction::kNextPlace:
+      return "next_place";
+    case UserAction::kGoToPlace:
+      return "go_to_place";
+    case UserAction::kWhereAmI:
+      return "where_am_i";
   }
   return "?";
 }
@@ -100,6 +106,9 @@ CommandMap CommandMap::Default() {
   m.Bind({Button::kRight, GestureKind::kClick, 1}, UserAction::kTurnRight);
   m.Bind({Button::kLeft, GestureKind::kHold, 1}, UserAction::kTurnAround);
   m.Bind({Button::kUp, GestureKind::kHold, 3}, UserAction::kCheck);
+  m.Bind({Button::kRight, GestureKind::kHold, 1}, UserAction::kNextPlace);
+  m.Bind({Button::kRight, GestureKind::kClick, 2}, UserAction::kGoToPlace);
+  m.Bind({Button::kLeft, GestureKind::kClick, 2}, UserAction::kWhereAmI);
   return m;
 }
 

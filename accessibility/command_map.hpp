@@ -39,12 +39,18 @@ enum class UserAction {
   kTurnLeft,
   kTurnRight,
   kTurnAround,
-  kCheck  // A check of the devices, said: which work and which do not.
+  kCheck,  // A check of the devices, said: which work and which do not.
+  // Places on the floor plan (issue 45): the next one said, going to the one said, and the
+  // nearest one and which way it is.
+  kNextPlace,
+  kGoToPlace,
+  kWhereAmI,
 };
 inline constexpr UserAction kUserActions[] = {
     UserAction::kStart,    UserAction::kStop,      UserAction::kFaster,    UserAction::kSlower,
     UserAction::kMute,     UserAction::kWhy,       UserAction::kStatus,    UserAction::kRelease,
-    UserAction::kTurnLeft, UserAction::kTurnRight, UserAction::kTurnAround, UserAction::kCheck};
+    UserAction::kTurnLeft, UserAction::kTurnRight, UserAction::kTurnAround, UserAction::kCheck,
+    UserAction::kNextPlace, UserAction::kGoToPlace, UserAction::kWhereAmI};
 const char* ToString(UserAction action);
 std::optional<UserAction> ParseUserAction(const std::string& name);
 

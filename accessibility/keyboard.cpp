@@ -82,6 +82,15 @@ std::vector<KeyboardCommand> KeyboardDecoder::Feed(const std::string& bytes) {
       case 'x':
         out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kStop});
         break;
+      case 'n':
+        out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kNextPlace});
+        break;
+      case 'g':
+        out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kGoToPlace});
+        break;
+      case 'l':
+        out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kWhereAmI});
+        break;
       default:
         break;
     }

@@ -1,7 +1,8 @@
 // Everything iDog says, in one catalogue (English by default). A caregiver can translate or
 // reword any message with a TOML file of `name = "text"` lines; unknown names and wrong types
 // are errors with their line. Texts may hold placeholders filled at the time of speaking:
-// {reason}, {speed}, {percent}, {device}, {devices}, {count}, {detail}.
+// {reason}, {speed}, {percent}, {device}, {devices}, {count}, {detail}, {place}, {metres},
+// {index}.
 #pragma once
 
 #include <cstdint>
@@ -87,6 +88,25 @@ enum class MessageId {
   // Where iDog is on the building's floor plan (issue 45).
   kLocalized,
   kNotLocalized,
+  // Going to a place (issue 45).
+  kGoingTo,
+  kGoingToOnceLocalized,
+  kPlaceUnknown,
+  kNoWayTo,
+  kTurnLeftAhead,
+  kTurnRightAhead,
+  kTurnAroundFirst,
+  kAnotherWay,
+  kArrived,
+  kPlaceOffered,
+  kNoPlaces,
+  kNoPlaceOffered,
+  kPlaceIsAhead,
+  kPlaceIsBehind,
+  kPlaceIsLeft,
+  kPlaceIsRight,
+  kHere,
+  kWhereUnknown,
 };
 
 const char* Name(MessageId id);

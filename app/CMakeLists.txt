@@ -13,7 +13,7 @@ add_library(idog_app_commands
             # The modules and the devices they drive.
             modules/registry.cpp modules/real_devices.cpp modules/sim_devices.cpp
             modules/controller_module.cpp modules/handle_module.cpp modules/laser_module.cpp
-            modules/localization_module.cpp
+            modules/localization_module.cpp modules/route_module.cpp
             modules/robot_module.cpp modules/speech_module.cpp modules/vision_module.cpp
             view/view_module.cpp view/view_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/view/page_files.cpp
             # The command front-ends: run and daemon, sim, selftest, config, vp.

@@ -29,6 +29,6 @@ add_executable(free_space_bench free_space_bench.cpp)
 target_link_libraries(free_space_bench PRIVATE idog_nav_guide benchmark::benchmark idog_warnings)
 
 add_executable(localize_bench localize_bench.cpp)
-target_link_libraries(localize_bench PRIVATE idog_nav_localize idog_sim benchmark::benchmark
+target_link_libraries(localize_bench PRIVATE idog_nav_localize idog_nav_route idog_sim benchmark::benchmark
                                              idog_warnings)
 target_compile_definitions(localize_bench PRIVATE IDOG_SHARED_DIR="${IDOG_SHARED_DIR}")

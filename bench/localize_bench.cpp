@@ -17,6 +17,7 @@
 
 #include "devices/sim/occupancy_map.hpp"
 #include "nav_core/localize/monte_carlo_localizer.hpp"
+#include "nav_core/route/route_planner.hpp"
 #include "tests/support/carmen_log.hpp"
 
 namespace {
@@ -138,6 +139,22 @@ void BM_LocalizeStartAnywhereFirst40m(benchmark::State& state) {
   Percentiles(state, ms, weighed, scans);
 }
 BENCHMARK(BM_LocalizeStartAnywhereFirst40m)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_RouteAcrossTheIntelLab(benchmark::State& state) {
+  // The way from the north corridor's west end to the east corridor's south end (30 m, one
+  // turn), A* over the plan's 1.1 million cells; and the planner's making (its distance field).
+  const Log& log = IntelLog();
+  if (!log.plan) {
+    state.SkipWithError("no floor plan in ../shared/data/maps");
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const idog::nav::RoutePlanner planner(log.plan, {});
+  state.counters["planner_made_ms"] =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  for (auto _ : state) benchmark::DoNotOptimize(planner.Plan({-7.0, -0.3}, {13.0, -12.0}));
+}
+BENCHMARK(BM_RouteAcrossTheIntelLab)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -64,10 +64,17 @@ add_library(idog_nav_localize localize/floor_plan.cpp localize/likelihood_field.
 target_include_directories(idog_nav_localize PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_nav_localize PUBLIC idog_nav_common idog_opencv PRIVATE idog_warnings)
 
+# route/: the way to a place on the floor plan, and its turns.
+add_library(idog_nav_route route/route_planner.cpp)
+target_include_directories(idog_nav_route PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(idog_nav_route PUBLIC idog_nav_common idog_nav_localize idog_opencv
+                                     PRIVATE idog_warnings)
+
 add_library(idog_nav_core INTERFACE)
 target_link_libraries(idog_nav_core INTERFACE idog_nav_common idog_nav_kernels idog_nav_vision
                                               idog_nav_laser idog_nav_guide_state idog_nav_safety
-                                              idog_nav_guide idog_nav_localize Eigen3::Eigen)
+                                              idog_nav_guide idog_nav_localize idog_nav_route
+                                              Eigen3::Eigen)
 
 # The edge detector's per-pixel passes, the merge's box tests and the candidates' scores are
 # written to be vectorised (vision/kernels/vector_clones.hpp); g++ -O2 only vectorises loops it

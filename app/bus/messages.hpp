@@ -105,6 +105,15 @@ struct Localization {
   int particles = 0;
 };
 
+// Where the user asked to be taken (issue 45): a place of the config's places file, by name;
+// an empty name cancels the way asked for.
+struct Destination {
+  static constexpr const char* kChannel = "IDOG_DESTINATION";
+  std::int64_t t_us = 0;
+  std::string place;
+  std::string source;  // "handle", "view", "scenario", ...
+};
+
 // A command from the user: a button action, or the arrow-key override (paper 3.5).
 struct User {
   static constexpr const char* kChannel = "IDOG_USER";

@@ -86,6 +86,10 @@ nlohmann::json ResultJson(const SimResult& r) {
   j["stale_stops"] = r.stale_stops;
   j["log_lines"] = r.log_lines;
   j["quick_repeats"] = r.quick_repeats;
+  if (!r.place.empty()) {
+    j["place"] = r.place;
+    j["reached_place"] = r.reached_goal && r.arrival_said;
+  }
   if (r.localization) {
     const SimResult::Localization& l = *r.localization;
     j["localization"] = {{"estimates", l.estimates},

@@ -17,6 +17,7 @@
 #include "app/modules/devices.hpp"
 #include "app/modules/handle_module.hpp"
 #include "app/modules/vision_module.hpp"
+#include "app/places.hpp"
 #include "devices/sim/route.hpp"
 #include "devices/sim/sim_base.hpp"
 
@@ -166,7 +167,23 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
           ? nav::UserRoomShift(sc.world.width_m, nav::ShapeOf(config.control.envelope),
                                config.control.passing)
           : 0.0;
-  const std::optional<cv::Point2d> goal_xy = sc.goal_xy_m;
+  std::optional<cv::Point2d> goal_xy = sc.goal_xy_m;
+  double goal_radius_m = sc.goal_radius_m;
+  // A named place as the goal: where the places file puts it, asked for at the start.
+  if (sc.goal_place) {
+    const PlacesLoad places = LoadPlaces(sc.places_path);
+    if (const Place* p = FindPlace(places.places, *sc.goal_place)) {
+      goal_xy = cv::Point2d(p->x_m, p->y_m);
+      goal_radius_m = p->radius_m;
+      res.place = p->name;
+    } else {
+      res.speech.push_back({0, "the scenario's place \"" + *sc.goal_place + "\" is not in " +
+                                   sc.places_path});
+      return res;
+    }
+  }
+  // A place is arrived at by where iDog believes it is: the truth may be this much farther.
+  constexpr double kArrivalSlackM = 0.3;
   if (on_map && world.map && goal_xy) {
     res.shortest_path_m = devices::sim::ShortestPath(*world.map, {sc.start.x_m, sc.start.y_m},
                                                      *goal_xy, robot_radius_m + 0.1);
@@ -234,8 +251,14 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     res.duration_s = t;
     if (goal_xy) {
       res.goal_distance_m = std::hypot(pose.x_m - goal_xy->x, pose.y_m - goal_xy->y);
-      if (*res.goal_distance_m <= sc.goal_radius_m) {
+      if (!sc.goal_place && *res.goal_distance_m <= goal_radius_m) {
         res.reached_goal = true;
+        done = true;
+      }
+      // A place: reached when iDog says it has arrived (its route module judges by where it
+      // believes it is) and it truly is there, within its localization's error.
+      if (sc.goal_place && res.arrival_said) {
+        res.reached_goal = *res.goal_distance_m <= goal_radius_m + kArrivalSlackM;
         done = true;
       }
       return;
@@ -297,6 +320,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     if (s.kind != msg::Speech::Kind::kSay) return;
     ++res.said;
     if (options.keep_trace) res.speech.push_back({ctx.Now(), s.announcement.text});
+    if (s.announcement.text.rfind("You have arrived", 0) == 0) res.arrival_said = true;
   });
   std::map<std::string, double> last_logged;  // Line -> when, for flapping lines.
   bus.Subscribe<msg::Event>([&](const msg::Event& e) {
@@ -358,10 +382,31 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   HandleModule* handle = nullptr;
   std::vector<const char*> names = {"vision", "laser", "controller", "robot"};
   if (sc.localization_start) names.push_back("localization");
-  if (!sc.presses.empty()) names.push_back("handle");
-  std::vector<ButtonChange> changes = HandMoves(sc.presses);
+  if (sc.goal_place) names.push_back("route");
+  // The user asks for the scenario's place with the handle, through the handle module: the
+  // right button held once for each place until it is said, then clicked twice.
+  std::vector<devices::sim::ScriptedPress> presses = sc.presses;
+  if (sc.goal_place) {
+    const PlacesLoad places = LoadPlaces(sc.places_path);
+    std::size_t k = 0;
+    while (k < places.places.size() && places.places[k].name != res.place) ++k;
+    std::vector<devices::sim::ScriptedPress> asking;
+    double t = 0.5;
+    auto press = [](double at_s, const char* gesture) {
+      devices::sim::ScriptedPress p;
+      p.t_s = at_s;
+      p.button = "right";
+      p.gesture = gesture;
+      return p;
+    };
+    for (std::size_t j = 0; j <= k; ++j, t += 2.0) asking.push_back(press(t, "hold1"));
+    asking.push_back(press(t, "click2"));
+    presses.insert(presses.begin(), asking.begin(), asking.end());
+  }
+  if (!presses.empty()) names.push_back("handle");
+  std::vector<ButtonChange> changes = HandMoves(presses);
   std::size_t next_change = 0;
-  std::vector<bool> pressed_at(sc.presses.size(), false);  // Presses at a place, once each.
+  std::vector<bool> pressed_at(presses.size(), false);  // Presses at a place, once each.
   for (const char* name : names) {
     std::unique_ptr<Module> m = MakeModule(name, ctx);
     if (auto* h = dynamic_cast<HandleModule*>(m.get())) handle = h;
@@ -461,8 +506,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     clock.Advance(step);
     // Presses at places come in the order listed, as a route's directions do: each waits for
     // the one before it (a way in and back out passes the same places twice).
-    for (std::size_t i = 0; handle && i < sc.presses.size(); ++i) {
-      const auto& p = sc.presses[i];
+    for (std::size_t i = 0; handle && i < presses.size(); ++i) {
+      const auto& p = presses[i];
       if (!p.at_m || pressed_at[i]) continue;
       if (std::hypot(pose.x_m - p.at_m->x, pose.y_m - p.at_m->y) <= p.within_m) {
         pressed_at[i] = true;

@@ -34,6 +34,18 @@ struct SimTraceSample {
   double user_clearance_m;  // From the user's body to the nearest wall, thing or person.
 };
 
+// Where iDog believed it was on the floor plan ([localization] scenarios), against the
+// truth: every estimate once it was first trusted (converged), the distance driven until
+// then, and how long it was not trusted after that.
+struct SimLocalization {
+  int estimates = 0;  // After the first trusted one.
+  double rms_m = 0, max_m = 0, heading_rms_deg = 0;
+  std::optional<double> converged_after_m;
+  double lost_s = 0;
+  // Trusted and more than 0.5 m wrong: what a route could not be planned from.
+  int sure_and_wrong = 0;
+};
+
 struct SimResult {
   std::string scenario;
   bool reached_goal = false;
@@ -78,18 +90,11 @@ struct SimResult {
   double wall_time_s = 0;
   std::vector<nav::GuideTransition> transitions;
   std::vector<SimTraceSample> trace;  // One per control period.
-  // Where iDog believed it was on the floor plan ([localization] scenarios), against the
-  // truth: every estimate once it was first trusted (converged), the distance driven until
-  // then, and how long it was not trusted after that.
-  struct Localization {
-    int estimates = 0;  // After the first trusted one.
-    double rms_m = 0, max_m = 0, heading_rms_deg = 0;
-    std::optional<double> converged_after_m;
-    double lost_s = 0;
-    // Trusted and more than 0.5 m wrong: what a route could not be planned from.
-    int sure_and_wrong = 0;
-  };
+  using Localization = SimLocalization;
   std::optional<Localization> localization;
+  // A named place as the goal: its name, and whether iDog said it had arrived.
+  std::string place;
+  bool arrival_said = false;
   struct Said {
     double t_s;
     std::string text;

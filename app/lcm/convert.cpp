@@ -189,6 +189,21 @@ std::optional<msg::Base> FromLcm(const idog_lcm::base_t& l) {
   return m;
 }
 
+idog_lcm::destination_t ToLcm(const msg::Destination& m) {
+  idog_lcm::destination_t l;
+  l.t_us = m.t_us;
+  l.place = m.place;
+  l.source = m.source;
+  return l;
+}
+
+std::optional<msg::Destination> FromLcm(const idog_lcm::destination_t& l) {
+  // A place's name is at most 80 characters (app/places.cpp); a source is a word.
+  if (l.place.size() > 80 || l.source.size() > 64) return std::nullopt;
+  if (l.place.find('\0') != std::string::npos) return std::nullopt;
+  return msg::Destination{l.t_us, l.place, l.source};
+}
+
 idog_lcm::localization_t ToLcm(const msg::Localization& m) {
   idog_lcm::localization_t l;
   l.t_us = m.t_us;

@@ -8,6 +8,7 @@
 #include "app/bus/messages.hpp"
 #include "app/lcm/wire.hpp"
 #include "idog_lcm/base_t.hpp"
+#include "idog_lcm/destination_t.hpp"
 #include "idog_lcm/drive_t.hpp"
 #include "idog_lcm/event_t.hpp"
 #include "idog_lcm/handle_t.hpp"
@@ -58,6 +59,11 @@ struct LcmType<msg::Base> {
   static constexpr WireField kLayout[] = {F::kI64, F::kI8,  F::kI8,  F::kI8,  F::kI8,
                                           F::kI8,  F::kF64, F::kF64, F::kF64, F::kF64,
                                           F::kI8,  F::kI8,  F::kF64, F::kF64, F::kF64};
+};
+template <>
+struct LcmType<msg::Destination> {
+  using type = idog_lcm::destination_t;
+  static constexpr WireField kLayout[] = {F::kI64, F::kString, F::kString};
 };
 template <>
 struct LcmType<msg::Localization> {
@@ -118,6 +124,7 @@ idog_lcm::handle_t ToLcm(const msg::Handle& m);
 idog_lcm::event_t ToLcm(const msg::Event& m);
 idog_lcm::tune_t ToLcm(const msg::Tune& m);
 idog_lcm::localization_t ToLcm(const msg::Localization& m);
+idog_lcm::destination_t ToLcm(const msg::Destination& m);
 
 std::optional<msg::Vision> FromLcm(const idog_lcm::vision_t& m);
 std::optional<msg::Scan> FromLcm(const idog_lcm::scan_t& m);
@@ -132,5 +139,6 @@ std::optional<msg::Handle> FromLcm(const idog_lcm::handle_t& m);
 std::optional<msg::Event> FromLcm(const idog_lcm::event_t& m);
 std::optional<msg::Tune> FromLcm(const idog_lcm::tune_t& m);
 std::optional<msg::Localization> FromLcm(const idog_lcm::localization_t& m);
+std::optional<msg::Destination> FromLcm(const idog_lcm::destination_t& m);
 
 }  // namespace idog::app::lcmbus

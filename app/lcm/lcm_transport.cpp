@@ -105,6 +105,7 @@ Status LcmTransport::Start() {
   Carry<msg::Event>();
   Carry<msg::Tune>();
   Carry<msg::Localization>();
+  Carry<msg::Destination>();
   Wait();
   return Status::Ok();
 }

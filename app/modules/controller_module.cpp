@@ -318,6 +318,10 @@ void ControllerModule::OnUser(const msg::User& u) {
       break;
     case UserAction::kMute:  // The speech module's.
       break;
+    case UserAction::kNextPlace:  // The route module's.
+    case UserAction::kGoToPlace:
+    case UserAction::kWhereAmI:
+      break;
     case UserAction::kTurnLeft:
     case UserAction::kTurnRight:
     case UserAction::kTurnAround: {

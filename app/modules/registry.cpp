@@ -5,6 +5,7 @@
 #include "app/modules/localization_module.hpp"
 #include "app/modules/module.hpp"
 #include "app/modules/robot_module.hpp"
+#include "app/modules/route_module.hpp"
 #include "app/modules/speech_module.hpp"
 #include "app/modules/vision_module.hpp"
 #include "app/view/view_module.hpp"
@@ -19,7 +20,8 @@ access::MessageCatalogue Catalogue(const Config& config) {
 
 const std::vector<std::string>& ModuleNames() {
   static const std::vector<std::string> names = {"speech", "robot",      "laser",       "vision",
-                                                 "handle", "controller", "localization", "view"};
+                                                 "handle", "controller", "localization", "route",
+                                                 "view"};
   return names;
 }
 
@@ -39,6 +41,7 @@ std::unique_ptr<Module> MakeModule(const std::string& name, ModuleContext& conte
   if (name == "speech") return std::make_unique<SpeechModule>(context);
   if (name == "view") return std::make_unique<ViewModule>(context);
   if (name == "localization") return std::make_unique<LocalizationModule>(context);
+  if (name == "route") return std::make_unique<RouteModule>(context);
   return nullptr;
 }
 

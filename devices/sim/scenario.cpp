@@ -96,6 +96,7 @@ std::string ScenarioToml(const Scenario& s, const std::string& comment) {
     }
     o << "\nbutton = " << Quoted(p.button) << "\ngesture = " << Quoted(p.gesture) << "\n";
   }
+  if (s.goal_place) o << "\n[goal]\nplace = " << Quoted(*s.goal_place) << "\n";
   if (s.goal_xy_m) {
     o << "\n[goal]\nx_m = " << Num(s.goal_xy_m->x) << "\ny_m = " << Num(s.goal_xy_m->y)
       << "\nradius_m = " << Num(s.goal_radius_m) << "\n";
@@ -327,7 +328,12 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   }
   if (const toml::table* t = SubTable(root, "goal", source, errors)) {
     TableReader r(*t, "goal", source, errors);
-    if (s.world.kind == WorldKind::kMap) {
+    if (s.world.kind == WorldKind::kMap && t->get("place")) {
+      std::string place;
+      r.String("place", place, {});
+      if (place.empty()) r.Error("place", "is empty: name a place of the places file");
+      s.goal_place = place;
+    } else if (s.world.kind == WorldKind::kMap) {
       cv::Point2d g;
       r.Number("x_m", g.x, -1e4, 1e4);
       r.Number("y_m", g.y, -1e4, 1e4);
@@ -422,6 +428,9 @@ ScenarioLoad ParseScenario(const std::string& text, const std::string& source) {
   }
   if (s.goal_x_m && *s.goal_x_m > s.world.length_m) {
     errors.push_back(source + ": 'goal.x_m' lies beyond the world's length_m");
+  }
+  if (s.goal_place && s.places_path.empty()) {
+    errors.push_back(source + ": '[goal]' place needs the places file: [localization] places");
   }
   if (s.world.kind == WorldKind::kMap) {
     if (s.world.map) {

@@ -12,7 +12,8 @@
 //   [[obstacles]] x_m, y_m, and radius_m (a cylinder, e.g. a person) or size_m = [dx, dy]
 //            (a box); optional height_m, vx_mps, vy_mps, shade (0..255)
 //   [goal]   x_m (corridor, sidewalk: reached on passing it); map: x_m, y_m, radius_m
-//            (reached when the robot's centre is within radius_m, default 0.5)
+//            (reached when the robot's centre is within radius_m, default 0.5), or place =
+//            "NAME" (a place of [localization] places, asked for at the start)
 //   [camera] fps, hfov_deg, height_m, tilt_deg      [vision] method = "robust"|"paper", outdoor
 //   [lidar]  mount_x_m, mount_y_m, mount_yaw_deg: where the laser really is on the robot
 //   [control] set_speed_mps
@@ -72,6 +73,9 @@ struct Scenario {
   RobotPose start;
   std::optional<double> goal_x_m;
   std::optional<cv::Point2d> goal_xy_m;  // Map worlds: the goal's place and radius.
+  // Map worlds: a named place of the places file ([localization] places) as the goal, which
+  // the user asks to be taken to at the start.
+  std::optional<std::string> goal_place;
   double goal_radius_m = 0.5;
   CameraModel camera;
   double camera_fps = 10;

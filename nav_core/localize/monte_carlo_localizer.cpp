@@ -84,6 +84,9 @@ Status LocalizerOptions::Validate() const {
     return Status::Error("alpha_slow and alpha_fast must be 0 < alpha_slow < alpha_fast <= 1");
   }
   if (!(lost_ratio >= 0.1 && lost_ratio <= 1)) return Status::Error("lost_ratio must be 0.1 to 1");
+  if (!(trust_after_m >= 0 && trust_after_m <= 50)) {
+    return Status::Error("trust_after_m must be 0 to 50 metres");
+  }
   if (!(converged_fit >= 0 && converged_fit <= 1)) {
     return Status::Error("converged_fit must be 0 to 1");
   }
@@ -152,6 +155,7 @@ void MonteCarloLocalizer::StartAt(const Pose2d& pose, double std_xy_m, double st
   w_slow_ = w_fast_ = 0;
   recent_fit_ = -1;
   weighed_since_placing_ = 0;
+  untrusted_m_ = 0;
   last_ = {};
   last_.started = true;
   last_.pose = pose;
@@ -171,6 +175,7 @@ void MonteCarloLocalizer::StartAnywhere() {
   w_slow_ = w_fast_ = 0;
   recent_fit_ = -1;
   weighed_since_placing_ = 0;
+  untrusted_m_ = options_.trust_after_m;
   last_ = {};
   last_.started = true;
   last_.particles = static_cast<int>(particles_.size());
@@ -220,6 +225,7 @@ LocalizationReport MonteCarloLocalizer::Update(
   const Pose2d before = odometry_at_weighing_;
   odometry_at_weighing_ = odometry;
   weigh_next_ = false;
+  untrusted_m_ = std::max(0.0, untrusted_m_ - moved);
   if (place_by_scan_) {
     // The start anywhere's first scan: the particles are drawn where it fits.
     place_by_scan_ = false;
@@ -268,6 +274,7 @@ void MonteCarloLocalizer::PlaceHalfByScan(const std::vector<cv::Point2f>& return
   effective_ = static_cast<double>(particles_.size());
   w_fast_ = w_slow_;
   weighed_since_placing_ = 0;
+  untrusted_m_ = options_.trust_after_m;
   Estimate(returns);
   last_.weighed = true;
   last_.resampled = true;
@@ -287,6 +294,7 @@ void MonteCarloLocalizer::PlaceAllByScan(const std::vector<cv::Point2f>& returns
   w_fast_ = w_slow_;
   recent_fit_ = -1;
   weighed_since_placing_ = 0;
+  untrusted_m_ = options_.trust_after_m;
   Estimate(returns);
   last_.weighed = true;
   last_.resampled = true;
@@ -383,7 +391,7 @@ void MonteCarloLocalizer::Estimate(const std::vector<cv::Point2f>& returns) {
   r.converged = r.cluster_share >= options_.converged_share &&
                 r.std_xy_m <= options_.converged_std_m &&
                 r.std_yaw_rad <= DegToRad(options_.converged_std_deg) &&
-                r.recent_fit >= options_.converged_fit;
+                r.recent_fit >= options_.converged_fit && untrusted_m_ <= 0;
   r.particles = static_cast<int>(particles_.size());
   r.effective_particles = effective_;
 }

@@ -67,6 +67,10 @@ struct LocalizerOptions {
   // recent scans fit the plan from it at least converged_fit (0 to 1; see `fit`).
   double converged_share = 0.8;  // 0.1 to 1.
   double converged_fit = 0.5;
+  // After a start anywhere, or a belief placed anew, the estimate is not trusted before the
+  // robot has gone this far (metres, 0 to 50): in a hall, or a corridor like others, the first
+  // scans can fit somewhere else as well, and the way on tells the places apart.
+  double trust_after_m = 5.0;
   double converged_std_m = 0.25;
   double converged_std_deg = 6;
   std::uint64_t seed = 1;
@@ -158,6 +162,7 @@ class MonteCarloLocalizer {
   double w_slow_ = 0, w_fast_ = 0;
   double recent_fit_ = -1;  // Below 0: no scan weighed since the start.
   int weighed_since_placing_ = 0;
+  double untrusted_m_ = 0;  // Still to go before the estimate can be trusted.
   double effective_ = 0;
 };
 

@@ -66,7 +66,10 @@ TEST(Speech, EveryCatalogueMessageCanBeSpoken) {
                                                      {"state", "Guiding."},
                                                      {"battery", "Battery 80 percent."},
                                                      {"count", "2"},
-                                                     {"detail", "The camera is missing."}};
+                                                     {"detail", "The camera is missing."},
+                                                     {"place", "Room 204"},
+                                                     {"metres", "8"},
+                                                     {"index", "3"}};
   for (MessageId id : AllMessages()) {
     const std::string text = c.Format(id, values);
     EXPECT_EQ(text.find('{'), std::string::npos) << Name(id);

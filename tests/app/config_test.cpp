@@ -236,7 +236,8 @@ TEST(Config, TheMistakesACaregiverMakesAreCaught) {
       "release, clickN and holdN",
       "m.toml:3:17: 'handle.gestures.main.click3' must name an action: \"start\", \"stop\", "
       "\"faster\", \"slower\", \"mute\", \"why\", \"status\", \"release\", \"turn_left\", "
-      "\"turn_right\", \"turn_around\" or \"check\"",
+      "\"turn_right\", \"turn_around\", \"check\", \"next_place\", \"go_to_place\" or "
+      "\"where_am_i\"",
       "m.toml:5:8: 'lidar.port' is \"dev/idog-lidar\", not a path from the root; "
       "allowed: \"sim\" or the laser's serial port (/dev/idog-lidar) (did you mean "
       "\"/dev/idog-lidar\"?)",

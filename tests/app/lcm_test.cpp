@@ -171,6 +171,7 @@ TEST(Convert, EveryMessageSurvivesTheTripThroughLcm) {
   EXPECT_TRUE(loc.converged);
   EXPECT_EQ(loc.y_m, -2.25);
   EXPECT_EQ(loc.particles, 500);
+  EXPECT_EQ(RoundTrip(msg::Destination{1, "Room 204", "handle"}).place, "Room 204");
 
   msg::User u{9, msg::User::Kind::kManual, access::UserAction::kFaster, msg::User::Direction::kLeft,
               "keyboard"};

@@ -79,6 +79,7 @@ TEST(LcmWire, EveryLayoutMatchesWhatLcmGenEncodes) {
   base.world_x_m = -7;
   ExpectLayoutMatches(base);
   ExpectLayoutMatches(msg::Localization{1, true, 3.5, -2.25, 0.5, 0.05, 0.01, 0.9, 500});
+  ExpectLayoutMatches(msg::Destination{1, "Room 204", "handle"});
 }
 
 // A 31-byte envelope whose sender length is 0: unauthenticated, sent by anyone on the network.

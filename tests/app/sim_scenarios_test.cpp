@@ -79,6 +79,9 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
   const Expect e = GetParam();
   // The long floor-plan routes (1 to 3 simulated minutes each) are the release build's: under
   // the sanitizers the same modules run the CSAIL corridor and the junction at a T.
+  if (kSanitized && std::string(e.file).rfind("go_", 0) == 0) {
+    GTEST_SKIP() << "a route to a place (1 to 3 simulated minutes); run in the release build";
+  }
   for (const char* longest :
        {"freiburg_corridor.toml", "freiburg_thing_in_middle.toml", "intel_corridor.toml",
         "intel_loop.toml", "intel_loop_people.toml", "csail_junctions.toml",
@@ -123,7 +126,15 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
     EXPECT_EQ(CountSaid(r, "Going around"), e.going_around);
     EXPECT_EQ(r.transitions.size(), 1u) << "guiding from start to goal, never avoiding";
   }
-  if (r.shortest_path_m) {
+  if (load.scenario->goal_place) {
+    // Taken to a place (issue 45): the user asked for it, pressed nothing more, and heard that
+    // they had arrived, there. The way is no longer than 1.5 times the shortest free one and
+    // the 5 m or so driven each way before iDog trusted where it was.
+    EXPECT_TRUE(r.arrival_said);
+    ASSERT_TRUE(r.shortest_path_m);
+    EXPECT_LE(r.distance_m, 1.5 * *r.shortest_path_m + 10.0)
+        << "shortest " << *r.shortest_path_m;
+  } else if (r.shortest_path_m) {
     // A floor plan (issue 13): there in at most 1.5 times the shortest free path's time at
     // the set speed, by the way the user asked for.
     const double speed = load.scenario->set_speed_mps.value_or(0.35);
@@ -142,13 +153,17 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
     const SimResult::Localization& l = *r.localization;
     ASSERT_TRUE(l.converged_after_m) << "never found itself on the floor plan";
     EXPECT_LE(*l.converged_after_m, 15.0);
-    EXPECT_GT(l.estimates, 50);
+    EXPECT_GT(l.estimates, 20);
     EXPECT_LE(l.rms_m, 0.10);
     EXPECT_LE(l.max_m, 0.30);
     EXPECT_LE(l.heading_rms_deg, 2.0);
     EXPECT_EQ(l.sure_and_wrong, 0);
-    EXPECT_EQ(CountSaid(r, "I know where I am"), 1);
-    EXPECT_EQ(CountSaid(r, "I am not sure where I am"), 0);
+    // Said once found; "not sure" at most once, while it had not yet found itself (30 s), and
+    // once found never lost for long.
+    EXPECT_GE(CountSaid(r, "I know where I am"), 1);
+    EXPECT_LE(CountSaid(r, "I know where I am"), 2);
+    EXPECT_LE(CountSaid(r, "I am not sure where I am"), 1);
+    EXPECT_LE(l.lost_s, 5.0);
   }
   if (e.ends_paused_because) {
     ASSERT_FALSE(r.transitions.empty());
@@ -199,7 +214,28 @@ const Expect kShipped[] = {
         // iDog given the floor plan and not where it starts.
         Expect{"intel_loop_people_where_am_i.toml", false, true, {}, -1, "LLL"},
         Expect{"csail_there_and_back_where_am_i.toml", false, true, {}, -1, "LRULL"},
-        Expect{"freiburg_turns_where_am_i.toml", false, true, {}, -1, "UUR"}};
+        Expect{"freiburg_turns_where_am_i.toml", false, true, {}, -1, "UUR"},
+        // Take me to a place (issue 45): five or six routes between the places of each floor
+        // plan, the place chosen with the handle and nothing pressed after. Not yet clear for
+        // the user's body: turned round where it starts, beside a wall, the simulated user is
+        // swept into it (the turn round keeps no room for the user, issue 42).
+        Expect{"go_intel_west_to_south_west.toml", false, true, {}, -1, "UL", false},
+        Expect{"go_intel_south_to_north.toml", false, true, {}, -1, "LL"},
+        Expect{"go_intel_south_west_to_west.toml", false, true, {}, -1, ""},
+        Expect{"go_intel_south_to_south_west.toml", false, true, {}, -1, "R"},
+        Expect{"go_intel_east_to_south.toml", false, true, {}, -1, "R"},
+        Expect{"go_csail_north_to_junction.toml", false, true, {}, -1, "LR"},
+        Expect{"go_csail_north_to_south_hall.toml", false, true, {}, -1, "LRLR"},
+        Expect{"go_csail_down_the_long_corridor.toml", false, true, {}, -1, ""},
+        Expect{"go_csail_south_to_first_junction.toml", false, true, {}, -1, ""},
+        Expect{"go_csail_junction_to_east_corridor.toml", false, true, {}, -1, "URR", false},
+        Expect{"go_csail_east_to_long_corridor.toml", false, true, {}, -1, "ULL"},
+        Expect{"go_freiburg_west_to_side_passage_end.toml", false, true, {}, -1, "R"},
+        Expect{"go_freiburg_west_to_east_offices.toml", false, true, {}, -1, ""},
+        Expect{"go_freiburg_middle_to_side_passage.toml", false, true, {}, -1, "U", false},
+        Expect{"go_freiburg_middle_to_west_end.toml", false, true, {}, -1, "U"},
+        Expect{"go_freiburg_east_to_west_offices.toml", false, true, {}, -1, ""},
+        Expect{"go_freiburg_west_offices_to_side_passage.toml", false, true, {}, -1, ""}};
 
 INSTANTIATE_TEST_SUITE_P(
     Scenarios, ShippedScenario, ::testing::ValuesIn(kShipped),

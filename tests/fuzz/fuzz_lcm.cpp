@@ -21,7 +21,7 @@ void Deliver(std::span<const std::uint8_t> payload) {
 }
 
 void DeliverOn(int channel, std::span<const std::uint8_t> payload) {
-  switch (channel % 13) {
+  switch (channel % 14) {
     case 0: return Deliver<msg::Vision>(payload);
     case 1: return Deliver<msg::Scan>(payload);
     case 2: return Deliver<msg::Obstacles>(payload);
@@ -34,6 +34,7 @@ void DeliverOn(int channel, std::span<const std::uint8_t> payload) {
     case 9: return Deliver<msg::Handle>(payload);
     case 10: return Deliver<msg::Tune>(payload);
     case 11: return Deliver<msg::Localization>(payload);
+    case 12: return Deliver<msg::Destination>(payload);
     default: return Deliver<msg::Event>(payload);
   }
 }
