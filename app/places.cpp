@@ -5,6 +5,8 @@
 
 #include "devices/common/small_file.hpp"
 #include "devices/common/toml_reader.hpp"
+#include "devices/sim/occupancy_map.hpp"
+#include "nav_core/localize/floor_plan.hpp"
 
 namespace idog::app {
 namespace {
@@ -81,6 +83,18 @@ PlacesLoad ParsePlaces(const std::string& text, const std::string& source) {
   }
   if (!out.errors.empty()) out.places.clear();
   return out;
+}
+
+std::shared_ptr<const nav::FloorPlan> LoadFloorPlan(const std::string& yaml_path,
+                                                    std::string* why) {
+  const devices::sim::MapLoad plan = devices::sim::LoadOccupancyMap(yaml_path);
+  if (!plan.map) {
+    *why =
+        "the floor plan cannot be used: " + (plan.errors.empty() ? yaml_path : plan.errors.front());
+    return nullptr;
+  }
+  return std::make_shared<nav::FloorPlan>(plan.free_mask, plan.occupied_mask, plan.resolution_m,
+                                          plan.origin_m);
 }
 
 PlacesLoad LoadPlaces(const std::string& path) {

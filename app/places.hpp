@@ -12,10 +12,15 @@
 // Every problem is listed with its line; names are unique (in any case).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+namespace idog::nav {
+class FloorPlan;
+}
 
 namespace idog::app {
 
@@ -39,6 +44,10 @@ constexpr std::size_t kMaxPlaces = 500;
 
 PlacesLoad LoadPlaces(const std::string& path);
 PlacesLoad ParsePlaces(const std::string& toml_text, const std::string& source);
+// The building's floor plan (a map_server YAML file) as the localizer and the route planner
+// see it; null, with the reason in *why, when it cannot be used.
+std::shared_ptr<const nav::FloorPlan> LoadFloorPlan(const std::string& yaml_path, std::string* why);
+
 // The place called `name`, in any case; null when there is none.
 const Place* FindPlace(const std::vector<Place>& places, std::string_view name);
 

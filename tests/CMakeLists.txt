@@ -113,7 +113,7 @@ add_dependencies(run_tests idog)
 gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # The bus and the modules in one process (the robot module on the Create emulator).
-add_executable(modules_tests app/modules_test.cpp)
+add_executable(modules_tests app/modules_test.cpp app/floor_plan_modules_test.cpp)
 target_link_libraries(modules_tests PRIVATE idog_app_commands idog_emulators GTest::gtest_main idog_warnings)
 if(EXISTS "${IDOG_SHARED_DIR}/data/maps/intel.yaml")
   target_compile_definitions(modules_tests PRIVATE IDOG_LIDAR_DIR="${IDOG_SHARED_DIR}/data/lidar"

@@ -349,7 +349,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
   struct {
     double sum_sq = 0, yaw_sum_sq = 0;
     std::optional<double> last_t;
-    bool trusted_once = false, trusted = false;
+    bool trusted = false;
   } loc;
   if (sc.localization_start) res.localization.emplace();
   bus.Subscribe<msg::Localization>([&](const msg::Localization& l) {
@@ -358,11 +358,8 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     const double t = res.duration_s;
     const double err = std::hypot(l.x_m - pose.x_m, l.y_m - pose.y_m);
     if (l.converged && err > 0.5) ++f.sure_and_wrong;
-    if (l.converged && !loc.trusted_once) {
-      loc.trusted_once = true;
-      f.converged_after_m = res.distance_m;
-    }
-    if (loc.trusted_once) {
+    if (l.converged && !f.converged_after_m) f.converged_after_m = res.distance_m;
+    if (f.converged_after_m) {
       if (!loc.trusted && loc.last_t) f.lost_s += t - *loc.last_t;
       ++f.estimates;
       loc.sum_sq += err * err;

@@ -5,8 +5,6 @@
 
 #include <numbers>
 
-#include "devices/sim/occupancy_map.hpp"
-
 namespace idog::app {
 namespace {
 
@@ -28,17 +26,12 @@ LocalizationModule::~LocalizationModule() { LocalizationModule::Stop(); }
 Status LocalizationModule::Start() {
   const MapConfig& m = ctx_.config.map;
   if (m.file.empty()) return Status::Ok();
-  const devices::sim::MapLoad plan = devices::sim::LoadOccupancyMap(m.file);
-  if (!plan.map) {
-    return Status::Error("the floor plan cannot be used: " +
-                         (plan.errors.empty() ? m.file : plan.errors.front()));
-  }
+  std::string why;
+  std::shared_ptr<const nav::FloorPlan> plan = LoadFloorPlan(m.file, &why);
+  if (!plan) return Status::Error(why);
   nav::LocalizerOptions options;
   if (const Status s = options.Validate(); !s.ok()) return s;
-  localizer_ = std::make_unique<nav::MonteCarloLocalizer>(
-      std::make_shared<nav::FloorPlan>(plan.free_mask, plan.occupied_mask, plan.resolution_m,
-                                       plan.origin_m),
-      options);
+  localizer_ = std::make_unique<nav::MonteCarloLocalizer>(std::move(plan), options);
   if (m.start == "pose") {
     localizer_->StartAt({m.start_x_m, m.start_y_m, nav::DegToRad(m.start_heading_deg)}, kStartStdM,
                         kStartStdRad);

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "devices/sim/occupancy_map.hpp"
-
 namespace idog::app {
 namespace {
 
@@ -40,11 +38,9 @@ RouteModule::~RouteModule() { RouteModule::Stop(); }
 Status RouteModule::Start() {
   const MapConfig& m = ctx_.config.map;
   if (m.file.empty()) return Status::Ok();
-  const devices::sim::MapLoad plan = devices::sim::LoadOccupancyMap(m.file);
-  if (!plan.map) {
-    return Status::Error("the floor plan cannot be used: " +
-                         (plan.errors.empty() ? m.file : plan.errors.front()));
-  }
+  std::string why;
+  std::shared_ptr<const nav::FloorPlan> plan = LoadFloorPlan(m.file, &why);
+  if (!plan) return Status::Error(why);
   if (!m.places.empty()) {
     PlacesLoad load = LoadPlaces(m.places);
     if (!load.errors.empty()) return Status::Error(load.errors.front());
@@ -52,10 +48,7 @@ Status RouteModule::Start() {
   }
   nav::RouteOptions options;
   if (const Status s = options.Validate(); !s.ok()) return s;
-  planner_ = std::make_shared<nav::RoutePlanner>(
-      std::make_shared<nav::FloorPlan>(plan.free_mask, plan.occupied_mask, plan.resolution_m,
-                                       plan.origin_m),
-      options);
+  planner_ = std::make_shared<nav::RoutePlanner>(std::move(plan), options);
   ctx_.bus.Subscribe<msg::Destination>([this](const msg::Destination& d) { OnDestination(d); });
   ctx_.bus.Subscribe<msg::Localization>([this](const msg::Localization& l) { OnLocalization(l); });
   ctx_.bus.Subscribe<msg::Status>([this](const msg::Status& s) { OnStatus(s); });
@@ -229,11 +222,10 @@ void RouteModule::OnStatus(const msg::Status& s) {
 
 void RouteModule::OnLocalization(const msg::Localization& l) {
   if (!l.converged) return;  // Not sure where iDog is: the turns are the user's.
-  const bool first = !pose_;
   pose_ = nav::Pose2d{l.x_m, l.y_m, l.yaw_rad};
   if (!destination_) return;
   if (!route_) {
-    if (first || !planning_now_) Plan(*pose_);
+    Plan(*pose_);
     return;
   }
   Follow(*pose_);
