@@ -89,13 +89,19 @@ set(CPACK_PACKAGE_CONTACT "iDog developers <dev@idog.invalid>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Guide robot for blind and low-vision people")
 set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
-set(CPACK_STRIP_FILES ON)
+# The program stripped into the package and its debug symbols into idog-dbgsym (a .ddeb, by
+# build id under /usr/lib/debug): CPack splits them itself when it does not strip first.
+set(CPACK_STRIP_FILES OFF)
+set(CPACK_DEBIAN_DEBUGINFO_PACKAGE ON)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "espeak-ng-data")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "alsa-utils")
 set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)
+# /etc/idog/idog.toml is the caregiver's: an upgrade keeps their changes.
+file(WRITE ${PROJECT_BINARY_DIR}/debian/conffiles "/etc/idog/idog.toml\n")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_BINARY_DIR}/debian/conffiles)
 set(CPACK_GENERATOR DEB)
 include(CPack)
 

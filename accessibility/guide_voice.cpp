@@ -2,49 +2,61 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace idog::access {
 
 using nav::GuideReason;
 using nav::GuideState;
 
-std::string ReasonWords(GuideReason r) {
+namespace {
+
+MessageId ReasonMessage(GuideReason r) {
   switch (r) {
     case GuideReason::kUserStart:
-      return "you asked me to start";
+      return MessageId::kReasonUserStart;
     case GuideReason::kAutostart:
-      return "I was set to start by myself";
+      return MessageId::kReasonAutostart;
     case GuideReason::kUserStop:
-      return "you asked me to stop";
+      return MessageId::kReasonUserStop;
     case GuideReason::kObstacleAhead:
-      return "there is an obstacle ahead";
+      return MessageId::kReasonObstacleAhead;
     case GuideReason::kPathClear:
-      return "the way is clear";
+      return MessageId::kReasonPathClear;
     case GuideReason::kBlocked:
-      return "the way is blocked";
+      return MessageId::kReasonBlocked;
     case GuideReason::kPathLost:
-      return "I cannot see the corridor";
+      return MessageId::kReasonPathLost;
     case GuideReason::kPathFound:
-      return "I can see the corridor again";
+      return MessageId::kReasonPathFound;
     case GuideReason::kBumper:
-      return "I bumped into something";
+      return MessageId::kReasonBumper;
     case GuideReason::kCliff:
-      return "there is a step or a drop ahead";
+      return MessageId::kReasonCliff;
     case GuideReason::kWheelDrop:
-      return "I have been lifted";
+      return MessageId::kReasonWheelDrop;
     case GuideReason::kCameraStale:
-      return "the camera stopped working";
+      return MessageId::kReasonCameraStale;
     case GuideReason::kLidarStale:
-      return "the laser scanner stopped working";
+      return MessageId::kReasonLidarStale;
     case GuideReason::kBaseStale:
-      return "the wheels stopped answering";
+      return MessageId::kReasonBaseStale;
     case GuideReason::kRecovered:
-      return "a problem was fixed, and I am waiting for you";
+      return MessageId::kReasonRecovered;
     case GuideReason::kCorridorEnds:
-      return "the corridor ends here, and I am waiting to be told left or right";
+      break;
   }
-  return "of a problem";
+  return MessageId::kReasonCorridorEnds;
+}
+
+}  // namespace
+
+std::string ReasonWords(GuideReason r, const MessageCatalogue& messages) {
+  return messages.Text(ReasonMessage(r));
+}
+
+std::string ReasonWords(GuideReason r) {
+  static const MessageCatalogue english = MessageCatalogue::English();
+  return ReasonWords(r, english);
 }
 
 Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& m,
@@ -54,7 +66,7 @@ Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& m,
                  std::map<std::string, std::string> v = {}) {
     f.speech = Announcement{m.Format(id, v), p, "state", earcon, {}};
   };
-  const std::map<std::string, std::string> reason = {{"reason", ReasonWords(t.reason)}};
+  const std::map<std::string, std::string> reason = {{"reason", ReasonWords(t.reason, m)}};
   switch (t.reason) {
     case GuideReason::kUserStart:
     case GuideReason::kAutostart:
@@ -210,10 +222,11 @@ Feedback ForTurnEvent(nav::TurnEvent event, const MessageCatalogue& m) {
 Announcement WhyAnswer(GuideState state, std::optional<GuideReason> reason,
                        const MessageCatalogue& m, std::optional<nav::WayEvent> waiting) {
   if (state == GuideState::kGuiding && waiting) {
-    const char* words = *waiting == nav::WayEvent::kWaitingForPerson
-                            ? "someone is in the way, and I am waiting for them to pass"
-                            : "something is in the way, and there is no room to go round it";
-    return {m.Format(MessageId::kWhy, {{"reason", words}}), Priority::kNormal, "why", "", {}};
+    const MessageId words = *waiting == nav::WayEvent::kWaitingForPerson
+                                ? MessageId::kReasonWaitingForPerson
+                                : MessageId::kReasonWaitingNoRoom;
+    return {
+        m.Format(MessageId::kWhy, {{"reason", m.Text(words)}}), Priority::kNormal, "why", "", {}};
   }
   if (state == GuideState::kGuiding || state == GuideState::kAvoiding || !reason) {
     if (state == GuideState::kIdle || !reason) {
@@ -221,7 +234,7 @@ Announcement WhyAnswer(GuideState state, std::optional<GuideReason> reason,
     }
     return {m.Text(MessageId::kWhyNothing), Priority::kNormal, "why", "", {}};
   }
-  return {m.Format(MessageId::kWhy, {{"reason", ReasonWords(*reason)}}),
+  return {m.Format(MessageId::kWhy, {{"reason", ReasonWords(*reason, m)}}),
           Priority::kNormal,
           "why",
           "",
@@ -231,28 +244,26 @@ Announcement WhyAnswer(GuideState state, std::optional<GuideReason> reason,
 SpeedSetting::SpeedSetting(double initial, double min, double max, double step)
     : value_(std::clamp(initial, min, max)), min_(min), max_(max), step_(step) {}
 
-std::string SpeedSetting::Words(double mps) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.2f metres a second", mps);
-  return buf;
+std::string SpeedSetting::Words(double mps, const MessageCatalogue& m) {
+  return m.Format(MessageId::kSpeedWords, {{"value", m.Number(mps, 2)}});
 }
 
 Announcement SpeedSetting::Step(int direction, const MessageCatalogue& m) {
   const double next = std::round((value_ + direction * step_) / step_) * step_;
   if (next > max_ + 1e-9 || next < min_ - 1e-9) {
-    return {m.Format(MessageId::kSpeedLimit, {{"speed", Words(value_)}}),
+    return {m.Format(MessageId::kSpeedLimit, {{"speed", Words(value_, m)}}),
             Priority::kChatty,
             "speed",
             "button",
             {}};
   }
   value_ = next;
-  return {
-      m.Format(direction > 0 ? MessageId::kFaster : MessageId::kSlower, {{"speed", Words(value_)}}),
-      Priority::kNormal,
-      "speed",
-      direction > 0 ? "speed_up" : "speed_down",
-      {}};
+  return {m.Format(direction > 0 ? MessageId::kFaster : MessageId::kSlower,
+                   {{"speed", Words(value_, m)}}),
+          Priority::kNormal,
+          "speed",
+          direction > 0 ? "speed_up" : "speed_down",
+          {}};
 }
 
 Announcement SpeedSetting::Faster(const MessageCatalogue& m) { return Step(+1, m); }

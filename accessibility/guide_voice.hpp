@@ -19,7 +19,9 @@ struct Feedback {
   std::optional<HapticCue> haptic;
 };
 
-// Words for a reason, to fill {reason}: "there is an obstacle ahead", "you asked me to stop".
+// Words for a reason, to fill {reason}: "there is an obstacle ahead", "you asked me to stop", in
+// the catalogue's language; without one, the English (for the log and the JSON reports).
+std::string ReasonWords(nav::GuideReason reason, const MessageCatalogue& messages);
 std::string ReasonWords(nav::GuideReason reason);
 
 // The feedback for a state change. `obstacle_y_m` (robot frame, + = left) tells left from right.
@@ -45,8 +47,8 @@ class SpeedSetting {
   Announcement Faster(const MessageCatalogue& messages);
   Announcement Slower(const MessageCatalogue& messages);
   double value_mps() const { return value_; }
-  // "0.35 metres a second".
-  static std::string Words(double mps);
+  // "0.35 metres a second", in the catalogue's language.
+  static std::string Words(double mps, const MessageCatalogue& messages);
 
  private:
   Announcement Step(int direction, const MessageCatalogue& messages);

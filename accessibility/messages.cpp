@@ -2,6 +2,8 @@
 
 #include "devices/common/small_file.hpp"
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -118,8 +120,38 @@ const Entry kEntries[] = {
     {MessageId::kNotLocalized, "not_localized",
      "I am not sure where I am on the floor plan. I guide you along the corridor; you choose "
      "the turns."},
-
-
+    {MessageId::kReasonUserStart, "reason_user_start", "you asked me to start"},
+    {MessageId::kReasonAutostart, "reason_autostart", "I was set to start by myself"},
+    {MessageId::kReasonUserStop, "reason_user_stop", "you asked me to stop"},
+    {MessageId::kReasonObstacleAhead, "reason_obstacle_ahead", "there is an obstacle ahead"},
+    {MessageId::kReasonPathClear, "reason_path_clear", "the way is clear"},
+    {MessageId::kReasonBlocked, "reason_blocked", "the way is blocked"},
+    {MessageId::kReasonPathLost, "reason_path_lost", "I cannot see the corridor"},
+    {MessageId::kReasonPathFound, "reason_path_found", "I can see the corridor again"},
+    {MessageId::kReasonBumper, "reason_bumper", "I bumped into something"},
+    {MessageId::kReasonCliff, "reason_cliff", "there is a step or a drop ahead"},
+    {MessageId::kReasonWheelDrop, "reason_wheel_drop", "I have been lifted"},
+    {MessageId::kReasonCameraStale, "reason_camera_stale", "the camera stopped working"},
+    {MessageId::kReasonLidarStale, "reason_lidar_stale", "the laser scanner stopped working"},
+    {MessageId::kReasonBaseStale, "reason_base_stale", "the wheels stopped answering"},
+    {MessageId::kReasonRecovered, "reason_recovered",
+     "a problem was fixed, and I am waiting for you"},
+    {MessageId::kReasonCorridorEnds, "reason_corridor_ends",
+     "the corridor ends here, and I am waiting to be told left or right"},
+    {MessageId::kReasonWaitingForPerson, "reason_waiting_for_person",
+     "someone is in the way, and I am waiting for them to pass"},
+    {MessageId::kReasonWaitingNoRoom, "reason_waiting_no_room",
+     "something is in the way, and there is no room to go round it"},
+    {MessageId::kDecimalMark, "decimal_mark", "."},
+    {MessageId::kSpeedWords, "speed_words", "{value} metres a second"},
+    {MessageId::kListAnd, "list_and", "{list} and {last}"},
+    {MessageId::kDeviceController, "device_controller", "guide controller"},
+    {MessageId::kCheckSound, "check_sound", "sound"},
+    {MessageId::kCheckVision, "check_vision", "corridor finder"},
+    {MessageId::kCheckGuide, "check_guide", "guide"},
+    {MessageId::kCheckView, "check_view", "web page"},
+    {MessageId::kCheckLink, "check_link", "link between the robot's computers"},
+    {MessageId::kSelftestIntro, "selftest_intro", "This is the iDog self test."},
 };
 
 }  // namespace
@@ -129,6 +161,29 @@ const char* Name(MessageId id) {
     if (e.id == id) return e.name;
   }
   return "?";
+}
+
+std::optional<MessageId> FindMessage(const std::string& name) {
+  for (const Entry& e : kEntries) {
+    if (name == e.name) return e.id;
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> Placeholders(const std::string& text) {
+  std::vector<std::string> names;
+  for (std::size_t open = text.find('{'); open != std::string::npos;
+       open = text.find('{', open + 1)) {
+    const std::size_t close = text.find('}', open);
+    if (close == std::string::npos) break;
+    const std::string name = text.substr(open + 1, close - open - 1);
+    if (!name.empty() &&
+        name.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") == std::string::npos &&
+        std::find(names.begin(), names.end(), name) == names.end()) {
+      names.push_back(name);
+    }
+  }
+  return names;
 }
 
 std::vector<MessageId> AllMessages() {
@@ -144,7 +199,8 @@ MessageCatalogue MessageCatalogue::English() {
 }
 
 std::vector<std::string> MessageCatalogue::ParseOverrides(const std::string& text,
-                                                          const std::string& source) {
+                                                          const std::string& source,
+                                                          std::vector<MessageId>* set) {
   std::vector<std::string> errors;
   toml::table t;
   try {
@@ -154,44 +210,95 @@ std::vector<std::string> MessageCatalogue::ParseOverrides(const std::string& tex
                      std::string(e.description()));
     return errors;
   }
-  std::map<MessageId, std::string> changed = texts_;
+  std::vector<std::pair<int, std::string>> problems;  // With their lines, said in file order.
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
     const Entry* entry = nullptr;
     for (const Entry& e : kEntries) {
       if (key == e.name) entry = &e;
     }
-    const std::string where = source + ":" + std::to_string(v.source().begin.line) + ": ";
+    const int line = static_cast<int>(v.source().begin.line);
+    const std::string where = source + ":" + std::to_string(line) + ": ";
+    const auto problem = [&](const std::string& what) {
+      problems.emplace_back(line, where + what);
+    };
     if (!entry) {
-      errors.push_back(where + "'" + key + "' is not a message name");
+      problem("'" + key + "' is not a message name");
       continue;
     }
     const auto* s = v.as_string();
     if (!s || s->get().empty()) {
-      errors.push_back(where + "'" + key + "' must be a non-empty string");
+      problem("'" + key + "' must be a non-empty string");
       continue;
     }
-    changed[entry->id] = s->get();
+    std::string unknown;
+    const std::vector<std::string> has = Placeholders(entry->english);
+    for (const std::string& p : Placeholders(s->get())) {
+      if (std::find(has.begin(), has.end(), p) == has.end()) unknown += " {" + p + "}";
+    }
+    if (!unknown.empty()) {
+      std::string known;
+      for (const std::string& p : has) known += " {" + p + "}";
+      problem(
+          "'" + key + "' has" + unknown + ", which it cannot be given (" +
+          (known.empty() ? std::string("it has no placeholders") : "its placeholders:" + known) +
+          ")");
+      continue;
+    }
+    // Each good line counts, whatever else the file holds: one misspelt name must not leave
+    // the user hearing the language beneath.
+    texts_[entry->id] = s->get();
+    if (set) set->push_back(entry->id);
   }
-  if (errors.empty()) texts_ = std::move(changed);
+  std::stable_sort(problems.begin(), problems.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [line, what] : problems) errors.push_back(std::move(what));
   return errors;
 }
 
-std::vector<std::string> MessageCatalogue::LoadOverrides(const std::string& path) {
+std::vector<std::string> MessageCatalogue::LoadOverrides(const std::string& path,
+                                                         std::vector<MessageId>* set) {
   std::string why;
   const auto text = devices::ReadSmallFile(path, kMaxMessageFileBytes, "message file", &why);
   if (!text) return {why};
-  return ParseOverrides(*text, path);
+  return ParseOverrides(*text, path, set);
+}
+
+std::string MessageCatalogue::Number(double value, int decimals) const {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", std::clamp(decimals, 0, 6), value);
+  std::string s = buf;
+  const std::size_t dot = s.find('.');
+  if (dot == std::string::npos) return s;
+  while (s.back() == '0') s.pop_back();  // "0.40" is said "0.4"; "1.00" is "1".
+  if (s.back() == '.') return s.substr(0, dot);
+  return s.substr(0, dot) + Text(MessageId::kDecimalMark) + s.substr(dot + 1);
+}
+
+std::string MessageCatalogue::List(const std::vector<std::string>& items) const {
+  if (items.empty()) return "";
+  if (items.size() == 1) return items[0];
+  std::string head;
+  for (std::size_t i = 0; i + 1 < items.size(); ++i) head += (i ? ", " : "") + items[i];
+  return Format(MessageId::kListAnd, {{"list", head}, {"last", items.back()}});
 }
 
 std::string MessageCatalogue::Format(MessageId id,
                                      const std::map<std::string, std::string>& values) const {
-  std::string out = Text(id);
+  const std::string& text = Text(id);
+  std::string out = text;
   for (const auto& [k, v] : values) {
     const std::string key = "{" + k + "}";
     for (std::size_t p = out.find(key); p != std::string::npos; p = out.find(key, p + v.size())) {
       out.replace(p, key.size(), v);
     }
+  }
+  // A sentence that begins with what fills it begins with a capital ("la cámara no responde."
+  // is "La cámara no responde."); a piece of one (a list, a speed) is left as it is.
+  const bool sentence = !text.empty() && text.front() == '{' &&
+                        (text.back() == '.' || text.back() == '?' || text.back() == '!');
+  if (sentence && !out.empty() && out.front() >= 'a' && out.front() <= 'z') {
+    out.front() = static_cast<char>(out.front() - 'a' + 'A');
   }
   return out;
 }

@@ -7,9 +7,10 @@ target_include_directories(idog_view_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(idog_view_protocol PUBLIC nlohmann_json::nlohmann_json PRIVATE idog_warnings)
 
 add_library(idog_app_commands
-            allocator_tuning.cpp clock.cpp config.cpp guardian.cpp paths.cpp places.cpp tunables.cpp
+            allocator_tuning.cpp clock.cpp config.cpp guardian.cpp language.cpp paths.cpp places.cpp
+            tunables.cpp
             # The plumbing: the bus, its messages, the recorder (LCM in lcm/).
-            bus/json.cpp bus/log_limiter.cpp bus/messages.cpp bus/recorder.cpp
+            bus/journal.cpp bus/json.cpp bus/log_limiter.cpp bus/messages.cpp bus/recorder.cpp
             # The modules and the devices they drive.
             modules/registry.cpp modules/real_devices.cpp modules/sim_devices.cpp
             modules/controller_module.cpp modules/handle_module.cpp modules/laser_module.cpp
@@ -61,7 +62,8 @@ target_link_libraries(idog PRIVATE idog_app_commands CLI11::CLI11 idog_warnings)
 include(GNUInstallDirs)
 install(TARGETS idog RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/sounds DESTINATION ${CMAKE_INSTALL_DATADIR}/idog)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/sounds ${PROJECT_SOURCE_DIR}/lang
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/idog)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config DESTINATION ${CMAKE_INSTALL_DATADIR}/idog
         PATTERN scenarios EXCLUDE PATTERN "*.in" EXCLUDE)
 # The systemd units, made at install time for the prefix installed to (cmake --install
@@ -72,6 +74,17 @@ install(CODE "
   set(CMAKE_INSTALL_FULL_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
   set(CMAKE_INSTALL_FULL_DATADIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}\")
   set(IDOG_UNIT_DIR \"\${CMAKE_INSTALL_PREFIX}/${IDOG_UNIT_DIR_REL}\")
+  # The system config: /etc/idog for a package's /usr (Debian's place), PREFIX/etc/idog for any
+  # other prefix; the simulated world until the caregiver replaces it (a conffile in the .deb).
+  if(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+    set(IDOG_ETC_DIR /etc/idog)
+  else()
+    set(IDOG_ETC_DIR \"\${CMAKE_INSTALL_PREFIX}/etc/idog\")
+  endif()
+  set(IDOG_DATA \"\${CMAKE_INSTALL_FULL_DATADIR}/idog\")
+  configure_file(\"${PROJECT_SOURCE_DIR}/config/system-idog.toml.in\"
+                 \"${PROJECT_BINARY_DIR}/installed_etc/idog.toml\" @ONLY)
+  file(INSTALL \"${PROJECT_BINARY_DIR}/installed_etc/idog.toml\" DESTINATION \"\${IDOG_ETC_DIR}\")
   foreach(unit idog.service idog-daemon@.service)
     configure_file(\"${PROJECT_SOURCE_DIR}/config/systemd/\${unit}.in\"
                    \"${PROJECT_BINARY_DIR}/installed_units/\${unit}\" @ONLY)

@@ -13,6 +13,7 @@
 #include "accessibility/button_map.hpp"
 #include "accessibility/command_map.hpp"
 #include "accessibility/messages.hpp"
+#include "app/language.hpp"
 #include "app/lcm/udpm.hpp"
 #include "app/places.hpp"
 #include "app/tunables.hpp"
@@ -202,6 +203,12 @@ void ReadAudio(TableReader& r, Config& config) {
   AudioConfig& c = config.audio;
   r.NonEmptyString("sink", c.sink, "\"default\", an ALSA device name or \"wav:PATH\"");
   r.String("fallback", c.fallback, {});
+  r.NonEmptyString("language", c.language, "a language iDog speaks, such as \"en\"");
+  if (const std::string why = LanguageProblem(c.language); !why.empty()) {
+    r.Error("language", "is \"" + c.language + "\": " + why);
+  } else {
+    c.voice.voice = c.language;  // The language's own voice, unless one is named.
+  }
   r.String("voice", c.voice.voice, {});
   r.Integer("rate_wpm", c.voice.rate_wpm, 80, 450);
   r.Integer("pitch", c.voice.pitch, 0, 100);
@@ -349,6 +356,13 @@ void ReadView(TableReader& r, Config& config) {
   }
 }
 
+void ReadRecord(TableReader& r, Config& config) {
+  RecordConfig& c = config.record;
+  r.String("dir", c.dir, {});
+  r.Number("max_mb", c.max_mb, 1, 1e7);
+  r.Integer("keep", c.keep, 1, 10000);
+}
+
 // The errors in the order of the file's lines ("FILE:LINE:COLUMN: ..."; those with no line,
 // rules about the whole file, last), so that the caregiver can go down the file once.
 void SortByLine(std::vector<std::string>& errors, const std::string& source) {
@@ -379,7 +393,7 @@ constexpr Section kSections[] = {
     {"handle", ReadHandle},   {"audio", ReadAudio},   {"vision", ReadVision},
     {"control", ReadControl}, {"safety", ReadSafety}, {"guide", ReadGuide},
     {"map", ReadMap},         {"sim", ReadSim},       {"lcm", ReadLcm},
-    {"view", ReadView},
+    {"view", ReadView},       {"record", ReadRecord},
 };
 
 }  // namespace
@@ -451,7 +465,7 @@ void ResolvePaths(Config& c, const std::filesystem::path& folder) {
   c.audio.sink = ResolveSoundOutput(folder, c.audio.sink);
   c.audio.fallback = ResolveSoundOutput(folder, c.audio.fallback);
   for (std::string* p : {&c.audio.messages, &c.audio.earcons, &c.sim.scenario, &c.lcm.key_file,
-                         &c.view.token_file, &c.map.file, &c.map.places}) {
+                         &c.view.token_file, &c.map.file, &c.map.places, &c.record.dir}) {
     *p = ResolveFrom(folder, *p);
   }
 }
@@ -499,12 +513,25 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source,
       errors.push_back(At(*parsed, source, {f.key}) + "'" + f.key + "': " + p);
     }
   }
-  // The message file: there, and every line of it a message iDog has (one misspelt name would
-  // leave the whole file unused, and the user hearing the English).
-  if (!c.audio.messages.empty()) {
-    access::MessageCatalogue probe = access::MessageCatalogue::English();
-    for (const std::string& e : probe.LoadOverrides(c.audio.messages)) {
-      errors.push_back(At(*parsed, source, {"audio.messages"}) + "'audio.messages': " + e);
+  // The language's sentences and the caregiver's own: there, and every line of them a message
+  // iDog has with the placeholders it has (a misspelt name is a sentence never said). What
+  // the language's file leaves out is said in English: noted, not refused.
+  {
+    const bool spoken = LanguageProblem(c.audio.language).empty();  // Else said above.
+    const CatalogueLoad catalogue =
+        LoadCatalogue(spoken ? c.audio.language : "en", c.audio.messages);
+    for (const std::string& e : catalogue.errors) {
+      const bool own = !c.audio.messages.empty() && e.rfind(c.audio.messages, 0) == 0;
+      const char* key = own ? "audio.messages" : "audio.language";
+      errors.push_back(At(*parsed, source, {key}) + "'" + key + "': " + e);
+    }
+    if (!catalogue.missing.empty()) {
+      std::string names;
+      for (const std::string& n : catalogue.missing) names += (names.empty() ? "" : ", ") + n;
+      load.notes.push_back("the \"" + c.audio.language + "\" sentences leave out " +
+                           std::to_string(catalogue.missing.size()) +
+                           (catalogue.missing.size() == 1 ? " message" : " messages") +
+                           ", said in English: " + names);
     }
   }
   CheckBuilding(*parsed, source, c.map, errors);

@@ -72,8 +72,11 @@ struct AudioConfig {
   std::string sink = "default";                      // "default", an ALSA device, or "wav:PATH".
   // Used when `sink` cannot open; "" = silence. By default a WAV in iDog's state folder.
   std::string fallback = "wav:" + (StateDir() / "idog-speech.wav").string();
+  // The language spoken (app/language.hpp): its catalogue, and espeak-ng's voice of that name
+  // unless `voice` is given.
+  std::string language = "en";
   access::VoiceOptions voice;
-  std::string messages;  // A message file replacing the English texts; "" = none.
+  std::string messages;  // A caregiver's own wording over the language's; "" = none.
   std::string earcons = (DataDir() / "sounds").string();
   // A real robot whose sound output (`sink`) will not open: "refuse" to start (its user could
   // not hear what it does, nor why it stops), or "guide" without speech (the handle's
@@ -131,6 +134,17 @@ struct ViewConfig {
   bool Parse(std::string& host, int& port) const;
 };
 
+// Sessions kept for later analysis (app/bus/recorder.hpp): each `idog run` records into a new
+// folder under `dir` named by its date and time (`idog run --record DIR` does the same under
+// DIR), never over another; the oldest sessions there are removed first to keep at most `keep`
+// of them and `max_mb` megabytes in all (a session that alone outgrows it stops recording).
+// The camera's frames are most of it: about 1.7 GB an hour.
+struct RecordConfig {
+  std::string dir;  // "" = no recording unless --record names a folder.
+  double max_mb = 2000;
+  int keep = 20;
+};
+
 struct Config {
   CameraConfig camera;
   LidarConfig lidar;
@@ -145,11 +159,15 @@ struct Config {
   SimConfig sim;
   LcmConfig lcm;
   ViewConfig view;
+  RecordConfig record;
 };
 
 struct ConfigLoad {
   std::optional<Config> config;
   std::vector<std::string> errors;  // "FILE:LINE:COLUMN: 'table.key' ...", all of them.
+  // What is not wrong but a caregiver should know (a language file's sentences left out,
+  // which will be said in English).
+  std::vector<std::string> notes;
 };
 
 // A relative path the file writes (a file it reads, a WAV it writes) is from the file's own

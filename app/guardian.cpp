@@ -1,5 +1,7 @@
 #include "app/guardian.hpp"
 
+#include "app/bus/journal.hpp"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -29,11 +31,15 @@ struct GuardState {
   // The port has been there at some moment of the run (looked for at every wait, 50 ms): a base
   // whose port never was cannot have been driven.
   bool port_seen = false;
+  bool journal = false;  // Lines begin with their priority (app/bus/journal.hpp).
 };
 
-void Say(const GuardState& g, const char* text) {
+// `priority` is journald's: 2 critical (the base may be moving), 4 warning, 5 notice.
+void Say(const GuardState& g, int priority, const char* text) {
   char line[512];
-  const int n = std::snprintf(line, sizeof line, "%s: %s\n", g.tag, text);
+  char mark[4] = {};
+  if (g.journal) std::snprintf(mark, sizeof mark, "<%d>", priority);
+  const int n = std::snprintf(line, sizeof line, "%s%s: %s\n", mark, g.tag, text);
   if (n > 0) {
     const ssize_t w = write(STDERR_FILENO, line, static_cast<std::size_t>(n) < sizeof line
                                                      ? static_cast<std::size_t>(n)
@@ -63,14 +69,14 @@ const char* SignalName(int sig) {
     std::snprintf(text, sizeof text, "the worker (pid %d) was ended by SIG%s; %s", g.worker,
                   SignalName(WTERMSIG(status)),
                   stopped ? "the base guardian stopped the base" : "the base guardian could not");
-    Say(g, text);
+    Say(g, 4, text);
   } else {
     code = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
     if (code != 0) {
       std::snprintf(text, sizeof text, "the worker (pid %d) ended with status %d; %s", g.worker,
                     code,
                     stopped ? "the base guardian stopped the base" : "the base guardian could not");
-      Say(g, text);
+      Say(g, 4, text);
     }
   }
   if (!stopped && !g.port_seen && err == ENOENT) {
@@ -78,13 +84,13 @@ const char* SignalName(int sig) {
                   "the base's port %s was never there while iDog ran (looked for every 50 ms): "
                   "the base was not driven, there was nothing to stop",
                   g.port);
-    Say(g, text);
+    Say(g, 5, text);
   } else if (!stopped) {
     std::snprintf(text, sizeof text,
                   "THE BASE MAY STILL BE MOVING: its port %s cannot be written (%s); switch the "
                   "robot off",
                   g.port, strerrorname_np(err) ? strerrorname_np(err) : "error");
-    Say(g, text);
+    Say(g, 2, text);
     if (code == 0) code = 1;
   }
   _exit(code);
@@ -121,6 +127,7 @@ Status StartBaseGuardian(const GuardianOptions& options, std::ostream& log) {
   }
   std::snprintf(g.port, sizeof g.port, "%s", options.port.c_str());
   std::snprintf(g.tag, sizeof g.tag, "%s", options.log_tag.c_str());
+  g.journal = JournalPriorities();
   g.mode = options.stop_mode;
   g.port_fd = open(g.port, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   g.port_seen = g.port_fd >= 0 || access(g.port, F_OK) == 0;

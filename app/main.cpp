@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/allocator_tuning.hpp"
+#include "app/bus/journal.hpp"
 #include "app/commands/calibrate.hpp"
 #include "app/commands/config_command.hpp"
 #include "app/commands/guide_app.hpp"
@@ -159,6 +160,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : idog::app::kExitUsage;
   }
 
+  idog::app::UseJournalPriorities();
   idog::app::TuneAllocatorForFrames();
   idog::devices::create::InstallCrashStop();
   if (vp_cmd->parsed()) {
@@ -182,7 +184,8 @@ int main(int argc, char** argv) {
     return idog::app::RunDaemon(ConfigToUse(daemon_config), daemon, std::cout, std::cerr);
   if (keygen_cmd->parsed()) {
     if (const auto s = idog::app::MakeKeyFile(key_file, key_owner); !s.ok()) {
-      std::cerr << "idog: " << s.message() << "\n";
+      std::cerr << idog::app::Priority(idog::app::LogLevel::kError) << "idog: " << s.message()
+                << "\n";
       return 1;
     }
     std::cout << "idog: wrote a new key to " << key_file

@@ -71,7 +71,8 @@ gtest_discover_tests(access_tests DISCOVERY_TIMEOUT 60)
 # espeak-ng allows one instance per process.
 add_executable(speech_tests accessibility/speech_test.cpp)
 target_link_libraries(speech_tests PRIVATE idog_access idog_audio GTest::gtest_main idog_warnings)
-target_compile_definitions(speech_tests PRIVATE IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds")
+target_compile_definitions(speech_tests PRIVATE IDOG_SOUNDS_DIR="${PROJECT_SOURCE_DIR}/sounds"
+                                               IDOG_LANG_DIR="${PROJECT_SOURCE_DIR}/lang")
 gtest_discover_tests(speech_tests DISCOVERY_TIMEOUT 60)
 add_executable(speech_worker_tests accessibility/speech_worker_test.cpp)
 target_link_libraries(speech_worker_tests PRIVATE idog_access idog_audio GTest::gtest_main idog_warnings)
@@ -166,7 +167,8 @@ gtest_discover_tests(sim_scenario_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 
 # The idog vp command, called in-process and as the real program.
 add_executable(app_tests app/calibrate_test.cpp app/config_test.cpp app/keygen_test.cpp
-                         app/log_limiter_test.cpp app/paths_test.cpp app/places_test.cpp
+                         app/journal_test.cpp app/language_test.cpp app/log_limiter_test.cpp
+                         app/recorder_test.cpp app/paths_test.cpp app/places_test.cpp
                          app/vp_command_test.cpp)
 target_link_libraries(app_tests PRIVATE idog_app_commands idog_test_support idog_opencv_io
                                         nlohmann_json::nlohmann_json GTest::gtest_main idog_warnings)

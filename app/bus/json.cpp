@@ -110,6 +110,11 @@ json ToJson(const Handle& m) {
   return {{"t_us", m.t_us}, {"connected", m.connected}, {"device", m.device}};
 }
 
-json ToJson(const Event& m) { return {{"t_us", m.t_us}, {"module", m.module}, {"text", m.text}}; }
+json ToJson(const Event& m) {
+  return {{"t_us", m.t_us},
+          {"module", m.module},
+          {"text", m.text},
+          {"priority", static_cast<int>(m.level)}};  // journald's: 2 critical ... 7 debug.
+}
 
 }  // namespace idog::app::msg

@@ -16,6 +16,7 @@
 #include "accessibility/announcer.hpp"
 #include "accessibility/command_map.hpp"
 #include "accessibility/haptics.hpp"
+#include "app/bus/journal.hpp"
 #include "app/clock.hpp"
 #include "nav_core/common/drive_command.hpp"
 #include "nav_core/guide/guide_state.hpp"
@@ -203,6 +204,7 @@ struct Event {
   std::int64_t t_us = 0;
   std::string module;
   std::string text;
+  LogLevel level = LogLevel::kInfo;
 };
 
 }  // namespace idog::app::msg

@@ -37,7 +37,8 @@ int RunConfigCheck(const std::string& path, std::ostream& out, std::ostream& err
       << (c.view.listen.empty() ? ", no live view"
                                 : ", live view on " + c.view.listen +
                                       (c.view.token_file.empty() ? " (Stop only)" : ""))
-      << Building(c.map) << "\n";
+      << Building(c.map) << ", speaking " << c.audio.language << "\n";
+  for (const auto& n : load.notes) out << "  note: " << n << "\n";
   return 0;
 }
 

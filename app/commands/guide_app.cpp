@@ -43,10 +43,10 @@ GuideApp::~GuideApp() {
   modules_.clear();
 }
 
-void GuideApp::Log(const std::string& line) {
+void GuideApp::Log(const std::string& line, LogLevel level) {
   char stamp[32];
   std::snprintf(stamp, sizeof stamp, "[%7.2f s] ", context_.Now());
-  log_ << options_.log_tag << ": " << stamp << line << std::endl;
+  log_ << Priority(level) << options_.log_tag << ": " << stamp << line << std::endl;
 }
 
 Module* GuideApp::Find(const std::string& name) {
@@ -71,12 +71,14 @@ Status GuideApp::Start() {
 
   // The log: what a person and journald read.
   // Only what happens in this process: a daemon logs its own module, not the others'.
-  bus_.SubscribeLocal<msg::Event>([this](const msg::Event& e) { Log(e.text); });
+  bus_.SubscribeLocal<msg::Event>([this](const msg::Event& e) { Log(e.text, e.level); });
   bus_.Subscribe<msg::Status>([this](const msg::Status& s) { status_ = s; });
   bus_.SubscribeLocal<msg::Status>([this](const msg::Status& s) {
     if (s.transition) {
+      // A fault is what a person must look at; the other changes are the run's story.
       Log(std::string(nav::ToString(s.transition->from)) + " -> " +
-          nav::ToString(s.transition->to) + ": " + access::ReasonWords(s.transition->reason));
+              nav::ToString(s.transition->to) + ": " + access::ReasonWords(s.transition->reason),
+          s.transition->to == nav::GuideState::kFault ? LogLevel::kWarning : LogLevel::kInfo);
     }
   });
   bus_.SubscribeLocal<msg::User>([this](const msg::User& u) {
@@ -86,8 +88,14 @@ Status GuideApp::Start() {
   });
   bus_.Subscribe<msg::Base>([this](const msg::Base& b) { base_ = b; });
 
-  if (!options_.record_dir.empty()) {
-    recorder_ = std::make_unique<Recorder>(bus_, options_.record_dir, config_.camera.fps);
+  // A session is recorded under --record's folder, else [record] dir's (a daemon records none).
+  const std::string record_root = !options_.record_dir.empty()  ? options_.record_dir
+                                  : options_.record_from_config ? config_.record.dir
+                                                                : std::string();
+  if (!record_root.empty()) {
+    recorder_ = std::make_unique<Recorder>(bus_, record_root,
+                                           RecordLimits{config_.record.max_mb, config_.record.keep},
+                                           config_.camera.fps, std::chrono::system_clock::now());
     if (const Status s = recorder_->Open(); !s.ok()) return s;
   }
 
@@ -118,12 +126,14 @@ Status GuideApp::Start() {
   // A real base with a simulated sensor, named on purpose in the config: said aloud, and
   // logged, at every start.
   if (config_.robot.port != "sim" && !config_.robot.simulated_on_purpose.empty()) {
-    std::string which;
+    const access::MessageCatalogue messages = Catalogue(config_);
+    std::vector<std::string> which;
     for (const std::string& d : config_.robot.simulated_on_purpose) {
-      which += std::string(which.empty() ? "" : " and ") + (d == "lidar" ? "laser" : d);
+      which.push_back(messages.Text(d == "camera" ? access::MessageId::kDeviceCamera
+                                                  : access::MessageId::kDeviceLaser));
     }
     const std::string warning =
-        Catalogue(config_).Format(access::MessageId::kTestMode, {{"device", which}});
+        messages.Format(access::MessageId::kTestMode, {{"device", messages.List(which)}});
     Log("warning: " + warning);
     bus_.Publish(msg::Speech{msg::NowMicros(),
                              msg::Speech::Kind::kSay,
@@ -135,7 +145,7 @@ Status GuideApp::Start() {
   const bool all_sim = scenario_ && ModuleSimulated("robot", config_);
   Log("started " + what + (scenario_ ? " in the simulated world " + scenario_->name : "") +
       (scenario_ && !all_sim ? " (with real devices)" : "") +
-      (recorder_ ? "; recording to " + options_.record_dir : ""));
+      (recorder_ ? "; recording to " + recorder_->folder() : ""));
   return Status::Ok();
 }
 
@@ -176,7 +186,8 @@ void GuideApp::Shutdown(const std::string& why) {
 
 // An invalid config: every error, and nothing opened or moved; exit status 2.
 static int ExplainInvalid(const std::string& path, const ConfigLoad& load, std::ostream& log) {
-  log << "idog: the config " << path << " has errors; the robot will not move:\n";
+  log << Priority(LogLevel::kError) << "idog: the config " << path
+      << " has errors; the robot will not move:\n";
   for (const auto& e : load.errors) log << "  " << e << "\n";
   return 2;
 }
@@ -191,7 +202,8 @@ static bool GuardTheBase(const Config& config, const std::string& tag, std::ostr
                                                  : devices::create::StopMode::kPassive;
   g.log_tag = tag;
   if (const Status s = StartBaseGuardian(g, log); !s.ok()) {
-    log << tag << ": " << s.message() << "; the robot will not move\n";
+    log << Priority(LogLevel::kError) << tag << ": " << s.message()
+        << "; the robot will not move\n";
     return false;
   }
   return true;
@@ -202,20 +214,21 @@ int RunGuide(const std::string& config_path, const RunOptions& options, std::ost
   const ConfigLoad load = LoadConfig(config_path);
   if (!load.config) {
     const int code = ExplainInvalid(config_path, load, log);
-    log << "idog: " << SayConfigRefused(config_path) << "\n";
+    log << Priority(LogLevel::kError) << "idog: " << SayConfigRefused(config_path) << "\n";
     return code;
   }
   if (!GuardTheBase(*load.config, options.log_tag, log)) return 1;
   asio::io_context io;
   GuideApp app(io, *load.config, options, log);
   if (const Status s = app.Start(); !s.ok()) {
-    log << "idog: cannot start: " << s.message() << "\n";
+    log << Priority(LogLevel::kError) << "idog: cannot start: " << s.message() << "\n";
     return 1;
   }
   try {
     io.run();
   } catch (const std::exception& e) {
-    log << "idog: fatal error: " << e.what() << "; stopping the base\n";
+    log << Priority(LogLevel::kCritical) << "idog: fatal error: " << e.what()
+        << "; stopping the base\n";
     app.Shutdown(std::string("fatal error: ") + e.what());
     return 1;
   }
@@ -229,7 +242,7 @@ int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log) 
   if (!args.config_path.empty()) {
     const ConfigLoad load = LoadConfig(args.config_path);
     if (!load.config && port.empty()) {
-      log << "idog base-stop: the config " << args.config_path
+      log << Priority(LogLevel::kError) << "idog base-stop: the config " << args.config_path
           << " has errors and no --port was given; the base's port is unknown\n";
       return 2;
     }
@@ -239,7 +252,8 @@ int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log) 
     }
   }
   if (port.empty()) {
-    log << "idog base-stop: say which port (--port) or which config (--config)\n";
+    log << Priority(LogLevel::kError)
+        << "idog base-stop: say which port (--port) or which config (--config)\n";
     return kExitUsage;
   }
   if (port == "sim") {
@@ -249,7 +263,8 @@ int RunBaseStop(const BaseStopArgs& args, std::ostream& out, std::ostream& log) 
   const auto stop_mode =
       mode == "safe" ? devices::create::StopMode::kSafe : devices::create::StopMode::kPassive;
   if (const int err = devices::create::WriteBaseStop(port.c_str(), stop_mode); err != 0) {
-    log << "idog base-stop: cannot stop the base on " << port << ": " << std::strerror(err) << "\n";
+    log << Priority(LogLevel::kCritical) << "idog base-stop: cannot stop the base on " << port
+        << ": " << std::strerror(err) << "\n";
     return 1;
   }
   out << "idog base-stop: the base on " << port << " was told to stop (Drive 0, "
@@ -296,7 +311,7 @@ int RunDaemon(const std::string& config_path, const DaemonOptions& options, std:
     const int code = ExplainInvalid(config_path, load, log);
     // The speech daemon says it, once for the robot.
     if (options.module == "speech") {
-      log << "idog speech: " << SayConfigRefused(config_path) << "\n";
+      log << Priority(LogLevel::kError) << "idog speech: " << SayConfigRefused(config_path) << "\n";
     }
     return code;
   }
@@ -304,12 +319,12 @@ int RunDaemon(const std::string& config_path, const DaemonOptions& options, std:
   if (std::find(names.begin(), names.end(), options.module) == names.end()) {
     std::string all;
     for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
-    log << "idog: there is no module \"" << options.module << "\"; the modules are: " << all
-        << "\n";
+    log << Priority(LogLevel::kError) << "idog: there is no module \"" << options.module
+        << "\"; the modules are: " << all << "\n";
     return kExitUsage;
   }
   if (options.replay && options.module == "robot") {
-    log << "idog: the robot module never takes a replayed session\n";
+    log << Priority(LogLevel::kError) << "idog: the robot module never takes a replayed session\n";
     return kExitUsage;
   }
   if (options.module == "robot" && !GuardTheBase(*load.config, "idog robot", log)) return 1;
@@ -318,6 +333,7 @@ int RunDaemon(const std::string& config_path, const DaemonOptions& options, std:
   run.duration_s = options.duration_s;
   run.modules = {options.module};
   run.log_tag = "idog " + options.module;
+  run.record_from_config = false;  // One module's daemon is not the session.
   GuideApp app(io, *load.config, run, log);
   lcmbus::LcmOptions lo;
   lo.url = load.config->lcm.url;
@@ -333,19 +349,22 @@ int RunDaemon(const std::string& config_path, const DaemonOptions& options, std:
     return counts;
   });
   if (const Status s = transport.Start(); !s.ok()) {
-    log << "idog " << options.module << ": cannot join the LCM bus: " << s.message() << "\n";
+    log << Priority(LogLevel::kError) << "idog " << options.module
+        << ": cannot join the LCM bus: " << s.message() << "\n";
     return 1;
   }
   log << "idog " << options.module << ": on the LCM bus " << lo.url << " as " << transport.sender()
       << (options.replay ? " (replay: recorded timestamps accepted)" : "") << "\n";
   if (const Status s = app.Start(); !s.ok()) {
-    log << "idog " << options.module << ": cannot start: " << s.message() << "\n";
+    log << Priority(LogLevel::kError) << "idog " << options.module
+        << ": cannot start: " << s.message() << "\n";
     return 1;
   }
   try {
     io.run();
   } catch (const std::exception& e) {
-    log << "idog " << options.module << ": fatal error: " << e.what() << "; stopping\n";
+    log << Priority(LogLevel::kCritical) << "idog " << options.module
+        << ": fatal error: " << e.what() << "; stopping\n";
     app.Shutdown(std::string("fatal error: ") + e.what());
     return 1;
   }

@@ -29,7 +29,10 @@ namespace idog::app {
 
 struct RunOptions {
   std::optional<double> duration_s;  // Stop after this long; none = until a signal.
-  std::string record_dir;            // Keep the session here; "" = do not record.
+  // Keep the session in a new folder under this one; "" = under [record] dir when
+  // `record_from_config` (app/bus/recorder.hpp), else do not record.
+  std::string record_dir;
+  bool record_from_config = true;
   std::vector<std::string> modules;  // Which modules run here; empty = all of them.
   std::string log_tag = "idog";      // Each log line starts with this.
 };
@@ -52,7 +55,7 @@ class GuideApp {
   nav::GuideState state() const { return status_.state; }
 
  private:
-  void Log(const std::string& line);
+  void Log(const std::string& line, LogLevel level = LogLevel::kInfo);
   Module* Find(const std::string& name);
 
   boost::asio::io_context& io_;

@@ -16,9 +16,10 @@
 #include "accessibility/device_voice.hpp"
 #include "accessibility/messages.hpp"
 #include "accessibility/speech_worker.hpp"
+#include "app/bus/journal.hpp"
+#include "app/commands/sim_runner.hpp"
 #include "app/config.hpp"
 #include "app/lcm/auth.hpp"
-#include "app/commands/sim_runner.hpp"
 #include "app/modules/module.hpp"
 #include "app/view/view_server.hpp"
 #include "devices/audio/audio_sink.hpp"
@@ -227,11 +228,11 @@ std::string Spoken(const std::string& check, const access::MessageCatalogue& m) 
   if (check == "lidar") return access::DeviceWords(Device::kLaser, m);
   if (check == "base") return access::DeviceWords(Device::kBase, m);
   if (check == "handle") return access::DeviceWords(Device::kHandle, m);
-  if (check == "audio") return "sound";
-  if (check == "vision") return "corridor finder";
-  if (check == "closed loop") return "guide";
-  if (check == "view") return "web page";
-  if (check == "lcm") return "link between the robot's computers";
+  if (check == "audio") return m.Text(access::MessageId::kCheckSound);
+  if (check == "vision") return m.Text(access::MessageId::kCheckVision);
+  if (check == "closed loop") return m.Text(access::MessageId::kCheckGuide);
+  if (check == "view") return m.Text(access::MessageId::kCheckView);
+  if (check == "lcm") return m.Text(access::MessageId::kCheckLink);
   return "";
 }
 
@@ -330,10 +331,12 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
                         : std::to_string(load.errors.size()) + " errors, the first: " + load.errors[0],
                     0});
   if (!load.config) {
-    err << "idog selftest: the config " << config_path << " has errors:\n";
+    err << Priority(LogLevel::kError) << "idog selftest: the config " << config_path
+        << " has errors:\n";
     for (const auto& e : load.errors) err << "  " << e << "\n";
   } else {
     const Config& c = *load.config;
+    const access::MessageCatalogue messages = Catalogue(c);
     std::optional<devices::sim::Scenario> sc;
     std::string scenario_error;
     if (c.camera.source == "sim" || c.lidar.port == "sim") {
@@ -362,8 +365,11 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
         speech.reset();
         return false;
       }
-      speech->Say(
-          {"This is the iDog self test.", access::Priority::kNormal, "selftest", "button", {}});
+      speech->Say({messages.Text(access::MessageId::kSelftestIntro),
+                   access::Priority::kNormal,
+                   "selftest",
+                   "button",
+                   {}});
       speech->Flush();
       d = "speaks through " + c.audio.sink;
       return speech->stats().spoken == 1 && speech->stats().device_errors == 0;
@@ -380,7 +386,7 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
       checks.push_back(Timed("view", [&](std::string& d) { return SelftestView(c, d); }));
     // Speak the summary (where audio works), in plain words: the devices that do not work
     // first, then those that do; the checks without a device by what they are.
-    const access::Announcement summary = SpokenSummary(checks, Catalogue(c));
+    const access::Announcement summary = SpokenSummary(checks, messages);
     said = summary.text;
     if (speech) {
       speech->Say(summary);

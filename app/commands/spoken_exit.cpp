@@ -9,6 +9,7 @@
 #include "accessibility/earcons.hpp"
 #include "accessibility/speech_synth.hpp"
 #include "app/config.hpp"
+#include "app/language.hpp"
 #include "app/paths.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/common/small_file.hpp"
@@ -20,6 +21,7 @@ namespace {
 // there with the right type (a broken file gives the defaults).
 struct Audio {
   std::vector<std::string> outputs = {"default", AudioConfig{}.fallback};
+  std::string language = "en";
   access::VoiceOptions voice;
   std::string messages;
 };
@@ -45,6 +47,10 @@ Audio ReadAudio(const std::string& config_path) {
   const auto sink = str("sink"), fallback = str("fallback");
   if (sink && !sink->empty()) a.outputs[0] = ResolveSoundOutput(folder, *sink);
   if (fallback) a.outputs[1] = ResolveSoundOutput(folder, *fallback);
+  if (const auto l = str("language"); l && LanguageProblem(*l).empty()) {
+    a.language = *l;
+    if (access::VoiceProblem(*l).empty()) a.voice.voice = *l;
+  }
   if (const auto v = str("voice"); v && access::VoiceProblem(*v).empty()) a.voice.voice = *v;
   if (const auto* r = t.at_path("audio.rate_wpm").as_integer();
       r && r->get() >= 80 && r->get() <= 450)
@@ -57,11 +63,8 @@ Audio ReadAudio(const std::string& config_path) {
 
 std::string SayBeforeExit(const std::string& config_path, access::MessageId id) {
   const Audio audio = ReadAudio(config_path);
-  access::MessageCatalogue messages = access::MessageCatalogue::English();
-  if (!audio.messages.empty()) {
-    access::MessageCatalogue own = access::MessageCatalogue::English();
-    if (own.LoadOverrides(audio.messages).empty()) messages = own;
-  }
+  // Each good sentence of the language's and the caregiver's files; the English for the rest.
+  const access::MessageCatalogue messages = LoadCatalogue(audio.language, audio.messages).catalogue;
   access::SpeechSynth synth;
   if (const Status s = synth.Init(audio.voice); !s.ok()) return "nothing said: " + s.message();
   Status said = Status::Ok();

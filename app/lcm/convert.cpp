@@ -365,11 +365,17 @@ idog_lcm::event_t ToLcm(const msg::Event& m) {
   l.t_us = m.t_us;
   l.module = m.module;
   l.text = m.text;
+  l.level = static_cast<std::int8_t>(m.level);
   return l;
 }
 
 std::optional<msg::Event> FromLcm(const idog_lcm::event_t& l) {
-  return msg::Event{l.t_us, l.module, l.text};
+  // A priority out of journald's range is a line from something else: refused.
+  if (l.level < static_cast<std::int8_t>(LogLevel::kCritical) ||
+      l.level > static_cast<std::int8_t>(LogLevel::kDebug)) {
+    return std::nullopt;
+  }
+  return msg::Event{l.t_us, l.module, l.text, static_cast<LogLevel>(l.level)};
 }
 
 idog_lcm::tune_t ToLcm(const msg::Tune& m) {

@@ -102,7 +102,7 @@ struct LcmType<msg::Handle> {
 template <>
 struct LcmType<msg::Event> {
   using type = idog_lcm::event_t;
-  static constexpr WireField kLayout[] = {F::kI64, F::kString, F::kString};
+  static constexpr WireField kLayout[] = {F::kI64, F::kString, F::kString, F::kI8};
 };
 
 template <>

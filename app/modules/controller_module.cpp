@@ -136,8 +136,8 @@ void ControllerModule::LogStaleStop(nav::Stream s) {
   bool& said = stale_logged_[static_cast<std::size_t>(s)];
   if (said || s == nav::Stream::kHandle) return;
   said = true;
-  ctx_.Log("controller",
-           std::string("no data from the ") + nav::ToString(s) + ": stopped the base");
+  ctx_.Warn("controller",
+            std::string("no data from the ") + nav::ToString(s) + ": stopped the base");
 }
 
 void ControllerModule::Report(const nav::SupervisorReport& r) {
@@ -147,7 +147,7 @@ void ControllerModule::Report(const nav::SupervisorReport& r) {
     if (s == nav::Stream::kHandle) {
       // The handle is the user's way to stop: its silence (a dead process, a lost link) stops
       // guiding as if the user had pressed stop.
-      ctx_.Log("controller", "the handle module went silent: stopping");
+      ctx_.Warn("controller", "the handle module went silent: stopping");
     } else if (Moving()) {
       LogStaleStop(s);
     }
@@ -229,18 +229,18 @@ void ControllerModule::OnTune(const msg::Tune& t) {
   // From the bus: checked again here, whoever sent it.
   const Tunable* tunable = FindTunable(t.name);
   if (!tunable) {
-    ctx_.Log("controller",
-             "tuning refused: there is no live setting called \"" + t.name.substr(0, 40) + "\"");
+    ctx_.Warn("controller",
+              "tuning refused: there is no live setting called \"" + t.name.substr(0, 40) + "\"");
     return;
   }
   if (const std::string why = TunableRefusal(*tunable, t.value); !why.empty()) {
-    ctx_.Log("controller", "tuning refused: " + why);
+    ctx_.Warn("controller", "tuning refused: " + why);
     return;
   }
   nav::ControlOptions o = controller_.options();
   tunable->set(o, t.value);
   if (const Status s = controller_.Retune(o); !s.ok()) {
-    ctx_.Log("controller", "tuning refused: " + s.message());
+    ctx_.Warn("controller", "tuning refused: " + s.message());
     return;
   }
   supervisor_.set_envelope(controller_.options().envelope);
@@ -305,7 +305,7 @@ void ControllerModule::OnUser(const msg::User& u) {
               : messages_.Text(access::MessageId::kBatteryUnknown);
       Say({messages_.Format(access::MessageId::kStatus,
                             {{"state", state},
-                             {"speed", access::SpeedSetting::Words(speed_->value_mps())},
+                             {"speed", access::SpeedSetting::Words(speed_->value_mps(), messages_)},
                              {"battery", battery}}),
            access::Priority::kChatty,
            "status",

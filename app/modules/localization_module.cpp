@@ -133,7 +133,7 @@ void LocalizationModule::Speak(const nav::LocalizationReport& r, double now) {
               "localization",
               "",
               {}});
-    ctx_.Log("localization", "not localized: the scans do not fit the floor plan");
+    ctx_.Notice("localization", "not localized: the scans do not fit the floor plan");
   }
 }
 

@@ -50,13 +50,26 @@ struct ModuleContext {
   // The bus link's counts (accepted, dropped, forged, ...) when the bus goes over LCM; unset in
   // one process.
   std::function<std::vector<std::pair<std::string, long>>()> link_counts = nullptr;
-  void Log(const std::string& module, const std::string& text) const {
-    bus.Publish(msg::Event{msg::NowMicros(), module, text});
+  // A line for the log, with its priority for journald (app/bus/journal.hpp).
+  void Log(const std::string& module, const std::string& text,
+           LogLevel level = LogLevel::kInfo) const {
+    bus.Publish(msg::Event{msg::NowMicros(), module, text, level});
+  }
+  void Notice(const std::string& module, const std::string& text) const {
+    Log(module, text, LogLevel::kNotice);
+  }
+  // What a person should look at: the robot stopped for it, or does less than it should.
+  void Warn(const std::string& module, const std::string& text) const {
+    Log(module, text, LogLevel::kWarning);
+  }
+  // What does not work at all (no sound).
+  void Error(const std::string& module, const std::string& text) const {
+    Log(module, text, LogLevel::kError);
   }
   // A device's trouble, which may come again and again while it lasts (a port that will not
   // open, a camera not there): the first line, then one every 30 s with how many were held.
   void LogDevice(const std::string& module, const std::string& text) const {
-    if (auto line = device_log.Pass(Now(), module, text)) Log(module, *line);
+    if (auto line = device_log.Pass(Now(), module, text)) Warn(module, *line);
   }
   mutable LogLimiter device_log{};
   // Asks the speech module (here or elsewhere) to say it.

@@ -1,4 +1,5 @@
 // Which modules there are, by name, and which of their devices a config simulates.
+#include "app/language.hpp"
 #include "app/modules/controller_module.hpp"
 #include "app/modules/handle_module.hpp"
 #include "app/modules/laser_module.hpp"
@@ -12,10 +13,9 @@
 
 namespace idog::app {
 
+// The problems were said by `idog config check` and are logged by the speech module.
 access::MessageCatalogue Catalogue(const Config& config) {
-  access::MessageCatalogue c = access::MessageCatalogue::English();
-  if (!config.audio.messages.empty()) c.LoadOverrides(config.audio.messages);  // Errors: speech.
-  return c;
+  return LoadCatalogue(config.audio.language, config.audio.messages).catalogue;
 }
 
 const std::vector<std::string>& ModuleNames() {

@@ -87,15 +87,17 @@ void RobotModule::OnDrive(const msg::Drive& d) {
     ctx_.Log("robot", "drive commands are arriving again");
     if (announced_silence_) {
       announced_silence_ = false;
-      ctx_.Say({messages_.Format(access::MessageId::kDeviceBack, {{"device", "guide controller"}}),
-                access::Priority::kNormal,
-                "controller",
-                "start",
-                {}});
+      ctx_.Say(
+          {messages_.Format(access::MessageId::kDeviceBack,
+                            {{"device", messages_.Text(access::MessageId::kDeviceController)}}),
+           access::Priority::kNormal,
+           "controller",
+           "start",
+           {}});
     }
   }
   if (a.refused && refused_++ == 0) {
-    ctx_.Log("robot", "refusing to move while a bumper, cliff or wheel-drop sensor is active");
+    ctx_.Warn("robot", "refusing to move while a bumper, cliff or wheel-drop sensor is active");
   }
   Apply(a.command);
 }
@@ -105,10 +107,10 @@ void RobotModule::PublishState() {
   if (hazard && !hazard_) {
     Apply(nav::DriveCommand::Stop());  // At once; the controller hears of it next.
     refused_ = 0;
-    ctx_.Log("robot", std::string(state_.bump    ? "bumper"
-                                  : state_.cliff ? "cliff sensor"
-                                                 : "wheel drop") +
-                          ": stopped at once");
+    ctx_.Warn("robot", std::string(state_.bump    ? "bumper"
+                                   : state_.cliff ? "cliff sensor"
+                                                  : "wheel drop") +
+                           ": stopped at once");
   }
   hazard_ = hazard;
   state_.t_us = msg::NowMicros();
@@ -123,12 +125,13 @@ void RobotModule::WatchdogTick() {
     if (guard_.WatchdogExpired(ctx_.Now(), &silent)) {
       const bool was_moving = moving_;
       Apply(nav::DriveCommand::Stop());
-      ctx_.Log("robot", "no drive command for " + std::to_string(static_cast<int>(silent * 1000)) +
-                            " ms: stopped the base");
+      ctx_.Warn("robot", "no drive command for " + std::to_string(static_cast<int>(silent * 1000)) +
+                             " ms: stopped the base");
       if (was_moving) {
         announced_silence_ = true;
         access::Announcement a{
-            messages_.Format(access::MessageId::kDeviceLost, {{"device", "guide controller"}}),
+            messages_.Format(access::MessageId::kDeviceLost,
+                             {{"device", messages_.Text(access::MessageId::kDeviceController)}}),
             access::Priority::kUrgent,
             "controller",
             "fault",

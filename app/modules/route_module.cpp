@@ -82,7 +82,7 @@ void RouteModule::OnDestination(const msg::Destination& d) {
   const Place* p = FindPlace(places_, d.place);
   if (!p) {
     Say(access::MessageId::kPlaceUnknown, {{"place", d.place}});
-    ctx_.Log("route", "no place \"" + d.place + "\" in " + ctx_.config.map.places);
+    ctx_.Warn("route", "no place \"" + d.place + "\" in " + ctx_.config.map.places);
     return;
   }
   destination_ = *p;
@@ -119,7 +119,7 @@ void RouteModule::OnRoute(nav::Route route, std::uint64_t generation) {
   const std::string place = destination_->name;
   if (!route.found) {
     Say(access::MessageId::kNoWayTo, {{"place", place}});
-    ctx_.Log("route", "no way to " + place + ": " + route.why);
+    ctx_.Warn("route", "no way to " + place + ": " + route.why);
     destination_.reset();
     return;
   }

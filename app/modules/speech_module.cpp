@@ -1,24 +1,23 @@
 // Speech as a module: everything the others ask to be said or played, through the speech
 // worker (espeak-ng and the earcons on their own thread); mute is the user's toggle.
 #include "app/modules/speech_module.hpp"
+#include "app/language.hpp"
 #include "devices/audio/audio_sink.hpp"
 
 namespace idog::app {
 
-SpeechModule::SpeechModule(ModuleContext& context)
-    : Module(context), messages_(access::MessageCatalogue::English()) {}
+SpeechModule::SpeechModule(ModuleContext& context) : Module(context) {}
 
 SpeechModule::~SpeechModule() { Stop(); }
 
 Status SpeechModule::Start() {
   const AudioConfig& audio = ctx_.config.audio;
   if (const Status e = earcons_.Load(audio.earcons); !e.ok())
-    ctx_.Log("speech", "no earcons: " + e.message());
-  if (!audio.messages.empty()) {
-    for (const auto& e : messages_.LoadOverrides(audio.messages))
-      ctx_.Log("speech", "message file: " + e);
-  }
-  auto on_error = [this](const std::string& e) { ctx_.Log("speech", "sound: " + e); };
+    ctx_.Warn("speech", "no earcons: " + e.message());
+  CatalogueLoad catalogue = LoadCatalogue(audio.language, audio.messages);
+  for (const auto& e : catalogue.errors) ctx_.Warn("speech", "message file: " + e);
+  messages_ = std::move(catalogue.catalogue);
+  auto on_error = [this](const std::string& e) { ctx_.Error("speech", "sound: " + e); };
   speech_ =
       std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.sink), audio.voice,
                                              &earcons_, access::AnnouncerOptions{}, on_error);
@@ -33,14 +32,14 @@ Status SpeechModule::Start() {
                            "the speaker or sound card (`aplay -l` lists them), or set [audio] "
                            "without_sound = \"guide\" to guide with the handle's vibrations only");
     }
-    ctx_.Log("speech", s.message());
+    ctx_.Error("speech", s.message());
     if (!audio.fallback.empty()) {
       ctx_.Log("speech", "speech goes to " + audio.fallback + " instead");
       speech_ = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(audio.fallback),
                                                        audio.voice, &earcons_,
                                                        access::AnnouncerOptions{}, on_error);
       if (const Status f = speech_->Start(); !f.ok()) {
-        ctx_.Log("speech", "no speech at all: " + f.message() + "; guiding goes on without it");
+        ctx_.Error("speech", "no speech at all: " + f.message() + "; guiding goes on without it");
         speech_.reset();
       }
     }

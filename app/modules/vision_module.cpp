@@ -56,13 +56,13 @@ void VisionModule::MaybePicture(const cv::Mat& frame, const nav::VpReport& repor
     f.height = overlay.rows;
     if (!media::EncodeJpeg(overlay, 70, f.jpeg)) {  // TurboJPEG: no media plugin.
       if (errors_++ % 100 == 0)
-        ctx_.Log("vision", "no picture for the view: the JPEG encoder failed");
+        ctx_.Warn("vision", "no picture for the view: the JPEG encoder failed");
       return;
     }
     ctx_.bus.Publish(std::move(f));
   } catch (const std::exception& e) {
     if (errors_++ % 100 == 0)
-      ctx_.Log("vision", std::string("no picture for the view: ") + e.what());
+      ctx_.Warn("vision", std::string("no picture for the view: ") + e.what());
   }
 }
 
@@ -77,7 +77,7 @@ void VisionModule::Process(const cv::Mat& frame, AppClock::time_point taken) {
     // One bad frame must not end the program (and leave the base driving): it is skipped; if
     // every frame fails, no results come and the camera's deadline stops the base.
     if (errors_++ % 100 == 0)
-      ctx_.Log("vision", std::string("a frame could not be processed: ") + e.what());
+      ctx_.Warn("vision", std::string("a frame could not be processed: ") + e.what());
     return;
   }
   msg::Vision v;

@@ -113,7 +113,7 @@ Status ViewModule::Start() {
     const auto key = lcmbus::LoadKey(vc.token_file, &error);
     // A token file that cannot be used is the caregiver's to fix; the view still offers Stop.
     if (!key) {
-      ctx_.Log("view", "live view: " + error + "; only Stop works from the page");
+      ctx_.Warn("view", "live view: " + error + "; only Stop works from the page");
     } else {
       o.token = ToHex(*key);
     }
@@ -132,7 +132,7 @@ Status ViewModule::Start() {
   if (const Status st = server->Start(); !st.ok()) {
     // The view is for the people beside the user, never in the way of guiding: without it
     // iDog guides as before, and the log says why there is no page.
-    ctx_.Log("view", "live view: " + st.message() + "; guiding goes on without it");
+    ctx_.Warn("view", "live view: " + st.message() + "; guiding goes on without it");
     return Status::Ok();
   }
   s_->server = std::move(server);

@@ -43,6 +43,7 @@ class TableReader {
   void Error(const std::string& key, const std::string& what);
   // A rule between keys of this table: `what` noted at the first of `keys` the file sets.
   void Error(std::initializer_list<const char*> keys, const std::string& what);
+  bool Has(const std::string& key) const { return table_.contains(key); }
   const std::string& source() const { return source_; }
   std::vector<std::string>& errors() const { return errors_; }
 

@@ -105,7 +105,9 @@ TEST(Messages, ACaregiverCanRewordAndErrorsSayWhere) {
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_EQ(errors[0], "bad.toml:2: 'redy' is not a message name");
   EXPECT_EQ(errors[1], "bad.toml:3: 'stopped' must be a non-empty string");
-  EXPECT_EQ(c.Text(MessageId::kGuiding), "Los geht's.");  // Nothing applied from a bad file.
+  // Each good line of a file with errors counts: one misspelt name costs that line only.
+  EXPECT_EQ(c.Text(MessageId::kGuiding), "x");
+  EXPECT_EQ(c.Text(MessageId::kStopped), "Stopped.");
 }
 
 TEST(Haptics, PatternsAreShortDistinctAndEndByThemselves) {

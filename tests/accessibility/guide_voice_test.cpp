@@ -93,12 +93,12 @@ TEST(GuideVoice, TheWayPastIsSaidWithTheSideAndFeltAsTheTurnTheHandleWillMake) {
 TEST(SpeedSetting, StepsOfFiveCentimetresSpokenAndLimited) {
   const MessageCatalogue m = MessageCatalogue::English();
   SpeedSetting s(0.35, 0.1, 0.5);
-  EXPECT_EQ(s.Faster(m).text, "Faster, 0.40 metres a second.");
+  EXPECT_EQ(s.Faster(m).text, "Faster, 0.4 metres a second.");
   EXPECT_NEAR(s.value_mps(), 0.40, 1e-9);
   s.Faster(m);
   s.Faster(m);
   EXPECT_NEAR(s.value_mps(), 0.50, 1e-9);
-  EXPECT_EQ(s.Faster(m).text, "That is the limit, 0.50 metres a second.");
+  EXPECT_EQ(s.Faster(m).text, "That is the limit, 0.5 metres a second.");
   EXPECT_NEAR(s.value_mps(), 0.50, 1e-9);
   EXPECT_EQ(s.Slower(m).text, "Slower, 0.45 metres a second.");
   EXPECT_EQ(s.Slower(m).earcon, "speed_down");

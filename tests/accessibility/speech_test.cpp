@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -31,13 +33,18 @@ std::string TempPath(const std::string& name) {
 }
 
 // espeak-ng is one per process, so a single synthesizer serves all the tests that need one.
+// The English synthesizer the tests share; one at a time in a process (espeak-ng), so a test
+// that speaks another language lets it go first.
+std::unique_ptr<SpeechSynth>& SynthSlot() {
+  static std::unique_ptr<SpeechSynth> s;
+  return s;
+}
 SpeechSynth& Synth() {
-  static SpeechSynth* s = [] {
-    auto* p = new SpeechSynth;
-    EXPECT_TRUE(p->Init({}).ok());
-    return p;
-  }();
-  return *s;
+  if (!SynthSlot()) {
+    SynthSlot() = std::make_unique<SpeechSynth>();
+    EXPECT_TRUE(SynthSlot()->Init({}).ok());
+  }
+  return *SynthSlot();
 }
 
 TEST(Speech, SpeaksAndLastsAboutAsLongAsTheTextNeeds) {
@@ -56,10 +63,55 @@ TEST(Speech, SpeaksAndLastsAboutAsLongAsTheTextNeeds) {
   EXPECT_GT(Rms(short_s), 0.02);  // Not silent.
 }
 
+// Every message of a catalogue, filled, is speech in `synth`'s voice: long enough and not silent
+// (the decimal mark is a piece of a number, not something said alone).
+void EveryMessageIsSpoken(const MessageCatalogue& c, SpeechSynth& synth, const std::string& l) {
+  const std::map<std::string, std::string> values = {
+      {"reason", c.Text(MessageId::kReasonBlocked)},
+      {"speed", "0,35"},
+      {"value", "0,35"},
+      {"percent", "80"},
+      {"device", c.Text(MessageId::kDeviceLaser)},
+      {"devices", c.Text(MessageId::kDeviceCamera) + ", " + c.Text(MessageId::kDeviceLaser)},
+      {"state", c.Text(MessageId::kGuiding)},
+      {"battery", c.Text(MessageId::kBatteryUnknown)},
+      {"count", "2"},
+      {"detail", c.Text(MessageId::kPathFound)},
+      {"place", "Aula 204"},
+      {"metres", "8"},
+      {"index", "3"},
+      {"list", "uno, dos"},
+      {"last", "tres"}};
+  for (MessageId id : AllMessages()) {
+    if (id == MessageId::kDecimalMark) continue;
+    const std::string text = c.Format(id, values);
+    EXPECT_EQ(text.find('{'), std::string::npos) << l << " " << Name(id);
+    const auto s = synth.Synthesize(text);
+    EXPECT_GT(s.size(), 4000u) << l << " " << Name(id) << ": " << text;
+    EXPECT_GT(Rms(s), 0.02) << l << " " << Name(id);
+  }
+}
+
+TEST(Speech, EverySpanishAndGermanMessageCanBeSpokenInItsVoice) {
+  SynthSlot().reset();
+  for (const char* language : {"es", "de"}) {
+    MessageCatalogue c = MessageCatalogue::English();
+    ASSERT_TRUE(c.LoadOverrides(std::string(IDOG_LANG_DIR) + "/" + language + ".toml").empty());
+    SpeechSynth synth;
+    VoiceOptions voice;
+    voice.voice = language;
+    ASSERT_TRUE(synth.Init(voice).ok()) << language;
+    EveryMessageIsSpoken(c, synth, language);
+  }
+}
+
 TEST(Speech, EveryCatalogueMessageCanBeSpoken) {
   const MessageCatalogue c = MessageCatalogue::English();
   const std::map<std::string, std::string> values = {{"reason", "obstacle ahead"},
                                                      {"speed", "0.35 metres a second"},
+                                                     {"value", "0.35"},
+                                                     {"list", "camera, laser"},
+                                                     {"last", "handle"},
                                                      {"percent", "80"},
                                                      {"device", "laser scanner"},
                                                      {"devices", "camera, laser"},
@@ -71,6 +123,7 @@ TEST(Speech, EveryCatalogueMessageCanBeSpoken) {
                                                      {"metres", "8"},
                                                      {"index", "3"}};
   for (MessageId id : AllMessages()) {
+    if (id == MessageId::kDecimalMark) continue;  // A piece of a number, never said alone.
     const std::string text = c.Format(id, values);
     EXPECT_EQ(text.find('{'), std::string::npos) << Name(id);
     const auto s = Synth().Synthesize(text);

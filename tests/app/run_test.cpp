@@ -66,6 +66,14 @@ class Run : public ::testing::Test {
     sf_close(f);
     return static_cast<double>(info.frames) / info.samplerate;
   }
+  // The one session recorded under a --record folder (app/bus/recorder.hpp).
+  std::string Session(const std::string& root) {
+    std::vector<fs::path> sessions;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(root, ec)) sessions.push_back(e.path());
+    EXPECT_EQ(sessions.size(), 1u) << root;
+    return sessions.empty() ? root : sessions[0].string();
+  }
   fs::path dir_;
 };
 
@@ -76,9 +84,10 @@ TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
                             "\"\nearcons = \"" IDOG_SOUNDS_DIR
                             "\"\n[guide]\nautostart = true\n[sim]\nscenario = \"" IDOG_SCENARIO_DIR
                             "/straight_offset.toml\"\n");
-  const std::string rec = (dir_ / "rec").string();
-  const pid_t pid = Spawn({"run", "--config", cfg, "--duration", "4", "--record", rec});
+  const pid_t pid =
+      Spawn({"run", "--config", cfg, "--duration", "4", "--record", (dir_ / "rec").string()});
   EXPECT_EQ(Wait(pid), 0);
+  const std::string rec = Session((dir_ / "rec").string());
   const std::string log = Log();
   EXPECT_NE(log.find("ready"), std::string::npos) << log;
   EXPECT_NE(log.find("idle -> guiding"), std::string::npos) << log;
@@ -120,6 +129,51 @@ TEST_F(Run, GuidesInTheSimulatedWorldAndSaysSo) {
   int frames = 0;
   for (cv::Mat f; video.read(f); ++frames) EXPECT_EQ(f.cols, 640);
   EXPECT_EQ(frames, indexed);
+}
+
+// Each run records into a folder of its own under [record] dir, named by when it began; the
+// oldest go first beyond `keep`; a session that alone outgrows max_mb stops recording and the
+// guiding goes on (app/bus/recorder.hpp).
+TEST_F(Run, EachSessionIsRecordedApartAndTheOldestGoFirst) {
+  const std::string root = (dir_ / "sessions").string();
+  const std::string cfg = Write(
+      "rec.toml", "[audio]\nsink = \"wav:" + (dir_ / "s.wav").string() +
+                      "\"\n[guide]\nautostart = true\n[view]\nlisten = \"\"\n[record]\ndir = \"" +
+                      root + "\"\nkeep = 2\n");
+  fs::create_directories(root + "/holiday photos");  // Not a session: never removed.
+  std::vector<std::string> folders;
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(Wait(Spawn({"run", "--config", cfg, "--duration", "1"})), 0) << Log();
+    const std::string log = Log();
+    const auto at = log.find("; recording to ");
+    ASSERT_NE(at, std::string::npos) << log;
+    folders.push_back(log.substr(at + 15, log.find('\n', at) - at - 15));
+    EXPECT_TRUE(fs::exists(folders.back() + "/events.jsonl")) << folders.back();
+  }
+  EXPECT_NE(folders[0], folders[1]);  // Never over another, even within the same second.
+  EXPECT_NE(folders[1], folders[2]);
+  EXPECT_FALSE(fs::exists(folders[0])) << "the oldest stays beyond keep = 2";
+  EXPECT_TRUE(fs::exists(folders[1]));
+  EXPECT_TRUE(fs::exists(folders[2]));
+  EXPECT_TRUE(fs::exists(root + "/holiday photos"));
+  EXPECT_NE(Log().find("removed the oldest recording " + folders[0]), std::string::npos) << Log();
+
+  // 1 MB: the frames fill it within seconds; the recording stops, the run does not.
+  const std::string small = Write(
+      "small.toml", "[audio]\nsink = \"wav:" + (dir_ / "s.wav").string() +
+                        "\"\n[guide]\nautostart = true\n[view]\nlisten = \"\"\n[record]\ndir = \"" +
+                        (dir_ / "small").string() + "\"\nmax_mb = 1\n");
+  ASSERT_EQ(Wait(Spawn({"run", "--config", small, "--duration", "6"})), 0) << Log();
+  const std::string log = Log();
+  EXPECT_NE(log.find("recording stopped: this session alone reached [record] max_mb"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("stopping: the run's duration is over"), std::string::npos) << log;
+  std::uintmax_t bytes = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "small")) {
+    if (e.is_regular_file()) bytes += e.file_size();
+  }
+  EXPECT_LT(bytes, 2'000'000u);  // 1 MB and at most a second's more.
 }
 
 // The shared libraries a running process has mapped (/proc/PID/maps).
@@ -207,15 +261,18 @@ TEST_F(Run, AnInvalidConfigIsSaidAloudBeforeTheExit) {
 // every 100 ms.
 TEST_F(Run, DevicesMissingAreSaidOnceInPlainWordsAndNeverFixed) {
   const std::string d = dir_.string();
-  const std::string cfg =
-      Write("real.toml", "[camera]\nsource = \"/dev/video97\"\n[lidar]\nport = \"" + d +
-                             "/lidar\"\n[robot]\nport = \"" + d + "/base\"\n[handle]\ndevice = \"" +
-                             d + "/handle\"\n[audio]\nsink = \"wav:" + d +
-                             "/speech.wav\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[view]\nlisten = \"\"\n");
-  const std::string rec = (dir_ / "rec").string();
+  const std::string cfg = Write(
+      "real.toml", "[camera]\nsource = \"/dev/video97\"\n[lidar]\nport = \"" + d +
+                       "/lidar\"\n[robot]\nport = \"" + d + "/base\"\n[handle]\ndevice = \"" + d +
+                       "/handle\"\n[audio]\nsink = \"wav:" + d +
+                       "/speech.wav\"\nearcons = \"" IDOG_SOUNDS_DIR "\"\n[view]\nlisten = \"\"\n");
   // The base's port was never there: the guardian says there was nothing to stop (no alarm),
   // and the run ends as it should.
-  EXPECT_EQ(Wait(Spawn({"run", "--config", cfg, "--duration", "6", "--record", rec})), 0) << Log();
+  EXPECT_EQ(
+      Wait(Spawn({"run", "--config", cfg, "--duration", "6", "--record", (dir_ / "rec").string()})),
+      0)
+      << Log();
+  const std::string rec = Session((dir_ / "rec").string());
   std::string said;
   std::ifstream events(rec + "/events.jsonl");
   for (std::string line; std::getline(events, line);) {

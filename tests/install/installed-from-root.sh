@@ -24,6 +24,29 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$idog" config check "$share/config/real-robot.example.toml" > "$tmp/check2.out" 2>&1 ||
   fail "config check of the installed example: $(cat "$tmp/check2.out")"
 
+# The system config for this prefix (PREFIX/etc/idog; /etc/idog for a package's /usr).
+"$idog" config check "$prefix/etc/idog/idog.toml" > "$tmp/check-etc.out" 2>&1 ||
+  fail "config check of the installed system config: $(cat "$tmp/check-etc.out")"
+# Every language installed with its sentences.
+for l in es de; do
+  printf '[audio]\nlanguage = "%s"\n' "$l" > "$tmp/$l.toml"
+  "$idog" config check "$tmp/$l.toml" > "$tmp/check-$l.out" 2>&1 || fail "language $l: $(cat "$tmp/check-$l.out")"
+  grep -q "speaking $l" "$tmp/check-$l.out" || fail "language $l: $(cat "$tmp/check-$l.out")"
+  grep -q "note:" "$tmp/check-$l.out" && fail "language $l leaves something out: $(cat "$tmp/check-$l.out")"
+done
+
+# A new language begun from the template: what it leaves out is named, and said in English.
+printf 'ready = "iDog est prêt."\nguiding = "Je guide."\n' > "$share/lang/fr.toml"
+printf '[audio]\nlanguage = "fr"\n' > "$tmp/fr.toml"
+"$idog" config check "$tmp/fr.toml" > "$tmp/check-fr.out" 2>&1 || fail "language fr: $(cat "$tmp/check-fr.out")"
+n=$(grep -c "^[a-z_]* = " "$share/lang/en.toml")
+grep -q "note: the \"fr\" sentences leave out $((n - 2)) messages, said in English: paused, " "$tmp/check-fr.out" ||
+  fail "the French left out, said as: $(cat "$tmp/check-fr.out")"
+printf 'redy = "Prêt."\n' >> "$share/lang/fr.toml"
+if "$idog" config check "$tmp/fr.toml" > "$tmp/check-fr2.out" 2>&1; then fail "a misspelt message name passed"; fi
+grep -q "fr.toml:3: 'redy' is not a message name" "$tmp/check-fr2.out" || fail "misspelt: $(cat "$tmp/check-fr2.out")"
+rm "$share/lang/fr.toml"
+
 # idog run with no config named: the shipped default, its scenario and earcons found.
 "$idog" run --duration 5 > "$tmp/run.out" 2> "$tmp/run.err" || fail "idog run: $(cat "$tmp/run.err")"
 grep -q "^idog: config $share/config/idog.toml\$" "$tmp/run.err" || fail "run took: $(head -1 "$tmp/run.err")"
