@@ -34,6 +34,10 @@ const char* ToString(UserAction a) {
       return "go_to_place";
     case UserAction::kWhereAmI:
       return "where_am_i";
+    case UserAction::kLouder:
+      return "louder";
+    case UserAction::kQuieter:
+      return "quieter";
   }
   return "?";
 }
@@ -109,6 +113,8 @@ CommandMap CommandMap::Default() {
   m.Bind({Button::kRight, GestureKind::kHold, 1}, UserAction::kNextPlace);
   m.Bind({Button::kRight, GestureKind::kClick, 2}, UserAction::kGoToPlace);
   m.Bind({Button::kLeft, GestureKind::kClick, 2}, UserAction::kWhereAmI);
+  m.Bind({Button::kUp, GestureKind::kClick, 2}, UserAction::kLouder);
+  m.Bind({Button::kDown, GestureKind::kClick, 2}, UserAction::kQuieter);
   return m;
 }
 

@@ -45,12 +45,16 @@ enum class UserAction {
   kNextPlace,
   kGoToPlace,
   kWhereAmI,
+  // The speech's loudness, a step up or down (the speech module's).
+  kLouder,
+  kQuieter,
 };
 inline constexpr UserAction kUserActions[] = {
-    UserAction::kStart,    UserAction::kStop,      UserAction::kFaster,    UserAction::kSlower,
-    UserAction::kMute,     UserAction::kWhy,       UserAction::kStatus,    UserAction::kRelease,
-    UserAction::kTurnLeft, UserAction::kTurnRight, UserAction::kTurnAround, UserAction::kCheck,
-    UserAction::kNextPlace, UserAction::kGoToPlace, UserAction::kWhereAmI};
+    UserAction::kStart,     UserAction::kStop,      UserAction::kFaster,     UserAction::kSlower,
+    UserAction::kMute,      UserAction::kWhy,       UserAction::kStatus,     UserAction::kRelease,
+    UserAction::kTurnLeft,  UserAction::kTurnRight, UserAction::kTurnAround, UserAction::kCheck,
+    UserAction::kNextPlace, UserAction::kGoToPlace, UserAction::kWhereAmI,   UserAction::kLouder,
+    UserAction::kQuieter};
 const char* ToString(UserAction action);
 std::optional<UserAction> ParseUserAction(const std::string& name);
 

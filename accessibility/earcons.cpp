@@ -86,6 +86,12 @@ Status EarconBank::Load(const std::string& dir, int rate_hz) {
       return Status::Error("the earcon " + path + " must be mono at " + std::to_string(rate_hz) +
                            " Hz");
     }
+    // An earcon comes before the words: a short sound, read whole (never what a file claims).
+    if (info.frames <= 0 || info.frames > static_cast<sf_count_t>(kMaxEarconSeconds) * rate_hz) {
+      sf_close(f);
+      return Status::Error("the earcon " + path + " must be a sound of at most " +
+                           std::to_string(kMaxEarconSeconds) + " s");
+    }
     std::vector<std::int16_t> samples(static_cast<std::size_t>(info.frames));
     sf_readf_short(f, samples.data(), info.frames);
     sf_close(f);

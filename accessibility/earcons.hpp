@@ -22,6 +22,7 @@ std::vector<std::int16_t> MakeEarcon(const std::string& name, int rate_hz = 2205
 
 class EarconBank {
  public:
+  static constexpr int kMaxEarconSeconds = 3;
   // Loads every <name>.wav of EarconNames() from `dir`; each must be mono at `rate_hz`.
   Status Load(const std::string& dir, int rate_hz = 22050);
   // Empty when unknown.

@@ -91,6 +91,12 @@ std::vector<KeyboardCommand> KeyboardDecoder::Feed(const std::string& bytes) {
       case 'l':
         out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kWhereAmI});
         break;
+      case ']':
+        out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kLouder});
+        break;
+      case '[':
+        out.push_back({K::Kind::kAction, {}, Button::kMain, UserAction::kQuieter});
+        break;
       default:
         break;
     }

@@ -152,6 +152,10 @@ const Entry kEntries[] = {
     {MessageId::kCheckView, "check_view", "web page"},
     {MessageId::kCheckLink, "check_link", "link between the robot's computers"},
     {MessageId::kSelftestIntro, "selftest_intro", "This is the iDog self test."},
+    {MessageId::kLouder, "louder", "Louder."},
+    {MessageId::kQuieter, "quieter", "Quieter."},
+    {MessageId::kLoudest, "loudest", "That is as loud as I go."},
+    {MessageId::kQuietest, "quietest", "That is as quiet as I go."},
 };
 
 }  // namespace

@@ -142,6 +142,11 @@ enum class MessageId {
   kCheckView,
   kCheckLink,
   kSelftestIntro,
+  // The speech's loudness, stepped by the user (a gesture).
+  kLouder,
+  kQuieter,
+  kLoudest,
+  kQuietest,
 };
 
 const char* Name(MessageId id);

@@ -107,6 +107,11 @@ bool SpeechWorker::Play(const std::int16_t* samples, std::size_t n, const Announ
       stats_.latency_ms.push_back(Ms(Now() - a->pushed_at));
     }
     MixOverlay(piece, m);
+    if (const double g = gain_; g != 1.0) {
+      for (std::size_t k = 0; k < m; ++k) {
+        piece[k] = static_cast<std::int16_t>(std::clamp(piece[k] * g, -32768.0, 32767.0));
+      }
+    }
     if (!sink_ok_) continue;  // No device: the sound is lost, the worker goes on.
     const Status s = sink_->Write(piece, m);
     if (!s.ok()) {

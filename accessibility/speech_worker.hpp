@@ -53,6 +53,10 @@ class SpeechWorker {
   // Plays an earcon now, mixed into whatever is being said (button feedback); never queued.
   void Earcon(const std::string& name);
   void SetMuted(bool muted);
+  // The loudness of everything played from now on, speech and earcons, as a gain on the
+  // samples (clipped): 1 as synthesised.
+  void SetGain(double gain) { gain_ = gain; }
+  double gain() const { return gain_; }
   // Waits until everything queued has been played (tests, shutdown announcements).
   void Flush(std::chrono::milliseconds timeout = std::chrono::milliseconds(10000));
   void Stop();
@@ -73,6 +77,7 @@ class SpeechWorker {
   SpeechStats stats_;
   bool stop_ = false, started_ = false, busy_ = false, sink_ok_ = false;
   std::atomic<bool> interrupt_{false};
+  std::atomic<double> gain_{1.0};
   std::vector<std::int16_t> overlay_;  // Earcon samples still to be mixed in (under mu_).
   std::size_t overlay_pos_ = 0;
   std::chrono::nanoseconds overlay_at_{0};

@@ -12,6 +12,7 @@
 
 #include "accessibility/button_map.hpp"
 #include "accessibility/command_map.hpp"
+#include "accessibility/earcons.hpp"
 #include "accessibility/messages.hpp"
 #include "app/language.hpp"
 #include "app/lcm/udpm.hpp"
@@ -188,6 +189,7 @@ void ReadHandle(TableReader& r, Config& config) {
   DevicePath(r, "device", c.device, {"none", "keyboard"},
              "\"none\", \"keyboard\" or the handle's input device (/dev/input/idog-handle)");
   r.Bool("deadman", c.deadman);
+  r.Bool("grab", c.grab);
   if (const toml::table* keys = r.Table("keys")) {
     TableReader k(*keys, "handle.keys", r.source(), r.errors());
     ReadHandleKeys(k, *keys, c);
@@ -532,6 +534,19 @@ ConfigLoad ParseConfig(const std::string& text, const std::string& source,
                            std::to_string(catalogue.missing.size()) +
                            (catalogue.missing.size() == 1 ? " message" : " messages") +
                            ", said in English: " + names);
+    }
+  }
+  // The earcons: every one there, a short mono sound at the speech's rate (without them the
+  // user hears words with no sound before them, and a stop sounds like any other sentence).
+  {
+    access::EarconBank earcons;
+    std::error_code ec;
+    if (!std::filesystem::is_directory(c.audio.earcons, ec)) {
+      errors.push_back(At(*parsed, source, {"audio.earcons"}) + "'audio.earcons' is \"" +
+                       c.audio.earcons + "\": there is no such folder (iDog's own earcons are in " +
+                       (DataDir() / "sounds").string() + ")");
+    } else if (const Status s = earcons.Load(c.audio.earcons); !s.ok()) {
+      errors.push_back(At(*parsed, source, {"audio.earcons"}) + "'audio.earcons': " + s.message());
     }
   }
   CheckBuilding(*parsed, source, c.map, errors);

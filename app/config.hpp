@@ -63,6 +63,8 @@ struct RobotConfig {
 
 struct HandleConfig {
   std::string device = "keyboard";  // "none", "keyboard" or an input device path.
+  // The handle's device for iDog alone (EVIOCGRAB): no other program gets its presses.
+  bool grab = true;
   bool deadman = false;
   std::map<std::string, std::string> keys;      // Button name -> key name, e.g. main = "KEY_ENTER".
   std::map<std::string, std::string> gestures;  // "main.press" -> "stop".

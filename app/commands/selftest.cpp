@@ -20,10 +20,12 @@
 #include "app/commands/sim_runner.hpp"
 #include "app/config.hpp"
 #include "app/lcm/auth.hpp"
+#include "app/modules/handle_module.hpp"
 #include "app/modules/module.hpp"
 #include "app/view/view_server.hpp"
 #include "devices/audio/audio_sink.hpp"
 #include "devices/camera/camera_source.hpp"
+#include "devices/common/serial.hpp"
 #include "devices/create/create_driver.hpp"
 #include "devices/handle/handle_device.hpp"
 #include "devices/hokuyo/urg_driver.hpp"
@@ -168,9 +170,12 @@ bool HandleCheck(const Config& c, std::string& d) {
   asio::io_context io;
   std::string msg;
   bool connected = false;
+  devices::handle::HandleOptions o;
+  o.device = c.handle.device;
+  o.keys = ConfiguredButtons(c.handle).codes();
+  o.grab = false;  // A look, not a taking: the running program's grab is its own.
   devices::handle::HandleDevice h(
-      io.get_executor(), {c.handle.device, {}, 1000ms}, nullptr,
-      [&](const devices::handle::HandleDevice::Event& e) {
+      io.get_executor(), o, nullptr, [&](const devices::handle::HandleDevice::Event& e) {
         msg = e.message;
         connected = e.kind == devices::handle::HandleDevice::EventKind::kConnected;
       });
@@ -259,6 +264,132 @@ access::Announcement SpokenSummary(const std::vector<Check>& checks,
 
 }  // namespace
 
+namespace {
+
+// GET `path` from the live view at host:port; the response's body, or nothing (no answer, not
+// 200, over 1 MB) within `wait`.
+std::optional<std::string> ViewGet(const std::string& host, int port, const std::string& path,
+                                   std::chrono::milliseconds wait) {
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(host, ec);
+  if (ec) return std::nullopt;
+  const auto to = address.is_unspecified() ? asio::ip::make_address("127.0.0.1") : address;
+  asio::io_context io;
+  asio::ip::tcp::socket socket(io);
+  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: " +
+                              (to.is_v6() ? "[" + to.to_string() + "]" : to.to_string()) + ":" +
+                              std::to_string(port) + "\r\nConnection: close\r\n\r\n";
+  std::string response;
+  std::array<char, 4096> chunk{};
+  bool ended = false;
+  std::function<void(const boost::system::error_code&, std::size_t)> on_read =
+      [&](const boost::system::error_code& e, std::size_t n) {
+        response.append(chunk.data(), n);
+        if (e || response.size() > (1u << 20)) {
+          ended = !e || e == asio::error::eof;
+          return;
+        }
+        socket.async_read_some(asio::buffer(chunk), on_read);
+      };
+  socket.async_connect({to, static_cast<unsigned short>(port)},
+                       [&](const boost::system::error_code& e) {
+                         if (e) return;
+                         asio::async_write(socket, asio::buffer(request),
+                                           [&](const boost::system::error_code& w, std::size_t) {
+                                             if (!w)
+                                               socket.async_read_some(asio::buffer(chunk), on_read);
+                                           });
+                       });
+  io.run_for(wait);
+  const auto body = response.find("\r\n\r\n");
+  if (!ended || response.rfind("HTTP/1.1 200", 0) != 0 || body == std::string::npos) {
+    return std::nullopt;
+  }
+  return response.substr(body + 4);
+}
+
+// Who runs this robot already, when an iDog holds the config's real base or laser ("idog (pid
+// 1234)"); "" when none does.
+std::string RunningIdog(const Config& c) {
+  for (const std::string& port : {c.robot.port, c.lidar.port}) {
+    if (port == "sim") continue;
+    const std::string who = devices::SerialPortHolder(port);
+    if (who.rfind("idog ", 0) == 0) return who;
+  }
+  return "";
+}
+
+// The running iDog's own view of its devices, asked over its live view (/state.json), for a
+// self-test started beside it: opening the devices would be refused (each is held by one
+// program) and must not disturb the guiding.
+void AskTheRunningIdog(const Config& c, const std::string& who, std::vector<Check>& checks) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto done = [&](Check k) {
+    k.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    checks.push_back(std::move(k));
+  };
+  std::string host;
+  int port = 0;
+  if (c.view.listen.empty() || !c.view.Parse(host, port)) {
+    return done({"running", false,
+                 who + " is guiding with these devices, and its live view is off ([view] listen), "
+                       "so there is nothing to ask it: use the handle's check (up held 3 s), or "
+                       "stop it and run the self-test again",
+                 0});
+  }
+  const auto body = ViewGet(host, port, "/state.json", 2s);
+  nlohmann::json state;
+  if (body) state = nlohmann::json::parse(*body, nullptr, false);
+  if (!body || !state.is_object()) {
+    return done({"running", false,
+                 who + " is guiding with these devices and does not answer at http://" +
+                     c.view.listen + "/state.json",
+                 0});
+  }
+  const std::string guide = state.value("state", std::string("unknown"));
+  const std::string reason = state.value("reason", std::string());
+  done({"running", guide != "fault",
+        who + " has these devices; asked at http://" + c.view.listen + "/state.json: " + guide +
+            (reason.empty() ? "" : " (" + reason + ")"),
+        0});
+  const auto stream = [&](const char* name) -> nlohmann::json {
+    if (state.contains("streams") && state["streams"].is_array()) {
+      for (const auto& s : state["streams"]) {
+        if (s.is_object() && s.value("name", std::string()) == name) return s;
+      }
+    }
+    return nlohmann::json::object();
+  };
+  const auto heard = [&](const char* check, const char* name, const std::string& what) {
+    const nlohmann::json s = stream(name);
+    const bool fresh =
+        s.is_object() && s.contains("stale") && s["stale"].is_boolean() && !s["stale"].get<bool>();
+    std::string d;
+    if (fresh) {
+      d = "the running iDog hears " + what;
+    } else if (s.contains("age_s") && s["age_s"].is_number()) {
+      d = "the running iDog has heard nothing from " + what + " for " +
+          Fmt("%.1f s", s["age_s"].get<double>());
+    } else {
+      d = "the running iDog has never heard from " + what;
+    }
+    done({check, fresh, d, 0});
+  };
+  heard("camera", "camera", "the camera (through the corridor finder)");
+  heard("lidar", "laser", "the laser scanner");
+  heard("base", "base", "the robot base");
+  if (c.handle.device != "none" && c.handle.device != "keyboard") {
+    const bool connected = state.contains("handle") && state["handle"].is_object() &&
+                           state["handle"].value("connected", false);
+    done(
+        {"handle", connected,
+         connected ? "the running iDog has the handle" : "the running iDog has no handle connected",
+         0});
+  }
+}
+
+}  // namespace
+
 // The live view, when one is configured: it can listen where the config says, serves its page
 // to a request made here, and its token file (if any) is private and well formed.
 bool SelftestView(const Config& c, std::string& d) {
@@ -319,6 +450,68 @@ bool SelftestView(const Config& c, std::string& d) {
   return true;
 }
 
+// The checks of the config's own devices, opened here, and the summary said through its sound.
+static void DeviceChecks(const Config& c, const access::MessageCatalogue& messages, bool daemon,
+                         std::vector<Check>& checks, std::string& said) {
+  std::optional<devices::sim::Scenario> sc;
+  std::string scenario_error;
+  if (c.camera.source == "sim" || c.lidar.port == "sim") {
+    auto scenario = devices::sim::LoadScenario(c.sim.scenario);
+    sc = std::move(scenario.scenario);
+    if (!sc) {
+      scenario_error = "the simulated world's scenario cannot be used: " +
+                       (scenario.errors.empty() ? c.sim.scenario : scenario.errors[0]);
+    }
+  }
+  checks.push_back(
+      Timed("camera", [&](std::string& d) { return CameraCheck(c, sc, scenario_error, d); }));
+  checks.push_back(
+      Timed("lidar", [&](std::string& d) { return LidarCheck(c, sc, scenario_error, d); }));
+  checks.push_back(Timed("base", [&](std::string& d) { return BaseCheck(c, d); }));
+  checks.push_back(Timed("handle", [&](std::string& d) { return HandleCheck(c, d); }));
+  std::unique_ptr<access::SpeechWorker> speech;
+  access::EarconBank earcons;
+  earcons.Load(c.audio.earcons);
+  checks.push_back(Timed("audio", [&](std::string& d) {
+    speech = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(c.audio.sink),
+                                                    c.audio.voice, &earcons);
+    const Status s = speech->Start();
+    if (!s.ok()) {
+      d = s.message();
+      speech.reset();
+      return false;
+    }
+    speech->Say({messages.Text(access::MessageId::kSelftestIntro),
+                 access::Priority::kNormal,
+                 "selftest",
+                 "button",
+                 {}});
+    speech->Flush();
+    d = "speaks through " + c.audio.sink;
+    return speech->stats().spoken == 1 && speech->stats().device_errors == 0;
+  }));
+  checks.push_back(Timed("vision", [&](std::string& d) { return VisionCheck(c, d); }));
+  // The guide in the simulator with this config's settings: for a simulated robot, and for a
+  // real one where the simulator's scenario is at hand (a robot without it needs no world).
+  std::error_code ec;
+  if (sc || scenario_error.size() || std::filesystem::exists(c.sim.scenario, ec))
+    checks.push_back(Timed("closed loop", [&](std::string& d) { return LoopCheck(c, d); }));
+  if (daemon) checks.push_back(Timed("lcm", [&](std::string& d) { return LcmCheck(c, d); }));
+  if (!c.view.listen.empty())
+    checks.push_back(Timed("view", [&](std::string& d) { return SelftestView(c, d); }));
+  // Speak the summary (where audio works), in plain words: the devices that do not work
+  // first, then those that do; the checks without a device by what they are.
+  const access::Announcement summary = SpokenSummary(checks, messages);
+  said = summary.text;
+  if (speech) {
+    speech->Say(summary);
+    speech->Flush();
+    speech->Stop();
+  } else {
+    said.clear();  // No sound: nothing was said.
+  }
+}
+
 int RunSelftest(const std::string& config_path, bool json, std::ostream& out, std::ostream& err,
                 bool daemon) {
   std::vector<Check> checks;
@@ -337,63 +530,10 @@ int RunSelftest(const std::string& config_path, bool json, std::ostream& out, st
   } else {
     const Config& c = *load.config;
     const access::MessageCatalogue messages = Catalogue(c);
-    std::optional<devices::sim::Scenario> sc;
-    std::string scenario_error;
-    if (c.camera.source == "sim" || c.lidar.port == "sim") {
-      auto scenario = devices::sim::LoadScenario(c.sim.scenario);
-      sc = std::move(scenario.scenario);
-      if (!sc) {
-        scenario_error = "the simulated world's scenario cannot be used: " +
-                         (scenario.errors.empty() ? c.sim.scenario : scenario.errors[0]);
-      }
-    }
-    checks.push_back(
-        Timed("camera", [&](std::string& d) { return CameraCheck(c, sc, scenario_error, d); }));
-    checks.push_back(
-        Timed("lidar", [&](std::string& d) { return LidarCheck(c, sc, scenario_error, d); }));
-    checks.push_back(Timed("base", [&](std::string& d) { return BaseCheck(c, d); }));
-    checks.push_back(Timed("handle", [&](std::string& d) { return HandleCheck(c, d); }));
-    std::unique_ptr<access::SpeechWorker> speech;
-    access::EarconBank earcons;
-    earcons.Load(c.audio.earcons);
-    checks.push_back(Timed("audio", [&](std::string& d) {
-      speech = std::make_unique<access::SpeechWorker>(devices::audio::MakeSink(c.audio.sink),
-                                                      c.audio.voice, &earcons);
-      const Status s = speech->Start();
-      if (!s.ok()) {
-        d = s.message();
-        speech.reset();
-        return false;
-      }
-      speech->Say({messages.Text(access::MessageId::kSelftestIntro),
-                   access::Priority::kNormal,
-                   "selftest",
-                   "button",
-                   {}});
-      speech->Flush();
-      d = "speaks through " + c.audio.sink;
-      return speech->stats().spoken == 1 && speech->stats().device_errors == 0;
-    }));
-    checks.push_back(Timed("vision", [&](std::string& d) { return VisionCheck(c, d); }));
-    // The guide in the simulator with this config's settings: for a simulated robot, and for a
-    // real one where the simulator's scenario is at hand (a robot without it needs no world).
-    std::error_code ec;
-    if (sc || scenario_error.size() || std::filesystem::exists(c.sim.scenario, ec))
-      checks.push_back(Timed("closed loop", [&](std::string& d) { return LoopCheck(c, d); }));
-    if (daemon)
-      checks.push_back(Timed("lcm", [&](std::string& d) { return LcmCheck(c, d); }));
-    if (!c.view.listen.empty())
-      checks.push_back(Timed("view", [&](std::string& d) { return SelftestView(c, d); }));
-    // Speak the summary (where audio works), in plain words: the devices that do not work
-    // first, then those that do; the checks without a device by what they are.
-    const access::Announcement summary = SpokenSummary(checks, messages);
-    said = summary.text;
-    if (speech) {
-      speech->Say(summary);
-      speech->Flush();
-      speech->Stop();
+    if (const std::string who = RunningIdog(c); !who.empty()) {
+      AskTheRunningIdog(c, who, checks);
     } else {
-      said.clear();  // No sound: nothing was said.
+      DeviceChecks(c, messages, daemon, checks, said);
     }
   }
   bool all = true;

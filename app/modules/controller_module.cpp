@@ -321,6 +321,8 @@ void ControllerModule::OnUser(const msg::User& u) {
     case UserAction::kNextPlace:  // The route module's.
     case UserAction::kGoToPlace:
     case UserAction::kWhereAmI:
+    case UserAction::kLouder:  // The speech module's.
+    case UserAction::kQuieter:
       break;
     case UserAction::kTurnLeft:
     case UserAction::kTurnRight:

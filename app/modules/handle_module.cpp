@@ -8,6 +8,16 @@
 
 namespace idog::app {
 
+access::ButtonMap ConfiguredButtons(const HandleConfig& config) {
+  if (config.keys.empty()) return access::ButtonMap::Default();
+  access::ButtonMap buttons;
+  for (const auto& [b, key] : config.keys) {
+    std::string ignored;
+    buttons.Add(key, *access::ParseButton(b), &ignored);  // Validated with the config.
+  }
+  return buttons;
+}
+
 HandleModule::HandleModule(ModuleContext& context)
     : Module(context),
       stdin_(context.io),
@@ -32,13 +42,7 @@ Status HandleModule::Start() {
              *access::ParseUserAction(action));  // Validated with the config.
   }
   commands_ = std::make_unique<access::HandleCommands>(map, config.deadman);
-  if (!config.keys.empty()) {
-    buttons_ = access::ButtonMap();
-    for (const auto& [b, key] : config.keys) {
-      std::string ignored;
-      buttons_.Add(key, *access::ParseButton(b), &ignored);  // Validated with the config.
-    }
-  }
+  buttons_ = ConfiguredButtons(config);
   ctx_.bus.Subscribe<msg::Status>([this](const msg::Status& s) {
     moving_ = s.state == nav::GuideState::kGuiding || s.state == nav::GuideState::kAvoiding;
   });
@@ -71,6 +75,7 @@ Status HandleModule::Start() {
   devices::handle::HandleOptions h;
   h.device = config.device;
   h.keys = buttons_.codes();
+  h.grab = config.grab;
   handle_ = std::make_unique<devices::handle::HandleDevice>(
       ctx_.io.get_executor(), h,
       [this](const devices::handle::KeyChange& k) {

@@ -16,6 +16,9 @@
 
 namespace idog::app {
 
+// The handle's buttons as the config names them ([handle.keys]), else the default keys.
+access::ButtonMap ConfiguredButtons(const HandleConfig& config);
+
 // The handle (or the keyboard at a terminal): buttons to gestures to user commands, and the
 // vibration patterns the controller asks for.
 class HandleModule : public Module {

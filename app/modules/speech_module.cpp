@@ -1,6 +1,10 @@
 // Speech as a module: everything the others ask to be said or played, through the speech
 // worker (espeak-ng and the earcons on their own thread); mute is the user's toggle.
 #include "app/modules/speech_module.hpp"
+
+#include <cstdio>
+#include <iterator>
+
 #include "app/language.hpp"
 #include "devices/audio/audio_sink.hpp"
 
@@ -53,6 +57,11 @@ Status SpeechModule::Start() {
     }
   });
   ctx_.bus.Subscribe<msg::User>([this](const msg::User& u) {
+    if (u.kind == msg::User::Kind::kAction &&
+        (u.action == access::UserAction::kLouder || u.action == access::UserAction::kQuieter)) {
+      StepLoudness(u.action == access::UserAction::kLouder ? +1 : -1);
+      return;
+    }
     if (u.kind != msg::User::Kind::kAction || u.action != access::UserAction::kMute) return;
     muted_ = !muted_;
     if (!speech_) return;
@@ -66,6 +75,27 @@ Status SpeechModule::Start() {
     if (muted_) speech_->SetMuted(true);
   });
   return Status::Ok();
+}
+
+void SpeechModule::StepLoudness(int direction) {
+  // Steps of about 3 dB, from a quarter to twice the synthesiser's own loudness.
+  static constexpr double kGains[] = {0.25, 0.35, 0.5, 0.7, 1.0, 1.4, 2.0};
+  constexpr int kLast = static_cast<int>(std::size(kGains)) - 1;
+  const int next = loudness_ + direction;
+  access::MessageId said = direction > 0 ? access::MessageId::kLouder : access::MessageId::kQuieter;
+  if (next < 0 || next > kLast) {
+    said = direction > 0 ? access::MessageId::kLoudest : access::MessageId::kQuietest;
+  } else {
+    loudness_ = next;
+  }
+  char line[64];
+  std::snprintf(line, sizeof line, "loudness %.2f of the voice's own (the user)",
+                kGains[loudness_]);
+  ctx_.Log("speech", line);
+  if (!speech_) return;
+  speech_->SetGain(kGains[loudness_]);  // What follows is said at the new loudness.
+  // No topic: every press is its own cause ("Louder." twice is two steps, not a repeat).
+  speech_->Say({messages_.Text(said), access::Priority::kUrgent, "", "button", {}});
 }
 
 void SpeechModule::SayFinal(const std::string& text, std::chrono::milliseconds wait) {

@@ -24,10 +24,15 @@ class SpeechModule : public Module {
   void SayFinal(const std::string& text, std::chrono::milliseconds wait);
 
  private:
+  // Louder or quieter by a step, said at the new loudness (the user's up or down, clicked
+  // twice).
+  void StepLoudness(int direction);
+
   access::MessageCatalogue messages_ = access::MessageCatalogue::English();
   access::EarconBank earcons_;
   std::unique_ptr<access::SpeechWorker> speech_;
   bool muted_ = false;
+  int loudness_ = 4;  // A step of StepLoudness's; 4 is the synthesiser's own.
 };
 
 }  // namespace idog::app

@@ -9,6 +9,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "devices/common/serial.hpp"
+
 namespace idog::devices::handle {
 
 HandleDevice::HandleDevice(boost::asio::any_io_executor executor, HandleOptions options,
@@ -83,6 +85,17 @@ void HandleDevice::Open() {
               " has none of the configured buttons",
           EventKind::kOpenFailed);
     return;
+  }
+  if (options_.grab) {
+    if (const int g = libevdev_grab(dev_, LIBEVDEV_GRAB); g < 0) {
+      const std::string who = devices::SerialPortHolder(options_.device);
+      Retry(
+          "cannot take the handle " + options_.device + " for iDog alone (EVIOCGRAB): " +
+              (g == -EBUSY ? "it is held by " + (who.empty() ? std::string("another program") : who)
+                           : std::string(std::strerror(-g))),
+          EventKind::kOpenFailed);
+      return;
+    }
   }
   can_vibrate_ = libevdev_has_event_code(dev_, EV_FF, FF_RUMBLE) == 1;
   if (on_event_) {

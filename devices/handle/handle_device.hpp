@@ -31,6 +31,9 @@ struct HandleOptions {
   std::string device;               // /dev/input/eventN or a /dev/input/by-id/... name.
   std::vector<std::uint16_t> keys;  // The key codes that are buttons; others are ignored.
   std::chrono::milliseconds reopen_interval{1000};
+  // Take the device for iDog alone (EVIOCGRAB): its presses reach no other program (a desktop
+  // would take a keypad handle's keys as typing), and a second iDog is refused it.
+  bool grab = true;
 };
 
 class HandleDevice {

@@ -100,6 +100,10 @@ TEST(CommandMap, DefaultIsTheDocumentedOne) {
   EXPECT_EQ(m.Lookup({Button::kDown, GestureKind::kClick, 1}), UserAction::kSlower);
   EXPECT_EQ(m.Lookup({Button::kUp, GestureKind::kHold, 1}), UserAction::kStatus);
   EXPECT_EQ(m.Lookup({Button::kDown, GestureKind::kHold, 1}), UserAction::kMute);
+  EXPECT_EQ(m.Lookup({Button::kUp, GestureKind::kClick, 2}), UserAction::kLouder);
+  EXPECT_EQ(m.Lookup({Button::kDown, GestureKind::kClick, 2}), UserAction::kQuieter);
+  EXPECT_EQ(ParseUserAction("louder"), UserAction::kLouder);
+  EXPECT_EQ(ParseUserAction("quieter"), UserAction::kQuieter);
   EXPECT_FALSE(m.Lookup({Button::kUp, GestureKind::kClick, 3}));
 }
 

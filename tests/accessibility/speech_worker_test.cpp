@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -51,6 +52,42 @@ TEST(SpeechWorker, SpeaksWithItsEarconIntoTheSink) {
   EXPECT_GT(frames, earcon + 22050 / 4);  // The earcon, then at least a quarter second of words.
   EXPECT_LT(frames, earcon + 22050 * 2);
   fs::remove(path);
+}
+
+// The RMS of a WAV's samples, on a 0..1 scale.
+double WavRms(const std::string& path) {
+  SF_INFO info{};
+  SNDFILE* f = sf_open(path.c_str(), SFM_READ, &info);
+  if (!f) return -1;
+  std::vector<short> samples(static_cast<std::size_t>(info.frames));
+  sf_readf_short(f, samples.data(), info.frames);
+  sf_close(f);
+  double sum = 0;
+  for (const short v : samples) sum += static_cast<double>(v) * v;
+  return samples.empty() ? 0 : std::sqrt(sum / static_cast<double>(samples.size())) / 32768.0;
+}
+
+// The user's louder and quieter: the same words at half the gain have half the loudness, at
+// twice it about twice (clipped where the voice peaks).
+TEST(SpeechWorker, TheGainMakesItQuieterOrLouder) {
+  std::vector<double> rms;
+  for (const double gain : {1.0, 0.5, 2.0}) {
+    const std::string path = TempPath("gain.wav");
+    {
+      SpeechWorker w(std::make_unique<devices::audio::WavSink>(path), {}, nullptr);
+      ASSERT_TRUE(w.Start().ok());
+      w.SetGain(gain);
+      w.Say({"The corridor ends. Left or right?", Priority::kNormal, "state", ""});
+      w.Flush();
+      w.Stop();
+    }
+    rms.push_back(WavRms(path));
+    fs::remove(path);
+  }
+  ASSERT_GT(rms[0], 0.02);
+  EXPECT_NEAR(rms[1] / rms[0], 0.5, 0.02);
+  EXPECT_GT(rms[2] / rms[0], 1.6);
+  EXPECT_LE(rms[2] / rms[0], 2.0);
 }
 
 TEST(SpeechWorker, AnUrgentMessageInterruptsALongOne) {

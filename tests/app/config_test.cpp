@@ -236,8 +236,8 @@ TEST(Config, TheMistakesACaregiverMakesAreCaught) {
       "release, clickN and holdN",
       "m.toml:3:17: 'handle.gestures.main.click3' must name an action: \"start\", \"stop\", "
       "\"faster\", \"slower\", \"mute\", \"why\", \"status\", \"release\", \"turn_left\", "
-      "\"turn_right\", \"turn_around\", \"check\", \"next_place\", \"go_to_place\" or "
-      "\"where_am_i\"",
+      "\"turn_right\", \"turn_around\", \"check\", \"next_place\", \"go_to_place\", "
+      "\"where_am_i\", \"louder\" or \"quieter\"",
       "m.toml:5:8: 'lidar.port' is \"dev/idog-lidar\", not a path from the root; "
       "allowed: \"sim\" or the laser's serial port (/dev/idog-lidar) (did you mean "
       "\"/dev/idog-lidar\"?)",
@@ -429,6 +429,30 @@ TEST(Config, FilesMustBeFilesAndTheTokenIsNotTheBusKey) {
   const auto z = devices::sim::LoadScenario("/dev/zero");
   ASSERT_FALSE(z.errors.empty());
   EXPECT_NE(z.errors[0].find("must be a file"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// The earcons are looked for by the check, as the run would: a folder that is not there, or
+// one without every earcon, is a mistake said with the key's line.
+TEST(ConfigCheck, TheEarconsMustBeThere) {
+  const auto dir = std::filesystem::temp_directory_path() / "idog-earcons-check";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "some");
+  std::filesystem::copy(std::filesystem::path(IDOG_CONFIG_DIR) / "../sounds/start.wav",
+                        dir / "some/start.wav");
+  const ConfigLoad none = ParseConfig("[audio]\nearcons = \"nowhere\"\n", "c.toml", dir);
+  ASSERT_FALSE(none.config);
+  ASSERT_EQ(none.errors.size(), 1u);
+  EXPECT_NE(none.errors[0].find("c.toml:2:"), std::string::npos) << none.errors[0];
+  EXPECT_NE(none.errors[0].find("there is no such folder"), std::string::npos) << none.errors[0];
+  const ConfigLoad some = ParseConfig("[audio]\nearcons = \"some\"\n", "c.toml", dir);
+  ASSERT_FALSE(some.config);
+  ASSERT_EQ(some.errors.size(), 1u);
+  EXPECT_NE(some.errors[0].find("cannot read the earcon " + (dir / "some").string() + "/stop.wav"),
+            std::string::npos)
+      << some.errors[0];
+  const ConfigLoad shipped = ParseConfig("", "c.toml", dir);  // The shipped earcons.
+  EXPECT_TRUE(shipped.config) << shipped.errors.front();
   std::filesystem::remove_all(dir);
 }
 

@@ -251,34 +251,68 @@ TEST_F(Guardian, BaseStopStopsADrivingBaseFromOutside) {
   close(fd);
 }
 
-// Each serial port is held by one program (devices/common/serial.hpp): a self-test started
-// beside a guiding run is refused the base's and the laser's ports, told who holds them, and the
-// run goes on unharmed. (Before: the self-test said "ok base" and the run's base "stopped
-// answering".)
+// Each serial port is held by one program (devices/common/serial.hpp). A self-test started
+// beside a guiding run opens none of the devices: it asks the running iDog over its live view
+// how its devices are, or, with the view off, says who has them and what to do; the run goes on
+// unharmed either way. (Before: the self-test said "ok base" and the run's base "stopped
+// answering"; then it was refused the ports and failed every device check.)
 using ExclusivePorts = Guardian;
 
-TEST_F(ExclusivePorts, ASelftestBesideARunningGuideIsRefusedThePortsAndTheRunGoesOn) {
-  StartDriving();
-  std::this_thread::sleep_for(300ms);
-  const std::string cmd = std::string(IDOG_BINARY) + " selftest --config " + Config() + " 2>&1";
+std::string Selftest(const std::string& config, int* rc) {
+  const std::string cmd = std::string(IDOG_BINARY) + " selftest --config " + config + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
   std::string out;
+  if (!p) return out;
   char buf[512];
   while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int rc = pclose(p);
+  *rc = pclose(p);
+  return out;
+}
+
+TEST_F(ExclusivePorts, ASelftestBesideARunningGuideWithNoViewSaysWhoHasTheDevices) {
+  StartDriving();
+  std::this_thread::sleep_for(300ms);
+  int rc = 0;
+  const std::string out = Selftest(Config(), &rc);
   EXPECT_NE(rc, 0) << out;
-  EXPECT_NE(out.find("robot base at " + (dir_ / "create").string() + ": it is in use by idog (pid"),
-            std::string::npos)
-      << out;
-  EXPECT_NE(out.find("laser scanner at " + (dir_ / "urg").string() + ": it is in use by idog (pid"),
-            std::string::npos)
-      << out;
+  EXPECT_NE(out.find("FAIL running"), std::string::npos) << out;
+  EXPECT_NE(out.find("idog (pid"), std::string::npos) << out;
+  EXPECT_NE(out.find("its live view is off"), std::string::npos) << out;
+  EXPECT_EQ(out.find("ok   base"), std::string::npos) << out;  // Nothing opened, nothing claimed.
   std::this_thread::sleep_for(500ms);
   EXPECT_TRUE(Moving()) << Log();
   const std::string log = Log();
   EXPECT_EQ(log.find("-> fault"), std::string::npos) << log;
   EXPECT_EQ(log.find("stopped answering"), std::string::npos) << log;
+}
+
+TEST_F(ExclusivePorts, ASelftestBesideARunningGuideAsksItAndTheRunGoesOn) {
+  int port = 0;
+  {
+    boost::asio::io_context io;
+    boost::asio::ip::tcp::acceptor a(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+    port = a.local_endpoint().port();
+  }
+  const std::string view = "[view]\nlisten = \"127.0.0.1:" + std::to_string(port) + "\"\n";
+  StartDriving(view);
+  std::this_thread::sleep_for(1500ms);  // The camera's frames through the corridor finder.
+  int rc = 0;
+  const std::string out = Selftest(Config(view), &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("ok   running"), std::string::npos) << out;
+  EXPECT_NE(out.find("asked at http://127.0.0.1:" + std::to_string(port) + "/state.json: guiding"),
+            std::string::npos)
+      << out;
+  for (const char* check : {"ok   camera", "ok   lidar", "ok   base"}) {
+    EXPECT_NE(out.find(check), std::string::npos) << check << "\n" << out;
+  }
+  EXPECT_NE(out.find("the running iDog hears the laser scanner"), std::string::npos) << out;
+  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(Moving()) << Log();
+  const std::string log = Log();
+  EXPECT_EQ(log.find("-> fault"), std::string::npos) << log;
+  EXPECT_EQ(log.find("stopped answering"), std::string::npos) << log;
+  EXPECT_EQ(log.find("in use by"), std::string::npos) << log;
 }
 
 TEST(StopSequence, ResynchronisesThenStopsTwiceAndSetsTheMode) {

@@ -78,9 +78,13 @@ TEST(Paths, AConfigsRelativePathsAreFromItsOwnFolder) {
   fs::copy_file(fs::path(IDOG_CONFIG_DIR) / "scenarios/straight_offset.toml",
                 d / "scenarios/mine.toml");
   std::ofstream(d / "words.toml") << "";
+  // The earcons a folder up and back down (they must be there: config check loads them).
+  fs::copy(fs::path(IDOG_CONFIG_DIR) / "../sounds", d / "my-sounds");
+  const std::string earcons = "../" + d.filename().string() + "/my-sounds";
   std::ofstream(d / "idog.toml")
       << "[audio]\nsink = \"wav:said/speech.wav\"\nfallback = \"wav:/tmp/x.wav\"\n"
-         "earcons = \"../my-sounds\"\n[sim]\nscenario = \"scenarios/mine.toml\"\n";
+         "earcons = \"" +
+             earcons + "\"\n[sim]\nscenario = \"scenarios/mine.toml\"\n";
   // Loaded from another folder than the config's: the paths are the config's.
   const fs::path was = fs::current_path();
   fs::current_path("/");
@@ -89,7 +93,7 @@ TEST(Paths, AConfigsRelativePathsAreFromItsOwnFolder) {
   ASSERT_TRUE(load.config) << (load.errors.empty() ? "" : load.errors[0]);
   EXPECT_EQ(load.config->audio.sink, "wav:" + (d / "said/speech.wav").string());
   EXPECT_EQ(load.config->audio.fallback, "wav:/tmp/x.wav");
-  EXPECT_EQ(load.config->audio.earcons, (d.parent_path() / "my-sounds").string());
+  EXPECT_EQ(load.config->audio.earcons, (d / "my-sounds").string());
   EXPECT_EQ(load.config->sim.scenario, (d / "scenarios/mine.toml").string());
   // A scenario the simulated robot would run that is not there is a mistake in the config,
   // said with where it was looked for; for a real robot it is not used.
