@@ -293,8 +293,9 @@ Heard RunIn(const std::string& language) {
   Config config = SimDefaultConfig();
   config.audio.language = language;
   Heard heard;
-  std::vector<std::string> files = {"straight_offset.toml", "blocked_corridor.toml",
-                                    "box_in_middle.toml"};
+  // Under the sanitizers (ten times slower) the demo and the blocked corridor only.
+  std::vector<std::string> files = {"straight_offset.toml", "blocked_corridor.toml"};
+  if (!kSanitized) files.push_back("box_in_middle.toml");  // Going round, single file.
   if (!kSanitized &&
       std::filesystem::exists(DataDir() / "config/scenarios/go_intel_south_to_north.toml")) {
     files.push_back("go_intel_south_to_north.toml");  // Places, routes, turns, arrival.
@@ -334,7 +335,7 @@ Heard RunIn(const std::string& language) {
 TEST(Languages, TheDemoHeardInEnglishIsTheEnglishCatalogue) {
   const CatalogueSpeech english(MessageCatalogue::English());
   const Heard heard = RunIn("en");
-  EXPECT_GE(heard.lines.size(), 12u);
+  EXPECT_GE(heard.lines.size(), kSanitized ? 8u : 12u);
   for (const std::string& line : heard.lines) EXPECT_TRUE(english.Speech(line)) << line;
   // The matcher is no yes-man.
   EXPECT_FALSE(english.Speech("Stopped because of gremlins."));
@@ -348,7 +349,7 @@ TEST(Languages, TheDemoInSpanishAndGermanSaysNoEnglish) {
     const CatalogueSpeech own(Language(language));
     const Heard heard = RunIn(language);
     std::set<std::string> distinct(heard.lines.begin(), heard.lines.end());
-    EXPECT_GE(distinct.size(), 10u) << language;
+    EXPECT_GE(distinct.size(), kSanitized ? 7u : 10u) << language;
     bool said_why = false, said_speed = false;
     for (const std::string& line : heard.lines) {
       EXPECT_TRUE(own.Speech(line)) << language << ": \"" << line << "\" is not its catalogue's";
