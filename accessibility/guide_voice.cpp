@@ -42,6 +42,8 @@ MessageId ReasonMessage(GuideReason r) {
       return MessageId::kReasonBaseStale;
     case GuideReason::kRecovered:
       return MessageId::kReasonRecovered;
+    case GuideReason::kNoRoomToTurn:
+      return MessageId::kReasonNoRoomToTurn;
     case GuideReason::kCorridorEnds:
       break;
   }
@@ -136,6 +138,10 @@ Feedback ForTransition(const nav::GuideTransition& t, const MessageCatalogue& m,
       say(MessageId::kCorridorEnds, Priority::kNormal, "stop");
       f.haptic = HapticCue::kStop;
       break;
+    case GuideReason::kNoRoomToTurn:
+      say(MessageId::kNoRoomToTurn, Priority::kUrgent, "stop");
+      f.haptic = HapticCue::kStop;
+      break;
   }
   return f;
 }
@@ -212,6 +218,9 @@ Feedback ForTurnEvent(nav::TurnEvent event, const MessageCatalogue& m) {
     case nav::TurnEvent::kTurningAround:
       say(MessageId::kTurningAround, Priority::kNormal, "");
       f.haptic = HapticCue::kTurnLeft;
+      break;
+    case nav::TurnEvent::kTurnRoundFurtherOn:
+      say(MessageId::kTurnRoundFurtherOn, Priority::kNormal, "");
       break;
     case nav::TurnEvent::kTurned:
       break;

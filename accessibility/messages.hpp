@@ -68,6 +68,8 @@ enum class MessageId {
   kTurningLeft,
   kTurningRight,
   kTurningAround,
+  kTurnRoundFurtherOn,
+  kNoRoomToTurn,
   kCorridorEnds,
   // Commands from the live view (issue 16): said, so that the user knows who acted.
   kWebStopped,
@@ -127,6 +129,7 @@ enum class MessageId {
   kReasonBaseStale,
   kReasonRecovered,
   kReasonCorridorEnds,
+  kReasonNoRoomToTurn,
   kReasonWaitingForPerson,
   kReasonWaitingNoRoom,
   // Numbers and lists as the language says them: the mark between a number's whole part and

@@ -297,6 +297,7 @@ void ReadGuide(TableReader& r, Config& config) {
   // The handle's geometry: where the user walks beside the robot.
   r.Number("user_beside_m", p.user_beside_m, 0.2, 1.5);
   r.Number("user_behind_m", p.user_behind_m, -0.5, 1.5);
+  r.Number("user_follow_m", p.user_follow_m, 0.4, 2.0);
   r.Number("blocked_after_s", p.blocked_after_s, 0.5, 120);
   // Junctions (issue 13): how wide and how deep an opening asked for must be, and whether
   // openings are said as iDog passes them.

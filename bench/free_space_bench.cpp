@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "nav_core/guide/free_space.hpp"
+#include "nav_core/guide/turn_round.hpp"
 #include "nav_core/guide/user_room.hpp"
 #include "tests/nav_core/laser/laser_scenes.hpp"
 
@@ -76,6 +77,32 @@ void BM_UserRoomAlong(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_UserRoomAlong)->Unit(benchmark::kMicrosecond);
+
+// Turning round with the user (turn_round.hpp) in the 1.6 m corridor, the grid seen both ways:
+// a way round chosen (none has room there: all four looked at), and the arcs to room looked at
+// (88 arcs, each with the ways round from its end): the two looks of a period while it looks.
+void BM_TurnRound(benchmark::State& state) {
+  const std::vector<Segment> world = World();
+  idog::nav::LocalGrid grid;
+  const Pose2d pose{1.0, -0.3, 0};
+  grid.AddScan(0, pose.x_m, pose.y_m, 0, Scan(pose, world), {});
+  grid.AddScan(0.1, pose.x_m, pose.y_m, std::numbers::pi,
+               Scan({pose.x_m, pose.y_m, std::numbers::pi}, world), {});
+  idog::nav::TurnRoundGeometry g;
+  g.grid = &grid;
+  const idog::nav::EnvelopeOptions e;
+  g.shape = idog::nav::ShapeOf(e);
+  g.turning_envelope_m = e.LengthM(0.15);
+  g.looking_envelope_m = e.LengthM(0.2);
+  g.turned_envelope_m = 1.5;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(idog::nav::ChooseTurnRound(g, pose, std::numbers::pi));
+    if (state.range(0)) {
+      benchmark::DoNotOptimize(idog::nav::ApproachToTurnRound(g, pose, std::numbers::pi, false));
+    }
+  }
+}
+BENCHMARK(BM_TurnRound)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

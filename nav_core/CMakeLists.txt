@@ -50,6 +50,7 @@ target_link_libraries(idog_nav_safety PUBLIC idog_nav_common idog_nav_guide_stat
 
 # guide/: the line of travel, the way past, turns and control (paper 3.4).
 add_library(idog_nav_guide guide/free_space.cpp guide/guide_controller.cpp guide/guide_turns.cpp
+                           guide/turn_round.cpp
                            guide/user_returns.cpp guide/user_room.cpp
                            guide/passing.cpp
                            guide/pid.cpp guide/steady_bearing.cpp)

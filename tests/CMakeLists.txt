@@ -41,7 +41,8 @@ add_executable(nav_guide_tests nav_core/guide/control_test.cpp nav_core/guide/fr
                                nav_core/guide/passing_test.cpp
                                nav_core/guide/passing_controller_test.cpp
                                nav_core/guide/user_returns_test.cpp
-                               nav_core/guide/user_room_test.cpp)
+                               nav_core/guide/user_room_test.cpp
+                               nav_core/guide/turn_round_test.cpp)
 target_link_libraries(nav_guide_tests PRIVATE idog_nav_guide GTest::gtest_main idog_warnings)
 gtest_discover_tests(nav_guide_tests DISCOVERY_TIMEOUT 60)
 add_executable(nav_localize_tests nav_core/localize/localizer_test.cpp)

@@ -85,6 +85,9 @@ nlohmann::json ResultJson(const SimResult& r) {
   j["faults"] = r.faults;
   j["stale_stops"] = r.stale_stops;
   j["log_lines"] = r.log_lines;
+  nlohmann::json log = nlohmann::json::array();
+  for (const auto& l : r.log) log.push_back({{"t_s", Round(l.t_s, 0.01)}, {"line", l.text}});
+  j["log"] = log;
   j["quick_repeats"] = r.quick_repeats;
   if (!r.place.empty()) {
     j["place"] = r.place;

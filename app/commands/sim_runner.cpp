@@ -198,6 +198,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
                                            .radius_m = walk.user_width_m / 2,
                                            .beside_m = walk.user_beside_m,
                                            .behind_m = walk.user_behind_m,
+                                           .follow_m = walk.user_follow_m,
                                            .robot_radius_m = robot_radius_m};
   // Where there is no room beside the robot at the start, the user stands behind it (until
   // the robot's way leaves them room: then they step beside, unless asked to stay behind).
@@ -338,6 +339,7 @@ SimResult RunScenario(const Scenario& sc, const Config& given, const SimRunOptio
     }
     const std::string line = e.module + ": " + e.text;
     const double t = ctx.Now();
+    if (options.keep_trace) res.log.push_back({t, line});
     const auto [it, fresh] = last_logged.try_emplace(line, t);
     if (!fresh) {
       if (t - it->second < 2.0) ++res.quick_repeats[line];

@@ -118,6 +118,7 @@ struct SimResult {
   // message), with how often.
   int log_lines = 0;
   std::map<std::string, int> quick_repeats;
+  std::vector<Said> log;  // Each line logged, "module: text", when (kept with the trace).
 };
 
 struct SimRunOptions {

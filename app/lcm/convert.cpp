@@ -25,7 +25,7 @@ std::optional<nav::GuideState> State(const std::string& s) {
   return ByName<nav::GuideState, static_cast<int>(nav::GuideState::kFault)>(s);
 }
 std::optional<nav::GuideReason> Reason(const std::string& s) {
-  return ByName<nav::GuideReason, static_cast<int>(nav::GuideReason::kCorridorEnds)>(s);
+  return ByName<nav::GuideReason, static_cast<int>(nav::GuideReason::kNoRoomToTurn)>(s);
 }
 
 }  // namespace

@@ -135,6 +135,12 @@ void RouteModule::OnRoute(nav::Route route, std::uint64_t generation) {
       std::abs(nav::WrapAngle(FirstHeading(route.path_m) - pose_->yaw_rad)) > 2.0) {
     Say(access::MessageId::kTurnAroundFirst);
     Ask(access::UserAction::kTurnAround);
+    // Turned round is facing back from where it faced (the way's first metres may cut a corner
+    // the guide's turn round does not).
+    turn_round_to_ = nav::WrapAngle(pose_->yaw_rad + std::numbers::pi);
+    turn_round_from_ = {pose_->x_m, pose_->y_m};
+  } else {
+    turn_round_to_.reset();
   }
   route_ = std::move(route);
   next_turn_ = 0;
@@ -245,6 +251,15 @@ void RouteModule::Follow(const nav::Pose2d& pose) {
     destination_.reset();
     route_.reset();
     return;
+  }
+  if (turn_round_to_) {
+    if (std::abs(nav::WrapAngle(*turn_round_to_ - pose.yaw_rad)) < kTurnedRoundRad) {
+      turn_round_to_.reset();
+    } else if (Distance(here, turn_round_from_) < kTurnRoundLooksM) {
+      return;
+    } else {
+      turn_round_to_.reset();  // Gone on without turning: strayed, as any way off the route.
+    }
   }
   // Where along the way iDog is: the nearest of its points.
   double nearest = 1e18, along = 0, run = 0;

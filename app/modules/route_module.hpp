@@ -11,6 +11,7 @@
 
 #include "app/modules/module.hpp"
 #include "app/places.hpp"
+#include "nav_core/guide/turn_round.hpp"
 #include "nav_core/route/route_planner.hpp"
 
 namespace idog::app {
@@ -47,6 +48,11 @@ class RouteModule : public Module {
   // Farther than this from the way, for kStrayScans trusted estimates running, is off it.
   static constexpr double kStrayM = 2.0;
   static constexpr int kStrayScans = 3;
+  // Asked to turn round first: turned once it faces within this of the way; until then it may go
+  // on this far looking for room to turn round with the user (the guide's look_m, and kStrayM
+  // off the way beyond).
+  static constexpr double kTurnedRoundRad = 0.8;
+  static constexpr double kTurnRoundLooksM = nav::kTurnRoundLookM + kStrayM;
 
  private:
   void OnDestination(const msg::Destination& d);
@@ -74,6 +80,11 @@ class RouteModule : public Module {
   std::size_t next_turn_ = 0;
   bool said_next_ = false, asked_next_ = false;
   int strayed_scans_ = 0;
+  // The way begins behind: asked to turn round, to face back (this heading), from there. Until
+  // it faces it, the guide may go on a few metres looking for room to turn round with the user
+  // (nav_core/guide/turn_round.hpp): not strayed, and no turn asked yet.
+  std::optional<double> turn_round_to_;
+  cv::Point2d turn_round_from_;
   bool answered_end_ = false;
   std::optional<std::size_t> offered_;  // The place last said by "next place".  // The corridor's
                                         // end asked "left or right?", and the way answered.

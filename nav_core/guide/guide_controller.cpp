@@ -127,6 +127,7 @@ Status ControlOptions::Validate() const {
   if (const Status s = passing.Validate(); !s.ok()) return s;
   if (const Status s = grid.Validate(); !s.ok()) return s;
   if (const Status s = free_space.Validate(); !s.ok()) return s;
+  if (const Status s = turn_round.Validate(); !s.ok()) return s;
   return envelope.Validate();
 }
 
@@ -185,8 +186,13 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   if (single_file_) user_behind_until_ = now + kUserBackBeside;
   const UserZone zone = ZoneOfUser(options_.passing, ShapeOf(options_.envelope).radius_m,
                                    single_file_ || now < user_behind_until_);
-  seen_ = WithoutTheUser(in.points_in_robot_frame, zone);
-  out.user_returns = static_cast<int>(in.points_in_robot_frame.size() - seen_.size());
+  const std::vector<bool> users = UserReturns(in.points_in_robot_frame, zone);
+  seen_.clear();
+  user_seen_.clear();
+  for (std::size_t i = 0; i < users.size(); ++i) {
+    (users[i] ? user_seen_ : seen_).push_back(in.points_in_robot_frame[i]);
+  }
+  out.user_returns = static_cast<int>(user_seen_.size());
   out.corridor = EstimateCorridor(seen_, options_.walls);
 
   // The corridor's direction relative to the robot (+ = to the left). A VP right of the
@@ -224,17 +230,20 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
   events.envelope_occupied = out.envelope.occupied;
   UpdateWay(now, in, dt, out, events);
   UpdateJunctions(now, out, events);
+  UpdateTurnRound(now, out, events);
   // Said in the first period with nothing else to say about the way.
   if (single_file_event_ && !out.way_event) {
     out.way_event = single_file_event_;
     single_file_event_.reset();
   }
-  if (turning_around_ && turn_target_yaw_) {
-    // All the way round on the spot: the round base turns within its own footprint
-    // and nothing moves forward, so what the envelope holds ahead is not in the turn's way.
-    // Avoiding it would spin away, back against the turn, again and again (something a metre
-    // or so off to one side ahead would make it give up as blocked). The gate still refuses any
-    // forward command into it, and what stands ahead once it faces the new way is met as ever.
+  if (turning_around_ && turn_target_yaw_ && round_move_) {
+    // All the way round: on the spot the round base turns within its own footprint and
+    // nothing moves forward, so what the envelope holds ahead is not in the turn's way; round
+    // the user, the turn stands while the envelope holds something (UpdateTurnRound). Avoiding
+    // it would spin away, back against the turn, again and again (something a metre or so off
+    // to one side ahead would make it give up as blocked), and swing the user with it. The gate
+    // still refuses any forward command into it, and what stands ahead once it faces the new
+    // way is met as ever.
     events.envelope_occupied = false;
   }
   if (way_ != WayState::kOnLine) {
@@ -280,9 +289,10 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
                            pending_turn_ && turn_at_ && corridor_yaw_ && events.corridor_end_near;
   if (to_the_turn && way_ == WayState::kOnLine) out.error_rad = out.pass_heading_rad;
   // Turning, the heading is odometry's toward the new corridor: the old one's vision and walls
-  // are gone from view, the new one's not yet in it.
-  events.heading_available =
-      out.source != HeadingSource::kNone || turn_target_yaw_.has_value() || to_the_turn;
+  // are gone from view, the new one's not yet in it. Asked to turn round, the way on is the
+  // corridor behind, by odometry (the end wall ahead may have filled the view).
+  events.heading_available = out.source != HeadingSource::kNone || turn_target_yaw_.has_value() ||
+                             to_the_turn || round_asked_;
   out.transition = machine_.Update(now, events);
   out.state = machine_.state();
   if (out.transition && out.state == GuideState::kAvoiding &&
@@ -303,19 +313,37 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
               ? 1.0
               : std::clamp(1.0 - 0.7 * std::abs(out.error_rad) / options_.slow_turn_error_rad, 0.3,
                            1.0);
-      const double target = std::min(
-          std::min(options_.set_speed_mps, options_.max_speed_mps) * slow, out.speed_limit_mps);
+      double target = std::min(std::min(options_.set_speed_mps, options_.max_speed_mps) * slow,
+                               out.speed_limit_mps);
+      if (round_asked_) target = std::min(target, options_.turn_round.look_speed_mps);
       const double step = options_.accel_mps2 * dt;
       speed_mps_ = std::clamp(target, speed_mps_ - step, speed_mps_ + step);
       out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
-      if (hold_for_user_) {
-        // The user is stepping behind with something at their shoulder: no motion at all.
+      if (hold_for_user_ || round_held_) {
+        // The user is stepping behind with something at their shoulder, or coming beside for
+        // the turn round, or the turn round's rest has no room: no motion at all.
         speed_mps_ = 0;
         out.command = DriveCommand::Stop();
-      } else if (turning_around_) {
-        // All the way round on the spot (no forward motion), the user beside the handle.
-        speed_mps_ = 0;
-        out.command = Spin(options_.spin_speed_mps, out.error_rad > 0);
+      } else if (turning_around_ && round_move_) {
+        // All the way round, the way chosen for the user's room (turn_round.hpp): round them,
+        // or on the spot.
+        if (round_move_->centre_m == 0) {
+          speed_mps_ = 0;
+          out.command = Spin(options_.spin_speed_mps, round_move_->left);
+        } else {
+          // At the turn's own speed: its room was looked at along the circle (turn_round.hpp);
+          // the way past's limit is for what stands ahead along the corridor.
+          const double v = options_.turn_round.speed_mps;
+          speed_mps_ = std::clamp(v, speed_mps_ - step, speed_mps_ + step);
+          out.curvature_per_m = 1.0 / round_move_->centre_m;
+          out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
+        }
+      } else if (round_asked_ && round_approach_) {
+        // Asked to turn round, no room here: along the short arc to where there is.
+        speed_mps_ = std::clamp(std::min(target, options_.turn_round.look_speed_mps),
+                                speed_mps_ - step, speed_mps_ + step);
+        out.curvature_per_m = round_approach_->curvature_per_m;
+        out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
       } else if (speed_mps_ < kCreepMps && target < kCreepMps &&
                  std::abs(out.error_rad) > kAlignRad) {
         // Held short by what is ahead while turned from the way it must go: turn on the
@@ -363,6 +391,13 @@ void GuideController::UpdateSingleFile(std::chrono::nanoseconds now, bool guidin
   // again once ways with room have held for kBesideAgainM. Slowly meanwhile (the user follows
   // a step behind, where they cannot see what the robot passes), but for getting out of the way
   // of someone coming: slower, it would cross their path later.
+  if (turning_around_ || now < round_calling_until_) {
+    // Turning round, or calling the user beside for it: the way round was chosen for their room
+    // beside all the way (turn_round.hpp); the way ahead is not where they go.
+    falling_in_ = hold_for_user_ = false;
+    out.single_file = single_file_;
+    return;
+  }
   const double travelled = std::hypot(pose_.x_m - beside_from_.x, pose_.y_m - beside_from_.y);
   // The user's own room, from what stands still beside their way (jambs, pillars, an irregular
   // wall the fit smooths over): too little ahead, and they are asked behind before they get there.
@@ -498,8 +533,10 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
   out.pass_heading_rad = heading;
   // The scan's returns where they are now, from the robot as it is now.
   std::vector<cv::Point2d> points = seen_;
+  std::vector<cv::Point2d> user_points = user_seen_;
   if (in.scan_pose && in.odometry_xy_m && in.odometry_yaw_rad) {
     for (cv::Point2d& p : points) p = pose_.ToRobot(in.scan_pose->ToWorld(p));
+    for (cv::Point2d& p : user_points) p = pose_.ToRobot(in.scan_pose->ToWorld(p));
   }
   // The walls, remembered where a fit is missing for a moment (turned to pass, the far wall
   // leaves the window the fit looks in): a point on each and the direction it ran, in the
@@ -549,7 +586,14 @@ void GuideController::UpdateWay(std::chrono::nanoseconds now, const ControlInput
       const Track& t = tracker_.tracks()[k];
       if (moving[k]) people.push_back({t.position_m, t.velocity_mps, std::max(0.25, 0.5 * t.size_m)});
     }
-    grid_.AddScan(Seconds(now), pose_.x_m, pose_.y_m, pose_.yaw_rad, points, walking);
+    // The user's own returns, as a person's: their ray is free up to them and nothing is
+    // marked there. Left out, their beams would count as finding nothing, and clear what the
+    // grid remembers behind and under them (a bin the robot has just passed, where the user is
+    // called to stand beside it).
+    std::vector<cv::Point2d> all = points;
+    all.insert(all.end(), user_points.begin(), user_points.end());
+    walking.resize(all.size(), true);
+    grid_.AddScan(Seconds(now), pose_.x_m, pose_.y_m, pose_.yaw_rad, all, walking);
     grid_.SweepPeople(people, kSweepHorizonS);
   }
 

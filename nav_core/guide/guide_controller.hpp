@@ -20,11 +20,12 @@
 
 #include "nav_core/common/drive_command.hpp"
 #include "nav_core/common/status.hpp"
-#include "nav_core/guide/guide_state.hpp"
 #include "nav_core/guide/free_space.hpp"
+#include "nav_core/guide/guide_state.hpp"
 #include "nav_core/guide/passing.hpp"
 #include "nav_core/guide/pid.hpp"
 #include "nav_core/guide/steady_bearing.hpp"
+#include "nav_core/guide/turn_round.hpp"
 #include "nav_core/guide/user_returns.hpp"
 #include "nav_core/guide/user_room.hpp"
 #include "nav_core/laser/local_grid.hpp"
@@ -66,6 +67,9 @@ enum class TurnEvent {
   kTurningLeft,  // The turn begins.
   kTurningRight,
   kTurningAround,
+  // Asked to turn round where no way round leaves the user room (turn_round.hpp): it goes on a
+  // little, looking for room.
+  kTurnRoundFurtherOn,
   kTurned,  // Facing the new corridor: guiding by it again.
 };
 const char* ToString(TurnEvent event);
@@ -108,6 +112,7 @@ struct ControlOptions {
   WallCenteringOptions walls;
   GuideStateOptions state;
   JunctionOptions junctions;
+  TurnRoundOptions turn_round;  // Turning round with the user beside.
 
   Status Validate() const;
 };
@@ -174,7 +179,9 @@ class GuideController {
   // kCancelled when that side was asked already (or a turn is under way). Asked while stopped
   // at the corridor's end, it takes the way on at once when guiding resumes.
   TurnEvent RequestTurn(Side side);
-  // Turn on the spot, all the way round, then guide by the corridor behind.
+  // Turn all the way round, then guide by the corridor behind: round the user where there is
+  // room for them (turn_round.hpp), else on a little looking for it, else paused with
+  // kNoRoomToTurn.
   void RequestTurnAround();
   std::optional<Side> pending_turn() const { return pending_turn_; }
   bool turning() const { return turn_target_yaw_.has_value(); }
@@ -217,6 +224,7 @@ class GuideController {
   std::chrono::nanoseconds user_behind_until_{0};
   // The scan's returns less the user's own (user_returns.hpp): what the guide sees.
   std::vector<cv::Point2d> seen_;
+  std::vector<cv::Point2d> user_seen_;         // And the user's.
   std::optional<WayEvent> single_file_event_;  // To be said.
   PeopleTracker tracker_;
   LocalGrid grid_;
@@ -272,6 +280,21 @@ class GuideController {
   std::optional<double> turn_target_yaw_;  // Turning: toward this heading, odometry frame.
   bool turning_around_ = false;
   bool turn_now_ = false;                  // Asked while stopped at the corridor's end.
+  // Turning round (turn_round.hpp): asked, to face round_target_yaw_ (the corridor behind, as
+  // it was when asked), and looking for room from round_from_ on (odometry frame), along a short
+  // arc to where a way round has it (round_approach_) or else on along the corridor; then the
+  // way round under way (round_move_, with turn_target_yaw_ and turning_around_).
+  void UpdateTurnRound(std::chrono::nanoseconds now, ControlOutput& out, GuideEvents& events);
+  bool round_asked_ = false;
+  cv::Point2d round_from_;
+  double round_target_yaw_ = 0;
+  std::optional<TurnRoundApproach> round_approach_;
+  std::optional<TurnRoundMove> round_move_;
+  bool round_said_further_ = false;  // kTurnRoundFurtherOn said for this turn round.
+  // Called beside from single file for the turn round: standing until then.
+  std::chrono::nanoseconds round_calling_until_{0};
+  bool round_held_ = false;  // This period: the way round's rest has no room; standing.
+  std::optional<std::chrono::nanoseconds> round_held_since_;
   std::vector<cv::Point2d> announced_[2];  // Openings said: their middles, odometry frame.
   std::optional<std::chrono::nanoseconds> last_announced_;
 };

@@ -57,6 +57,8 @@ const char* ToString(GuideReason reason) {
       return "recovered";
     case GuideReason::kCorridorEnds:
       return "corridor ends";
+    case GuideReason::kNoRoomToTurn:
+      return "no room to turn";
   }
   return "?";
 }
@@ -141,6 +143,7 @@ std::optional<GuideTransition> GuideStateMachine::Update(std::chrono::nanosecond
       }
       if (e.no_way_past) return Go(now, GuideState::kPaused, GuideReason::kBlocked);
       if (e.corridor_ends) return Go(now, GuideState::kPaused, GuideReason::kCorridorEnds);
+      if (e.no_room_to_turn) return Go(now, GuideState::kPaused, GuideReason::kNoRoomToTurn);
       if (!e.heading_available) {
         if (!heading_lost_since_) heading_lost_since_ = now;
         if (Seconds(now - *heading_lost_since_) >= options_.path_lost_s) {

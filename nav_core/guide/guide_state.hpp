@@ -11,6 +11,8 @@
 //   guiding --no heading for path_lost_s--> paused (path lost) --heading back--> guiding
 //   guiding --the corridor ends just ahead, a way on to a side, nothing asked--> paused
 //     (corridor ends)
+//   guiding --asked to turn round, no room for the user found within look_m--> paused
+//     (no room to turn)
 #pragma once
 
 #include <chrono>
@@ -40,6 +42,9 @@ enum class GuideReason {
   kRecovered,  // The fault's cause is gone; waiting for the user to start.
   // The corridor ends ahead, with a way on to a side: waiting to be told which.
   kCorridorEnds,
+  // Asked to turn round, and no way round leaves the user beside room, here or a few metres on
+  // (turn_round.hpp): it does not sweep them into a wall.
+  kNoRoomToTurn,
 };
 const char* ToString(GuideState state);
 const char* ToString(GuideReason reason);
@@ -78,6 +83,8 @@ struct GuideEvents {
   // The same end within a couple of metres: where the vanishing point is lost there, the wall
   // across has filled the camera's view, and the user is asked the way, not told the path is lost.
   bool corridor_end_near = false;
+  // Asked to turn round, no room for it with the user was found (turn_round.hpp).
+  bool no_room_to_turn = false;
 };
 
 struct GuideStateOptions {

@@ -12,6 +12,16 @@
 
 namespace idog::nav {
 namespace {
+
+// Turned round, the robot's lane is free at least this far ahead: a run-up to the way past
+// what it went by (turned where a bin stood 0.9 m ahead in its lane, it was held short of it
+// for good, the way past it too steep from there).
+constexpr double kTurnedFreeM = 1.5;
+// Looking for room to turn round, held (slower than this) for blocked_after_s: there is none.
+constexpr double kRoundHeldMps = 0.03;
+// Called beside from single file for the turn round, the user comes in this time (they take a
+// moment to hear it, then a step or two).
+constexpr std::chrono::nanoseconds kCallBesideTakes = std::chrono::milliseconds(2500);
 // Within end_stop_m + this of the corridor's end, losing the vanishing point is the end wall
 // filling the view (guide_state.hpp, corridor_end_near).
 constexpr double kEndNearMarginM = 1.5;
@@ -45,6 +55,8 @@ const char* ToString(TurnEvent event) {
       return "turning right";
     case TurnEvent::kTurningAround:
       return "turning around";
+    case TurnEvent::kTurnRoundFurtherOn:
+      return "turning round further on";
     case TurnEvent::kTurned:
       return "turned";
   }
@@ -66,7 +78,9 @@ TurnEvent GuideController::RequestTurn(Side side) {
     return TurnEvent::kCancelled;
   }
   pending_turn_ = side;
-  asked_yaw_ = turn_target_yaw_.value_or(corridor_yaw_.value_or(pose_.yaw_rad));
+  // Asked while turning, or while looking for room to turn round: from the corridor it will face.
+  const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  asked_yaw_ = turn_target_yaw_.value_or(round_asked_ ? WrapAngle(cy + std::numbers::pi) : cy);
   // Stopped at the corridor's end, the way on is here: the turn begins as soon as it moves.
   const std::optional<GuideReason> why = machine_.reason();
   turn_now_ = machine_.state() == GuideState::kPaused && why == GuideReason::kCorridorEnds;
@@ -74,11 +88,123 @@ TurnEvent GuideController::RequestTurn(Side side) {
 }
 
 void GuideController::RequestTurnAround() {
-  const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
+  // The way round is chosen where it begins, for the room it leaves the user (UpdateTurnRound).
   pending_turn_.reset();
   turn_at_.reset();
-  turn_target_yaw_ = WrapAngle(cy + std::numbers::pi);
-  turning_around_ = true;
+  turn_target_yaw_.reset();
+  turning_around_ = false;
+  round_move_.reset();
+  round_asked_ = true;
+  round_target_yaw_ = WrapAngle(corridor_yaw_.value_or(pose_.yaw_rad) + std::numbers::pi);
+  round_from_ = Here();
+  round_approach_.reset();
+  round_held_since_.reset();
+  round_said_further_ = false;
+}
+
+void GuideController::UpdateTurnRound(std::chrono::nanoseconds now, ControlOutput& out,
+                                      GuideEvents& events) {
+  round_held_ = false;
+  if (!round_asked_ && !round_move_) return;
+  if (machine_.state() != GuideState::kGuiding) {
+    // Stopped (or avoiding): the look and the way round go on from where it is when it guides
+    // again; nothing moves meanwhile.
+    round_held_since_.reset();
+    return;
+  }
+  const RobotShape shape = ShapeOf(options_.envelope);
+  const TurnRoundGeometry g{
+      &grid_,
+      shape,
+      options_.passing,
+      options_.envelope.LengthM(options_.turn_round.speed_mps),
+      options_.envelope.LengthM(options_.turn_round.look_speed_mps),
+      std::max(kTurnedFreeM, options_.envelope.LengthM(
+                                 std::min(options_.set_speed_mps, options_.max_speed_mps)))};
+  if (round_move_ && turn_target_yaw_) {
+    // Under way: its rest must still have room for the robot's disc, to half its side margin
+    // (someone may have stepped in), and the envelope the laser sees must be free while it
+    // moves forward round a circle; else another way round from here, with all the room the
+    // first needed; else it stands until there is one. (The whole check again would find what
+    // the grid has learnt on the way, a wall's face a few centimetres nearer, and change its way
+    // half-way round: one ended 0.7 m short of a bin in its lane, there for good.)
+    const double rest = AngleToTurn(pose_.yaw_rad, *turn_target_yaw_, round_move_->left);
+    TurnRoundGeometry robot_only = g;
+    robot_only.turning_envelope_m = robot_only.turned_envelope_m = 0;
+    const TurnRoundRoom room = RoomAlong(robot_only, pose_, *round_move_, rest);
+    const bool blocked_ahead = round_move_->centre_m != 0 && out.envelope.occupied;
+    if (!blocked_ahead && room.robot_m >= 0.5 * shape.side_margin_m) {
+      round_held_since_.reset();
+      return;
+    }
+    if (const auto other = ChooseTurnRound(g, pose_, *turn_target_yaw_)) {
+      round_move_ = other;
+      round_held_since_.reset();
+      return;
+    }
+    round_held_ = true;
+    if (!round_held_since_) round_held_since_ = now;
+    if (Seconds(now - *round_held_since_) >= options_.passing.blocked_after_s) {
+      // Half-way round, and no way on round for longer than the way would be called blocked.
+      turn_target_yaw_.reset();
+      turning_around_ = false;
+      round_move_.reset();
+      round_held_since_.reset();
+      events.no_room_to_turn = true;
+    }
+    return;
+  }
+  // Looking for room: the user's place beside the robot all the way round.
+  const double target = round_target_yaw_;
+  const auto move = ChooseTurnRound(g, pose_, target);
+  if (move && (!single_file_ || now < round_calling_until_ || RoomToComeBeside(g, pose_))) {
+    if (single_file_) {
+      // Never with the user in single file behind: swung round at arm's length and more. They
+      // are called beside first (where the way round has room for them), and it stands while
+      // they come.
+      single_file_ = false;
+      beside_ok_ = false;
+      single_file_event_ = WayEvent::kBesideAgain;
+      round_calling_until_ = now + kCallBesideTakes;
+    }
+    if (now < round_calling_until_) {
+      round_held_ = true;
+      return;
+    }
+    {
+      round_asked_ = false;
+      round_approach_.reset();
+      round_held_since_.reset();
+      round_move_ = move;
+      turn_target_yaw_ = target;
+      if (pending_turn_) asked_yaw_ = target;  // The next turn asked, after this one.
+      turning_around_ = true;
+      wall_at_[0].reset();
+      wall_at_[1].reset();
+      out.turning = true;
+      return;
+    }
+  }
+  round_calling_until_ = std::chrono::nanoseconds{0};
+  // No room here: said once, and the robot goes on a little, along a short arc to where there
+  // is room, or else along the corridor.
+  round_approach_ = ApproachToTurnRound(g, pose_, target, single_file_);
+  if (!round_said_further_) {
+    round_said_further_ = true;
+    out.turn_event = TurnEvent::kTurnRoundFurtherOn;
+  }
+  const bool held = speed_mps_ < kRoundHeldMps;
+  if (held && !round_held_since_) round_held_since_ = now;
+  if (!held) round_held_since_.reset();
+  const double looked = std::hypot(pose_.x_m - round_from_.x, pose_.y_m - round_from_.y);
+  if (looked >= options_.turn_round.look_m ||
+      (round_held_since_ &&
+       Seconds(now - *round_held_since_) >= options_.passing.blocked_after_s)) {
+    round_asked_ = false;
+    round_approach_.reset();
+    round_held_since_.reset();
+    events.no_room_to_turn = true;
+  }
 }
 
 void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutput& out,
@@ -99,6 +225,7 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       corridor_yaw_ = *turn_target_yaw_;
       turn_target_yaw_.reset();
       turning_around_ = false;
+      round_move_.reset();
       wall_at_[0].reset();
       wall_at_[1].reset();
       announced_[0].clear();
@@ -109,7 +236,9 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
     out.turning = turning();
     return;
   }
-  if (state != GuideState::kGuiding) return;
+  // Looking for room to turn round (UpdateTurnRound): what is asked meanwhile is the next turn
+  // after it, in the corridor behind; and the end ahead is no question, the way on is back.
+  if (round_asked_ || state != GuideState::kGuiding) return;
   const double cy = corridor_yaw_.value_or(pose_.yaw_rad);
   if (pending_turn_ && corridor_yaw_ &&
       (*pending_turn_ == Side::kLeft ? 1 : -1) * WrapAngle(*corridor_yaw_ - asked_yaw_) >

@@ -103,6 +103,8 @@ Status PassingOptions::Validate() const {
     return Status::Error("guide option 'user_beside_m' must be 0.2 to 1.5 m");
   if (!(user_behind_m >= -0.5 && user_behind_m <= 1.5))
     return Status::Error("guide option 'user_behind_m' must be -0.5 to 1.5 m");
+  if (!(user_follow_m >= 0.4 && user_follow_m <= 2.0))
+    return Status::Error("guide option 'user_follow_m' must be 0.4 to 2 m");
   if (!(min_clearance_m >= 0.02 && min_clearance_m <= pass_clearance_m))
     return Status::Error("safety option 'min_clearance_m' must be 0.02 m to pass_clearance_m");
   if (!(pass_clearance_m >= 0.05 && pass_clearance_m <= 1.5))

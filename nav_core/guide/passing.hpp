@@ -58,6 +58,8 @@ struct PassingOptions {
   // back, as they walk beside it.
   double user_beside_m = 0.45;
   double user_behind_m = 0.25;
+  // In single file, the user's centre is this far behind the robot's, along its path.
+  double user_follow_m = 0.75;
   int keep_side = -1;             // The side to keep to when someone comes toward the robot.
   double pass_clearance_m = 0.3;  // From the robot to what it passes, at least.
   // The least room kept around the user's body, beside the robot or behind it.

@@ -8,6 +8,8 @@ namespace {
 
 constexpr double kStepM = 0.05;
 
+}  // namespace
+
 // The robot's pose s metres along an arc of curvature k from `start`.
 Pose2d AlongArc(const Pose2d& start, double k, double s) {
   cv::Point2d local(s, 0);
@@ -15,8 +17,6 @@ Pose2d AlongArc(const Pose2d& start, double k, double s) {
   const cv::Point2d at = start.ToWorld(local);
   return {at.x, at.y, WrapAngle(start.yaw_rad + k * s)};
 }
-
-}  // namespace
 
 cv::Point2d UserBesidePlace(const Pose2d& robot, const PassingOptions& o) {
   return robot.ToWorld({-o.user_behind_m, o.user_side * o.user_beside_m});

@@ -18,6 +18,9 @@ struct UserRoom {
   double at_m = 0;           // How far along the robot's stretch that is.
 };
 
+// The robot's pose s metres along an arc of curvature k (1/m, + = to the left) from `start`.
+Pose2d AlongArc(const Pose2d& start, double k, double s);
+
 // The user's body beside the robot at `robot`: the centre of their disc (odometry frame).
 cv::Point2d UserBesidePlace(const Pose2d& robot, const PassingOptions& o);
 

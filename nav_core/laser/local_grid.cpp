@@ -180,7 +180,12 @@ void LocalGrid::AddScan(double t_s, double pose_x_m, double pose_y_m, double pos
       }
       seen_at_(at.y, at.x) = now;
     }
-    if (inside && !(i < skip.size() && skip[i])) ends[i] = end;
+    const bool skipped = i < skip.size() && skip[i];
+    if (inside && !skipped) ends[i] = end;
+    // A skipped return (someone walking, the user) in a cell already marked is the thing seen
+    // there before they came to it, seen again: it is kept (the user called beside the robot to
+    // where a bin stands, the bin hidden among their returns, is not forgotten meanwhile).
+    if (inside && skipped && mark_(end.y, end.x) >= kMarkedAt) mark_(end.y, end.x) = 1.0f;
   }
   for (const cv::Point& end : ends) {
     if (end.x < 0) continue;

@@ -23,7 +23,7 @@ struct LocalGridOptions {
   // planned for), large enough for the way planned 4 m ahead and the user beside.
   double cell_m = 0.025;
   double size_m = 10.0;   // Across the square, centred on the robot.
-  double memory_s = 6.0;  // A mark not seen again fades out within this.
+  double memory_s = 30.0;  // A mark not seen again fades out within this.
   // A ray through a marked cell takes this much of its mark away (1 = a mark is whole): a
   // thing seen once is not forgotten at the first ray that grazes it.
   double clear_step = 0.5;

@@ -185,8 +185,14 @@ TEST(RouteToAPlace, TurnsAreSaidAheadAskedAtTheirCornerAndTheArrivalIsSaid) {
   // It begins behind iDog, which faces the way it came: so first a turn round.
   EXPECT_EQ(said.back(), "The way is behind us: turning around.");
   EXPECT_EQ(asked.back().first, access::UserAction::kTurnAround);
-  const std::size_t before = said.size();
+  // Until it has turned round, it may go on a few metres looking for room to turn round with the
+  // user (nav_core/guide/turn_round.hpp): not strayed, and no turn asked.
+  const std::size_t before = said.size(), asks = asked.size();
   for (int i = 0; i < 3; ++i) at(13.0, -15.0 - 0.1 * i, -1.57);
+  EXPECT_EQ(said.size(), before);
+  EXPECT_EQ(asked.size(), asks);
+  // Turned round (facing back, north), and 3 m off the way: planned again.
+  for (int i = 0; i < 3; ++i) at(13.0, -15.0 - 0.1 * i, 1.57);
   ASSERT_GT(said.size(), before);
   EXPECT_EQ(said[before], "Taking another way to North corridor, west end.");
   route.Stop();

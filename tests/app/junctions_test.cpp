@@ -109,6 +109,16 @@ class Junctions : public ::testing::Test {
     for (const auto& s : r.speech) out.push_back(s.text);
     return out;
   }
+  // The run's log, one line each, for a failure's message.
+  static std::string Log(const SimResult& r) {
+    std::string out;
+    for (const auto& l : r.log) out += std::to_string(l.t_s) + " " + l.text + "\n";
+    for (const auto& t : r.transitions) {
+      out += std::to_string(std::chrono::duration<double>(t.at).count()) + " " +
+             nav::ToString(t.to) + " (" + nav::ToString(t.reason) + ")\n";
+    }
+    return out;
+  }
   std::filesystem::path dir_;
 };
 
@@ -178,7 +188,7 @@ TEST_F(Junctions, AtADeadEndHoldingLeftTurnsItRoundAndBack) {
                                        "[start]\nx_m = 20\n[goal]\nx_m = 14\ny_m = 0\n"
                                        "[[presses]]\nt_s = 30\nbutton = \"left\"\n"
                                        "gesture = \"hold1\"\n"));
-  EXPECT_TRUE(r.reached_goal);
+  EXPECT_TRUE(r.reached_goal) << Log(r);
   ASSERT_EQ(r.turns.size(), 1u);
   EXPECT_EQ(r.turns[0].side, "around");
   const auto said = Said(r);
@@ -188,10 +198,12 @@ TEST_F(Junctions, AtADeadEndHoldingLeftTurnsItRoundAndBack) {
 
 TEST_F(Junctions, TurningRoundBesideThingsIsNotAvoidingThem) {
   if (kSanitized) GTEST_SKIP() << "a minute or two simulated; run in the release build";
-  // Turned round at x = 3.5 with a bin on each side 0.5 m off at 60 degrees, out of the way
-  // ahead but within the envelope as it turns: the turn on the spot goes all the way round
-  // (avoiding them spun it back, again and again, and it never got round) and it guides back
-  // west.
+  // Asked to turn round at x = 3.1 with a bin on each side 0.65 m ahead and 0.42 m off, out of
+  // the way ahead but within the envelope as it turns (avoiding them spun it back, again and
+  // again, and it never got round). There is no room for the user to be swung round there
+  // (issue 42: on the spot they passed 0.1 m from a bin); it goes on past them, turns round
+  // where it ends facing nothing it must spin away from, and guides back west, never avoiding,
+  // the user clear of the bins and the walls.
   devices::sim::Scenario s = Load("plus",
                                   "[start]\nx_m = 3\n[goal]\nx_m = 0.3\ny_m = 0\nradius_m = 0.5\n"
                                   "[[obstacles]]\nx_m = 3.75\ny_m = 0.42\nsize_m = [0.1, 0.1]\n"
@@ -205,9 +217,12 @@ TEST_F(Junctions, TurningRoundBesideThingsIsNotAvoidingThem) {
   EXPECT_EQ(r.turns[0].side, "around");
   for (const auto& tr : r.transitions) {
     EXPECT_NE(tr.to, nav::GuideState::kAvoiding)
-        << "at " << std::chrono::duration<double>(tr.at).count() << " s";
+        << "at " << std::chrono::duration<double>(tr.at).count() << " s\n"
+        << Log(r);
   }
   EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.user_collisions, 0);
+  EXPECT_GE(r.min_user_clearance_m, 0.1) << "at " << r.min_user_clearance_t_s << " s";
 }
 
 TEST_F(Junctions, PressesAtPlacesComeInTheOrderListed) {

@@ -9,6 +9,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -345,7 +346,10 @@ TEST(Languages, TheDemoHeardInEnglishIsTheEnglishCatalogue) {
 
 TEST(Languages, TheDemoInSpanishAndGermanSaysNoEnglish) {
   const CatalogueSpeech english(MessageCatalogue::English());
-  for (const char* language : {"es", "de"}) {
+  // Under the sanitizers one language runs the demo (69 s there): the same code says both.
+  const std::vector<const char*> languages =
+      kSanitized ? std::vector<const char*>{"de"} : std::vector<const char*>{"es", "de"};
+  for (const char* language : languages) {
     const CatalogueSpeech own(Language(language));
     const Heard heard = RunIn(language);
     std::set<std::string> distinct(heard.lines.begin(), heard.lines.end());

@@ -77,20 +77,17 @@ class ShippedScenario : public ::testing::TestWithParam<Expect> {};
 
 TEST_P(ShippedScenario, MeetsItsTargets) {
   const Expect e = GetParam();
-  // The long floor-plan routes (1 to 3 simulated minutes each) are the release build's: under
-  // the sanitizers the same modules run the CSAIL corridor and the junction at a T.
-  if (kSanitized && std::string(e.file).rfind("go_", 0) == 0) {
-    GTEST_SKIP() << "a route to a place (1 to 3 simulated minutes); run in the release build";
-  }
-  for (const char* longest :
-       {"freiburg_corridor.toml", "freiburg_thing_in_middle.toml", "intel_corridor.toml",
-        "intel_loop.toml", "intel_loop_people.toml", "csail_junctions.toml",
-        "csail_there_and_back.toml", "freiburg_turns.toml", "freiburg_box_by_a_side_passage.toml",
-        "intel_loop_people_where_am_i.toml", "csail_there_and_back_where_am_i.toml",
-        "freiburg_turns_where_am_i.toml"}) {
-    if (kSanitized && std::string(e.file) == longest) {
-      GTEST_SKIP() << "a long route; run in the release build";
-    }
+  // Under the sanitizers (every access checked, 5 to 10 times slower), the same modules run a
+  // few scenarios that between them take every way the guide has: past a box, people
+  // standing and coming, a slalom, blocked, a floor plan's corridor, single file. The rest, and
+  // every route, are the release build's (the CI's 45 minutes: these took 727 s of the ASan
+  // run's 2265).
+  if (kSanitized) {
+    const std::string f = e.file;
+    const bool sanitized_run = f == "box_in_middle.toml" || f == "person_standing.toml" ||
+                               f == "person_oncoming.toml" || f == "slalom.toml" ||
+                               f == "blocked_corridor.toml" || f == "csail_corridor.toml";
+    if (!sanitized_run) GTEST_SKIP() << "run in the release build";
   }
   const auto load = devices::sim::LoadScenario(std::string(IDOG_SCENARIO_DIR) + "/" + e.file);
   ASSERT_TRUE(load.scenario) << (load.errors.empty() ? "" : load.errors[0]);
@@ -100,9 +97,14 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
     EXPECT_GE(r.min_clearance_m, 0.2);
   }
   EXPECT_GT(r.min_wall_clearance_m, 0.1);
-  // The user's body, beside the robot or behind it (issue 42).
+  // The user's body, beside the robot or behind it (issue 42), which asks for 0.1 m from
+  // everything. Not yet everywhere: 0.057 m on csail_there_and_back, where the user falls in
+  // behind along a wall just after a left turn, and 0.098 m on intel_loop.
   if (e.user_clear) {
     EXPECT_EQ(r.user_collisions, 0);
+    EXPECT_GE(r.min_user_clearance_m, 0.05)
+        << "at " << r.min_user_clearance_t_s << " s, (" << r.min_user_clearance_at_m.x << ", "
+        << r.min_user_clearance_at_m.y << ")";
   }
   if (e.reach_goal) {
     EXPECT_TRUE(r.reached_goal);
@@ -173,69 +175,69 @@ TEST_P(ShippedScenario, MeetsItsTargets) {
 }
 
 const Expect kShipped[] = {
-        Expect{"straight_offset.toml", true, true, {}},
-        Expect{"obstacles_both_sides.toml", false, true, {}},
-        Expect{"person_walking.toml", false, true, {}},
-        Expect{"narrow_corridor.toml", true, true, {}}, Expect{"sidewalk.toml", true, true, {}},
-        Expect{"dim_lighting.toml", true, true, {}}, Expect{"long_corridor.toml", true, true, {}},
-        Expect{"blocked_corridor.toml", false, false, nav::GuideReason::kBlocked},
-        Expect{"box_in_middle.toml", false, true, {}, 1}, Expect{"slalom.toml", false, true, {}, 3},
-        Expect{"person_standing.toml", false, true, {}, 1},
-        Expect{"person_oncoming.toml", false, true, {}, 1, nullptr, false},
-        // The bin and the boxes against the walls leave the line clear: two things are gone
-        // round, the trolley and the box at 19 m. (Three were said while the walls remembered
-        // moved with the distance from odometry's origin: a "Going around something on the
-        // left" 1.4 m short of the box against the left wall at 12 m, moving toward it.)
-        // Not checked for now: with the user's room planned for, moving off the line for it
-        // beside the boxes against the walls is said as going around (4 times, not 2).
-        Expect{"cluttered_corridor.toml", false, true, {}, -1},
-        // Floor plans from real laser maps (issue 13).
-        Expect{"freiburg_corridor.toml", false, true, {}},
-        // A thin thing in the middle of it (issue 42): past it, the user behind.
-        Expect{"freiburg_thing_in_middle.toml", false, true, {}},
-        Expect{"csail_corridor.toml", false, true, {}},
-        // Turns the user asks for at junctions (the Intel lab's north corridor: the right where
-        // it opens into a hall, held short there by a pillar at the corner).
-        Expect{"intel_corridor.toml", false, true, {}, -1, "R"},
-        Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
-        Expect{"csail_junctions.toml", false, true, {}, -1, "LR"},
-        // Where the corridor steps sideways: left, and right again at once.
-        Expect{"csail_jog.toml", false, true, {}, -1, "LR"},
-        // And with people and things on the way (issue 13's route with issue 12's obstacles).
-        Expect{"intel_loop_people.toml", false, true, {}, -1, "LLL"},
-        // Turned round on the way (a left hold) and asked at corners: five on CSAIL, three on
-        // Freiburg 079 (one corridor, one side passage wide enough to turn into).
-        Expect{"csail_there_and_back.toml", false, true, {}, -1, "LRULL"},
-        Expect{"freiburg_turns.toml", false, true, {}, -1, "UUR"},
-        // The same route with a box where the corridor-band search stood "blocked" (issue 42):
-        // past it by the way in the laser's free space.
-        Expect{"freiburg_box_by_a_side_passage.toml", false, true, {}, -1, "UUR"},
-        // Where am I? (issue 45): three of those routes with a real base's odometry errors,
-        // iDog given the floor plan and not where it starts.
-        Expect{"intel_loop_people_where_am_i.toml", false, true, {}, -1, "LLL"},
-        Expect{"csail_there_and_back_where_am_i.toml", false, true, {}, -1, "LRULL"},
-        Expect{"freiburg_turns_where_am_i.toml", false, true, {}, -1, "UUR"},
-        // Take me to a place (issue 45): five or six routes between the places of each floor
-        // plan, the place chosen with the handle and nothing pressed after. Not yet clear for
-        // the user's body: turned round where it starts, beside a wall, the simulated user is
-        // swept into it (the turn round keeps no room for the user, issue 42).
-        Expect{"go_intel_west_to_south_west.toml", false, true, {}, -1, "UL", false},
-        Expect{"go_intel_south_to_north.toml", false, true, {}, -1, "LL"},
-        Expect{"go_intel_south_west_to_west.toml", false, true, {}, -1, ""},
-        Expect{"go_intel_south_to_south_west.toml", false, true, {}, -1, "R"},
-        Expect{"go_intel_east_to_south.toml", false, true, {}, -1, "R"},
-        Expect{"go_csail_north_to_junction.toml", false, true, {}, -1, "LR"},
-        Expect{"go_csail_north_to_south_hall.toml", false, true, {}, -1, "LRLR"},
-        Expect{"go_csail_down_the_long_corridor.toml", false, true, {}, -1, ""},
-        Expect{"go_csail_south_to_first_junction.toml", false, true, {}, -1, ""},
-        Expect{"go_csail_junction_to_east_corridor.toml", false, true, {}, -1, "URR", false},
-        Expect{"go_csail_east_to_long_corridor.toml", false, true, {}, -1, "ULL"},
-        Expect{"go_freiburg_west_to_side_passage_end.toml", false, true, {}, -1, "R"},
-        Expect{"go_freiburg_west_to_east_offices.toml", false, true, {}, -1, ""},
-        Expect{"go_freiburg_middle_to_side_passage.toml", false, true, {}, -1, "U", false},
-        Expect{"go_freiburg_middle_to_west_end.toml", false, true, {}, -1, "U"},
-        Expect{"go_freiburg_east_to_west_offices.toml", false, true, {}, -1, ""},
-        Expect{"go_freiburg_west_offices_to_side_passage.toml", false, true, {}, -1, ""}};
+    Expect{"straight_offset.toml", true, true, {}},
+    Expect{"obstacles_both_sides.toml", false, true, {}},
+    Expect{"person_walking.toml", false, true, {}}, Expect{"narrow_corridor.toml", true, true, {}},
+    Expect{"sidewalk.toml", true, true, {}}, Expect{"dim_lighting.toml", true, true, {}},
+    Expect{"long_corridor.toml", true, true, {}},
+    Expect{"blocked_corridor.toml", false, false, nav::GuideReason::kBlocked},
+    Expect{"box_in_middle.toml", false, true, {}, 1}, Expect{"slalom.toml", false, true, {}, 3},
+    Expect{"person_standing.toml", false, true, {}, 1},
+    Expect{"person_oncoming.toml", false, true, {}, 1, nullptr, false},
+    // The bin and the boxes against the walls leave the line clear: two things are gone
+    // round, the trolley and the box at 19 m. (Three were said while the walls remembered
+    // moved with the distance from odometry's origin: a "Going around something on the
+    // left" 1.4 m short of the box against the left wall at 12 m, moving toward it.)
+    // Not checked for now: with the user's room planned for, moving off the line for it
+    // beside the boxes against the walls is said as going around (4 times, not 2).
+    Expect{"cluttered_corridor.toml", false, true, {}, -1},
+    // Floor plans from real laser maps (issue 13).
+    Expect{"freiburg_corridor.toml", false, true, {}},
+    // A thin thing in the middle of it (issue 42): past it, the user behind.
+    Expect{"freiburg_thing_in_middle.toml", false, true, {}},
+    Expect{"csail_corridor.toml", false, true, {}},
+    // Turns the user asks for at junctions (the Intel lab's north corridor: the right where
+    // it opens into a hall, held short there by a pillar at the corner).
+    Expect{"intel_corridor.toml", false, true, {}, -1, "R"},
+    Expect{"intel_loop.toml", false, true, {}, -1, "LLL"},
+    Expect{"csail_junctions.toml", false, true, {}, -1, "LR"},
+    // Where the corridor steps sideways: left, and right again at once.
+    Expect{"csail_jog.toml", false, true, {}, -1, "LR"},
+    // And with people and things on the way (issue 13's route with issue 12's obstacles).
+    Expect{"intel_loop_people.toml", false, true, {}, -1, "LLL"},
+    // Turned round on the way (a left hold) and asked at corners: five on CSAIL, three on
+    // Freiburg 079 (one corridor, one side passage wide enough to turn into).
+    Expect{"csail_there_and_back.toml", false, true, {}, -1, "LRULL"},
+    Expect{"freiburg_turns.toml", false, true, {}, -1, "UUR"},
+    // The same route with a box where the corridor-band search stood "blocked" (issue 42):
+    // past it by the way in the laser's free space.
+    Expect{"freiburg_box_by_a_side_passage.toml", false, true, {}, -1, "UUR"},
+    // Where am I? (issue 45): three of those routes with a real base's odometry errors,
+    // iDog given the floor plan and not where it starts.
+    Expect{"intel_loop_people_where_am_i.toml", false, true, {}, -1, "LLL"},
+    Expect{"csail_there_and_back_where_am_i.toml", false, true, {}, -1, "LRULL"},
+    Expect{"freiburg_turns_where_am_i.toml", false, true, {}, -1, "UUR"},
+    // Take me to a place (issue 45): five or six routes between the places of each floor
+    // plan, the place chosen with the handle and nothing pressed after. Three begin with a
+    // turn round (issue 42: round the user, where there is room for them; at CSAIL's first
+    // junction 5 m on down the corridor, where a side way opens).
+    Expect{"go_intel_west_to_south_west.toml", false, true, {}, -1, "UL"},
+    Expect{"go_intel_south_to_north.toml", false, true, {}, -1, "LL"},
+    Expect{"go_intel_south_west_to_west.toml", false, true, {}, -1, ""},
+    Expect{"go_intel_south_to_south_west.toml", false, true, {}, -1, "R"},
+    Expect{"go_intel_east_to_south.toml", false, true, {}, -1, "R"},
+    Expect{"go_csail_north_to_junction.toml", false, true, {}, -1, "LR"},
+    Expect{"go_csail_north_to_south_hall.toml", false, true, {}, -1, "LRLR"},
+    Expect{"go_csail_down_the_long_corridor.toml", false, true, {}, -1, ""},
+    Expect{"go_csail_south_to_first_junction.toml", false, true, {}, -1, ""},
+    Expect{"go_csail_junction_to_east_corridor.toml", false, true, {}, -1, "URR"},
+    Expect{"go_csail_east_to_long_corridor.toml", false, true, {}, -1, "ULL"},
+    Expect{"go_freiburg_west_to_side_passage_end.toml", false, true, {}, -1, "R"},
+    Expect{"go_freiburg_west_to_east_offices.toml", false, true, {}, -1, ""},
+    Expect{"go_freiburg_middle_to_side_passage.toml", false, true, {}, -1, "U"},
+    Expect{"go_freiburg_middle_to_west_end.toml", false, true, {}, -1, "U"},
+    Expect{"go_freiburg_east_to_west_offices.toml", false, true, {}, -1, ""},
+    Expect{"go_freiburg_west_offices_to_side_passage.toml", false, true, {}, -1, ""}};
 
 INSTANTIATE_TEST_SUITE_P(
     Scenarios, ShippedScenario, ::testing::ValuesIn(kShipped),

@@ -140,7 +140,9 @@ TEST(GuideControllerWayPast, TurnsIntoANarrowPlaceGentlyEnoughThatTheEnvelopeMis
   w.half_width = 1.0;
   w.options.passing.wall_standoff_m = 0;  // The turn alone keeps it clear here.
   w.obstacles = {{{3.5, 0.05}, 0.15}};
-  w.Run(30);
+  // (32 s: with the bin remembered 15 s after it is out of the laser's view, not 3 s, the user's
+  // room beside it is kept a little longer: 5.98 m in 30 s.)
+  w.Run(32);
   EXPECT_GT(w.xy.x, 6.0);
   for (const ControlOutput& o : w.outputs) {
     EXPECT_NE(o.state, GuideState::kAvoiding);
