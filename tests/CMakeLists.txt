@@ -201,9 +201,13 @@ endif()
 
 # The installed program from / (cmake --install into a fresh prefix): its data found from its
 # own place, a user's config before the shipped one, relative paths from the config's folder.
-add_test(NAME installed_from_root
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/installed-from-root.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(installed_from_root PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+# The release build's, as the package's: what is installed is what ships (under the sanitizers
+# it took 75 s of the suite, alone, for the same files).
+if(NOT IDOG_SANITIZE)
+  add_test(NAME installed_from_root
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/installed-from-root.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(installed_from_root PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+endif()
 
 # The Debian package (cpack -G DEB) of the release build, unpacked and run from /; not for the
 # sanitizer build, whose binaries are not what ships.
