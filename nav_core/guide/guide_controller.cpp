@@ -236,7 +236,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
     out.way_event = single_file_event_;
     single_file_event_.reset();
   }
-  if (turning_around_ && turn_target_yaw_ && round_move_) {
+  if (round_move_ && turn_target_yaw_) {
     // All the way round: on the spot the round base turns within its own footprint and
     // nothing moves forward, so what the envelope holds ahead is not in the turn's way; round
     // the user, the turn stands while the envelope holds something (UpdateTurnRound). Avoiding
@@ -324,7 +324,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
         // the turn round, or the turn round's rest has no room: no motion at all.
         speed_mps_ = 0;
         out.command = DriveCommand::Stop();
-      } else if (turning_around_ && round_move_) {
+      } else if (round_move_) {
         // All the way round, the way chosen for the user's room (turn_round.hpp): round them,
         // or on the spot.
         if (round_move_->centre_m == 0) {
@@ -340,8 +340,7 @@ ControlOutput GuideController::Update(std::chrono::nanoseconds now, const Contro
         }
       } else if (round_asked_ && round_approach_) {
         // Asked to turn round, no room here: along the short arc to where there is.
-        speed_mps_ = std::clamp(std::min(target, options_.turn_round.look_speed_mps),
-                                speed_mps_ - step, speed_mps_ + step);
+        speed_mps_ = std::clamp(target, speed_mps_ - step, speed_mps_ + step);
         out.curvature_per_m = round_approach_->curvature_per_m;
         out.command = DriveFromCurvature(speed_mps_, out.curvature_per_m);
       } else if (speed_mps_ < kCreepMps && target < kCreepMps &&
@@ -391,7 +390,7 @@ void GuideController::UpdateSingleFile(std::chrono::nanoseconds now, bool guidin
   // again once ways with room have held for kBesideAgainM. Slowly meanwhile (the user follows
   // a step behind, where they cannot see what the robot passes), but for getting out of the way
   // of someone coming: slower, it would cross their path later.
-  if (turning_around_ || now < round_calling_until_) {
+  if (round_move_ || now < round_calling_until_) {
     // Turning round, or calling the user beside for it: the way round was chosen for their room
     // beside all the way (turn_round.hpp); the way ahead is not where they go.
     falling_in_ = hold_for_user_ = false;

@@ -278,12 +278,11 @@ class GuideController {
   double turn_width_m_ = 0;             // And its width, as last measured.
   double asked_yaw_ = 0;  // The corridor's direction when the turn was asked, odometry frame.
   std::optional<double> turn_target_yaw_;  // Turning: toward this heading, odometry frame.
-  bool turning_around_ = false;
   bool turn_now_ = false;                  // Asked while stopped at the corridor's end.
   // Turning round (turn_round.hpp): asked, to face round_target_yaw_ (the corridor behind, as
   // it was when asked), and looking for room from round_from_ on (odometry frame), along a short
   // arc to where a way round has it (round_approach_) or else on along the corridor; then the
-  // way round under way (round_move_, with turn_target_yaw_ and turning_around_).
+  // way round under way (round_move_, with turn_target_yaw_).
   void UpdateTurnRound(std::chrono::nanoseconds now, ControlOutput& out, GuideEvents& events);
   bool round_asked_ = false;
   cv::Point2d round_from_;

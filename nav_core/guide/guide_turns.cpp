@@ -92,7 +92,6 @@ void GuideController::RequestTurnAround() {
   pending_turn_.reset();
   turn_at_.reset();
   turn_target_yaw_.reset();
-  turning_around_ = false;
   round_move_.reset();
   round_asked_ = true;
   round_target_yaw_ = WrapAngle(corridor_yaw_.value_or(pose_.yaw_rad) + std::numbers::pi);
@@ -147,7 +146,6 @@ void GuideController::UpdateTurnRound(std::chrono::nanoseconds now, ControlOutpu
     if (Seconds(now - *round_held_since_) >= options_.passing.blocked_after_s) {
       // Half-way round, and no way on round for longer than the way would be called blocked.
       turn_target_yaw_.reset();
-      turning_around_ = false;
       round_move_.reset();
       round_held_since_.reset();
       events.no_room_to_turn = true;
@@ -171,19 +169,16 @@ void GuideController::UpdateTurnRound(std::chrono::nanoseconds now, ControlOutpu
       round_held_ = true;
       return;
     }
-    {
-      round_asked_ = false;
-      round_approach_.reset();
-      round_held_since_.reset();
-      round_move_ = move;
-      turn_target_yaw_ = target;
-      if (pending_turn_) asked_yaw_ = target;  // The next turn asked, after this one.
-      turning_around_ = true;
-      wall_at_[0].reset();
-      wall_at_[1].reset();
-      out.turning = true;
-      return;
-    }
+    round_asked_ = false;
+    round_approach_.reset();
+    round_held_since_.reset();
+    round_move_ = move;
+    turn_target_yaw_ = target;
+    if (pending_turn_) asked_yaw_ = target;  // The next turn asked, after this one.
+    wall_at_[0].reset();
+    wall_at_[1].reset();
+    out.turning = true;
+    return;
   }
   round_calling_until_ = std::chrono::nanoseconds{0};
   // No room here: said once, and the robot goes on a little, along a short arc to where there
@@ -214,7 +209,7 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
   if (state != GuideState::kGuiding && state != GuideState::kAvoiding) {
     // Stopped: a turn under way is given up (it is asked again from where it stands); what
     // was asked next stays asked. A turn around asked while stopped is kept: it is the way on.
-    if (!turning_around_) turn_target_yaw_.reset();
+    if (!round_move_) turn_target_yaw_.reset();
     out.turning = turning();
     return;
   }
@@ -224,7 +219,6 @@ void GuideController::UpdateJunctions(std::chrono::nanoseconds now, ControlOutpu
       // Facing the new corridor: its walls and its vanishing point take over.
       corridor_yaw_ = *turn_target_yaw_;
       turn_target_yaw_.reset();
-      turning_around_ = false;
       round_move_.reset();
       wall_at_[0].reset();
       wall_at_[1].reset();

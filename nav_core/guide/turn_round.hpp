@@ -1,4 +1,4 @@
-// Turning round with the user beside (issue 42; beyond the paper, whose robot turns with no one
+// Turning round with the user beside (beyond the paper, whose robot turns with no one
 // holding it). A guide dog asked to go back turns toward its handler and walks round them: the
 // handler turns where they stand. iDog does the same where there is room: it drives a half
 // circle whose centre is the user's place across from it (user_beside_m on user_side), so the
